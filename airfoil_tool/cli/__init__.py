@@ -1,0 +1,100 @@
+"""The ``airfoil`` command line: a thin typer layer over the library.
+
+Each command group lives in its own module with a ``register(app)`` function. Modules
+import only light things at top level (typer, pathlib); numpy, scipy, pandas, matplotlib
+and trimesh are imported inside the command functions, so ``airfoil --help`` is fast.
+
+Errors: every :class:`~airfoil_tool.errors.AirfoilError` and every click usage error is
+printed as one line ``airfoil: error: ...`` on stderr with exit status 2, never a traceback.
+"""
+
+from __future__ import annotations
+
+import sys
+import warnings
+
+import typer
+
+from airfoil_tool.errors import AirfoilError, AirfoilWarning
+
+app = typer.Typer(
+    name="airfoil",
+    help="Screen low-Re airfoils and design the rotating wings of a spinning quadrotor "
+    "(blend -> polar -> score -> planform -> simulate -> design).",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+    rich_markup_mode=None,
+    context_settings={"help_option_names": ["-h", "--help"]},
+)
+
+
+
+def _version(value: bool) -> None:
+    if value:
+        from airfoil_tool import __version__
+
+        print(f"airfoil {__version__}")
+        raise typer.Exit(0)
+
+
+@app.callback()
+def _root(version: bool = typer.Option(False, "--version", callback=_version, is_eager=True,
+                                        help="Print the version and exit.")) -> None:
+    """Screen low-Re airfoils and design the rotating wings of a spinning quadrotor."""
+
+
+from airfoil_tool.cli import (  # noqa: E402  (registration order = help order)
+    geometry_cmds,
+    polar_cmds,
+    score_cmds,
+    planform_cmds,
+    simulate_cmds,
+    design_cmds,
+)
+
+for _mod in (geometry_cmds, polar_cmds, score_cmds, planform_cmds, simulate_cmds, design_cmds):
+    _mod.register(app)
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None):
+    if issubclass(category, AirfoilWarning):
+        print(f"airfoil: warning: {message}", file=sys.stderr)
+    else:  # pragma: no cover - foreign warnings keep their usual form
+        print(warnings.formatwarning(message, category, filename, lineno, line),
+              file=sys.stderr, end="")
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Entry point of the ``airfoil`` console script."""
+    try:  # typer >= 0.20 vendors click as typer._click; older ones use click itself
+        from typer._click import exceptions as click_exc
+    except ImportError:  # pragma: no cover
+        from click import exceptions as click_exc
+
+    warnings.showwarning = _show_warning
+    warnings.simplefilter("default", AirfoilWarning)
+    try:
+        rv = app(args=argv, standalone_mode=False, prog_name="airfoil")
+    except AirfoilError as e:
+        print(f"airfoil: error: {e}", file=sys.stderr)
+        sys.exit(2)
+    except click_exc.NoArgsIsHelpError as e:  # bare group: help was shown
+        print(e.ctx.get_help() if e.ctx else "", file=sys.stdout)
+        sys.exit(0)
+    except click_exc.UsageError as e:
+        cmd = e.ctx.command_path if e.ctx is not None else "airfoil"
+        print(f"{cmd}: error: {e.format_message()} (see '{cmd} --help')", file=sys.stderr)
+        sys.exit(2)
+    except click_exc.Exit as e:
+        sys.exit(e.exit_code)
+    except click_exc.Abort:
+        print("airfoil: aborted", file=sys.stderr)
+        sys.exit(130)
+    except KeyboardInterrupt:
+        print("airfoil: interrupted", file=sys.stderr)
+        sys.exit(130)
+    except BrokenPipeError:
+        sys.exit(0)
+    if isinstance(rv, int):
+        sys.exit(rv)

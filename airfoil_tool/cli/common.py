@@ -1,0 +1,175 @@
+"""Helpers shared by the command modules: option parsing and output.
+
+Kept light at import time (no numpy/pandas at top level).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+from typing import Any, Iterable, Sequence
+
+from airfoil_tool.errors import InputError
+
+
+def parse_float(text: str, option: str) -> float:
+    """Parse one finite float, or raise an InputError naming ``option``."""
+    try:
+        v = float(str(text).strip())
+    except ValueError:
+        raise InputError(f"'{text}' is not a number", option=option) from None
+    if not math.isfinite(v):
+        raise InputError(f"'{text}' is not a finite number", option=option)
+    return v
+
+
+def parse_number_list(text: str, option: str) -> list[float]:
+    """Parse ``"V"``, ``"A,B,C"`` or ``"START:STOP:STEP"`` (STOP included) into floats.
+
+    Thousands may be written with a ``k`` suffix (``30k`` = 30000).
+    """
+    s = str(text).strip()
+    if not s:
+        raise InputError("is empty", option=option)
+
+    def num(t: str) -> float:
+        t = t.strip()
+        mult = 1.0
+        if t.lower().endswith("k"):
+            t, mult = t[:-1], 1e3
+        return parse_float(t, option) * mult
+
+    if ":" in s:
+        parts = s.split(":")
+        if len(parts) != 3:
+            raise InputError(f"'{text}' is not START:STOP:STEP", option=option)
+        a, b, step = (num(p) for p in parts)
+        if step <= 0:
+            raise InputError(f"step in '{text}' must be positive", option=option)
+        if b < a:
+            raise InputError(f"STOP < START in '{text}'", option=option)
+        n = int(math.floor((b - a) / step + 1e-9)) + 1
+        if n > 100000:
+            raise InputError(f"'{text}' gives {n} values; too many", option=option)
+        return [round(a + i * step, 10) for i in range(n)]
+    return [num(p) for p in s.split(",") if p.strip()]
+
+
+def parse_range(text: str, option: str) -> tuple[float, float]:
+    """Parse ``"MIN:MAX"`` into a (min, max) pair."""
+    parts = str(text).split(":")
+    if len(parts) != 2:
+        raise InputError(f"'{text}' is not MIN:MAX", option=option)
+    lo, hi = parse_float(parts[0], option), parse_float(parts[1], option)
+    if hi < lo:
+        raise InputError(f"MAX < MIN in '{text}'", option=option)
+    return lo, hi
+
+
+def _jsonable(o: Any) -> Any:
+    try:
+        import numpy as np  # only loaded when we are emitting numbers anyway
+
+        if isinstance(o, np.generic):
+            o = o.item()
+        elif isinstance(o, np.ndarray):
+            return [_jsonable(x) for x in o.tolist()]
+    except ImportError:  # pragma: no cover
+        pass
+    if isinstance(o, float):
+        return o if math.isfinite(o) else None
+    if isinstance(o, dict):
+        return {str(k): _jsonable(v) for k, v in o.items()}
+    if isinstance(o, (list, tuple)):
+        return [_jsonable(v) for v in o]
+    if hasattr(o, "__fspath__"):
+        return str(o)
+    return o
+
+
+def dumps_json(obj: Any) -> str:
+    """JSON text with NaN/inf as null and numpy scalars as Python numbers."""
+    return json.dumps(_jsonable(obj), indent=2, allow_nan=False)
+
+
+def print_json(obj: Any) -> None:
+    sys.stdout.write(dumps_json(obj) + "\n")
+
+
+def fmt(v: Any, digits: int = 4) -> str:
+    """Format a cell: floats to ``digits`` significant figures, NaN as '-'."""
+    if v is None:
+        return "-"
+    if isinstance(v, bool):
+        return "yes" if v else "no"
+    try:
+        f = float(v)
+    except (TypeError, ValueError):
+        return str(v)
+    if isinstance(v, int) or (f.is_integer() and abs(f) >= 1000):
+        return f"{int(f)}"
+    if not math.isfinite(f):
+        return "-"
+    return f"{f:.{digits}g}"
+
+
+def print_table(rows: Iterable[Sequence[Any]], headers: Sequence[str], title: str | None = None,
+                digits: int = 4, file=None) -> None:
+    """Print a plain aligned text table (no colours; safe to pipe)."""
+    out = file or sys.stdout
+    cells = [[fmt(c, digits) for c in r] for r in rows]
+    widths = [len(h) for h in headers]
+    for r in cells:
+        for i, c in enumerate(r):
+            widths[i] = max(widths[i], len(c))
+    if title:
+        out.write(title + "\n")
+    out.write("  ".join(h.rjust(w) for h, w in zip(headers, widths)) + "\n")
+    out.write("  ".join("-" * w for w in widths) + "\n")
+    for r in cells:
+        out.write("  ".join(c.rjust(w) for c, w in zip(r, widths)) + "\n")
+
+
+def progress(iterable=None, total: int | None = None, desc: str = "", disable: bool | None = None):
+    """A small stderr progress bar (no dependency). Disabled when stderr is not a TTY."""
+    return _Progress(iterable, total, desc, disable)
+
+
+class _Progress:
+    def __init__(self, iterable, total, desc, disable):
+        self.iterable = iterable
+        self.total = total if total is not None else (len(iterable) if hasattr(iterable, "__len__") else None)
+        self.desc = desc
+        self.n = 0
+        self.disable = (not sys.stderr.isatty()) if disable is None else disable
+
+    def __iter__(self):
+        for x in self.iterable:
+            yield x
+            self.update()
+        self.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    def update(self, k: int = 1) -> None:
+        self.n += k
+        if self.disable:
+            return
+        if self.total:
+            frac = min(1.0, self.n / self.total)
+            bar = "#" * int(30 * frac)
+            sys.stderr.write(f"\r{self.desc} [{bar:<30}] {self.n}/{self.total}")
+        else:
+            sys.stderr.write(f"\r{self.desc} {self.n}")
+        sys.stderr.flush()
+
+    def close(self) -> None:
+        if not self.disable and self.n:
+            sys.stderr.write("\n")
+            sys.stderr.flush()
+        self.disable = True
