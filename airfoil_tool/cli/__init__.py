@@ -47,13 +47,14 @@ def _root(version: bool = typer.Option(False, "--version", callback=_version, is
 from airfoil_tool.cli import (  # noqa: E402  (registration order = help order)
     geometry_cmds,
     polar_cmds,
+    polardb_cmds,
     score_cmds,
     planform_cmds,
     simulate_cmds,
     design_cmds,
 )
 
-for _mod in (geometry_cmds, polar_cmds, score_cmds, planform_cmds, simulate_cmds, design_cmds):
+for _mod in (geometry_cmds, polar_cmds, polardb_cmds, score_cmds, planform_cmds, simulate_cmds, design_cmds):
     _mod.register(app)
 
 
