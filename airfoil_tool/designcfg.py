@@ -1,0 +1,220 @@
+"""The design file (``DESIGN.toml``) of ``airfoil design``: schema, defaults and validation.
+
+Every key is known in advance; an unknown key or a value of the wrong type is an
+:class:`~airfoil_tool.errors.InputError` that names the file and the key
+(``design.toml: [planform] omega_rad_s: expected a number, got 'fast'``).
+Units are SI and named in the key, as everywhere in the toolkit; angles in degrees at this edge.
+"""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from airfoil_tool.errors import InputError
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+CANDIDATES = ["ag14", "rg14", "rg15", "s1223", "sd7032", "sd7037", "sd7062", "naca4412"]
+
+_NUM = "number"
+_INT = "integer"
+_STR = "string"
+_BOOL = "boolean"
+
+# section -> key -> (kind, default). kind is a scalar kind, or ("list", kind[, length]).
+SCHEMA: dict[str, dict[str, tuple[Any, Any]]] = {
+    "design": {
+        "name": (_STR, "paper"),
+        "description": (_STR, ""),
+    },
+    "blend": {
+        "parent_a": (_STR, "s1223"),
+        "parent_b": (_STR, "sd7037"),
+        "names": (("list", _STR), ["franky", "franky-2"]),
+        "ratios": (("list", _NUM), [0.26, 0.60]),
+        "method": (_STR, "arc"),
+    },
+    "candidates": {
+        "foils": (("list", _STR), CANDIDATES + ["franky", "franky-2"]),
+    },
+    "polars": {
+        "paths": (("list", _STR), []),
+        "re": (("list", _NUM), [20e3, 30e3, 40e3, 50e3, 60e3, 70e3, 80e3, 90e3, 100e3, 130e3, 160e3, 200e3]),
+        "alpha_deg": (("list", _NUM, 3), [-4.0, 20.0, 0.5]),
+        "ncrit": (_NUM, 9.0),
+        "backend": (_STR, "xfoil"),
+        "workers": (_INT, 0),
+    },
+    "screen": {
+        "re_min": (_NUM, 30e3),
+        "re_max": (_NUM, 100e3),
+        "alpha_min_deg": (_NUM, 0.0),
+        "alpha_max_deg": (_NUM, 15.0),
+        "min_cl": (_NUM, 0.0),
+        "keep": (_INT, 5),
+        "always_keep": (("list", _STR), ["franky", "franky-2"]),
+    },
+    "score": {
+        "re_start": (_NUM, 30e3),
+        "re_stop": (_NUM, 100e3),
+        "re_step": (_NUM, 10e3),
+        "weights": (("list", _NUM, 3), [0.5, 0.3, 0.2]),
+        "norm": (_STR, "max"),
+        "cpmin": (_STR, "reward"),
+    },
+    "planform": {
+        "omega_rad_s": (_NUM, 9.27),
+        "r_root_m": (_NUM, 0.40),
+        "r_tip_m": (_NUM, 0.65),
+        "n_stations": (_INT, 30),
+        "chord_r_m": (("list", _NUM), [0.40, 0.45, 0.50, 0.65]),
+        "chord_m": (("list", _NUM), [0.10, 0.19, 0.285, 0.24]),
+        "wings": (_INT, 4),
+        "winglet_height_m": (_NUM, 0.0),
+        "units": (_STR, "mm"),
+    },
+    "simulate": {
+        "vehicle": (_STR, "paper-sim"),
+        "aero": (("list", _STR), ["paper", "bemt"]),
+        "duration_s": (_NUM, 10.0),
+        "dt_s": (_NUM, 1e-3),
+    },
+}
+
+_CHOICES = {
+    ("blend", "method"): ("arc", "camber-thickness"),
+    ("polars", "backend"): ("xfoil", "neuralfoil"),
+    ("score", "norm"): ("max", "minmax"),
+    ("score", "cpmin"): ("reward", "penalize"),
+    ("planform", "units"): ("mm", "m"),
+}
+
+
+@dataclass
+class DesignConfig:
+    """A validated design: ``sections[section][key]`` with every default filled in."""
+
+    sections: dict[str, dict[str, Any]]
+    source: str = "<defaults>"
+    base_dir: Path = field(default_factory=Path.cwd)
+
+    def __getitem__(self, section: str) -> dict[str, Any]:
+        return self.sections[section]
+
+
+def _check(kind, value, where: str):
+    if isinstance(kind, tuple):
+        _, inner, *length = kind
+        if not isinstance(value, list):
+            raise InputError(f"{where}: expected a list, got {value!r}")
+        if length and len(value) != length[0]:
+            raise InputError(f"{where}: expected {length[0]} values, got {len(value)}")
+        return [_check(inner, v, f"{where}[{i}]") for i, v in enumerate(value)]
+    if kind == _NUM:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise InputError(f"{where}: expected a number, got {value!r}")
+        return float(value)
+    if kind == _INT:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise InputError(f"{where}: expected a whole number, got {value!r}")
+        return int(value)
+    if kind == _STR:
+        if not isinstance(value, str):
+            raise InputError(f"{where}: expected a string, got {value!r}")
+        return value
+    if kind == _BOOL:
+        if not isinstance(value, bool):
+            raise InputError(f"{where}: expected true or false, got {value!r}")
+        return value
+    raise AssertionError(kind)  # pragma: no cover
+
+
+def validate(raw: dict[str, Any], source: str = "<defaults>") -> dict[str, dict[str, Any]]:
+    """Check ``raw`` (parsed TOML) against :data:`SCHEMA`; return sections with defaults filled."""
+    out: dict[str, dict[str, Any]] = {}
+    for sec, val in raw.items():
+        if sec not in SCHEMA:
+            raise InputError(f"unknown section [{sec}]; known: {', '.join(SCHEMA)}", path=source)
+        if not isinstance(val, dict):
+            raise InputError(f"'{sec}' must be a [section] table", path=source)
+        for key in val:
+            if key not in SCHEMA[sec]:
+                raise InputError(f"[{sec}] unknown key '{key}'; known: {', '.join(SCHEMA[sec])}",
+                                 path=source)
+    for sec, keys in SCHEMA.items():
+        given = raw.get(sec, {})
+        out[sec] = {}
+        for key, (kind, default) in keys.items():
+            if key in given:
+                v = _check(kind, given[key], f"[{sec}] {key}")
+                choices = _CHOICES.get((sec, key))
+                if choices and v not in choices:
+                    raise InputError(f"[{sec}] {key}: '{v}' is not one of {', '.join(choices)}",
+                                     path=source)
+                out[sec][key] = v
+            else:
+                out[sec][key] = list(default) if isinstance(default, list) else default
+    _semantic_checks(out, source)
+    return out
+
+
+def _semantic_checks(s: dict[str, dict[str, Any]], source: str) -> None:
+    def bad(msg: str):
+        raise InputError(msg, path=source)
+
+    b = s["blend"]
+    if len(b["names"]) != len(b["ratios"]):
+        bad(f"[blend] names has {len(b['names'])} entries but ratios has {len(b['ratios'])}")
+    for r in b["ratios"]:
+        if not 0.0 <= r <= 1.0:
+            bad(f"[blend] ratios: {r} is outside [0, 1]")
+    p = s["planform"]
+    if p["omega_rad_s"] <= 0:
+        bad("[planform] omega_rad_s must be > 0")
+    if p["r_tip_m"] <= p["r_root_m"]:
+        bad("[planform] r_tip_m must be greater than r_root_m")
+    if len(p["chord_r_m"]) != len(p["chord_m"]) or len(p["chord_m"]) < 2:
+        bad("[planform] chord_r_m and chord_m must have the same length (>= 2)")
+    if any(c <= 0 for c in p["chord_m"]):
+        bad("[planform] chord_m values must be > 0")
+    if p["n_stations"] < 2:
+        bad("[planform] n_stations must be >= 2")
+    if p["wings"] < 1:
+        bad("[planform] wings must be >= 1")
+    sc = s["score"]
+    if sc["re_stop"] < sc["re_start"] or sc["re_step"] <= 0:
+        bad("[score] need re_start <= re_stop and re_step > 0")
+    if sum(sc["weights"]) <= 0:
+        bad("[score] weights must sum to a positive number")
+    sim = s["simulate"]
+    for a in sim["aero"]:
+        if a not in ("paper", "bemt"):
+            bad(f"[simulate] aero: '{a}' is not one of paper, bemt")
+    if sim["duration_s"] <= 0 or sim["dt_s"] <= 0:
+        bad("[simulate] duration_s and dt_s must be > 0")
+    if not s["candidates"]["foils"]:
+        bad("[candidates] foils is empty")
+
+
+def load_design(path: str | Path | None) -> DesignConfig:
+    """Read and validate a design file; ``None`` gives the bundled paper design."""
+    if path is None:
+        from airfoil_tool.paths import designs_dir
+
+        path = designs_dir() / "paper.toml"
+    p = Path(path)
+    if not p.is_file():
+        raise InputError("no such design file", path=p)
+    try:
+        raw = tomllib.loads(p.read_text(encoding="utf-8"))
+    except UnicodeDecodeError:
+        raise InputError("is not UTF-8 text", path=p) from None
+    except tomllib.TOMLDecodeError as e:
+        raise InputError(f"is not valid TOML ({e})", path=p) from None
+    return DesignConfig(validate(raw, str(p)), source=str(p), base_dir=p.parent)
