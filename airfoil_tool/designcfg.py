@@ -56,7 +56,7 @@ SCHEMA: dict[str, dict[str, tuple[Any, Any]]] = {
         "re_max": (_NUM, 100e3),
         "alpha_min_deg": (_NUM, 0.0),
         "alpha_max_deg": (_NUM, 15.0),
-        "min_cl": (_NUM, 0.0),
+        "min_cl": (_NUM, 0.5),
         "keep": (_INT, 5),
         "always_keep": (("list", _STR), ["franky", "franky-2"]),
     },
