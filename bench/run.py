@@ -1,0 +1,102 @@
+#!/usr/bin/env python3
+"""One table of every performance figure the issues name, each the median of several runs.
+
+Every figure is a whole process (``python -m airfoil_tool ...``), timed by wall clock, with its
+peak resident memory read from the child's own rusage (``os.wait4``). Run on demand:
+
+    python bench/run.py            # all
+    python bench/run.py --quick    # fewer repeats, skips the slow ones (polars with 2 workers, design)
+
+Goals (from the issues): CLI start-up < 0.3 s; scoring 12 Re x 10 foils < 1 s; planform + STL for 30
+stations < 1 s; simulation >= 12 simulated s per wall s (30 s in < 2.5 s); whole design < 60 s.
+Figures are printed, never asserted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+COORD = REPO / "data" / "coordinates"
+
+
+def run_once(args: list[str], cwd: Path) -> tuple[float, float, int]:
+    """Run ``python -m airfoil_tool *args``; return (wall s, peak RSS MiB, exit status)."""
+    env = dict(os.environ, PYTHONPATH=str(REPO))
+    t0 = time.perf_counter()
+    p = subprocess.Popen([sys.executable, "-m", "airfoil_tool", *args], cwd=cwd, env=env,
+                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    _, status, ru = os.wait4(p.pid, 0)
+    wall = time.perf_counter() - t0
+    p.returncode = os.waitstatus_to_exitcode(status)
+    err = p.stderr.read().decode(errors="replace") if p.stderr else ""
+    if p.returncode not in (0, 1):
+        print(f"  ! {' '.join(args)} exited {p.returncode}: {err.strip().splitlines()[-1:]}", file=sys.stderr)
+    return wall, ru.ru_maxrss / 1024.0, p.returncode
+
+
+def bench(name: str, args_fn, repeats: int, per: float = 1.0, unit: str = "s", invert: float | None = None):
+    walls, mems = [], []
+    for i in range(repeats):
+        with tempfile.TemporaryDirectory() as td:
+            w, m, rc = run_once(args_fn(Path(td)), Path(td))
+            walls.append(w)
+            mems.append(m)
+    med = statistics.median(walls)
+    value = (invert / med) if invert else med / per
+    return {"name": name, "value": value, "unit": unit, "median_wall_s": med, "runs": repeats,
+            "peak_mib": max(mems)}
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help="fewer repeats; skip the slowest figures")
+    a = ap.parse_args()
+    n = 3 if a.quick else 5
+    s1223, sd7037 = str(COORD / "s1223.dat"), str(COORD / "sd7037.dat")
+    rows = [
+        bench("CLI start-up (airfoil --help)", lambda d: ["--help"], n + 2),
+        bench("blend franky (whole process)",
+              lambda d: ["blend", s1223, sd7037, "--ratio", "0.26", "--name", "franky", "-o", str(d / "f.dat")], n),
+        bench("polar, 1 worker (s per polar, 49 alphas)",
+              lambda d: ["polar", sd7037, "--re", "60000", "--alpha", "-4:20:0.5", "--workers", "1", "-o", str(d)],
+              max(2, n - 2)),
+    ]
+    if not a.quick:
+        rows.append(bench("polar, 2 workers (s per polar, 4 polars)",
+                          lambda d: ["polar", sd7037, "--re", "40000,60000,80000,100000", "--alpha", "-4:20:0.5",
+                                     "--workers", "2", "-o", str(d)], 3, per=4.0))
+    rows += [
+        bench("score 12 Re x 10 foils (bundled polars)",
+              lambda d: ["score", "--re", "20000,30000,40000,50000,60000,70000,80000,90000,100000,130000,160000,200000",
+                         "--json"], n),
+        bench("planform + STL, 30 stations",
+              lambda d: ["planform", "--omega", "9.27", "--n-stations", "30", "--export", "stl", "--export", "csv",
+                         "--out", str(d / "wing")], n),
+        bench("simulate paper-sim 30 s, bemt (sim s per wall s)",
+              lambda d: ["simulate", "--vehicle", "paper-sim", "--duration", "30", "--json"], 3, unit="x",
+              invert=30.0),
+        bench("simulate paper-sim 30 s, paper aero (sim s per wall s)",
+              lambda d: ["simulate", "--vehicle", "paper-sim", "--aero", "paper", "--duration", "30", "--json"], 3,
+              unit="x", invert=30.0),
+    ]
+    if not a.quick:
+        rows.append(bench("airfoil design (bundled data, all polars present)",
+                          lambda d: ["design", "--out", str(d / "design")], 3))
+    w = max(len(r["name"]) for r in rows)
+    print(f"{'figure':<{w}}  {'value':>10}  {'unit':<4}  {'median wall s':>13}  {'runs':>4}  {'peak MiB':>8}")
+    print(f"{'-' * w}  {'-' * 10}  {'-' * 4}  {'-' * 13}  {'-' * 4}  {'-' * 8}")
+    for r in rows:
+        print(f"{r['name']:<{w}}  {r['value']:>10.3f}  {r['unit']:<4}  {r['median_wall_s']:>13.3f}  "
+              f"{r['runs']:>4}  {r['peak_mib']:>8.1f}")
+
+
+if __name__ == "__main__":
+    main()
