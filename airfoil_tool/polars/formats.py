@@ -1,0 +1,483 @@
+"""Polar file readers and the XFLR5 writer.
+
+Readers are chosen by file CONTENT (never by name):
+
+* ``Calculated polar for:`` files — XFLR5 ``.txt`` and ``.csv`` exports (first line
+  ``xflr5 v6.xx``) and XFOIL ``PACC`` save files (``XFOIL Version 6.9x``). The preamble gives
+  the foil name, polar type line (``1 1 Reynolds number fixed ...``), ``xtrf``, and
+  ``Mach = 0.000  Re = 0.060 e 6  Ncrit = 9.000 [9.000]``. The column header names columns
+  (``Top Xtr`` with a space in XFLR5, ``Top_Xtr`` in XFOIL). Row layouts handled:
+
+  - as many numbers as names: positional;
+  - more numbers than names (XFLR5 v6.61: 12 numbers under 10 names, i.e. alpha CL CD CDp Cm
+    TopXtr BotXtr Cpmin Chinge, two unnamed, XCp): all names but the last positional, the
+    last name (XCp) takes the last number;
+  - two numbers fewer than the widest row when the exporter dropped the Xtr columns;
+  - an ``Re`` column after alpha = XFLR5 Type 4 (alpha fixed, Re swept), although the
+    preamble still says "Reynolds number fixed";
+  - a header and no rows: a Polar with empty data.
+
+* airfoiltools.com CSV: a ``key,value`` block (``Airfoil``, ``Reynolds number``, ``Ncrit``,
+  ``Mach``) then ``Alpha,Cl,Cd,Cdp,Cm,Top_Xtr,Bot_Xtr``.
+
+Every malformed file raises :class:`~airfoil_tool.errors.InputError` naming file and line.
+
+Writer: :func:`write_xflr5` writes the XFLR5 v6.61 ``.txt`` layout (12 numbers per row);
+:func:`xflr5_filename` gives ``<foil>_T1_Re0.060_M0.00_N9.0.txt``.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re as _re
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from airfoil_tool.errors import InputError, warn
+from airfoil_tool.fileio import atomic_path
+from airfoil_tool.polars.model import COLUMNS, Polar, PolarSet
+
+# header name (lowercased, spaces/underscores removed) -> data column
+_NAME_MAP = {
+    "alpha": "alpha_deg", "alfa": "alpha_deg",
+    "cl": "cl", "cd": "cd", "cdp": "cdp", "cm": "cm",
+    "topxtr": "xtr_top", "botxtr": "xtr_bot",
+    "cpmin": "cpmin", "chinge": "chinge", "xcp": "xcp",
+    "re": "re",
+    "topitr": "top_itr", "botitr": "bot_itr", "xcpmin": "xcpmin",
+}
+_XTR = ("xtr_top", "xtr_bot")
+
+_NUM = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eEdD][-+]?\d+)?"
+_RE_RE = _re.compile(r"\bRe\s*=\s*(" + _NUM + r")(?:\s*e\s*([-+]?\d+))?", _re.I)
+_RE_MACH = _re.compile(r"\bMach\s*=\s*(" + _NUM + ")", _re.I)
+_RE_NCRIT = _re.compile(r"\bNcrit\s*=\s*(" + _NUM + r")(?:\s+(" + _NUM + r"))?", _re.I)
+_RE_XTRF = _re.compile(r"xtrf\s*=\s*(" + _NUM + r")\s*\(top\)\s*(" + _NUM + r")\s*\(bottom\)", _re.I)
+_RE_TYPE = _re.compile(r"^\s*([1-3])\s+([1-3])\s+Reynolds", _re.I)
+_RE_VERSION = _re.compile(r"(xflr5\s+v[\d.]+)|XFOIL\s+Version\s+([\d.]+)", _re.I)
+_RE_PANELS = _re.compile(r"\b(\d+)\s+panels?\b", _re.I)
+
+
+def _f(text: str) -> float:
+    return float(text.replace("d", "e").replace("D", "E"))
+
+
+def _read_text(path: Path) -> list[str]:
+    try:
+        raw = path.read_bytes()
+    except IsADirectoryError:
+        raise InputError("is a folder, not a polar file", path=path) from None
+    except OSError as e:
+        raise InputError(f"cannot read: {e.strerror or e}", path=path) from None
+    if b"\x00" in raw[:4096]:
+        raise InputError("binary file, not a polar", path=path, line=1)
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError:
+        text = raw.decode("latin-1")
+    if not text.strip():
+        raise InputError("empty file, not a polar", path=path, line=1)
+    return text.splitlines()
+
+
+def read_polar(path: str | os.PathLike) -> Polar:
+    """Read one polar file of any supported layout, detected by content.
+
+    Returns a :class:`Polar` (``source`` = the path). Raises :class:`InputError` with file
+    and line on garbage, empty or truncated files.
+    """
+    p = Path(path)
+    lines = _read_text(p)
+    head = lines[:40]
+    if any("calculated polar for" in ln.lower() for ln in head):
+        return _read_calculated(p, lines)
+    if any(_re.match(r"\s*alpha\s*,\s*cl\s*,\s*cd\b", ln, _re.I) for ln in lines[:60]):
+        return _read_airfoiltools(p, lines)
+    first = next((i for i, ln in enumerate(lines) if ln.strip()), 0)
+    raise InputError("not a polar file: no 'Calculated polar for:' line (XFLR5/XFOIL) and no "
+                     "'Alpha,Cl,Cd,...' header (airfoiltools.com CSV)", path=p, line=first + 1)
+
+
+# ---------------------------------------------------------------------------------------
+# XFLR5 .txt / .csv and XFOIL PACC
+
+def _split_header(line: str, csv: bool) -> list[str]:
+    if csv:
+        names = [t.strip() for t in line.split(",")]
+        while names and not names[-1]:
+            names.pop()
+    else:
+        joined = _re.sub(r"\b(Top|Bot)\s+(Xtr|Itr)\b", r"\1_\2", line.strip(), flags=_re.I)
+        names = joined.split()
+    return names
+
+
+def _map_names(names: list[str], n: int) -> list[tuple[int, str]]:
+    """(number index, column) pairs for a row of ``n`` numbers under ``names``."""
+    if n == len(names):
+        return list(enumerate(names))
+    if n > len(names):
+        return list(enumerate(names[:-1])) + [(n - 1, names[-1])]
+    raise ValueError
+
+
+def _read_calculated(path: Path, lines: list[str]) -> Polar:
+    foil = None
+    version = ""
+    re_val = mach = None
+    ncrit = 9.0
+    rtype = 1
+    xtrf = (1.0, 1.0)
+    panels = None
+    header_i = None
+    meta_line = None
+    for i, ln in enumerate(lines):
+        low = ln.lower()
+        m = _RE_VERSION.search(ln)
+        if m and not version and header_i is None:
+            version = m.group(1) if m.group(1) else f"XFOIL {m.group(2)}"
+        if "calculated polar for" in low and foil is None:
+            foil = ln.split(":", 1)[1].strip() if ":" in ln else ""
+            if not foil:
+                raise InputError("empty foil name after 'Calculated polar for:'",
+                                 path=path, line=i + 1)
+            continue
+        mt = _RE_TYPE.match(ln)
+        if mt:
+            rtype = int(mt.group(1))
+            continue
+        mx = _RE_XTRF.search(ln)
+        if mx:
+            xtrf = (float(mx.group(1)), float(mx.group(2)))
+            continue
+        if _RE_MACH.search(ln) or (_RE_RE.search(ln) and "=" in ln):
+            meta_line = i + 1
+            mm = _RE_MACH.search(ln)
+            if mm:
+                mach = _f(mm.group(1))
+            mr = _RE_RE.search(ln)
+            if mr:
+                mant = _f(mr.group(1))
+                re_val = float(f"{mr.group(1)}e{mr.group(2)}") if mr.group(2) else mant
+            mn = _RE_NCRIT.search(ln)
+            if mn:
+                ncrit = _f(mn.group(1))
+                if mn.group(2) and abs(_f(mn.group(2)) - ncrit) > 1e-9:
+                    warn(f"{path}:{i + 1}: top and bottom Ncrit differ "
+                         f"({mn.group(1)}, {mn.group(2)}); using the top value")
+            continue
+        mp = _RE_PANELS.search(ln)
+        if mp and header_i is None and panels is None:
+            panels = int(mp.group(1))
+        if _re.match(r"\s*alpha\b", ln, _re.I):
+            header_i = i
+            break
+    if foil is None:  # pragma: no cover - guarded by the caller
+        raise InputError("no 'Calculated polar for:' line", path=path, line=1)
+    if header_i is None:
+        raise InputError("no column header line ('alpha CL CD ...') after the preamble; "
+                         "file truncated?", path=path, line=len(lines))
+    if re_val is None:
+        raise InputError("no 'Re = ...' value in the preamble", path=path,
+                         line=meta_line or header_i + 1)
+    csv = "," in lines[header_i]
+    raw_names = _split_header(lines[header_i], csv)
+    names = []
+    for j, nm in enumerate(raw_names):
+        key = _re.sub(r"[\s_]+", "", nm).lower()
+        col = _NAME_MAP.get(key)
+        if col is None:
+            col = f"col_{key or j}"
+        names.append(col)
+    for need in ("alpha_deg", "cl", "cd"):
+        if need not in names:
+            raise InputError(f"column header lacks '{need.split('_')[0]}'", path=path,
+                             line=header_i + 1)
+    # rows
+    rows: list[tuple[int, list[float]]] = []
+    for i in range(header_i + 1, len(lines)):
+        s = lines[i].strip()
+        if not s or set(s) <= set("- ,"):
+            continue
+        if csv:
+            toks = [t.strip() for t in s.split(",")]
+            while toks and toks[-1] == "":
+                toks.pop()
+        else:
+            toks = s.split()
+        try:
+            vals = [_f(t.strip()) for t in toks]
+        except ValueError:
+            bad = next(t for t in toks if not _is_num(t.strip()))
+            raise InputError(f"'{bad.strip()}' is not a number in a data row", path=path,
+                             line=i + 1) from None
+        rows.append((i + 1, vals))
+    data = _rows_to_frame(path, names, rows, header_i + 1)
+    ptype = 4 if "re" in data.columns else rtype
+    pol = Polar(foil=foil, re=re_val, data=data, mach=mach if mach is not None else 0.0,
+                ncrit=ncrit, polar_type=ptype, source=str(path), panels=panels,
+                xtr_forced=xtrf)
+    return pol
+
+
+def _is_num(t: str) -> bool:
+    try:
+        _f(t)
+        return True
+    except ValueError:
+        return False
+
+
+def _rows_to_frame(path: Path, names: list[str], rows: list[tuple[int, list[float]]],
+                   header_line: int) -> pd.DataFrame:
+    cols = {c: [] for c in names}
+    if not rows:
+        return pd.DataFrame({c: pd.Series(dtype=float) for c in names})
+    widest = max(len(v) for _, v in rows)
+    has_xtr = all(x in names for x in _XTR)
+    no_xtr = [c for c in names if c not in _XTR]
+    full = short = None
+    try:
+        if widest >= len(names):
+            full = _map_names(names, widest)
+            if has_xtr:
+                short = _map_names(no_xtr, widest - 2)
+        elif has_xtr and widest >= len(no_xtr):
+            full = _map_names(no_xtr, widest)
+    except ValueError:
+        full = None
+    if full is None:
+        ln = next(ln for ln, v in rows if len(v) == widest)
+        raise InputError(f"rows hold {widest} numbers but the header names {len(names)} "
+                         f"columns (line {header_line})", path=path, line=ln)
+    for ln, v in rows:
+        if len(v) == widest:
+            mp = full
+        elif short is not None and len(v) == widest - 2:
+            mp = short
+        else:
+            raise InputError(f"row holds {len(v)} numbers, expected {widest}"
+                             + (f" (or {widest - 2} without the Xtr columns)" if short else "")
+                             + "; file truncated or garbled?", path=path, line=ln)
+        got = dict((c, v[k]) for k, c in mp)
+        for c in names:
+            cols[c].append(got.get(c, np.nan))
+    return pd.DataFrame(cols)
+
+
+# ---------------------------------------------------------------------------------------
+# airfoiltools.com CSV
+
+def _read_airfoiltools(path: Path, lines: list[str]) -> Polar:
+    meta: dict[str, tuple[str, int]] = {}
+    header_i = None
+    for i, ln in enumerate(lines):
+        if _re.match(r"\s*alpha\s*,\s*cl\s*,\s*cd\b", ln, _re.I):
+            header_i = i
+            break
+        if "," in ln:
+            k, v = ln.split(",", 1)
+            if k.strip():
+                meta[k.strip().lower()] = (v.strip().strip('"'), i + 1)
+    assert header_i is not None
+    foil = meta.get("airfoil", ("", 0))[0] or meta.get("name", ("", 0))[0]
+    if not foil:
+        raise InputError("airfoiltools CSV without an 'Airfoil,...' line", path=path,
+                         line=header_i + 1)
+
+    def num(key: str, default=None):
+        if key not in meta:
+            if default is None:
+                raise InputError(f"airfoiltools CSV without a '{key},...' line", path=path,
+                                 line=header_i + 1)
+            return default
+        v, ln = meta[key]
+        try:
+            return _f(v)
+        except ValueError:
+            raise InputError(f"'{v}' is not a number for '{key}'", path=path, line=ln) from None
+
+    re_val = num("reynolds number")
+    ncrit = num("ncrit", 9.0)
+    mach = num("mach", 0.0)
+    raw = [t.strip() for t in lines[header_i].split(",")]
+    while raw and not raw[-1]:
+        raw.pop()
+    names = [_NAME_MAP.get(_re.sub(r"[\s_]+", "", t).lower(), f"col_{t.lower()}") for t in raw]
+    rows = []
+    for i in range(header_i + 1, len(lines)):
+        s = lines[i].strip()
+        if not s or set(s) <= set(", "):
+            continue
+        toks = [t.strip() for t in s.split(",")]
+        while toks and toks[-1] == "":
+            toks.pop()
+        try:
+            vals = [_f(t) for t in toks]
+        except ValueError:
+            bad = next(t for t in toks if not _is_num(t))
+            raise InputError(f"'{bad}' is not a number in a data row", path=path,
+                             line=i + 1) from None
+        if len(vals) != len(names):
+            raise InputError(f"row holds {len(vals)} numbers, the header names {len(names)}; "
+                             "file truncated or garbled?", path=path, line=i + 1)
+        rows.append((i + 1, vals))
+    data = _rows_to_frame(path, names, rows, header_i + 1)
+    return Polar(foil=foil, re=re_val, data=data, mach=mach, ncrit=ncrit, polar_type=1,
+                 source=str(path))
+
+
+# ---------------------------------------------------------------------------------------
+# folder loader
+
+_SKIP_SUFFIXES = {".md", ".rst", ".png", ".jpg", ".jpeg", ".svg", ".pdf", ".json", ".toml",
+                  ".py", ".pyc", ".html", ".gz", ".zip"}
+
+
+def _candidate_files(root: Path) -> list[Path]:
+    out = []
+    for dirpath, dirnames, filenames in os.walk(root):
+        dirnames[:] = sorted(d for d in dirnames if not d.startswith("."))
+        for fn in sorted(filenames):
+            if fn.startswith(".") or Path(fn).suffix.lower() in _SKIP_SUFFIXES:
+                continue
+            out.append(Path(dirpath) / fn)
+    return out
+
+
+def load_polars(*paths: str | os.PathLike) -> tuple[PolarSet, list[tuple[str, str]]]:
+    """Read every polar in the given files and folders (recursively).
+
+    Returns ``(PolarSet, failures)`` where failures is a list of ``(file, reason)`` for files
+    that could not be read, and for empty polars (header but no rows: reason starts with
+    ``"empty polar"``). Empty polars are not put in the set. Hidden files and obvious
+    non-polar files (.md, .png, .json, ...) inside folders are skipped. A path that does not
+    exist raises InputError.
+    """
+    files: list[Path] = []
+    for p in paths:
+        p = Path(p)
+        if p.is_dir():
+            files.extend(_candidate_files(p))
+        elif p.exists():
+            files.append(p)
+        else:
+            raise InputError("no such file or folder", path=p)
+    polars: list[Polar] = []
+    failures: list[tuple[str, str]] = []
+    for f in files:
+        try:
+            pol = read_polar(f)
+        except InputError as e:
+            failures.append((str(f), e.message if e.line is None else f"line {e.line}: {e.message}"))
+            continue
+        if pol.empty:
+            failures.append((str(f), "empty polar: header but no data rows"))
+            continue
+        polars.append(pol)
+    return PolarSet(polars), failures
+
+
+# ---------------------------------------------------------------------------------------
+# XFLR5 writer
+
+_TYPE_LINES = {
+    1: " 1 1 Reynolds number fixed          Mach number fixed         ",
+    2: " 2 2 Reynolds number ~ 1/sqrt(CL)   Mach number ~ 1/sqrt(CL)  ",
+    3: " 3 3 Reynolds number ~ 1/CL         Mach number ~ 1/CL        ",
+    4: " 1 1 Reynolds number fixed          Mach number fixed         ",
+}
+_HEAD = "  alpha     CL        CD       CDp       Cm    Top Xtr Bot Xtr   Cpmin    Chinge    XCp    "
+_HEAD4 = ("  alpha     Re      CL        CD       CDp       Cm    Top Xtr Bot Xtr   Cpmin    "
+          "Chinge     XCp    ")
+_DASH = " ------- -------- --------- --------- -------- ------- ------- -------- --------- ---------"
+_DASH4 = (" ------- -------- -------- --------- --------- -------- ------- ------- -------- "
+          "--------- ---------")
+#: printed decimals per column (the precision of the round trip)
+DECIMALS = {"alpha_deg": 3, "re": 0, "cl": 4, "cd": 5, "cdp": 5, "cm": 4, "xtr_top": 4,
+            "xtr_bot": 4, "cpmin": 4, "chinge": 4, "xcp": 4}
+_WIDTH = {"alpha_deg": 7, "re": 7, "cl": 7, "cd": 8, "cdp": 8, "cm": 7, "xtr_top": 6,
+          "xtr_bot": 6, "cpmin": 7, "chinge": 7, "xcp": 7}
+
+
+def _fmt(v: float, col: str) -> str:
+    w, d = _WIDTH[col], DECIMALS[col]
+    if not math.isfinite(v):
+        return f"{'nan':>{w}}"
+    return f"{v:{w}.{d}f}"
+
+
+def _re_millions(re: float) -> str:
+    """Re in millions as XFLR5 prints it (3 decimals), with more decimals only when needed
+    so that the value reads back exactly."""
+    for d in (3, 4, 5, 6, 7, 8, 9):
+        s = f"{re / 1e6:.{d}f}"
+        if float(s + "e6") == re or d == 9:
+            return f"{s:>9}"
+    return f"{re / 1e6:9.3f}"  # pragma: no cover
+
+
+def format_xflr5(polar: Polar, version: str = "v6.61") -> str:
+    """The text of ``polar`` in the XFLR5 v6.61 ``.txt`` export layout.
+
+    Rows: alpha CL CD CDp Cm TopXtr BotXtr Cpmin Chinge 0 0 XCp (12 numbers under 10 names,
+    exactly like v6.61; Type 4 adds Re after alpha). NaN is written as ``nan``; missing
+    chinge / xcp are written as 0. Re is printed in millions with 3 decimals (more when
+    needed to be exact).
+    """
+    t = polar.polar_type if polar.polar_type in _TYPE_LINES else 1
+    out = [f"xflr5 {version}", "", f" Calculated polar for: {polar.foil}", "", _TYPE_LINES[t], "",
+           f" xtrf = {polar.xtr_forced[0]:7.3f} (top)      {polar.xtr_forced[1]:7.3f} (bottom)",
+           f" Mach = {polar.mach:7.3f}     Re = {_re_millions(polar.re)} e 6     "
+           f"Ncrit = {polar.ncrit:7.3f}", "",
+           _HEAD4 if t == 4 else _HEAD, _DASH4 if t == 4 else _DASH]
+    d = polar.data
+    n = len(d)
+
+    def col(c):
+        return d[c].to_numpy(dtype=float) if c in d.columns else np.zeros(n)
+
+    arr = {c: col(c) for c in DECIMALS}
+    for i in range(n):
+        s = " " + _fmt(arr["alpha_deg"][i], "alpha_deg")
+        if t == 4:
+            s += "  " + _fmt(arr["re"][i], "re")
+        for c in ("cl", "cd", "cdp", "cm", "xtr_top", "xtr_bot", "cpmin", "chinge"):
+            s += "  " + _fmt(arr[c][i], c)
+        s += "  " + _fmt(0.0, "chinge") + "  " + _fmt(0.0, "chinge")
+        s += "  " + _fmt(arr["xcp"][i], "xcp")
+        out.append(s)
+    return "\n".join(out) + "\n\n\n"
+
+
+_BAD_CHARS = _re.compile(r'[/\\:*?"<>|\x00-\x1f]')
+
+
+def xflr5_filename(polar: Polar) -> str:
+    """XFLR5's file name: ``<foil>_T1_Re0.060_M0.00_N9.0.txt`` (Type 4:
+    ``<foil>_T4_Al 6.50_M0.00_N9.0.txt``). Re in millions with 3 decimals, more when needed
+    to tell e.g. 15500 from 16000; characters illegal in file names become ``_``."""
+    foil = _BAD_CHARS.sub("_", polar.foil.strip()) or "foil"
+    t = polar.polar_type
+    if t == 4:
+        a = polar.alpha_deg_fixed if polar.alpha_deg_fixed is not None else 0.0
+        mid = f"Al {a:.2f}"
+    else:
+        mid = f"Re{_re_millions(polar.re).strip()}"
+    return f"{foil}_T{t}_{mid}_M{polar.mach:.2f}_N{polar.ncrit:.1f}.txt"
+
+
+def write_xflr5(polar: Polar, path: str | os.PathLike, force: bool = False) -> Path:
+    """Write ``polar`` as an XFLR5 v6.61 ``.txt`` export. If ``path`` is an existing folder
+    the file is ``path / xflr5_filename(polar)``. Atomic; refuses to overwrite unless
+    ``force``. Returns the written path."""
+    p = Path(path)
+    if p.is_dir():
+        p = p / xflr5_filename(polar)
+    text = format_xflr5(polar)
+    with atomic_path(p, force) as tmp:
+        tmp.write_text(text, encoding="utf-8")
+    return p

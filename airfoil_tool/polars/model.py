@@ -1,0 +1,407 @@
+"""Polar data model: one :class:`Polar` per (foil, Re, Mach, Ncrit, transition) and a
+:class:`PolarSet` that interpolates over many foils and Reynolds numbers.
+
+Interpolation rule (issue 3 item 1, XFLR5's rule):
+
+* inside one polar: linear in angle of attack ``alpha_deg`` between neighbouring converged
+  points; no extrapolation (NaN outside the converged alpha range);
+* across a gap of missing alpha (non-converged points) wider than 1.5 x the polar's alpha
+  step (the median spacing of its points) the answer is NaN instead of a bridge;
+* in Reynolds number: linear between the two polars that bracket ``re``,
+  ``y = (1 - w) y_lo + w y_hi`` with ``w = (re - Re_lo) / (Re_hi - Re_lo)``;
+* outside the Re range: clamped to the nearest polar, with one :func:`~airfoil_tool.errors.warn`
+  per foil and side (below / above) per PolarSet, naming foil and Re.
+
+Units: ``alpha_deg`` in degrees (as in every polar file), ``re`` dimensionless, all
+coefficients dimensionless.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+from typing import Callable, Iterable, Sequence
+
+import numpy as np
+import pandas as pd
+
+from airfoil_tool.errors import InputError, warn
+from airfoil_tool.ids import foil_key, resolve_foil
+
+COLUMNS = ["alpha_deg", "cl", "cd", "cdp", "cm", "xtr_top", "xtr_bot", "cpmin"]
+#: extra columns kept when a source has them (written back by the XFLR5 writer)
+EXTRA_COLUMNS = ["chinge", "xcp"]
+#: derived columns accepted by :meth:`PolarSet.at` / :meth:`PolarSet.lookup`
+DERIVED_COLUMNS = ["cl_cd"]
+
+GAP_FACTOR = 1.5
+
+
+def _normalize_data(data: pd.DataFrame | dict | None, polar_type: int) -> pd.DataFrame:
+    """Return a float DataFrame with every COLUMNS entry (NaN where absent), sorted by alpha
+    (by alpha then re for type 4), without NaN alpha and without duplicate alpha (first kept)."""
+    df = pd.DataFrame(data if data is not None else {})
+    df = df.copy()
+    for c in COLUMNS:
+        if c not in df.columns:
+            df[c] = np.nan
+    keep = list(COLUMNS)
+    if polar_type == 4 or "re" in df.columns:
+        if "re" not in df.columns:
+            df["re"] = np.nan
+        keep.append("re")
+    keep += [c for c in EXTRA_COLUMNS if c in df.columns]
+    df = df[keep].apply(pd.to_numeric, errors="coerce").astype(float)
+    df = df[np.isfinite(df["alpha_deg"].to_numpy())]
+    if "re" in keep and polar_type == 4:
+        df = df.sort_values(["re", "alpha_deg"], kind="mergesort")
+        df = df.drop_duplicates(subset=["re", "alpha_deg"], keep="first")
+    else:
+        df = df.sort_values("alpha_deg", kind="mergesort")
+        df = df.drop_duplicates(subset=["alpha_deg"], keep="first")
+    return df.reset_index(drop=True)
+
+
+@dataclass(frozen=True, eq=False)
+class Polar:
+    """One polar: aerodynamic coefficients vs angle of attack for one foil and flow setting.
+
+    ``data`` columns: ``alpha_deg`` [deg], ``cl``, ``cd``, ``cdp``, ``cm``, ``xtr_top``,
+    ``xtr_bot`` [x/c], ``cpmin`` (NaN where the source has none), sorted by ``alpha_deg``,
+    converged points only. Type-4 polars (alpha fixed, Re swept) carry an extra ``re``
+    column and are sorted by it. Sources that have them keep ``chinge`` and ``xcp`` too.
+    """
+
+    foil: str
+    re: float
+    data: pd.DataFrame
+    mach: float = 0.0
+    ncrit: float = 9.0
+    polar_type: int = 1
+    source: str = ""
+    panels: int | None = None
+    alpha_deg_fixed: float | None = None
+    n_failed: int = 0
+    xtr_forced: tuple[float, float] = (1.0, 1.0)   # forced transition x/c (top, bottom)
+
+    def __post_init__(self):
+        object.__setattr__(self, "foil", str(self.foil).strip())
+        object.__setattr__(self, "re", float(self.re))
+        object.__setattr__(self, "polar_type", int(self.polar_type))
+        object.__setattr__(self, "data", _normalize_data(self.data, self.polar_type))
+        if self.polar_type == 4 and self.alpha_deg_fixed is None and len(self.data):
+            object.__setattr__(self, "alpha_deg_fixed", float(self.data["alpha_deg"].iloc[0]))
+
+    # -- conveniences -------------------------------------------------------------------
+    @property
+    def key(self) -> str:
+        """The foil-id key (:func:`airfoil_tool.ids.foil_key`) of this polar's foil."""
+        return foil_key(self.foil)
+
+    @property
+    def empty(self) -> bool:
+        return len(self.data) == 0
+
+    @property
+    def alpha_step(self) -> float:
+        """Nominal alpha step [deg]: the median spacing of the converged points (NaN if < 2)."""
+        a = self.data["alpha_deg"].to_numpy()
+        if len(a) < 2:
+            return float("nan")
+        return float(np.median(np.diff(a)))
+
+    def values(self, column: str) -> np.ndarray:
+        """One column as a float array; ``cl_cd`` is computed as cl / cd."""
+        if column == "cl_cd":
+            cl = self.data["cl"].to_numpy()
+            cd = self.data["cd"].to_numpy()
+            with np.errstate(divide="ignore", invalid="ignore"):
+                return np.where(cd > 0, cl / cd, np.nan)
+        if column not in self.data.columns:
+            raise InputError(f"unknown polar column '{column}'; known: "
+                             f"{', '.join(list(self.data.columns) + DERIVED_COLUMNS)}")
+        return self.data[column].to_numpy(dtype=float)
+
+    def with_data(self, data: pd.DataFrame, **changes) -> "Polar":
+        """A copy with new data (and any metadata changes)."""
+        return replace(self, data=data, **changes)
+
+    def __repr__(self) -> str:
+        return (f"Polar(foil={self.foil!r}, re={self.re:g}, type={self.polar_type}, "
+                f"ncrit={self.ncrit:g}, mach={self.mach:g}, points={len(self.data)}, "
+                f"source={self.source!r})")
+
+
+# ---------------------------------------------------------------------------------------
+# fast gap-aware interpolation inside one polar
+
+class _Curve:
+    """Precomputed gap-aware linear interpolant of one polar column vs alpha [deg]."""
+
+    __slots__ = ("a", "y", "gap", "amin", "amax")
+
+    def __init__(self, a: np.ndarray, y: np.ndarray):
+        self.a = np.asarray(a, dtype=float)
+        self.y = np.asarray(y, dtype=float)
+        n = len(self.a)
+        if n >= 2:
+            d = np.diff(self.a)
+            step = float(np.median(d))
+            self.gap = d > GAP_FACTOR * step * (1.0 + 1e-9)
+        else:
+            self.gap = np.zeros(0, dtype=bool)
+        self.amin = self.a[0] if n else np.nan
+        self.amax = self.a[-1] if n else np.nan
+
+    def __call__(self, alpha: np.ndarray) -> np.ndarray:
+        a = self.a
+        n = len(a)
+        if n == 0:
+            return np.full(alpha.shape, np.nan)
+        if n == 1:
+            return np.where(alpha == a[0], self.y[0], np.nan)
+        out = np.interp(alpha, a, self.y)
+        bad = (alpha < self.amin) | (alpha > self.amax) | ~np.isfinite(alpha)
+        if self.gap.any():
+            k = np.clip(np.searchsorted(a, alpha, side="right") - 1, 0, n - 2)
+            bad |= self.gap[k] & (alpha > a[k]) & (alpha < a[k + 1])
+        if bad.any():
+            out = np.where(bad, np.nan, out)
+        return out
+
+
+class _FoilGrid:
+    """Per-foil precomputation: the sorted fixed-Re polars and their curves per column."""
+
+    def __init__(self, name: str, polars: list[Polar]):
+        self.name = name
+        self.polars = polars
+        self.re = np.array([p.re for p in polars], dtype=float)
+        self._curves: dict[str, list[_Curve]] = {}
+
+    def curves(self, column: str) -> list[_Curve]:
+        c = self._curves.get(column)
+        if c is None:
+            c = [_Curve(p.data["alpha_deg"].to_numpy(dtype=float), p.values(column))
+                 for p in self.polars]
+            self._curves[column] = c
+        return c
+
+
+class PolarSet:
+    """A set of polars over many foils and Reynolds numbers (see module docstring).
+
+    ``foils`` holds one display name per foil key (the first name seen), sorted.
+    ``polars`` holds every polar given (type 4 and empty ones included); interpolation
+    uses only non-empty type-1/2 polars. When two such polars of one foil share a Re,
+    the one with more points is used and a warning is emitted.
+
+    Clamping warnings are emitted once per foil and side for the lifetime of the set.
+    """
+
+    def __init__(self, polars: Iterable[Polar]):
+        self.polars: list[Polar] = list(polars)
+        names: dict[str, str] = {}
+        for p in self.polars:
+            names.setdefault(p.key, p.foil)
+        self._names = names
+        self.foils: list[str] = sorted(names.values(), key=lambda s: (s.lower(), s))
+        self._grids: dict[str, _FoilGrid] = {}
+        self._warned: set[tuple[str, str]] = set()
+        self._lookups: dict[tuple, Callable] = {}
+
+    def __len__(self) -> int:
+        return len(self.polars)
+
+    def __iter__(self):
+        return iter(self.polars)
+
+    def __repr__(self) -> str:
+        return f"PolarSet({len(self.polars)} polars, foils={self.foils})"
+
+    # -- identification -----------------------------------------------------------------
+    def resolve(self, foil: str, option: str | None = None) -> str:
+        """The display name of ``foil`` by the foil-id rule; InputError listing known foils."""
+        return resolve_foil(foil, self.foils, option=option)
+
+    def _grid(self, foil: str) -> _FoilGrid:
+        key = foil_key(foil)
+        g = self._grids.get(key)
+        if g is not None:
+            return g
+        name = self.resolve(foil)
+        cand = [p for p in self.polars
+                if p.key == key and p.polar_type in (1, 2) and not p.empty]
+        cand.sort(key=lambda p: (p.re, -len(p.data)))
+        chosen: list[Polar] = []
+        for p in cand:
+            if chosen and np.isclose(p.re, chosen[-1].re, rtol=1e-9, atol=0.0):
+                warn(f"foil {name}: two polars at Re {p.re:g}; using the one with "
+                     f"{len(chosen[-1].data)} points ({chosen[-1].source or 'unnamed'}), "
+                     f"ignoring {p.source or 'unnamed'}")
+                continue
+            chosen.append(p)
+        g = _FoilGrid(name, chosen)
+        self._grids[key] = g
+        return g
+
+    def polars_for(self, foil: str) -> list[Polar]:
+        """The non-empty type-1/2 polars of ``foil`` used for interpolation, sorted by Re."""
+        return list(self._grid(foil).polars)
+
+    def _need(self, foil: str) -> _FoilGrid:
+        g = self._grid(foil)
+        if not g.polars:
+            raise InputError(f"foil '{g.name}' has no fixed-Re polar with data")
+        return g
+
+    def re_range(self, foil: str) -> tuple[float, float]:
+        """(lowest, highest) Re of the foil's polars."""
+        g = self._need(foil)
+        return float(g.re[0]), float(g.re[-1])
+
+    def has_cpmin(self, foil: str) -> bool:
+        """True when every polar of the foil used for interpolation has Cp,min values."""
+        g = self._grid(foil)
+        return bool(g.polars) and all(np.isfinite(p.data["cpmin"].to_numpy()).any()
+                                      for p in g.polars)
+
+    # -- Re bracketing ------------------------------------------------------------------
+    def _clamp_warn(self, g: _FoilGrid, side: str, re_value: float) -> None:
+        k = (foil_key(g.name), side)
+        if k in self._warned:
+            return
+        self._warned.add(k)
+        lo, hi = g.re[0], g.re[-1]
+        to = lo if side == "below" else hi
+        warn(f"foil {g.name}: Re {re_value:.0f} is {side} its polar range "
+             f"{lo:.0f}..{hi:.0f}; using the Re {to:.0f} polar")
+
+    def _bracket(self, g: _FoilGrid, re: np.ndarray):
+        """Indices (j0, j1) and weights w with value = (1-w) v[j0] + w v[j1]."""
+        R = g.re
+        n = len(R)
+        re = np.asarray(re, dtype=float)
+        if n == 1:
+            j = np.zeros(re.shape, dtype=int)
+            if np.any(re < R[0]):
+                self._clamp_warn(g, "below", float(np.min(re)))
+            if np.any(re > R[0]):
+                self._clamp_warn(g, "above", float(np.max(re)))
+            return j, j, np.zeros(re.shape)
+        low = re < R[0]
+        high = re > R[-1]
+        if low.any():
+            self._clamp_warn(g, "below", float(np.min(re[low])))
+        if high.any():
+            self._clamp_warn(g, "above", float(np.max(re[high])))
+        rc = np.clip(re, R[0], R[-1])
+        j0 = np.clip(np.searchsorted(R, rc, side="right") - 1, 0, n - 2)
+        j1 = j0 + 1
+        w = (rc - R[j0]) / (R[j1] - R[j0])
+        return j0, j1, w
+
+    # -- point queries ------------------------------------------------------------------
+    def lookup(self, foil: str, column: str | Sequence[str] = "cl") -> Callable:
+        """A fast interpolant ``f(re, alpha_deg) -> ndarray`` (broadcast) for repeated calls.
+
+        ``column`` is one name (f returns one array) or a sequence of names (f returns a
+        tuple of arrays, sharing the bracketing work). Columns: COLUMNS minus alpha_deg,
+        ``cl_cd`` (= cl/cd per point, then interpolated), and ``re``/extras when present.
+        The curves are built once; each call costs one ``np.interp`` per polar and column.
+        """
+        cols = (column,) if isinstance(column, str) else tuple(column)
+        cache_key = (foil_key(foil), cols, isinstance(column, str))
+        f = self._lookups.get(cache_key)
+        if f is not None:
+            return f
+        g = self._need(foil)
+        curves = [g.curves(c) for c in cols]
+        npol = len(g.polars)
+        single = isinstance(column, str)
+
+        def f(re, alpha_deg):
+            re_b, al_b = np.broadcast_arrays(np.asarray(re, dtype=float),
+                                             np.asarray(alpha_deg, dtype=float))
+            shape = re_b.shape
+            re_f = re_b.ravel()
+            al_f = al_b.ravel()
+            j0, j1, w = self._bracket(g, re_f)
+            used = np.unique(np.concatenate([j0, j1])) if re_f.size else np.zeros(0, int)
+            outs = []
+            for cv in curves:
+                V = np.full((npol, al_f.size), np.nan)
+                for j in used:
+                    V[j] = cv[j](al_f)
+                idx = np.arange(al_f.size)
+                v0 = V[j0, idx]
+                v1 = V[j1, idx]
+                val = (1.0 - w) * v0 + w * v1
+                val = np.where(w == 0.0, v0, np.where(w == 1.0, v1, val))
+                outs.append(val.reshape(shape))
+            return outs[0] if single else tuple(outs)
+
+        self._lookups[cache_key] = f
+        return f
+
+    def at(self, foil: str, re, alpha_deg, column: str = "cl"):
+        """Interpolated ``column`` of ``foil`` at Reynolds number ``re`` and ``alpha_deg`` [deg].
+
+        Linear in alpha inside each polar, linear in Re between the bracketing polars, clamped
+        (with a warning) outside the Re range, NaN outside the converged alpha range and
+        across alpha gaps wider than 1.5 steps. ``re`` and ``alpha_deg`` broadcast; returns a
+        float when both are scalars, else an ndarray.
+        """
+        out = self.lookup(foil, column)(re, alpha_deg)
+        if np.ndim(re) == 0 and np.ndim(alpha_deg) == 0:
+            return float(out)
+        return out
+
+    # -- whole-polar queries ------------------------------------------------------------
+    def at_re(self, foil: str, re: float) -> Polar:
+        """A polar of ``foil`` at Reynolds number ``re``.
+
+        Exactly at a polar's Re that polar is returned. Between two polars the alpha grid is
+        the union of both polars' alpha values inside their common range, keeping only points
+        valid (converged, not in a gap) in both; every column is ``(1-w) y_lo + w y_hi``.
+        Outside the Re range the nearest polar is returned (with a warning).
+        """
+        g = self._need(foil)
+        re = float(re)
+        j0, j1, w = self._bracket(g, np.array([re]))
+        j0, j1, w = int(j0[0]), int(j1[0]), float(w[0])
+        if w == 0.0 or j0 == j1:
+            return g.polars[j0]
+        if w == 1.0:
+            return g.polars[j1]
+        p0, p1 = g.polars[j0], g.polars[j1]
+        a0 = p0.data["alpha_deg"].to_numpy()
+        a1 = p1.data["alpha_deg"].to_numpy()
+        lo, hi = max(a0[0], a1[0]), min(a0[-1], a1[-1])
+        grid = np.unique(np.round(np.concatenate([a0, a1]), 9))
+        grid = grid[(grid >= lo) & (grid <= hi)]
+        valid = np.ones(grid.shape, dtype=bool)
+        for cv in (g.curves("cl")[j0], g.curves("cl")[j1]):
+            valid &= np.isfinite(cv(grid))
+        # a point is valid when alpha is supported by both (cl may legitimately be NaN
+        # only if the source lacks it; we use cl as the support indicator)
+        grid = grid[valid]
+        cols = {"alpha_deg": grid}
+        extra = [c for c in EXTRA_COLUMNS if c in p0.data.columns and c in p1.data.columns]
+        for c in COLUMNS[1:] + extra:
+            c0 = g.curves(c)[j0](grid)
+            c1 = g.curves(c)[j1](grid)
+            cols[c] = (1.0 - w) * c0 + w * c1
+        same = lambda a, b: a if a == b else float("nan")  # noqa: E731
+        return Polar(foil=g.name, re=re, data=pd.DataFrame(cols),
+                     mach=same(p0.mach, p1.mach), ncrit=same(p0.ncrit, p1.ncrit),
+                     polar_type=1 if p0.polar_type == p1.polar_type == 1 else p0.polar_type,
+                     source=f"interpolated between Re {p0.re:g} and {p1.re:g}",
+                     panels=p0.panels if p0.panels == p1.panels else None,
+                     xtr_forced=p0.xtr_forced)
+
+    def alpha_range(self, foil: str, re: float) -> tuple[float, float]:
+        """(min, max) converged alpha [deg] of :meth:`at_re`; (nan, nan) if it has no points."""
+        d = self.at_re(foil, re).data["alpha_deg"].to_numpy()
+        if len(d) == 0:
+            return float("nan"), float("nan")
+        return float(d[0]), float(d[-1])
