@@ -1,0 +1,107 @@
+"""Figures of the score stage (paper: "Optimal operating-point performance score as a function of
+Reynolds number" and "Airfoil characteristics comparison").
+
+The format follows the file extension (.png, .svg, .pdf). Files are written atomically and never
+overwrite without ``force``.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _colors(names: Sequence[str]) -> dict:
+    plt = _pyplot()
+    cmap = plt.get_cmap("tab10" if len(names) <= 10 else "tab20")
+    return {n: cmap(i % cmap.N) for i, n in enumerate(sorted(names))}
+
+
+def _save(fig, path, force: bool) -> Path:
+    from airfoil_tool.fileio import atomic_path
+
+    plt = _pyplot()
+    path = Path(path)
+    try:
+        with atomic_path(path, force) as tmp:
+            fig.savefig(tmp, format=path.suffix.lstrip(".").lower() or "png", dpi=150)
+    finally:
+        plt.close(fig)
+    return path
+
+
+def plot_sweep(results, path, force: bool = False, title: str | None = None) -> Path:
+    """J* (top) and alpha* (bottom) against Re for every scored foil; the winner per Re is ringed."""
+    from airfoil_tool.scoring import sweep_table
+
+    plt = _pyplot()
+    t = sweep_table(results)
+    names = list(dict.fromkeys(t["foil"]))
+    col = _colors(names)
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8, 7.5), sharex=True, constrained_layout=True)
+    for n in names:
+        g = t[t["foil"] == n].sort_values("re")
+        ax1.plot(g["re"], g["J"], "o-", ms=4, color=col[n], label=n)
+        ax2.plot(g["re"], g["alpha_deg"], "o-", ms=4, color=col[n], label=n)
+    win = t[t["rank"] == 1]
+    ax1.plot(win["re"], win["J"], "o", ms=11, mfc="none", mec="k", mew=1.2, label="winner")
+    opts = results[0].options
+    ax1.set_ylabel("J* (optimal operating-point score) [-]")
+    ax2.set_ylabel("alpha* [deg]")
+    ax2.set_xlabel("Reynolds number Re [-]")
+    for ax in (ax1, ax2):
+        ax.grid(True, alpha=0.3)
+    ax1.legend(ncol=3, fontsize=8, loc="best")
+    ax1.set_title(title or f"J* vs Re, per-Re normalization ({opts.header()})", fontsize=8)
+    return _save(fig, path, force)
+
+
+def plot_comparison(ps, result, path, force: bool = False) -> Path:
+    """Four panels at one Re: Cl-alpha, Cl/Cd-alpha, Cpmin-alpha and Cl-Cd, alpha* marked (star).
+
+    The curves are the scored points of ``result.points`` (the polars at ``result.re`` inside the
+    alpha window).
+    """
+    plt = _pyplot()
+    pts = result.points
+    best = result.best.set_index("foil")
+    names = list(result.best["foil"])
+    col = _colors(names)
+    fig, axs = plt.subplots(2, 2, figsize=(11, 8.5), constrained_layout=True)
+    (a_cl, a_e), (a_cp, a_pol) = axs
+    for n in names:
+        g = pts[pts["foil"] == n].sort_values("alpha_deg")
+        b = best.loc[n]
+        c = col[n]
+        lab = f"{n} (alpha*={b['alpha_deg']:g}, J*={b['J']:.3f})"
+        a_cl.plot(g["alpha_deg"], g["cl"], "-", color=c, label=lab)
+        a_cl.plot([b["alpha_deg"]], [b["cl"]], "*", ms=12, color=c, mec="k")
+        a_e.plot(g["alpha_deg"], g["cl_cd"], "-", color=c)
+        a_e.plot([b["alpha_deg"]], [b["cl_cd"]], "*", ms=12, color=c, mec="k")
+        if np.isfinite(g["cpmin"]).any():
+            a_cp.plot(g["alpha_deg"], g["cpmin"], "-", color=c)
+            a_cp.plot([b["alpha_deg"]], [b["cpmin"]], "*", ms=12, color=c, mec="k")
+        a_pol.plot(g["cd"], g["cl"], "-", color=c)
+        a_pol.plot([b["cd"]], [b["cl"]], "*", ms=12, color=c, mec="k")
+    a_cl.set(xlabel="alpha [deg]", ylabel="Cl [-]")
+    a_e.set(xlabel="alpha [deg]", ylabel="Cl/Cd [-]")
+    a_cp.set(xlabel="alpha [deg]", ylabel="Cp,min [-]")
+    a_cp.invert_yaxis()
+    a_pol.set(xlabel="Cd [-]", ylabel="Cl [-]")
+    for ax in axs.flat:
+        ax.grid(True, alpha=0.3)
+    a_cl.legend(fontsize=7, loc="best")
+    fig.suptitle(f"Airfoil comparison at Re = {result.re:g} (star = alpha*; {result.options.header()})",
+                 fontsize=9)
+    return _save(fig, path, force)
