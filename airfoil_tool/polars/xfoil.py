@@ -1,0 +1,541 @@
+"""XFOIL backend: run Debian's ``xfoil`` (6.99) as a subprocess and return :class:`Polar` objects.
+
+How one polar is computed (issue 3, item 3, facts a-e measured on Debian xfoil 6.99):
+
+* a. The Debian build aborts at the first OPER solve without an X display while graphics
+  are on, and dies with SIGFPE with graphics off (it traps floating-point exceptions). So
+  XFOIL keeps its graphics on and runs against a virtual X server: :class:`XServer` starts
+  one ``Xvfb -displayfd N -nolisten tcp`` per batch (the server picks a free display number)
+  and every XFOIL child gets ``DISPLAY`` pointing at it. When ``Xvfb`` itself is absent but
+  ``xvfb-run`` is present, each XFOIL is wrapped in ``xvfb-run -a`` instead (slower).
+* b. The polar file has no Cp,min: ``CPMN`` is issued after every ``ALFA`` and the
+  "Minimum Viscous Cp" line is parsed; that is XFLR5's Cpmin column.
+* c. ``ASEQ`` silently stops after 4 non-converged points, so every point is its own
+  ``ALFA``. The sweep runs from the alpha nearest 0 up to the maximum, then ``INIT`` and
+  from that alpha down to the minimum (at low Re the answer depends on sweep direction).
+  A point whose output holds ``VISCAL:  Convergence failed`` is non-converged: it is left
+  out of the polar and counted in :attr:`Polar.n_failed`.
+* d. ``LOAD`` fails for paths over 64 characters and SAVE/PACC prompts swallow commands
+  when files exist; two XFOILs in one folder break each other. So every run gets a fresh
+  temporary directory with short file names (``f.dat``, ``p.txt``), stdin is closed after
+  the script, the process group is killed after ``timeout_s``, and a missing or empty result
+  is a failure (:class:`PolarRun` with ``error`` set; a batch carries on with the others).
+* e. One 33-point polar takes 0.6-5 s: :func:`run_xfoil_batch` runs one XFOIL per worker.
+
+Units: ``re`` is the chord Reynolds number (-), ``alphas_deg`` in degrees, ``timeout_s`` in
+seconds. Coefficients are XFOIL's (chord-normalised).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import re as _re
+import select
+import shutil
+import signal
+import subprocess
+import tempfile
+import time
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable, Iterable, Sequence
+
+import numpy as np
+
+from airfoil_tool.errors import InputError, SolverError
+
+INSTALL_HINT = "sudo apt-get install xfoil xvfb xauth"
+DEFAULT_TIMEOUT_S = 120.0
+#: XFOIL 6.99 array limit on airfoil nodes (IQX in XFOIL.INC, Debian build).
+MAX_RAW_NODES = 360
+
+_CONV_FAIL = "VISCAL:  Convergence failed"
+_CPMIN_INV = _re.compile(r"Minimum Inviscid Cp\s*=\s*(\S+)")
+_CPMIN_VIS = _re.compile(r"Minimum Viscous\s+Cp\s*=\s*(\S+)")
+_VERSION = _re.compile(r"XFOIL\s+Version\s+([0-9.]+)")
+
+
+# --------------------------------------------------------------------------- programs
+
+
+def find_xfoil() -> str:
+    """Path of the ``xfoil`` program, or a one-line :class:`SolverError` saying how to install it."""
+    exe = shutil.which("xfoil")
+    if exe is None:
+        raise SolverError(f"xfoil is not installed (on Debian/Ubuntu: {INSTALL_HINT})")
+    return exe
+
+
+def find_xvfb() -> tuple[str, str]:
+    """``("Xvfb", path)`` or ``("xvfb-run", path)``; SolverError with the install line if neither."""
+    exe = shutil.which("Xvfb")
+    if exe:
+        return "Xvfb", exe
+    exe = shutil.which("xvfb-run")
+    if exe and shutil.which("xauth"):
+        return "xvfb-run", exe
+    raise SolverError("XFOIL needs a virtual X server but Xvfb is not installed "
+                      f"(on Debian/Ubuntu: {INSTALL_HINT})")
+
+
+class XServer:
+    """One virtual X server for a batch of XFOIL runs (context manager).
+
+    ``Xvfb -displayfd`` chooses a free display number itself and writes it to a pipe; the
+    server is killed on exit. With only ``xvfb-run`` available, :attr:`wrapper` is the
+    ``xvfb-run -a`` prefix put in front of every XFOIL command and no server is started.
+    """
+
+    def __init__(self, mode: str | None = None):
+        self.kind, self.exe = find_xvfb() if mode is None else (mode, shutil.which(mode) or mode)
+        self.display: str | None = None
+        self.wrapper: list[str] = []
+        self._proc: subprocess.Popen | None = None
+
+    def __enter__(self) -> "XServer":
+        if self.kind == "xvfb-run":
+            self.wrapper = [self.exe, "-a"]
+            return self
+        r, w = os.pipe()
+        try:
+            self._proc = subprocess.Popen(
+                [self.exe, "-displayfd", str(w), "-nolisten", "tcp", "-screen", "0", "800x600x24"],
+                pass_fds=(w,), stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
+                stderr=subprocess.DEVNULL, start_new_session=True)
+            os.close(w)
+            w = -1
+            buf = b""
+            deadline = time.monotonic() + 15.0
+            while not buf.endswith(b"\n"):
+                left = deadline - time.monotonic()
+                if left <= 0 or not select.select([r], [], [], left)[0]:
+                    break
+                chunk = os.read(r, 64)
+                if not chunk:
+                    break
+                buf += chunk
+        finally:
+            if w >= 0:
+                os.close(w)
+            os.close(r)
+        num = buf.strip().decode(errors="replace")
+        if not num.isdigit():
+            self.close()
+            raise SolverError(f"could not start Xvfb for XFOIL (is it installed? {INSTALL_HINT})")
+        self.display = f":{num}"
+        return self
+
+    def env(self) -> dict[str, str]:
+        e = dict(os.environ)
+        if self.display:
+            e["DISPLAY"] = self.display
+        return e
+
+    def close(self) -> None:
+        p, self._proc = self._proc, None
+        if p is not None and p.poll() is None:
+            try:
+                os.killpg(p.pid, signal.SIGTERM)
+            except ProcessLookupError:  # pragma: no cover
+                pass
+            try:
+                p.wait(5)
+            except subprocess.TimeoutExpired:  # pragma: no cover
+                os.killpg(p.pid, signal.SIGKILL)
+                p.wait()
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+# --------------------------------------------------------------------------- one run
+
+
+@dataclass
+class PolarRun:
+    """Outcome of one XFOIL polar run.
+
+    ``polar`` is None when the run failed as a whole (``error`` then says why: timeout, crash,
+    no result file). ``n_attempted`` counts the distinct requested alphas, ``elapsed_s`` the
+    wall time of the XFOIL process in seconds; ``log`` is XFOIL's console output.
+    """
+
+    foil: str
+    re: float
+    polar: object | None
+    n_attempted: int
+    elapsed_s: float
+    error: str | None = None
+    log: str = field(default="", repr=False)
+    tag: object = None
+
+    @property
+    def n_converged(self) -> int:
+        return 0 if self.polar is None else len(self.polar.data)
+
+
+def sweep_order(alphas_deg: Sequence[float]) -> tuple[list[float], list[float]]:
+    """Split the requested alphas into the two sweeps of fact c.
+
+    Returns ``(up, down)``: ``up`` starts at the alpha nearest 0 and rises to the maximum;
+    ``down`` starts again at that alpha (after ``INIT``) and falls to the minimum. ``down`` is
+    empty when no alpha lies below the pivot.
+    """
+    a = sorted({round(float(x), 6) for x in alphas_deg})
+    if not a:
+        raise InputError("no angle of attack given", option="--alpha")
+    pivot = min(a, key=lambda x: (abs(x), -x))
+    up = [x for x in a if x >= pivot]
+    below = [x for x in a if x < pivot]
+    down = [pivot] + sorted(below, reverse=True) if below else []
+    return up, down
+
+
+def _fmt(x: float) -> str:
+    return f"{x:.6g}"
+
+
+INIT = "INIT"
+
+
+def sweep_plan(alphas_deg: Sequence[float]) -> list:
+    """The command plan of fact c: alphas (floats) up from the pivot, ``INIT``, alphas down."""
+    up, down = sweep_order(alphas_deg)
+    return list(up) + ([INIT] + list(down) if down else [])
+
+
+def build_script(name_file: str, polar_file: str, re: float, plan: Sequence, ncrit: float,
+                 mach: float, panels: int | None, iterations: int) -> str:
+    """The XFOIL command script of one run (graphics stay on; see fact a).
+
+    ``plan`` items are alphas in degrees (each becomes ``ALFA a`` + ``CPMN``) or :data:`INIT`
+    (re-initialise the boundary layers before the next point).
+    """
+    lines = [f"LOAD {name_file}"]
+    if panels is not None:
+        lines += ["PPAR", f"N {int(panels)}", "", "", "PANE"]
+    lines += ["OPER", f"VISC {_fmt(re)}", f"MACH {_fmt(mach)}", "VPAR", f"N {_fmt(ncrit)}", "",
+              f"ITER {int(iterations)}", "PACC", polar_file, ""]
+    for item in plan:
+        if isinstance(item, str):
+            lines.append(item)
+        else:
+            lines += [f"ALFA {_fmt(item)}", "CPMN"]
+    lines += ["PACC", "", "QUIT", ""]
+    return "\n".join(lines)
+
+
+def _split_points(log: str, n_cmds: int) -> list[tuple[bool, float]]:
+    """Per ALFA command: (converged, viscous Cp,min) from XFOIL's console output.
+
+    Each ``CPMN`` prints one "Minimum Inviscid Cp" line (and, once a viscous solution exists,
+    one "Minimum Viscous Cp" line); the text between two such reports belongs to one ALFA.
+    Commands with no report (crash, desync, truncated output) count as non-converged.
+    """
+    out: list[tuple[bool, float]] = []
+    pos = 0
+    for m in _CPMIN_INV.finditer(log):
+        chunk = log[pos:m.start()]
+        tail_end = log.find("\n", m.end())
+        tail_end = len(log) if tail_end < 0 else tail_end
+        nxt = log.find("\n", tail_end + 1)
+        nxt = len(log) if nxt < 0 else nxt
+        mv = _CPMIN_VIS.search(log, tail_end, nxt + 1)
+        cp = float("nan")
+        if mv:
+            try:
+                cp = float(mv.group(1))
+            except ValueError:
+                pass
+        out.append((_CONV_FAIL not in chunk, cp))
+        pos = (mv.end() if mv else m.end())
+        if len(out) == n_cmds:
+            break
+    out += [(False, float("nan"))] * (n_cmds - len(out))
+    return out
+
+
+def parse_pacc(text: str) -> np.ndarray:
+    """Rows of an XFOIL 6.99 PACC save file as an (n, >=7) array (alpha CL CD CDp CM Xtr_t Xtr_b ...)."""
+    rows = []
+    started = False
+    for line in text.splitlines():
+        if not started:
+            started = line.strip().startswith("------")
+            continue
+        parts = line.split()
+        if len(parts) < 7:
+            continue
+        try:
+            rows.append([float(p) for p in parts[:7]])
+        except ValueError:
+            continue
+    return np.array(rows, dtype=float).reshape(-1, 7)
+
+
+def _xfoil_version(log: str) -> str:
+    m = _VERSION.search(log)
+    return f"xfoil {m.group(1)}" if m else "xfoil"
+
+
+def _coords_of(foil) -> tuple[str, np.ndarray]:
+    name = " ".join(str(getattr(foil, "name", "") or "").split()) or "foil"
+    xy = np.asarray(foil.coords, dtype=float)
+    if xy.ndim != 2 or xy.shape[1] != 2 or len(xy) < 5 or not np.all(np.isfinite(xy)):
+        raise InputError(f"airfoil '{name}' has no usable coordinates (need N x 2, N >= 5)")
+    return name, xy
+
+
+def _write_dat(path: Path, name: str, xy: np.ndarray) -> None:
+    # XFOIL reads a labeled (Selig) file; the name must not look like numbers.
+    label = name if not _re.match(r"^\s*[-+.\d]", name) else "foil " + name
+    body = "\n".join(f"{x: .7f} {y: .7f}" for x, y in xy)
+    path.write_text(f"{label}\n{body}\n")
+
+
+def make_polar(name: str, re: float, rows: np.ndarray, cpmin: Sequence[float], *, mach: float,
+               ncrit: float, panels: int | None, source: str, n_failed: int):
+    """Build a :class:`~airfoil_tool.polars.model.Polar` (type 1) from parsed XFOIL rows."""
+    import pandas as pd
+
+    from airfoil_tool.polars.model import COLUMNS, Polar
+
+    df = pd.DataFrame({
+        "alpha_deg": rows[:, 0], "cl": rows[:, 1], "cd": rows[:, 2], "cdp": rows[:, 3],
+        "cm": rows[:, 4], "xtr_top": rows[:, 5], "xtr_bot": rows[:, 6],
+        "cpmin": np.asarray(cpmin, dtype=float),
+    })[COLUMNS].sort_values("alpha_deg", kind="stable").reset_index(drop=True)
+    return Polar(foil=name, re=float(re), data=df, mach=float(mach), ncrit=float(ncrit),
+                 polar_type=1, source=source, panels=panels, n_failed=int(n_failed))
+
+
+def _kill_group(proc: subprocess.Popen) -> None:
+    try:
+        os.killpg(proc.pid, signal.SIGKILL)
+    except ProcessLookupError:
+        pass
+
+
+@dataclass
+class _Segment:
+    log: str
+    rows: np.ndarray
+    flags: list[tuple[bool, float]]   # one per command that produced a CPMN report
+    error: str | None                 # crash / timeout text, None if XFOIL quit normally
+    timed_out: bool
+    elapsed_s: float
+
+
+def _run_segment(exe: str, xserver: XServer, name: str, xy: np.ndarray, re: float,
+                 plan: Sequence, ncrit: float, mach: float,
+                 panels: int | None, iterations: int, timeout_s: float) -> _Segment:
+    """One XFOIL process in a fresh temporary directory (fact d)."""
+    script = build_script("f.dat", "p.txt", re, plan, ncrit, mach, panels, iterations)
+    tmp = Path(tempfile.mkdtemp(prefix="afx"))
+    t0 = time.monotonic()
+    err, timed_out = None, False
+    try:
+        _write_dat(tmp / "f.dat", name, xy)
+        proc = subprocess.Popen(xserver.wrapper + [exe], cwd=tmp, stdin=subprocess.PIPE,
+                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                env=xserver.env(), start_new_session=True)
+        try:
+            out, _ = proc.communicate(script.encode(), timeout=max(timeout_s, 0.001))
+        except subprocess.TimeoutExpired:
+            _kill_group(proc)
+            out, _ = proc.communicate()
+            err, timed_out = "timed out", True
+        finally:
+            if proc.poll() is None:  # pragma: no cover
+                _kill_group(proc)
+                proc.wait()
+        log = out.decode(errors="replace")
+        if err is None and proc.returncode != 0:
+            rc = proc.returncode
+            sig = -rc if rc < 0 else (rc - 128 if rc > 128 else None)
+            if sig == signal.SIGFPE:
+                err = "xfoil crashed (floating-point exception)"
+            elif sig:
+                err = f"xfoil died with signal {sig}"
+            else:
+                err = f"xfoil exited with status {rc}"
+        pacc = tmp / "p.txt"
+        rows = parse_pacc(pacc.read_text(errors="replace")) if pacc.exists() else np.zeros((0, 7))
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    n_cmds = sum(1 for item in plan if not isinstance(item, str))
+    flags = _split_points(log, n_cmds)
+    n_reports = len(_CPMIN_INV.findall(log))
+    flags = flags[:min(n_reports, n_cmds)]
+    return _Segment(log, rows, flags, err, timed_out, time.monotonic() - t0)
+
+
+def _plan_after(plan: Sequence, n_alphas: int) -> list:
+    """The part of ``plan`` after its first ``n_alphas`` alpha items."""
+    k = 0
+    for i, item in enumerate(plan):
+        if not isinstance(item, str):
+            k += 1
+            if k == n_alphas:
+                return list(plan[i + 1:])
+    return []
+
+
+#: Give up on a polar after this many XFOIL crashes (each crash costs one point, see below).
+MAX_CRASHES = 12
+
+
+def run_xfoil_polar(foil, re: float, alphas_deg: Iterable[float], ncrit: float = 9.0,
+                    mach: float = 0.0, panels: int | None = 160,
+                    timeout_s: float = DEFAULT_TIMEOUT_S, iterations: int = 100,
+                    xserver: XServer | None = None, tag: object = None,
+                    retry: bool = False) -> PolarRun:
+    """Run one XFOIL polar of ``foil`` at Reynolds number ``re`` over ``alphas_deg`` (degrees).
+
+    ``foil`` is an :class:`~airfoil_tool.geometry.Airfoil` (anything with ``name`` and an
+    (N, 2) ``coords`` array in Selig order). ``panels``: node count for ``PPAR N`` + ``PANE``,
+    or None to analyse the given nodes as they are (XFLR5's way). ``ncrit`` is the e^N
+    transition amplification, ``mach`` the free-stream Mach number (Karman-Tsien in XFOIL),
+    ``iterations`` the viscous Newton iteration limit per point, ``timeout_s`` the wall limit
+    of the whole polar (seconds). Without ``xserver`` a private one is started for this call.
+
+    The Debian build traps floating-point exceptions, so XFOIL sometimes dies (SIGFPE) in the
+    middle of a sweep. The point being solved then counts as non-converged and a fresh XFOIL
+    continues the sweep from the next alpha (at most :data:`MAX_CRASHES` times per polar).
+    With ``retry`` every alpha still non-converged after the sweeps is solved once more right
+    after ``INIT`` (XFLR5 re-initialises the boundary layers after a failure). Off by default:
+    on the bundled foils it recovered no point and cost about 50 % more time.
+
+    Returns a :class:`PolarRun`: its ``polar`` holds only converged points (non-converged
+    ones are counted in ``polar.n_failed``); on timeout or when nothing converged ``polar`` is
+    None and ``error`` says why. Raises :class:`SolverError` if xfoil/Xvfb is missing.
+    """
+    exe = find_xfoil()
+    if xserver is None:
+        with XServer() as xs:
+            return run_xfoil_polar(foil, re, alphas_deg, ncrit, mach, panels, timeout_s,
+                                   iterations, xserver=xs, tag=tag, retry=retry)
+    name, xy = _coords_of(foil)
+    if not (re > 0 and math.isfinite(re)):
+        raise InputError(f"Reynolds number must be positive, got {re}", option="--re")
+    if panels is None and len(xy) > MAX_RAW_NODES:
+        raise InputError(f"'{name}' has {len(xy)} nodes; XFOIL takes at most {MAX_RAW_NODES} "
+                         "(use --panels N)", option="--panels")
+    plan = sweep_plan(list(alphas_deg))
+    requested = sorted({x for x in plan if not isinstance(x, str)})
+    n_attempted = len(requested)
+    got: dict[float, tuple[np.ndarray, float]] = {}
+    logs: list[str] = []
+    elapsed = 0.0
+    crashes = 0
+    source = "xfoil"
+    retried = not retry
+    while plan:
+        seg = _run_segment(exe, xserver, name, xy, re, plan, ncrit, mach, panels,
+                           iterations, timeout_s - elapsed)
+        elapsed += seg.elapsed_s
+        logs.append(seg.log)
+        if source == "xfoil":
+            source = _xfoil_version(seg.log)
+        alphas = [x for x in plan if not isinstance(x, str)]
+        # Pair converged ALFA commands with PACC rows (in order, by alpha); keep the first
+        # converged value per alpha (the up sweep's, before any re-solve of the pivot).
+        j = 0
+        for a, (conv, cp) in zip(alphas, seg.flags):
+            if conv and j < len(seg.rows) and abs(seg.rows[j, 0] - a) < 5e-4:
+                got.setdefault(a, (seg.rows[j], cp))
+                j += 1
+        if seg.timed_out:
+            return PolarRun(name, re, None, n_attempted, elapsed,
+                            f"timed out after {timeout_s:g} s", "\n".join(logs), tag)
+        rest: list = []
+        if seg.error is not None:
+            crashes += 1
+            if not seg.flags and ".OPERva" not in seg.log:  # died before its first ALFA
+                if not got:
+                    return PolarRun(name, re, None, n_attempted, elapsed, seg.error,
+                                    "\n".join(logs), tag)
+            elif crashes <= MAX_CRASHES:
+                # the alpha after the last reported one crashed: skip it, go on with the rest
+                rest = _plan_after(plan, len(seg.flags) + 1)
+        plan = rest
+        if not plan and not retried:
+            # XFLR5-style recovery: each non-converged alpha once more, right after INIT
+            # (a failed point leaves boundary layers that spoil the following ones).
+            retried = True
+            pivot = sweep_order(requested)[0][0]
+            miss = ([a for a in requested if a >= pivot and a not in got]
+                    + [a for a in reversed(requested) if a < pivot and a not in got])
+            for a in miss:
+                plan += [INIT, a]
+    log = "\n".join(logs)
+    if not got:
+        if "Minimum Inviscid Cp" not in log:
+            reason = "xfoil produced no result (bad coordinates?)"
+        else:
+            reason = f"no point converged (0/{n_attempted})"
+        return PolarRun(name, re, None, n_attempted, elapsed, reason, log, tag)
+    keys = sorted(got)
+    arr = np.vstack([got[k][0] for k in keys])
+    cps = [got[k][1] for k in keys]
+    pol = make_polar(name, re, arr, cps, mach=mach, ncrit=ncrit,
+                     panels=(int(panels) if panels is not None else len(xy)),
+                     source=source, n_failed=n_attempted - len(keys))
+    return PolarRun(name, re, pol, n_attempted, elapsed, None, log, tag)
+
+
+# --------------------------------------------------------------------------- batch
+
+
+@dataclass(frozen=True)
+class PolarJob:
+    """One polar to compute: ``foil`` (Airfoil), ``re`` (-), ``alphas_deg``; ``tag`` is the caller's."""
+
+    foil: object
+    re: float
+    alphas_deg: tuple[float, ...]
+    tag: object = None
+
+
+def default_workers() -> int:
+    """One XFOIL per core."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover
+        return max(1, os.cpu_count() or 1)
+
+
+def run_xfoil_batch(jobs: Sequence[PolarJob], *, ncrit: float = 9.0, mach: float = 0.0,
+                    panels: int | None = 160, timeout_s: float = DEFAULT_TIMEOUT_S,
+                    iterations: int = 100, workers: int | None = None, retry: bool = False,
+                    on_done: Callable[[PolarRun], None] | None = None) -> list[PolarRun]:
+    """Run many polars, ``workers`` XFOIL processes at a time (default: one per core), sharing one Xvfb.
+
+    Returns one :class:`PolarRun` per job, in job order. A failed run (timeout, crash, nothing
+    converged) is returned with ``error`` set; the others carry on. ``on_done`` is called once
+    per finished run, from the worker thread that ran it (use it for a progress bar).
+    """
+    find_xfoil()
+    jobs = list(jobs)
+    if not jobs:
+        return []
+    n = max(1, min(int(workers or default_workers()), len(jobs)))
+    with XServer() as xs:
+        def one(job: PolarJob) -> PolarRun:
+            try:
+                r = run_xfoil_polar(job.foil, job.re, job.alphas_deg, ncrit, mach, panels,
+                                    timeout_s, iterations, xserver=xs, tag=job.tag,
+                                    retry=retry)
+            except InputError as e:
+                r = PolarRun(getattr(job.foil, "name", "?"), job.re, None,
+                             len(set(job.alphas_deg)), 0.0, str(e), "", job.tag)
+            if on_done is not None:
+                on_done(r)
+            return r
+
+        if n == 1:
+            return [one(j) for j in jobs]
+        with ThreadPoolExecutor(max_workers=n) as ex:
+            return list(ex.map(one, jobs))
