@@ -317,6 +317,9 @@ def solve_hover(r_m, chord_m, omega_rad_s, n_wings, r_root_m, r_tip_m,
     s, co = np.sin(phi), np.cos(phi)
     dT = q * (cl * co - cd * s)
     dQ = q * (cl * s + cd * co) * r
+    if not all_turning:  # no wind at all: no force, whatever the coefficients say
+        dT = np.where(q > 0, dT, 0.0)
+        dQ = np.where(q > 0, dQ, 0.0)
     thrust = float(B * np.sum(dT * dr))
     torque = float(B * np.sum(dQ * dr))
     res = float(np.max(np.abs(g if all_turning else np.where(turning, g, 0.0))))
@@ -328,7 +331,7 @@ def solve_hover(r_m, chord_m, omega_rad_s, n_wings, r_root_m, r_tip_m,
 
 
 def _call(coeffs, re, alpha):
-    cl, cd = coeffs(re, alpha)
+    cl, cd = coeffs(np.maximum(re, 1.0), alpha)  # Re < 1 (a still wing in still air) asks for Re = 1
     cl = np.asarray(cl, dtype=float)
     cd = np.asarray(cd, dtype=float)
     shape = np.shape(re)

@@ -1,0 +1,157 @@
+"""Hover BEM (airfoil_tool.bem): momentum = blade element, analytic cases, limits."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from airfoil_tool.bem import annulus_edges, prandtl_loss, solve_hover
+from airfoil_tool.errors import InputError
+
+RHO = 1.225
+R0, R1 = 0.40, 0.65
+R = np.linspace(R0, R1, 30)
+C = np.interp(R, [0.40, 0.45, 0.50, 0.65], [0.10, 0.19, 0.285, 0.24])
+
+
+def thin_airfoil(re, a):
+    return 2 * np.pi * np.asarray(a), 0.015 + 0.0 * np.asarray(a) + 1e4 / np.asarray(re) * 0.01
+
+
+def momentum_all_wings(res, v_axial=0.0):
+    U = v_axial + res.v_i_m_s
+    return 4 * np.pi * RHO * res.r_m * res.F * np.abs(U) * res.v_i_m_s
+
+
+def blade_element_all_wings(res, B):
+    W2 = (res.omega_rad_s * res.r_m) ** 2 + (res.v_i_m_s + 0.0) ** 2
+    return B * 0.5 * RHO * W2 * np.interp(res.r_m, R, C) * (
+        res.cl * np.cos(res.phi_rad) - res.cd * np.sin(res.phi_rad))
+
+
+@pytest.mark.parametrize("kw", [
+    dict(alpha_rad=np.radians(8.0)),
+    dict(alpha_rad=np.radians(8.0), re_speed="omega_r"),
+    dict(pitch_rad=np.radians(22.0)),
+    dict(pitch_rad=np.radians(np.linspace(30, 15, 30))),
+    dict(alpha_rad=np.radians(8.0), loss_average=False),
+    dict(pitch_rad=np.radians(20.0), tip_loss=False, root_loss=False),
+])
+@pytest.mark.parametrize("omega", [3.0, 9.27, 12.0])
+def test_invariant_momentum_equals_blade_element_every_station(kw, omega):
+    res = solve_hover(R, C, omega, 4, R0, R1, thin_airfoil, **kw)
+    mom = momentum_all_wings(res)
+    # independent blade-element evaluation from the returned state
+    be = blade_element_all_wings(res, 4)
+    np.testing.assert_allclose(mom, be, rtol=1e-6, atol=1e-6 * np.abs(be).max())
+    np.testing.assert_allclose(4 * res.dT_dr_N_per_m, be, rtol=1e-9, atol=1e-12)
+    # pitch - alpha = phi and phi = atan2(v_i, omega r)
+    np.testing.assert_allclose(res.pitch_rad - res.alpha_rad, res.phi_rad, atol=1e-12)
+    np.testing.assert_allclose(np.tan(res.phi_rad) * omega * R, res.v_i_m_s, rtol=1e-9)
+    inner = slice(None) if kw.get("loss_average", True) else slice(1, -1)  # point F is 0 at the ends
+    assert np.all((res.F[inner] > 0) & (res.F[inner] <= 1))
+    assert np.all(res.v_i_m_s > 0)
+    # totals are the annulus sums of the per-station terms
+    assert res.thrust_N == pytest.approx(np.sum(mom * res.dr_m), rel=1e-6)
+    assert res.power_W == pytest.approx(res.torque_Nm * omega, rel=1e-12)
+
+
+def test_invariant_momentum_equals_blade_element_in_climb_and_descent():
+    for va in (1.5, -0.3):
+        res = solve_hover(R, C, 9.27, 4, R0, R1, thin_airfoil, pitch_rad=np.radians(25.0),
+                          v_axial_m_s=va)
+        U = va + res.v_i_m_s
+        W2 = (9.27 * R) ** 2 + U ** 2
+        be = 4 * 0.5 * RHO * W2 * C * (res.cl * np.cos(res.phi_rad) - res.cd * np.sin(res.phi_rad))
+        np.testing.assert_allclose(momentum_all_wings(res, va), be, rtol=1e-6,
+                                   atol=1e-6 * np.abs(be).max())
+        np.testing.assert_allclose(np.arctan2(U, 9.27 * R), res.phi_rad, atol=1e-12)
+
+
+def test_golden_constant_cl_no_drag_no_loss_closed_form():
+    # 4 pi r v^2 = B/2 c Cl W^2 cos(phi), W = omega r / cos(phi), tan(phi) = v/(omega r)
+    # -> with s = sin(phi): s^2 = k sqrt(1 - s^2), k = B c Cl / (8 pi r)
+    cl = 0.9
+    res = solve_hover(R, C, 9.27, 4, R0, R1, lambda re, a: (cl + 0 * a, 0 * a),
+                      alpha_rad=0.1, tip_loss=False, root_loss=False)
+    k = 4 * C * cl / (8 * np.pi * R)
+    s2 = 0.5 * (np.sqrt(k ** 4 + 4 * k ** 2) - k ** 2)
+    phi = np.arcsin(np.sqrt(s2))
+    np.testing.assert_allclose(res.phi_rad, phi, rtol=1e-8)
+    np.testing.assert_allclose(res.v_i_m_s, 9.27 * R * np.tan(phi), rtol=1e-8)
+    np.testing.assert_array_equal(res.F, 1.0)
+
+
+def test_golden_small_loading_matches_classical_hover_inflow():
+    # light loading: v_i ~ sqrt(dT / (4 pi rho r)) with dT = B 0.5 rho (omega r)^2 c Cl
+    cl = 0.01
+    res = solve_hover(R, C, 9.27, 4, R0, R1, lambda re, a: (cl + 0 * a, 0 * a),
+                      alpha_rad=0.0, tip_loss=False, root_loss=False)
+    v = np.sqrt(4 * 0.5 * (9.27 * R) ** 2 * C * cl / (4 * np.pi * R))
+    np.testing.assert_allclose(res.v_i_m_s, v, rtol=2e-3)
+
+
+def test_invariant_zero_lift_gives_zero_inflow_and_pitch_equals_alpha():
+    res = solve_hover(R, C, 9.27, 4, R0, R1, lambda re, a: (0 * a, 0.02 + 0 * a),
+                      alpha_rad=np.radians(3.0))
+    np.testing.assert_array_equal(res.v_i_m_s, 0.0)
+    np.testing.assert_allclose(res.pitch_rad, np.radians(3.0), atol=0)
+    assert res.thrust_N == pytest.approx(0.0, abs=1e-15)
+    assert res.torque_Nm > 0  # drag still costs torque
+
+
+def test_invariant_negative_lift_gives_downwash_of_opposite_sign():
+    pos = solve_hover(R, C, 9.27, 4, R0, R1, thin_airfoil, alpha_rad=np.radians(6.0))
+    neg = solve_hover(R, C, 9.27, 4, R0, R1, thin_airfoil, alpha_rad=np.radians(-6.0))
+    assert np.all(neg.v_i_m_s < 0) and neg.thrust_N < 0
+    assert pos.thrust_N > 0
+
+
+def test_invariant_prandtl_factor_range_and_limits():
+    r = np.linspace(R0, R1, 101)
+    for phi in (0.05, 0.3, 1.0):
+        F = prandtl_loss(r, R0, R1, 4, phi)
+        assert np.all((F[1:-1] > 0) & (F[1:-1] <= 1))
+        assert F[0] == 0.0 and F[-1] == 0.0
+        # F -> 0 towards the tip, monotonically over the last stations
+        assert np.all(np.diff(F[-10:]) < 0)
+    # no inflow: no loss (handled without dividing by zero)
+    np.testing.assert_allclose(prandtl_loss(r[1:-1], R0, R1, 4, 0.0), 1.0)
+    # tip factor alone against the textbook formula
+    f = 4 / 2 * (R1 - 0.6) / (0.6 * np.sin(0.2))
+    assert prandtl_loss(0.6, 0.0, R1, 4, 0.2) == pytest.approx(2 / np.pi * np.arccos(np.exp(-f)))
+
+
+def test_robust_no_rotation_no_induced_velocity():
+    res = solve_hover(R, C, 0.0, 4, R0, R1, thin_airfoil, pitch_rad=0.3)
+    np.testing.assert_array_equal(res.v_i_m_s, 0.0)
+    assert res.thrust_N == 0.0 and res.power_W == 0.0
+    res = solve_hover(R, C, 0.0, 4, R0, R1, thin_airfoil, pitch_rad=0.3, v_axial_m_s=2.0)
+    assert np.all(np.isfinite(res.dT_dr_N_per_m)) and np.all(res.v_i_m_s == 0)
+
+
+def test_robust_single_station_and_end_stations_are_finite():
+    res = solve_hover([0.55], [0.25], 9.27, 4, R0, R1, thin_airfoil, alpha_rad=0.15)
+    assert res.dr_m[0] == pytest.approx(R1 - R0)
+    assert 0 < res.F[0] < 1 and np.isfinite(res.v_i_m_s[0])
+    res = solve_hover(R, C, 9.27, 4, R0, R1, thin_airfoil, alpha_rad=0.15)
+    assert np.all(np.degrees(res.phi_rad) < 60)
+
+
+def test_robust_bad_arguments_are_input_errors():
+    with pytest.raises(InputError):
+        solve_hover(R, C, 9.0, 4, R0, R1, thin_airfoil)
+    with pytest.raises(InputError):
+        solve_hover(R, C, 9.0, 4, R0, R1, thin_airfoil, alpha_rad=0.1, pitch_rad=0.1)
+    with pytest.raises(InputError):
+        solve_hover(R[::-1], C, 9.0, 4, R0, R1, thin_airfoil, alpha_rad=0.1)
+    with pytest.raises(InputError):
+        solve_hover(R, -C, 9.0, 4, R0, R1, thin_airfoil, alpha_rad=0.1)
+    with pytest.raises(InputError):
+        solve_hover(R + 0.1, C, 9.0, 4, R0, R1, thin_airfoil, alpha_rad=0.1)
+
+
+def test_invariant_annulus_edges_tile_the_wing():
+    e = annulus_edges(R, R0, R1)
+    assert e[0] == R0 and e[-1] == R1 and np.all(np.diff(e) > 0)
+    assert np.sum(np.diff(e)) == pytest.approx(R1 - R0)
