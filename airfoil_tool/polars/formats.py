@@ -65,7 +65,8 @@ def _f(text: str) -> float:
     return float(text.replace("d", "e").replace("D", "E"))
 
 
-def _read_text(path: Path) -> list[str]:
+def _read_text(path: Path) -> tuple[list[str], bool]:
+    """(lines, ends_with_newline) of a text file; InputError on binary / empty / unreadable."""
     try:
         raw = path.read_bytes()
     except IsADirectoryError:
@@ -80,7 +81,7 @@ def _read_text(path: Path) -> list[str]:
         text = raw.decode("latin-1")
     if not text.strip():
         raise InputError("empty file, not a polar", path=path, line=1)
-    return text.splitlines()
+    return text.splitlines(), text.endswith(("\n", "\r"))
 
 
 def read_polar(path: str | os.PathLike) -> Polar:
@@ -90,12 +91,12 @@ def read_polar(path: str | os.PathLike) -> Polar:
     and line on garbage, empty or truncated files.
     """
     p = Path(path)
-    lines = _read_text(p)
+    lines, ends_nl = _read_text(p)
     head = lines[:40]
     if any("calculated polar for" in ln.lower() for ln in head):
-        return _read_calculated(p, lines)
+        return _read_calculated(p, lines, ends_nl)
     if any(_re.match(r"\s*alpha\s*,\s*cl\s*,\s*cd\b", ln, _re.I) for ln in lines[:60]):
-        return _read_airfoiltools(p, lines)
+        return _read_airfoiltools(p, lines, ends_nl)
     first = next((i for i, ln in enumerate(lines) if ln.strip()), 0)
     raise InputError("not a polar file: no 'Calculated polar for:' line (XFLR5/XFOIL) and no "
                      "'Alpha,Cl,Cd,...' header (airfoiltools.com CSV)", path=p, line=first + 1)
@@ -124,7 +125,7 @@ def _map_names(names: list[str], n: int) -> list[tuple[int, str]]:
     raise ValueError
 
 
-def _read_calculated(path: Path, lines: list[str]) -> Polar:
+def _read_calculated(path: Path, lines: list[str], ends_nl: bool = True) -> Polar:
     foil = None
     version = ""
     re_val = mach = None
@@ -215,7 +216,7 @@ def _read_calculated(path: Path, lines: list[str]) -> Polar:
             raise InputError(f"'{bad.strip()}' is not a number in a data row", path=path,
                              line=i + 1) from None
         rows.append((i + 1, vals))
-    data = _rows_to_frame(path, names, rows, header_i + 1)
+    data = _rows_to_frame(path, names, rows, header_i + 1, len(lines) if not ends_nl else None)
     ptype = 4 if "re" in data.columns else rtype
     pol = Polar(foil=foil, re=re_val, data=data, mach=mach if mach is not None else 0.0,
                 ncrit=ncrit, polar_type=ptype, source=str(path), panels=panels,
@@ -232,11 +233,19 @@ def _is_num(t: str) -> bool:
 
 
 def _rows_to_frame(path: Path, names: list[str], rows: list[tuple[int, list[float]]],
-                   header_line: int) -> pd.DataFrame:
+                   header_line: int, cut_line: int | None = None) -> pd.DataFrame:
+    """Map numeric rows onto column names (see module docstring for the layouts).
+
+    ``cut_line``: the 1-based number of the last line when the file does not end with a
+    newline; a row there that is shorter than the widest row is reported as truncated."""
     cols = {c: [] for c in names}
     if not rows:
         return pd.DataFrame({c: pd.Series(dtype=float) for c in names})
     widest = max(len(v) for _, v in rows)
+    if cut_line is not None and rows[-1][0] == cut_line and len(rows[-1][1]) < widest:
+        raise InputError(f"last row holds {len(rows[-1][1])} numbers, expected {widest}, and "
+                         "the file does not end with a newline: file truncated", path=path,
+                         line=cut_line)
     has_xtr = all(x in names for x in _XTR)
     no_xtr = [c for c in names if c not in _XTR]
     full = short = None
@@ -271,7 +280,7 @@ def _rows_to_frame(path: Path, names: list[str], rows: list[tuple[int, list[floa
 # ---------------------------------------------------------------------------------------
 # airfoiltools.com CSV
 
-def _read_airfoiltools(path: Path, lines: list[str]) -> Polar:
+def _read_airfoiltools(path: Path, lines: list[str], ends_nl: bool = True) -> Polar:
     meta: dict[str, tuple[str, int]] = {}
     header_i = None
     for i, ln in enumerate(lines):
@@ -325,7 +334,7 @@ def _read_airfoiltools(path: Path, lines: list[str]) -> Polar:
             raise InputError(f"row holds {len(vals)} numbers, the header names {len(names)}; "
                              "file truncated or garbled?", path=path, line=i + 1)
         rows.append((i + 1, vals))
-    data = _rows_to_frame(path, names, rows, header_i + 1)
+    data = _rows_to_frame(path, names, rows, header_i + 1, len(lines) if not ends_nl else None)
     return Polar(foil=foil, re=re_val, data=data, mach=mach, ncrit=ncrit, polar_type=1,
                  source=str(path))
 

@@ -1,0 +1,223 @@
+"""Polar readers (every layout, content-detected), the XFLR5 writer and the folder loader."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from airfoil_tool.errors import InputError
+from airfoil_tool.polars import Polar, load_polars, read_polar, write_xflr5, xflr5_filename
+from airfoil_tool.polars.formats import DECIMALS, format_xflr5
+
+FIX = Path(__file__).parent / "fixtures" / "polars"
+BAD = FIX / "bad"
+
+
+def rows_of(path: Path, skip: int) -> list[list[float]]:
+    """Independent parse: every whitespace-split numeric line after ``skip`` header lines."""
+    out = []
+    for ln in path.read_text().splitlines()[skip:]:
+        t = ln.split()
+        if t and not t[0].startswith("-" * 3):
+            out.append([float(x) for x in t])
+    return out
+
+
+# ---- real XFLR5 v6.61 exports -----------------------------------------------------------
+
+def test_golden_xflr5_v661_type1_twelve_numbers_under_ten_names(shared_dir):
+    f = shared_dir / "polars/xflr5/AG14_T1_Re0.060_M0.00_N9.0.txt"
+    p = read_polar(f)
+    raw = rows_of(f, 11)
+    assert len(raw[0]) == 12
+    assert (p.foil, p.re, p.mach, p.ncrit, p.polar_type) == ("AG14", 60000.0, 0.0, 9.0, 1)
+    assert len(p.data) == len(raw) == 41
+    np.testing.assert_array_equal(p.data["alpha_deg"], [r[0] for r in raw])
+    np.testing.assert_array_equal(p.data["cl"], [r[1] for r in raw])
+    np.testing.assert_array_equal(p.data["cd"], [r[2] for r in raw])
+    np.testing.assert_array_equal(p.data["xtr_top"], [r[5] for r in raw])
+    np.testing.assert_array_equal(p.data["cpmin"], [r[7] for r in raw])   # the 8th number
+    np.testing.assert_array_equal(p.data["xcp"], [r[11] for r in raw])    # the last number
+    assert p.data["cpmin"].iloc[0] == -0.3880
+
+
+def test_golden_xflr5_name_with_space_and_percent(shared_dir):
+    p = read_polar(shared_dir / "polars/xflr5/RG-15 8.9%_T1_Re0.100_M0.00_N9.0.txt")
+    assert p.foil == "RG-15 8.9%" and p.re == 1e5
+    assert len(p.data) == 39 and 13.5 not in p.data["alpha_deg"].tolist()
+
+
+def test_golden_xflr5_type4_has_re_column(shared_dir):
+    f = shared_dir / "polars/xflr5/SD7032-099-88_T4_Al 6.50_M0.00_N9.0.txt"
+    p = read_polar(f)
+    raw = rows_of(f, 11)
+    assert p.polar_type == 4 and p.alpha_deg_fixed == 6.5
+    np.testing.assert_array_equal(p.data["re"], sorted(r[1] for r in raw))
+    assert p.data["re"].iloc[0] == 20000 and p.data["re"].iloc[-1] == 300000
+    assert p.data["cl"].iloc[0] == 0.4473                 # CL is the 3rd number here
+    assert p.data["cpmin"].iloc[0] == -0.7507             # Cpmin the 9th
+
+
+def test_golden_xflr5_header_without_rows_is_an_empty_polar(shared_dir):
+    p = read_polar(shared_dir / "polars/xflr5/SD7032-099-88_T1_Re0.021_M0.00_N9.0.txt")
+    assert p.empty and p.foil == "SD7032-099-88" and p.re == 21000
+
+
+def test_golden_writer_reproduces_real_exports_byte_for_byte(shared_dir):
+    for f in sorted((shared_dir / "polars/xflr5").glob("*.txt")):
+        p = read_polar(f)
+        assert format_xflr5(p) == f.read_text(), f.name
+        assert xflr5_filename(p) == f.name
+
+
+def test_e2e_loader_reports_empty_polar_without_crashing(shared_dir):
+    ps, failures = load_polars(shared_dir / "polars/xflr5")
+    assert len(ps) == 3
+    assert [Path(f).name for f, _ in failures] == ["SD7032-099-88_T1_Re0.021_M0.00_N9.0.txt"]
+    assert failures[0][1].startswith("empty polar")
+
+
+# ---- hand-written fixtures for the other layouts --------------------------------------
+
+def test_golden_content_detection_ignores_the_file_name():
+    p = read_polar(FIX / "mystery_polar.dat")       # an XFLR5 .txt export under a .dat name
+    assert p.foil == "SD7062 (14%)" and p.re == 60000
+    assert p.data["cpmin"].iloc[0] == -0.6123
+
+
+def test_golden_xflr5_rows_with_xtr_columns_dropped():
+    p = read_polar(FIX / "xflr5_noxtr_SD7037_T1_Re0.060_M0.00_N9.0.txt")
+    assert p.data["xtr_top"].isna().all() and p.data["xtr_bot"].isna().all()
+    assert p.data["cpmin"].tolist()[:2] == [-0.6123, -0.5301]
+    assert p.data["xcp"].iloc[0] == 0.3 and p.data["cm"].iloc[0] == -0.0624
+
+
+def test_golden_franky_and_franky2_files_stay_apart():
+    ps, fails = load_polars(FIX / "franky_T1_Re0.040_M0.00_N9.0.txt",
+                            FIX / "franky 2_T1_Re0.040_M0.00_N9.0.txt")
+    assert not fails and ps.foils == ["franky", "franky 2"]
+    assert ps.at("franky 2", 4e4, 0.0) == pytest.approx(ps.at("franky", 4e4, 0.0) + 0.1)
+
+
+def test_golden_xflr5_csv_export():
+    p = read_polar(FIX / "RG-15 8.9%_T1_Re0.030_M0.00_N9.0.csv")
+    assert p.foil == "RG-15 8.9%" and p.re == 30000 and len(p.data) == 9
+    assert p.data["xtr_bot"].iloc[0] == 0.3561 and p.data["cpmin"].iloc[0] == -0.6123
+    assert p.data["xcp"].iloc[0] == 0.3
+
+
+def test_golden_xfoil699_pacc_real_file_nine_columns_two_ncrit():
+    p = read_polar(FIX / "xfoil699_naca4412_re100k.pol")   # generated by xfoil 6.99
+    assert p.foil == "NACA 4412" and p.re == 1e5 and p.ncrit == 9.0
+    assert p.data["alpha_deg"].tolist() == [-4, -3, -1, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10]  # sorted
+    assert p.data["cl"].iloc[0] == -0.1682 and p.data["xtr_top"].iloc[0] == 0.9492
+    assert p.data["cpmin"].isna().all()
+    q = read_polar(FIX / "xfoil699_naca0012_re1e6.pol")     # spaced exponent "1.000 e 6"
+    assert q.re == 1e6 and q.data.set_index("alpha_deg")["cl"][4.0] == 0.4278
+
+
+def test_golden_xfoil696_seven_columns():
+    p = read_polar(FIX / "xfoil696_ag14_re50k.pol")
+    assert p.foil == "AG14" and p.re == 5e4 and len(p.data) == 8
+    assert 3.0 not in p.data["alpha_deg"].tolist()
+    assert p.data["xtr_bot"].iloc[0] == 0.3561 and p.data["cpmin"].isna().all()
+
+
+def test_golden_xfoil_variant_with_cpmin_xcpmin():
+    p = read_polar(FIX / "xfoil_cpmin_s1223_re50k.pol")
+    assert p.foil == "S1223" and p.data["cpmin"].iloc[0] == -0.6123
+    assert p.data["xtr_bot"].iloc[-1] == 1.0
+
+
+def test_golden_airfoiltools_csv():
+    p = read_polar(FIX / "xf-naca4412-il-50000.csv")
+    assert (p.foil, p.re, p.ncrit, p.mach) == ("naca4412-il", 50000, 9, 0)
+    assert p.data["cl"].iloc[0] == -0.0431 and p.data["xtr_bot"].iloc[-1] == 1.0
+    assert p.data["cpmin"].isna().all()
+
+
+# ---- bad input ----------------------------------------------------------------------------
+
+@pytest.mark.parametrize("name,line,words", [
+    ("garbage.txt", 1, "not a polar"),
+    ("empty.txt", 1, "empty"),
+    ("blank.txt", 1, "empty"),
+    ("binary.bin", 1, "binary"),
+    ("truncated_header.txt", 8, "truncated"),
+    ("truncated_row.txt", 17, "truncated"),
+    ("truncated_midrow.txt", 14, "truncated"),
+    ("badnumber.txt", 16, "0.57x0"),
+    ("airfoiltools_badre.csv", 3, "abc"),
+])
+def test_robust_bad_files_name_file_and_line(name, line, words):
+    with pytest.raises(InputError) as e:
+        read_polar(BAD / name)
+    msg = str(e.value)
+    assert e.value.line == line and msg.startswith(str(BAD / name) + f":{line}:")
+    assert words in msg and "\n" not in msg
+
+
+def test_e2e_folder_loader_reads_everything_and_lists_failures():
+    ps, failures = load_polars(FIX)
+    names = {Path(f).name for f, _ in failures}
+    assert names == {p.name for p in BAD.iterdir()}
+    assert {"AG14", "NACA 4412", "S1223", "SD7062 (14%)", "franky", "franky 2"} <= set(ps.foils)
+    assert all(reason for _, reason in failures)
+    with pytest.raises(InputError, match="no such file"):
+        load_polars(FIX / "nope")
+
+
+# ---- writer --------------------------------------------------------------------------------
+
+def test_golden_filename_convention():
+    p = Polar("RG-15 8.9%", 60000, pd.DataFrame({"alpha_deg": [0.0]}))
+    assert xflr5_filename(p) == "RG-15 8.9%_T1_Re0.060_M0.00_N9.0.txt"
+    assert xflr5_filename(Polar("a/b", 15500, pd.DataFrame(), ncrit=7)) == "a_b_T1_Re0.0155_M0.00_N7.0.txt"
+
+
+def test_invariant_writer_refuses_overwrite_and_writes_into_folders(tmp_path):
+    p = read_polar(FIX / "xfoil699_naca4412_re100k.pol")
+    out = write_xflr5(p, tmp_path)
+    assert out.name == "NACA 4412_T1_Re0.100_M0.00_N9.0.txt"
+    with pytest.raises(InputError, match="exists"):
+        write_xflr5(p, out)
+    write_xflr5(p, out, force=True)
+    q = read_polar(out)
+    np.testing.assert_array_equal(q.data["cl"], p.data["cl"])
+    assert q.data["cpmin"].isna().all()          # NaN survives as 'nan'
+    assert [x.name for x in tmp_path.iterdir()] == [out.name]   # no temp files left
+
+
+def _rounded(v: float, col: str) -> float:
+    return float(f"{v:.{DECIMALS[col]}f}")
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.tuples(st.floats(-20, 25), st.floats(-2, 3), st.floats(1e-4, 0.5),
+                          st.floats(-0.5, 0.5), st.floats(0, 1), st.floats(-30, 0)),
+                min_size=0, max_size=25),
+       st.floats(1e3, 5e6), st.sampled_from([5.0, 9.0, 11.5]), st.sampled_from(["franky 2", "SD7062 (14%)"]))
+def test_invariant_write_read_round_trip_exact_to_printed_precision(tmp_path_factory, rows, re, ncrit, foil):
+    re = round(re)
+    alphas = sorted({_rounded(r[0], "alpha_deg") for r in rows})
+    byalpha = {_rounded(r[0], "alpha_deg"): r for r in rows}
+    a = np.array(alphas)
+    sel = [byalpha[x] for x in alphas]
+    df = pd.DataFrame({"alpha_deg": a, "cl": [r[1] for r in sel], "cd": [r[2] for r in sel],
+                       "cdp": [r[2] / 2 for r in sel], "cm": [r[3] for r in sel],
+                       "xtr_top": [r[4] for r in sel], "xtr_bot": [1 - r[4] for r in sel],
+                       "cpmin": [r[5] for r in sel]})
+    p = Polar(foil, re, df, ncrit=ncrit)
+    d = tmp_path_factory.mktemp("rt")
+    q = read_polar(write_xflr5(p, d))
+    assert (q.foil, q.re, q.ncrit, q.mach, q.polar_type) == (foil, re, ncrit, 0.0, 1)
+    assert len(q.data) == len(p.data)
+    for c in ["alpha_deg", "cl", "cd", "cdp", "cm", "xtr_top", "xtr_bot", "cpmin"]:
+        exp = [_rounded(v, c) for v in p.data[c]]
+        got = q.data[c].tolist()
+        assert all(math.isclose(g, e, abs_tol=0) or (g == 0 and e == 0) for g, e in zip(got, exp)), c

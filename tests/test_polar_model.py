@@ -1,0 +1,217 @@
+"""PolarSet interpolation: linear in alpha, linear in Re, clamping, alpha gaps, foil ids."""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pandas as pd
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from airfoil_tool.errors import AirfoilWarning, InputError, collect_warnings
+from airfoil_tool.polars import COLUMNS, Polar, PolarSet, read_polar
+
+A = np.arange(-4.0, 10.0001, 0.5)
+
+
+def lin_polar(foil, re, k, b=0.0, alpha=A, **kw):
+    """cl = k*alpha + b, cd = 0.01 + 0.001*k*alpha^2, cpmin = -k*alpha."""
+    a = np.asarray(alpha, float)
+    return Polar(foil, re, pd.DataFrame({"alpha_deg": a, "cl": k * a + b,
+                                         "cd": 0.01 + 0.001 * k * a**2, "cpmin": -k * a}), **kw)
+
+
+def test_invariant_polar_data_has_all_columns_sorted():
+    p = Polar("x", 1e5, pd.DataFrame({"alpha_deg": [3.0, 1.0, 2.0, 2.0], "cl": [3, 1, 2, 9]}))
+    assert list(p.data.columns[:len(COLUMNS)]) == COLUMNS
+    assert p.data["alpha_deg"].tolist() == [1.0, 2.0, 3.0]          # sorted, duplicate dropped
+    assert p.data["cl"].tolist() == [1.0, 2.0, 3.0]                 # first of the duplicates kept
+    assert p.data["cpmin"].isna().all()
+
+
+def test_golden_linear_in_alpha_inside_one_polar():
+    ps = PolarSet([Polar("f", 5e4, pd.DataFrame({"alpha_deg": [0, 1, 2], "cl": [0.0, 0.4, 1.2]}))])
+    assert ps.at("f", 5e4, 0.25) == pytest.approx(0.1)
+    assert ps.at("f", 5e4, 1.5) == pytest.approx(0.8)
+    assert ps.at("f", 5e4, 2.0) == pytest.approx(1.2)
+    assert np.isnan(ps.at("f", 5e4, 2.01))     # no extrapolation outside the converged range
+    assert np.isnan(ps.at("f", 5e4, -0.01))
+
+
+def test_golden_linear_in_re_between_bracketing_polars():
+    ps = PolarSet([lin_polar("f", 2e4, 0.1), lin_polar("f", 4e4, 0.2), lin_polar("f", 1e5, 0.5)])
+    # Re 25k: w = 0.25 between 20k and 40k -> slope 0.125
+    assert ps.at("f", 25e3, 4.0) == pytest.approx(0.125 * 4.0)
+    # Re 70k: w = 0.5 between 40k and 100k -> slope 0.35
+    assert ps.at("f", 7e4, 2.0) == pytest.approx(0.35 * 2.0)
+    assert ps.at("f", 4e4, 2.0, "cpmin") == pytest.approx(-0.4)
+    # cd is interpolated as a column, not recomputed
+    assert ps.at("f", 3e4, 2.0, "cd") == pytest.approx(0.5 * (0.01 + 0.0004) + 0.5 * (0.01 + 0.0008))
+
+
+def test_invariant_exact_re_uses_that_polar_even_if_neighbour_has_no_point():
+    p1 = lin_polar("f", 2e4, 0.1)
+    p2 = lin_polar("f", 4e4, 0.2, alpha=np.arange(-4.0, 5.0001, 0.5))
+    ps = PolarSet([p1, p2])
+    assert ps.at("f", 2e4, 8.0) == pytest.approx(0.8)
+    assert np.isnan(ps.at("f", 3e4, 8.0))     # 8 deg exists at 20k only -> no blend
+
+
+def test_invariant_clamps_outside_re_range_and_warns_once_per_side():
+    ps = PolarSet([lin_polar("RG-15 8.9%", 2e4, 0.1), lin_polar("RG-15 8.9%", 4e4, 0.2)])
+    with collect_warnings() as w:
+        lo1 = ps.at("rg15 8.9%", 1e4, 2.0)
+        lo2 = ps.at("rg15 8.9%", 5e3, 2.0)
+        hi = ps.at("rg15 8.9%", [5e4, 9e4], 2.0)
+    assert lo1 == pytest.approx(0.2) and lo2 == pytest.approx(0.2)
+    np.testing.assert_allclose(hi, [0.4, 0.4])
+    assert len(w) == 2, w
+    assert "RG-15 8.9%" in w[0] and "10000" in w[0] and "below" in w[0]
+    assert "RG-15 8.9%" in w[1] and "90000" in w[1] and "above" in w[1]
+
+
+def test_golden_gap_wider_than_1p5_steps_gives_nan_not_a_bridge():
+    a = np.array([0.0, 0.5, 1.0, 1.5, 2.5, 3.0, 3.5, 5.0, 5.5])   # 2.0 missing; 4.0, 4.5 missing
+    ps = PolarSet([Polar("g", 6e4, pd.DataFrame({"alpha_deg": a, "cl": a * 0.1}))])
+    assert ps.at("g", 6e4, 1.25) == pytest.approx(0.125)
+    assert np.isnan(ps.at("g", 6e4, 2.0))
+    assert np.isnan(ps.at("g", 6e4, 1.6))
+    assert ps.at("g", 6e4, 1.5) == pytest.approx(0.15)    # the points bounding a gap stay valid
+    assert ps.at("g", 6e4, 2.5) == pytest.approx(0.25)
+    assert np.isnan(ps.at("g", 6e4, 4.2))
+    # a uniform coarse step is not a gap
+    ps2 = PolarSet([Polar("h", 6e4, pd.DataFrame({"alpha_deg": [0.0, 2.0, 4.0], "cl": [0, 2, 4]}))])
+    assert ps2.at("h", 6e4, 3.0) == pytest.approx(3.0)
+
+
+def test_golden_gap_in_one_polar_makes_the_re_blend_nan():
+    a = np.array([0.0, 0.5, 1.0, 2.0, 2.5])               # 1.5 missing at the lower Re
+    p1 = Polar("g", 2e4, pd.DataFrame({"alpha_deg": a, "cl": a}))
+    p2 = lin_polar("g", 4e4, 1.0, alpha=np.arange(0, 2.5001, 0.5))
+    ps = PolarSet([p1, p2])
+    assert np.isnan(ps.at("g", 3e4, 1.5))
+    assert ps.at("g", 3e4, 0.75) == pytest.approx(0.75)
+    pr = ps.at_re("g", 3e4)
+    assert pr.data["alpha_deg"].tolist() == [0.0, 0.5, 1.0, 2.0, 2.5]
+
+
+def test_golden_real_rg15_export_has_nan_in_its_missing_points(shared_dir):
+    p = read_polar(shared_dir / "polars/xflr5/RG-15 8.9%_T1_Re0.100_M0.00_N9.0.txt")
+    ps = PolarSet([p])
+    assert np.isnan(ps.at("RG-15 8.9%", 1e5, 13.25))    # 13.5 did not converge
+    assert np.isnan(ps.at("RG-15 8.9%", 1e5, 17.0))
+    row13 = next(ln.split() for ln in p.source and open(p.source).read().splitlines()
+                 if ln.strip().startswith("13.000"))
+    assert ps.at("RG-15 8.9%", 1e5, 13.0) == float(row13[1])
+    assert ps.at("RG-15 8.9%", 1e5, 0.25) == pytest.approx((0.0869 + 0.1771) / 2)
+
+
+def test_invariant_broadcasting_and_scalar_return():
+    ps = PolarSet([lin_polar("f", 2e4, 0.1), lin_polar("f", 4e4, 0.2)])
+    v = ps.at("f", 3e4, 1.0)
+    assert isinstance(v, float)
+    out = ps.at("f", np.array([2e4, 3e4, 4e4]), np.array([[1.0], [2.0]]))
+    assert out.shape == (2, 3)
+    np.testing.assert_allclose(out, [[0.1, 0.15, 0.2], [0.2, 0.3, 0.4]])
+
+
+def test_invariant_lookup_matches_at_and_returns_several_columns():
+    ps = PolarSet([lin_polar("f", 2e4, 0.1), lin_polar("f", 4e4, 0.2), lin_polar("f", 8e4, 0.3)])
+    rng = np.random.default_rng(1)
+    re = rng.uniform(2e4, 8e4, 30)
+    al = rng.uniform(-4, 10, 30)
+    f = ps.lookup("f", ("cl", "cd"))
+    cl, cd = f(re, al)
+    np.testing.assert_allclose(cl, ps.at("f", re, al, "cl"))
+    np.testing.assert_allclose(cd, ps.at("f", re, al, "cd"))
+    assert ps.lookup("f", ("cl", "cd")) is f          # cached
+    ratio = ps.at("f", 4e4, 2.0, "cl_cd")
+    assert ratio == pytest.approx(0.4 / (0.01 + 0.0008))
+
+
+def test_golden_at_re_between_polars_and_exact_polar():
+    p1, p2 = lin_polar("f", 2e4, 0.1), lin_polar("f", 4e4, 0.3)
+    ps = PolarSet([p1, p2])
+    assert ps.at_re("f", 2e4) is p1
+    p = ps.at_re("f", 3e4)
+    assert p.re == 3e4 and p.foil == "f"
+    np.testing.assert_allclose(p.data["cl"], 0.2 * A)
+    np.testing.assert_allclose(p.data["cpmin"], -0.2 * A)
+    assert ps.alpha_range("f", 3e4) == (-4.0, 10.0)
+
+
+def test_golden_at_re_keeps_only_points_valid_in_both():
+    p1 = lin_polar("f", 2e4, 0.1, alpha=np.arange(-2, 6.0001, 1.0))   # step 1
+    p2 = lin_polar("f", 4e4, 0.3, alpha=np.arange(0, 8.0001, 0.5))    # step 0.5
+    ps = PolarSet([p1, p2])
+    p = ps.at_re("f", 3e4)
+    np.testing.assert_allclose(p.data["alpha_deg"], np.arange(0, 6.0001, 0.5))
+    np.testing.assert_allclose(p.data["cl"], 0.2 * np.arange(0, 6.0001, 0.5))
+
+
+def test_invariant_at_re_clamps_with_warning():
+    p1, p2 = lin_polar("f", 2e4, 0.1), lin_polar("f", 4e4, 0.3)
+    ps = PolarSet([p1, p2])
+    with collect_warnings() as w:
+        assert ps.at_re("f", 1e6) is p2
+    assert w and "1000000" in w[0]
+
+
+def test_invariant_franky_and_franky2_never_confused():
+    ps = PolarSet([lin_polar("franky", 4e4, 0.1), lin_polar("franky 2", 4e4, 0.2)])
+    assert ps.foils == ["franky", "franky 2"]
+    assert ps.resolve("Franky-2") == "franky 2"
+    assert ps.resolve("FRANKY") == "franky"
+    assert ps.at("franky_2", 4e4, 1.0) == pytest.approx(0.2)
+    assert ps.at("franky", 4e4, 1.0) == pytest.approx(0.1)
+    assert len(ps.polars_for("franky")) == 1
+    with pytest.raises(InputError, match="franky 2"):
+        ps.resolve("frank")
+
+
+def test_invariant_has_cpmin_and_re_range():
+    p_no = Polar("x", 5e4, pd.DataFrame({"alpha_deg": [0, 1], "cl": [0, 0.1], "cd": [0.01, 0.01]}))
+    ps = PolarSet([lin_polar("f", 2e4, 0.1), lin_polar("f", 9e4, 0.1), p_no])
+    assert ps.has_cpmin("f") and not ps.has_cpmin("x")
+    assert ps.re_range("f") == (2e4, 9e4)
+
+
+def test_robust_type4_and_empty_polars_are_not_used_for_interpolation():
+    t4 = Polar("f", 2e5, pd.DataFrame({"alpha_deg": [6.5, 6.5], "re": [2e4, 3e4], "cl": [1, 2]}),
+               polar_type=4)
+    empty = Polar("f", 5e4, pd.DataFrame({"alpha_deg": [], "cl": []}))
+    ps = PolarSet([t4, empty, lin_polar("f", 2e4, 0.1)])
+    assert [p.re for p in ps.polars_for("f")] == [2e4]
+    assert t4.alpha_deg_fixed == 6.5
+    only4 = PolarSet([t4])
+    with pytest.raises(InputError, match="no fixed-Re polar"):
+        only4.re_range("f")
+
+
+def test_robust_duplicate_re_keeps_the_fuller_polar_and_warns():
+    small = lin_polar("f", 2e4, 0.9, alpha=[0.0, 1.0], source="a.txt")
+    big = lin_polar("f", 2e4, 0.1, source="b.txt")
+    ps = PolarSet([small, big])
+    with warnings.catch_warnings(record=True) as w:
+        warnings.simplefilter("always")
+        assert ps.at("f", 2e4, 1.0) == pytest.approx(0.1)
+    assert any(issubclass(x.category, AirfoilWarning) and "a.txt" in str(x.message) for x in w)
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.floats(-2, 2), min_size=4, max_size=12), st.lists(st.floats(-2, 2), min_size=4, max_size=12),
+       st.floats(0, 1), st.floats(0, 1))
+def test_invariant_re_blend_is_between_the_bracketing_polars(y1, y2, wr, wa):
+    n = min(len(y1), len(y2))
+    a = np.arange(n, dtype=float)
+    ps = PolarSet([Polar("f", 1e4, pd.DataFrame({"alpha_deg": a, "cl": y1[:n]})),
+                   Polar("f", 3e4, pd.DataFrame({"alpha_deg": a, "cl": y2[:n]}))])
+    re = 1e4 + wr * 2e4
+    al = wa * (n - 1)
+    v = ps.at("f", re, al)
+    v1, v2 = ps.at("f", 1e4, al), ps.at("f", 3e4, al)
+    assert min(v1, v2) - 1e-12 <= v <= max(v1, v2) + 1e-12
+    # at the nodes the polar's own values come back exactly
+    k = int(round(al))
+    assert ps.at("f", 1e4, float(k)) == y1[k]
