@@ -219,10 +219,39 @@ def _select_foils(ps, foils: Sequence[str] | None) -> list[str]:
     return names
 
 
+def polar_arrays(ps, foil: str, re: float) -> dict[str, np.ndarray]:
+    """Converged points of ``foil`` at ``re`` as arrays alpha_deg, cl, cd, cpmin (sorted by alpha).
+
+    The same points as ``ps.at_re(foil, re).data`` (the exact polar at a file's Re, or the union
+    of both bracketing polars' alpha values inside their common range, valid in both, linear in
+    Re; clamped outside the Re range), computed through the model's fast ``lookup`` interpolant
+    instead of building a Polar (about 10x faster; scoring calls this foils x Re times).
+    """
+    pols = ps.polars_for(foil)
+    if not pols:
+        raise InputError(f"foil '{foil}' has no fixed-Re polar with data")
+    R = np.array([p.re for p in pols])
+    rc = float(np.clip(re, R[0], R[-1]))
+    on = np.flatnonzero(np.isclose(R, rc, rtol=1e-12, atol=0.0))
+    if on.size:
+        grid = pols[int(on[0])].data["alpha_deg"].to_numpy(dtype=float)
+    else:
+        j = int(np.searchsorted(R, rc) - 1)
+        a0 = pols[j].data["alpha_deg"].to_numpy(dtype=float)
+        a1 = pols[j + 1].data["alpha_deg"].to_numpy(dtype=float)
+        lo, hi = max(a0[0], a1[0]), min(a0[-1], a1[-1])
+        grid = np.unique(np.round(np.concatenate([a0, a1]), 9))
+        grid = grid[(grid >= lo) & (grid <= hi)]
+    cl, cd, cp = ps.lookup(foil, ("cl", "cd", "cpmin"))(re, grid)
+    ok = np.isfinite(cl)  # the support indicator, as in PolarSet.at_re
+    return {"alpha_deg": grid[ok], "cl": cl[ok], "cd": cd[ok], "cpmin": cp[ok]}
+
+
 def _foil_points(ps, foil: str, re: float, options: ScoreOptions):
     """Converged points of ``foil`` at ``re`` (clamped/interpolated), inside the alpha window.
 
-    Returns (frame with alpha_deg, cl, cd, cpmin, cl_cd; full converged alpha array; flags set).
+    Returns (dict of arrays alpha_deg, cl, cd, cpmin, cl_cd; full converged alpha array;
+    has Cp,min; flags).
     """
     flags: list[str] = []
     lo, hi = ps.re_range(foil)
@@ -230,7 +259,7 @@ def _foil_points(ps, foil: str, re: float, options: ScoreOptions):
         flags.append("re-clamped")
         # the polar model warns once per foil and side per set; we say it for every Re, once
         with collect_warnings() as inner:
-            pol = ps.at_re(foil, re)
+            d = polar_arrays(ps, foil, re)
         for m in inner:
             if "polar range" not in m:
                 warn(m)
@@ -238,16 +267,11 @@ def _foil_points(ps, foil: str, re: float, options: ScoreOptions):
         warn(f"{foil}: Re {re:g} is outside its polar range {lo:g}..{hi:g}; "
              f"clamped to the Re {to:g} polar")
     else:
-        pol = ps.at_re(foil, re)
-    d = pol.data
-    alpha = d["alpha_deg"].to_numpy(dtype=float)
-    cl = d["cl"].to_numpy(dtype=float)
-    cd = d["cd"].to_numpy(dtype=float)
-    cp = d["cpmin"].to_numpy(dtype=float) if "cpmin" in d.columns else np.full(len(d), np.nan)
+        d = polar_arrays(ps, foil, re)
+    alpha, cl, cd, cp = d["alpha_deg"], d["cl"], d["cd"], d["cpmin"]
     ok = np.isfinite(alpha) & np.isfinite(cl) & np.isfinite(cd) & (cd > 0)
-    alpha, cl, cd, cp = alpha[ok], cl[ok], cd[ok], cp[ok]
-    order = np.argsort(alpha, kind="stable")
-    alpha, cl, cd, cp = alpha[order], cl[order], cd[order], cp[order]
+    if not ok.all():
+        alpha, cl, cd, cp = alpha[ok], cl[ok], cd[ok], cp[ok]
     full_alpha = alpha.copy()
     has_cp = bool(np.isfinite(cp).any())
     if options.alpha_range_deg is not None:
@@ -261,9 +285,9 @@ def _foil_points(ps, foil: str, re: float, options: ScoreOptions):
             alpha, cl, cd, cp = alpha[~miss], cl[~miss], cd[~miss], cp[~miss]
     else:
         flags.append("no-cpmin")
-    frame = pd.DataFrame({"foil": foil, "alpha_deg": alpha, "cl": cl, "cd": cd, "cl_cd": cl / cd,
-                          "cpmin": cp if has_cp else np.full(len(alpha), np.nan)})
-    return frame, full_alpha, has_cp, flags
+        cp = np.full(alpha.shape, np.nan)
+    pts = {"alpha_deg": alpha, "cl": cl, "cd": cd, "cl_cd": cl / cd, "cpmin": cp}
+    return pts, full_alpha, has_cp, flags
 
 
 def _alpha_flags(a_star: float, full_alpha: np.ndarray, window) -> list[str]:
@@ -303,10 +327,10 @@ def score_at_re(ps, re: float, foils: list[str] | None = None,
     names = _select_foils(ps, foils)
     w = np.asarray(options.weights, dtype=float)
     with collect_warnings() as caught:
-        frames, info = [], {}
+        parts, info = [], []
         for name in names:
-            frame, full_alpha, has_cp, flags = _foil_points(ps, name, re, options)
-            if frame.empty:
+            d, full_alpha, has_cp, flags = _foil_points(ps, name, re, options)
+            if d["alpha_deg"].size == 0:
                 warn(f"{name} at Re {re:g}: no converged point"
                      + (" in the alpha window" if options.alpha_range_deg else "") + "; left out")
                 continue
@@ -316,39 +340,40 @@ def score_at_re(ps, re: float, foils: list[str] | None = None,
                                      "cannot be renormalized", option="--weights")
                 warn(f"{name}: polar has no Cp,min; term dropped, weights renormalized to "
                      + ",".join(f"{x:.4g}" for x in _renorm(w)))
-            frames.append(frame)
-            info[name] = (full_alpha, has_cp, flags)
-        if not frames:
+            parts.append(d)
+            info.append((name, full_alpha, flags))
+        if not parts:
             win = options.alpha_range_deg
             raise InputError(f"no converged polar point at Re {re:g}"
                              + (f" for alpha {win[0]:g}..{win[1]:g} deg" if win else ""),
                              option="--alpha" if win else "--re")
-        pts = pd.concat(frames, ignore_index=True)
-        n1 = normalize_term(pts["cl_cd"].to_numpy(), options.norm, "Cl/Cd", re)
-        n2 = normalize_term(pts["cl"].to_numpy(), options.norm, "Cl", re)
-        cp = pts["cpmin"].to_numpy()
+        col = {c: np.concatenate([d[c] for d in parts]) for c in ("alpha_deg", "cl", "cd", "cl_cd", "cpmin")}
+        sizes = [d["alpha_deg"].size for d in parts]
+        bounds = np.concatenate([[0], np.cumsum(sizes)])
+        n1 = normalize_term(col["cl_cd"], options.norm, "Cl/Cd", re)
+        n2 = normalize_term(col["cl"], options.norm, "Cl", re)
+        cp = col["cpmin"]
         has = np.isfinite(cp)
-        n3 = np.full(len(pts), np.nan)
+        n3 = np.full(cp.shape, np.nan)
         if has.any():
             n3[has] = normalize_cpmin(cp[has], options.norm, options.cpmin, re)
         J = w[0] * n1 + w[1] * n2 + w[2] * np.nan_to_num(n3)
         if not has.all():  # foils without Cp,min: renormalized weights (validated above)
             wr = _renorm(w)
             J = np.where(has, J, wr[0] * n1 + wr[1] * n2)
-        pts["n_cl_cd"], pts["n_cl"], pts["n_cpmin"], pts["J"] = n1, n2, n3, J
+        foil_col = np.repeat(np.array([i[0] for i in info], dtype=object), sizes)
+        pts = pd.DataFrame({"foil": foil_col, **col, "n_cl_cd": n1, "n_cl": n2, "n_cpmin": n3, "J": J})
         pts = pts[POINT_COLUMNS]
 
         rows = []
-        for name, g in pts.groupby("foil", sort=False):
-            k = int(np.nanargmax(g["J"].to_numpy()))  # first maximum (lowest alpha) on ties
-            r = g.iloc[k]
-            full_alpha, has_cp, flags = info[name]
-            fl = _alpha_flags(float(r["alpha_deg"]), full_alpha, options.alpha_range_deg) + flags
-            rows.append({"foil": name, "alpha_deg": float(r["alpha_deg"]), "cl": float(r["cl"]),
-                         "cd": float(r["cd"]), "cl_cd": float(r["cl_cd"]), "cpmin": float(r["cpmin"]),
-                         "J": float(r["J"]), "flags": fl})
+        for (name, full_alpha, flags), i0, i1 in zip(info, bounds[:-1], bounds[1:]):
+            k = int(i0 + np.nanargmax(J[i0:i1]))  # first maximum (lowest alpha) on ties
+            a_star = float(col["alpha_deg"][k])
+            rows.append((name, a_star, float(col["cl"][k]), float(col["cd"][k]), float(col["cl_cd"][k]),
+                         float(cp[k]), float(J[k]),
+                         _alpha_flags(a_star, full_alpha, options.alpha_range_deg) + flags))
+        rows.sort(key=lambda r: -r[6])  # stable: equal J keep the foil order
         best = pd.DataFrame(rows, columns=BEST_COLUMNS)
-        best = best.sort_values("J", ascending=False, kind="stable").reset_index(drop=True)
     for msg in caught:  # hand them on to the caller's channel too
         warn(msg)
     return ScoreResult(re=re, options=options, points=pts.reset_index(drop=True), best=best,
@@ -408,10 +433,8 @@ def screen(ps, re_range: tuple[float, float], alpha_range_deg: tuple[float, floa
     for name in names:
         best_per_re, peak = [], (-np.inf, np.nan, np.nan)
         for re in grid:
-            d = ps.at_re(name, float(re)).data
-            a = d["alpha_deg"].to_numpy(dtype=float)
-            cl = d["cl"].to_numpy(dtype=float)
-            cd = d["cd"].to_numpy(dtype=float)
+            d = polar_arrays(ps, name, float(re))
+            a, cl, cd = d["alpha_deg"], d["cl"], d["cd"]
             m = np.isfinite(a) & np.isfinite(cl) & np.isfinite(cd) & (cd > 0)
             if alpha_range_deg is not None:
                 m &= (a >= alpha_range_deg[0] - 1e-9) & (a <= alpha_range_deg[1] + 1e-9)

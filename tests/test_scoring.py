@@ -278,3 +278,23 @@ def test_golden_screen_ranks_by_cl_cd_in_envelope():
     assert list(df2["kept"]) == [True, False]
     assert df2.set_index("foil").loc["B", "cl_cd_mean"] == pytest.approx(26)
     assert df2.set_index("foil").loc["A", "cl_cd_mean"] == pytest.approx(12)
+
+
+def test_invariant_fast_polar_arrays_equal_polarset_at_re():
+    # scoring reads points through the model's lookup; they must be at_re's points exactly,
+    # including uneven alpha grids and a gap (non-converged 5..6 deg) in one polar
+    from airfoil_tool.scoring import polar_arrays
+
+    ps = PolarSet([
+        pol("L", 40e3, [-2, 0, 1, 2, 3, 4, 7, 8], [0, .2, .3, .4, .5, .6, .9, .95],
+            [.03] * 8, [-.5, -.6, -.7, -.8, -.9, -1, -1.5, -1.6]),
+        pol("L", 70e3, [-1, 0, 2, 4, 6, 8, 10], [.1, .25, .45, .65, .85, 1.0, 1.05],
+            [.02] * 7, [-.5, -.6, -.8, -1, -1.3, -1.6, -2]),
+    ])
+    for re in (30e3, 40e3, 50e3, 63e3, 70e3, 90e3):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            d = polar_arrays(ps, "l", re)
+            q = ps.at_re("L", re).data
+        for c in ("alpha_deg", "cl", "cd", "cpmin"):
+            np.testing.assert_allclose(d[c], q[c].to_numpy(), err_msg=f"{re} {c}")

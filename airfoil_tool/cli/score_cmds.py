@@ -220,7 +220,10 @@ def register(app: typer.Typer) -> None:
             out.write("\n")
             foil_ids = [str(f) for f in sdf.loc[sdf["kept"], "foil"]]
 
-        results = scoring.score(ps, res_list, foil_ids, opts)
+        with collect_warnings() as score_warnings:  # shown once each, not once per Re
+            results = scoring.score(ps, res_list, foil_ids, opts)
+        for m in score_warnings:
+            warn(m)
         for r in results:
             r.warnings[:0] = [m for m in load_warnings if m not in r.warnings]
 

@@ -1,0 +1,155 @@
+"""`airfoil score` / `airfoil screen` through the real CLI, on XFLR5 files written to a temp folder."""
+
+from __future__ import annotations
+
+import csv
+import json
+
+import pandas as pd
+import pytest
+
+from conftest import run_cli
+from airfoil_tool.polars.formats import write_xflr5, xflr5_filename
+from airfoil_tool.polars.model import Polar
+
+
+def _write(folder, foil, re, alpha, cl, cd, cpmin):
+    p = Polar(foil=foil, re=re, data=pd.DataFrame({"alpha_deg": alpha, "cl": cl, "cd": cd, "cpmin": cpmin}))
+    sub = folder / foil.lower()
+    sub.mkdir(parents=True, exist_ok=True)
+    write_xflr5(p, sub / xflr5_filename(p))
+
+
+@pytest.fixture
+def polar_dir(tmp_path):
+    """The hand table of test_scoring (A, B at 50k) plus Franky / Franky-2 at 40k and 80k."""
+    d = tmp_path / "polars"
+    _write(d, "A", 50e3, [0, 2, 4], [.2, .6, 1.0], [.02, .03, .04], [-.5, -1.0, -3.0])
+    _write(d, "B", 50e3, [0, 2, 4], [.4, .8, 1.2], [.025, .032, .08], [-.8, -1.0, -4.0])
+    for name, k in (("Franky", 1.0), ("Franky-2", 0.9)):
+        _write(d, name, 40e3, [0, 2, 4], [.3 * k, .6 * k, .9 * k], [.03, .03, .05], [-.6, -1.0, -1.6])
+        _write(d, name, 80e3, [0, 2, 4], [.3 * k, .7 * k, 1.0 * k], [.02, .02, .04], [-.8, -1.2, -2.0])
+    return d
+
+
+def one_line_error(r):
+    assert r.returncode == 2, (r.returncode, r.stdout, r.stderr)
+    assert "Traceback" not in r.stderr
+    lines = [ln for ln in r.stderr.strip().splitlines() if "warning" not in ln]
+    assert len(lines) == 1, r.stderr
+    return lines[0]
+
+
+def test_e2e_json_one_re_matches_hand_values(polar_dir):
+    r = run_cli("score", "--re", "50k", "--polars", polar_dir, "--foils", "A,b", "--json")
+    assert r.returncode == 0, r.stderr
+    obj = json.loads(r.stdout)
+    assert obj["re"] == 50000 and obj["weights"] == [.5, .3, .2]
+    assert obj["norm"] == "max" and obj["cpmin"] == "reward" and isinstance(obj["warnings"], list)
+    res = obj["results"]
+    assert [x["foil"] for x in res] == ["A", "B"]
+    # A at 4 deg: .5*25/25 + .3*1/1.2 + .2*(-3)/(-4) = .9 ; B at 4 deg: .5*15/25 + .3 + .2 = .8
+    assert res[0]["alpha_deg"] == 4 and res[0]["J"] == pytest.approx(.9, abs=1e-6)
+    assert res[1]["alpha_deg"] == 4 and res[1]["J"] == pytest.approx(.8, abs=1e-6)
+    assert res[0]["cl_cd"] == pytest.approx(25, rel=1e-4) and "alpha-edge" in res[0]["flags"]
+    rp = run_cli("score", "--re", "50000", "--polars", polar_dir, "--foils", "A,B", "--json",
+                 "--cpmin", "penalize", "--norm", "minmax")
+    objp = json.loads(rp.stdout)
+    # minmax/penalize: B at 2 deg = .5 + .3*.6 + .2*3/3.5
+    assert objp["results"][0]["foil"] == "B" and objp["results"][0]["alpha_deg"] == 2
+    assert objp["results"][0]["J"] == pytest.approx(.5 + .18 + .2 * 3 / 3.5, abs=1e-6)
+
+
+def test_e2e_table_header_states_weights_norm_and_sense(polar_dir):
+    r = run_cli("score", "--re", "50k,60k", "--polars", polar_dir, "--cpmin", "penalize", "--weights", "0.6,0.3,0.1")
+    assert r.returncode == 0, r.stderr
+    head = r.stdout.splitlines()[0]
+    assert "0.6,0.3,0.1" in head and "norm=max" in head and "penalize" in head
+    assert "Re = 50000" in r.stdout and "Re = 60000" in r.stdout and "Winner per Re" in r.stdout
+
+
+def test_e2e_several_re_give_a_list_and_franky_2_is_not_franky(polar_dir):
+    r = run_cli("score", "--re", "40k:80k:20k", "--polars", polar_dir, "--foils", "franky 2", "--json")
+    assert r.returncode == 0, r.stderr
+    objs = json.loads(r.stdout)
+    assert [o["re"] for o in objs] == [40000, 60000, 80000]
+    assert all([x["foil"] for x in o["results"]] == ["Franky-2"] for o in objs)
+    # interpolated at 60k (w = .5): Cl = .9 * (.3 .65 .95), Cd = .025 .025 .045, Cl/Cd max 23.4 at 2 deg;
+    # J(4) = .5*19/23.4 + .3 + .2*1.8/1.8 = .906 > J(2) = .5 + .3*.585/.855 + .2*1.1/1.8 = .8275
+    b60 = objs[1]["results"][0]
+    assert b60["alpha_deg"] == 4 and b60["cl"] == pytest.approx(.9 * .95, abs=1e-4)
+    assert b60["J"] == pytest.approx(.5 * (.855 / .045) / 23.4 + .3 + .2, abs=1e-4)
+    r2 = run_cli("score", "--re", "60k", "--polars", polar_dir, "--foils", "franky", "--json")
+    assert [x["foil"] for x in json.loads(r2.stdout)["results"]] == ["Franky"]
+
+
+def test_robust_unknown_foil_is_one_line_listing_known(polar_dir):
+    line = one_line_error(run_cli("score", "--re", "50k", "--polars", polar_dir, "--foils", "frank"))
+    assert "frank" in line and "Franky-2" in line and "Franky," in line
+
+
+def test_robust_re_outside_every_polar_is_clamped_and_warned(polar_dir):
+    r = run_cli("score", "--re", "500k", "--polars", polar_dir, "--foils", "franky", "--json")
+    assert r.returncode == 0, r.stderr
+    assert "warning" in r.stderr and "500000" in r.stderr
+    obj = json.loads(r.stdout)
+    assert obj["warnings"] and "re-clamped" in obj["results"][0]["flags"]
+    assert obj["results"][0]["cl"] == pytest.approx(1.0, abs=1e-4)  # the 80k polar, at 4 deg
+
+
+@pytest.mark.parametrize("weights", ["a,b,c", "0.5,0.3", "0,0,0", "1,-2,0.5", "0.5,,0.2"])
+def test_robust_bad_weights_exit_2(polar_dir, weights):
+    line = one_line_error(run_cli("score", "--re", "50k", "--polars", polar_dir, f"--weights={weights}"))
+    assert "--weights" in line
+
+
+def test_robust_empty_polar_folder_and_bad_options_exit_2(tmp_path, polar_dir):
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    assert "polar" in one_line_error(run_cli("score", "--re", "50k", "--polars", empty))
+    assert "--norm" in one_line_error(run_cli("score", "--re", "50k", "--polars", polar_dir, "--norm", "mean"))
+    assert "--re" in one_line_error(run_cli("score", "--re", "fast", "--polars", polar_dir))
+    assert "--plot" in one_line_error(run_cli("score", "--re", "50k", "--polars", polar_dir,
+                                              "--plot", tmp_path / "x.jpg"))
+
+
+def test_e2e_csv_and_no_overwrite_without_force(tmp_path, polar_dir):
+    out = tmp_path / "s.csv"
+    r = run_cli("score", "--re", "50k,60k", "--polars", polar_dir, "--csv", out)
+    assert r.returncode == 0, r.stderr
+    rows = list(csv.DictReader(out.open()))
+    assert len(rows) == 2 * 4
+    assert {"re", "foil", "alpha_deg", "cl", "cd", "cl_cd", "cpmin", "J", "flags"} <= set(rows[0])
+    before = out.read_text()
+    one_line_error(run_cli("score", "--re", "50k", "--polars", polar_dir, "--csv", out))
+    assert out.read_text() == before
+    assert run_cli("score", "--re", "50k", "--polars", polar_dir, "--csv", out, "--force").returncode == 0
+    assert out.read_text() != before
+
+
+def test_e2e_plots_sweep_and_comparison(tmp_path, polar_dir):
+    sweep, comp = tmp_path / "sweep.png", tmp_path / "comp.svg"
+    r = run_cli("score", "--re", "40k:80k:10k", "--polars", polar_dir, "--plot", sweep)
+    assert r.returncode == 0, r.stderr
+    assert sweep.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    r = run_cli("score", "--re", "40k:80k:10k", "--polars", polar_dir, "--plot", comp, "--plot-re", "60k")
+    assert r.returncode == 0, r.stderr
+    assert "<svg" in comp.read_text()[:2000]
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no temp files left
+
+
+def test_e2e_screen_command_and_score_screen_k(polar_dir):
+    r = run_cli("screen", "--re", "40k:80k", "--alpha", "0:4", "--polars", polar_dir, "--keep", "2", "--json")
+    assert r.returncode == 0, r.stderr
+    obj = json.loads(r.stdout)
+    kept = [x["foil"] for x in obj["results"] if x["kept"]]
+    assert len(kept) == 2
+    means = [x["cl_cd_mean"] for x in obj["results"]]
+    assert means == sorted(means, reverse=True)
+    r2 = run_cli("score", "--re", "60k", "--polars", polar_dir, "--screen", "2", "--alpha", "0:4")
+    assert r2.returncode == 0, r2.stderr
+    assert "Screening" in r2.stdout
+    scored = r2.stdout.split("Re = 60000")[1]
+    for f in kept:
+        assert f in scored
+    assert len([ln for ln in scored.splitlines() if ln.strip() and ln.split()[0] in {"A", "B", "Franky", "Franky-2"}]) == 2
