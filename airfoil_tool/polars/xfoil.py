@@ -170,6 +170,7 @@ class PolarRun:
     error: str | None = None
     log: str = field(default="", repr=False)
     tag: object = None
+    info: dict = field(default_factory=dict)   # backend extras (e.g. NeuralFoil confidence)
 
     @property
     def n_converged(self) -> int:

@@ -1,0 +1,75 @@
+"""One entry point for computing polars with either backend (XFOIL or NeuralFoil).
+
+:func:`compute_polars` takes foils and Reynolds numbers and returns one
+:class:`~airfoil_tool.polars.xfoil.PolarRun` per (foil, Re) pair, whatever the backend, so
+callers (the ``airfoil polar`` command, the design loop) handle results in one way.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Callable, Sequence
+
+from airfoil_tool.errors import InputError
+from airfoil_tool.polars.xfoil import (DEFAULT_TIMEOUT_S, PolarJob, PolarRun, find_xfoil,
+                                       find_xvfb, run_xfoil_batch)
+
+BACKENDS = ("xfoil", "neuralfoil")
+
+
+def check_backend(backend: str) -> None:
+    """Raise a one-line error now if ``backend`` is unknown or its program/package is missing."""
+    if backend == "xfoil":
+        find_xfoil()
+        find_xvfb()
+    elif backend == "neuralfoil":
+        from airfoil_tool.polars.neural import _import
+
+        _import()
+    else:
+        raise InputError(f"unknown backend '{backend}'; choose {' or '.join(BACKENDS)}",
+                         option="--backend")
+
+
+def compute_polars(jobs: Sequence[PolarJob], backend: str = "xfoil", *, ncrit: float = 9.0,
+                   mach: float = 0.0, panels: int | None = 160, iterations: int = 100,
+                   timeout_s: float = DEFAULT_TIMEOUT_S, workers: int | None = None,
+                   model_size: str = "xlarge", min_confidence: float = 0.0,
+                   on_done: Callable[[PolarRun], None] | None = None) -> list[PolarRun]:
+    """Compute the polar of every job (foil, Re, alphas in degrees) with ``backend``.
+
+    XFOIL options: ``panels`` (None = the file's own nodes), ``iterations``, ``timeout_s``
+    (per polar, seconds), ``workers`` (parallel XFOIL processes). NeuralFoil options:
+    ``model_size``, ``min_confidence``; its runs carry ``info = {"confidence": array,
+    "cpmin_reliable": array}``. ``on_done`` is called once per finished run. Results come
+    back in job order; failed runs have ``polar = None`` and ``error`` set.
+    """
+    check_backend(backend)
+    if backend == "xfoil":
+        return run_xfoil_batch(jobs, ncrit=ncrit, mach=mach, panels=panels, timeout_s=timeout_s,
+                               iterations=iterations, workers=workers, on_done=on_done)
+
+    from airfoil_tool.polars.neural import run_neuralfoil_polars
+
+    # group the jobs of one foil and one alpha list into one vectorized call
+    groups: dict[tuple[int, tuple[float, ...]], list[int]] = {}
+    for i, j in enumerate(jobs):
+        groups.setdefault((id(j.foil), tuple(j.alphas_deg)), []).append(i)
+    out: list[PolarRun | None] = [None] * len(jobs)
+    for (_, alphas), idx in groups.items():
+        foil = jobs[idx[0]].foil
+        t0 = time.monotonic()
+        res = run_neuralfoil_polars(foil, [jobs[i].re for i in idx], alphas, ncrit=ncrit,
+                                    model_size=model_size, min_confidence=min_confidence,
+                                    mach=mach)
+        dt = (time.monotonic() - t0) / len(idx)
+        for i, npol in zip(idx, res):
+            j = jobs[i]
+            run = PolarRun(npol.polar.foil, j.re, npol.polar, len(set(alphas)), dt, None, "", j.tag,
+                           {"confidence": npol.confidence, "cpmin_reliable": npol.cpmin_reliable})
+            if npol.polar.empty:
+                run.polar, run.error = None, f"no point with confidence >= {min_confidence:g}"
+            out[i] = run
+            if on_done is not None:
+                on_done(run)
+    return out  # type: ignore[return-value]
