@@ -9,8 +9,8 @@ Public API::
     xflr5_filename(polar) -> str
 """
 
-from airfoil_tool.polars.model import COLUMNS, Polar, PolarSet
+from airfoil_tool.polars.model import COLUMNS, SUMMARY_COLUMNS, Polar, PolarSet, summarize
 from airfoil_tool.polars.formats import load_polars, read_polar, write_xflr5, xflr5_filename
 
-__all__ = ["COLUMNS", "Polar", "PolarSet", "read_polar", "load_polars", "write_xflr5",
+__all__ = ["COLUMNS", "SUMMARY_COLUMNS", "Polar", "PolarSet", "summarize", "read_polar", "load_polars", "write_xflr5",
            "xflr5_filename"]

@@ -405,3 +405,49 @@ class PolarSet:
         if len(d) == 0:
             return float("nan"), float("nan")
         return float(d[0]), float(d[-1])
+
+
+SUMMARY_COLUMNS = ["foil", "type", "re", "re_min", "re_max", "ncrit", "mach", "points",
+                   "alpha_min_deg", "alpha_max_deg", "cl_cd_max", "alpha_cl_cd_max_deg",
+                   "cl_max", "alpha_cl_max_deg", "has_cpmin", "source"]
+
+
+def summarize(polars: Iterable[Polar]) -> pd.DataFrame:
+    """One row per polar (SUMMARY_COLUMNS), sorted by foil, type, Re.
+
+    ``re`` is the polar's Re (NaN for type 4, whose swept range is ``re_min``..``re_max``);
+    ``cl_cd_max`` is the largest Cl/Cd over points with Cd > 0 and ``alpha_cl_cd_max_deg`` its
+    alpha [deg]; ``cl_max`` the largest Cl and ``alpha_cl_max_deg`` its alpha [deg].
+    """
+    rows = []
+    for p in polars:
+        d = p.data
+        a = d["alpha_deg"].to_numpy()
+        cl = d["cl"].to_numpy()
+        ratio = p.values("cl_cd")
+        r = {"foil": p.foil, "type": p.polar_type, "ncrit": p.ncrit, "mach": p.mach,
+             "points": int(len(d)), "source": p.source,
+             "has_cpmin": bool(np.isfinite(d["cpmin"].to_numpy()).any())}
+        if p.polar_type == 4 and "re" in d.columns and len(d):
+            r.update(re=np.nan, re_min=float(d["re"].min()), re_max=float(d["re"].max()))
+        else:
+            r.update(re=p.re, re_min=p.re, re_max=p.re)
+        nan = float("nan")
+        r.update(alpha_min_deg=float(a.min()) if len(a) else nan,
+                 alpha_max_deg=float(a.max()) if len(a) else nan)
+        if np.isfinite(ratio).any():
+            k = int(np.nanargmax(ratio))
+            r.update(cl_cd_max=float(ratio[k]), alpha_cl_cd_max_deg=float(a[k]))
+        else:
+            r.update(cl_cd_max=nan, alpha_cl_cd_max_deg=nan)
+        if np.isfinite(cl).any():
+            k = int(np.nanargmax(cl))
+            r.update(cl_max=float(cl[k]), alpha_cl_max_deg=float(a[k]))
+        else:
+            r.update(cl_max=nan, alpha_cl_max_deg=nan)
+        rows.append(r)
+    df = pd.DataFrame(rows, columns=SUMMARY_COLUMNS)
+    if len(df):
+        df["_k"] = [foil_key(f) for f in df["foil"]]
+        df = df.sort_values(["_k", "type", "re_min"], kind="mergesort").drop(columns="_k")
+    return df.reset_index(drop=True)

@@ -1,0 +1,79 @@
+"""Polar plots: Cl-alpha, Cl-Cd, Cl/Cd-alpha and Cp,min-alpha at one Reynolds number."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Sequence
+
+import numpy as np
+
+from airfoil_tool.fileio import atomic_path
+
+
+def _break_gaps(a: np.ndarray, *ys: np.ndarray):
+    """Insert NaN between points whose alpha spacing exceeds 1.5 x the median step, so that
+    lines are not drawn across non-converged gaps (the interpolation rule of PolarSet.at)."""
+    if len(a) < 3:
+        return (a, *ys)
+    d = np.diff(a)
+    cut = np.nonzero(d > 1.5 * np.median(d) * (1 + 1e-9))[0] + 1
+    if not len(cut):
+        return (a, *ys)
+    return tuple(np.insert(np.asarray(v, float), cut, np.nan) for v in (a, *ys))
+
+
+def plot_polars(ps, re: float, path: str | Path, foils: Sequence[str] | None = None,
+                force: bool = False, title: str | None = None) -> Path:
+    """Write a 2x2 figure of the polars of ``foils`` (default: all) at Reynolds number ``re``.
+
+    Each foil's curve is :meth:`PolarSet.at_re` (linear in Re between the bracketing polars,
+    clamped with a warning outside the range). Panels: Cl vs alpha [deg], Cl vs Cd,
+    Cl/Cd vs alpha [deg], Cp,min vs alpha [deg] (foils without Cp,min are left out of that
+    panel). The format follows the suffix of ``path`` (.png, .pdf, .svg). Atomic write.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    names = [ps.resolve(f, option="--foils") for f in foils] if foils else list(ps.foils)
+    names = [n for n in names if ps.polars_for(n)] if not foils else names
+    fig, axs = plt.subplots(2, 2, figsize=(11, 8.5))
+    (a_cl, a_polar), (a_ratio, a_cp) = axs
+    any_cp = False
+    for n in names:
+        p = ps.at_re(n, re)
+        d = p.data
+        a = d["alpha_deg"].to_numpy()
+        cl = d["cl"].to_numpy()
+        cd = d["cd"].to_numpy()
+        ratio = p.values("cl_cd")
+        cp = d["cpmin"].to_numpy()
+        a, cl, cd, ratio, cp = _break_gaps(a, cl, cd, ratio, cp)
+        label = n if p.re == re else f"{n} (Re {p.re:.0f})"
+        (line,) = a_cl.plot(a, cl, ".-", ms=3, label=label)
+        col = line.get_color()
+        a_polar.plot(cd, cl, ".-", ms=3, color=col)
+        a_ratio.plot(a, ratio, ".-", ms=3, color=col)
+        if np.isfinite(cp).any():
+            any_cp = True
+            a_cp.plot(a, cp, ".-", ms=3, color=col)
+    a_cl.set(xlabel="alpha [deg]", ylabel="Cl [-]", title="Lift")
+    a_polar.set(xlabel="Cd [-]", ylabel="Cl [-]", title="Drag polar")
+    a_ratio.set(xlabel="alpha [deg]", ylabel="Cl/Cd [-]", title="Efficiency")
+    a_cp.set(xlabel="alpha [deg]", ylabel="Cp,min [-]", title="Minimum pressure coefficient")
+    if not any_cp:
+        a_cp.text(0.5, 0.5, "no Cp,min in these polars", ha="center", va="center",
+                  transform=a_cp.transAxes)
+    for ax in axs.flat:
+        ax.grid(True, alpha=0.3)
+    a_cl.legend(fontsize=8)
+    fig.suptitle(title or f"Polars at Re = {re:.0f}")
+    fig.tight_layout()
+    p = Path(path)
+    try:
+        with atomic_path(p, force) as tmp:
+            fig.savefig(tmp, dpi=120)
+    finally:
+        plt.close(fig)
+    return p
