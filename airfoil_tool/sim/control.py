@@ -1,0 +1,143 @@
+"""Flight controller of the spinning vehicle (paper Sec. "Problem Premise", "MuJoCo Simulation").
+
+* Altitude: the world-vertical force demand is the weight plus a PID on the altitude error,
+  ``F_v = m g + s(t) (KP e - KD v_z + KI int e)``, ``e = z_ref - z``, with the gains ramped in by a
+  smoothstep ``s(t) = 3 x^2 - 2 x^3``, ``x = t / T_ramp``. The wing lift is fed forward: the motors
+  supply ``F_v - L_wing`` vertically, i.e. a body-z motor force ``(F_v / cos(tilt)) - L_wing``
+  (= the paper's "total thrust = vertical demand / cos(cant)" once the allocation divides by the
+  motors' cant).
+* Reduced attitude (roll, pitch): the error between the body z axis b3 and the world vertical
+  e3 is ``e = R^T (b3 x e3)``; ``M_xy = KP_att e_xy - KD_att (p, q)``. The reference lives in the
+  world frame, so the spin (yaw) never enters (the paper's yaw-reference offset).
+* Yaw: not regulated by default. ``spin_rate`` adds a P loop on the spin rate with the wing drag
+  torque fed forward; it needs a vehicle whose motors can make yaw torque independently of
+  thrust (different cants or arms), else an InputError.
+* Allocation: per-motor thrusts ``f = B+ d`` where the rows of B map unit thrusts to
+  (F_z, M_x, M_y[, M_z]) in the body frame and B+ is the minimum-norm pseudo-inverse; then each
+  f_i is clipped to [thrust_min_N, thrust_max_N]. Thrust is commanded directly (no motor lag).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from airfoil_tool.errors import InputError
+
+
+def smoothstep(x: float) -> float:
+    if x <= 0.0:
+        return 0.0
+    if x >= 1.0:
+        return 1.0
+    return x * x * (3.0 - 2.0 * x)
+
+
+def motor_unit_loads(vehicle):
+    """Per motor: body force and moment of 1 N of thrust, split into parts.
+
+    Returns lists ``F[i] = (fx, fy, fz)``, ``M[i] = (mx, my, mz)`` (position x axis plus reaction),
+    ``Mz_cant[i]``, ``Mz_react[i]`` (z parts of the two moment terms).
+    """
+    F, M, mzc, mzr = [], [], [], []
+    for m in vehicle.motors:
+        ax = m.axis
+        x, y, z = m.position_m
+        arm = (y * ax[2] - z * ax[1], z * ax[0] - x * ax[2], x * ax[1] - y * ax[0])
+        k = m.spin_dir * m.reaction_torque_m
+        F.append(ax)
+        M.append(tuple(arm[i] + k * ax[i] for i in range(3)))
+        mzc.append(arm[2])
+        mzr.append(k * ax[2])
+    return F, M, mzc, mzr
+
+
+class Controller:
+    """Altitude + reduced-attitude controller with thrust allocation (see module docstring)."""
+
+    def __init__(self, vehicle, spin_rate_rad_s: float | None = None):
+        v = vehicle
+        c = v.control
+        self.m, self.g = v.mass_kg, v.gravity_m_s2
+        self.z_ref = c.target_altitude_m
+        self.kp, self.kd, self.ki = c.altitude_kp_N_m, c.altitude_kd_N_s_m, c.altitude_ki_N_m_s
+        self.t_ramp = c.gain_ramp_s
+        Ixy = 0.5 * (v.inertia_kg_m2[0][0] + v.inertia_kg_m2[1][1])
+        wn = 10.0
+        self.kp_att = c.attitude_kp_Nm_rad if c.attitude_kp_Nm_rad is not None else Ixy * wn * wn
+        self.kd_att = (c.attitude_kd_Nm_s_rad if c.attitude_kd_Nm_s_rad is not None
+                       else 2 * 0.9 * Ixy * wn)
+        self.kp_spin = (c.spin_kp_Nm_s_rad if c.spin_kp_Nm_s_rad is not None
+                        else 5.0 * v.inertia_kg_m2[2][2])
+        self.spin_ref = spin_rate_rad_s
+        F, M, self.mz_cant, self.mz_react = motor_unit_loads(v)
+        self.F_unit, self.M_unit = F, M
+        rows = [[f[2] for f in F], [mm[0] for mm in M], [mm[1] for mm in M]]
+        if spin_rate_rad_s is not None:
+            rows.append([mm[2] for mm in M])
+        B = np.array(rows, float)
+        if np.linalg.matrix_rank(B, tol=1e-9 * max(1.0, np.abs(B).max())) < B.shape[0]:
+            what = ("yaw torque independent of thrust (all motors share one cant and arm)"
+                    if spin_rate_rad_s is not None else "independent vertical force, roll and pitch")
+            raise InputError(f"vehicle '{v.name}' has no {what}",
+                             option="--spin-rate" if spin_rate_rad_s is not None else None)
+        self.P = np.linalg.pinv(B).tolist()
+        self.fmin = [mo.thrust_min_N for mo in v.motors]
+        self.fmax = [mo.thrust_max_N for mo in v.motors]
+        self.n = len(v.motors)
+        self.integral = 0.0
+        self.saturated = 0
+
+    def command(self, t: float, s, wing_lift: float, wing_torque: float, dt: float):
+        """Per-motor thrusts (N) for state ``s`` at time ``t``; updates the integrator by ``dt``."""
+        qw, qx, qy, qz = s[6], s[7], s[8], s[9]
+        r02 = 2 * (qx * qz + qw * qy)
+        r12 = 2 * (qy * qz - qw * qx)
+        r22 = 1 - 2 * (qx * qx + qy * qy)
+        r20 = 2 * (qx * qz - qw * qy)
+        r21 = 2 * (qy * qz + qw * qx)
+        u, v, w = s[3], s[4], s[5]
+        vz = r20 * u + r21 * v + r22 * w
+        e = self.z_ref - s[2]
+        sr = smoothstep(t / self.t_ramp) if self.t_ramp > 0 else 1.0
+        self.integral += e * dt
+        Fv = self.m * self.g + sr * (self.kp * e - self.kd * vz + self.ki * self.integral)
+        ct = r22 if r22 > 0.5 else 0.5
+        Fz = Fv / ct - wing_lift
+        # reduced attitude: e_w = b3 x e3 = (r12, -r02, 0); body error = R^T e_w
+        ex_w, ey_w = r12, -r02
+        r00 = 1 - 2 * (qy * qy + qz * qz)
+        r10 = 2 * (qx * qy + qw * qz)
+        r01 = 2 * (qx * qy - qw * qz)
+        r11 = 1 - 2 * (qx * qx + qz * qz)
+        ebx = r00 * ex_w + r10 * ey_w
+        eby = r01 * ex_w + r11 * ey_w
+        Mx = self.kp_att * ebx - self.kd_att * s[10]
+        My = self.kp_att * eby - self.kd_att * s[11]
+        d = [Fz, Mx, My]
+        if self.spin_ref is not None:
+            d.append(-wing_torque + self.kp_spin * (self.spin_ref - s[12]))
+        f = []
+        sat = False
+        for i in range(self.n):
+            row = self.P[i]
+            fi = sum(row[k] * d[k] for k in range(len(d)))
+            if fi < self.fmin[i]:
+                fi = self.fmin[i]; sat = True
+            elif fi > self.fmax[i]:
+                fi = self.fmax[i]; sat = True
+            f.append(fi)
+        if sat:
+            self.saturated += 1
+        return f
+
+    def motor_loads(self, f):
+        """Body force, moment and the z-moment parts (canted thrust, reaction) for thrusts f."""
+        Fx = Fy = Fz = Mx = My = Mz = mzc = mzr = 0.0
+        for i, fi in enumerate(f):
+            a, b = self.F_unit[i], self.M_unit[i]
+            Fx += fi * a[0]; Fy += fi * a[1]; Fz += fi * a[2]
+            Mx += fi * b[0]; My += fi * b[1]; Mz += fi * b[2]
+            mzc += fi * self.mz_cant[i]; mzr += fi * self.mz_react[i]
+        return (Fx, Fy, Fz, Mx, My, Mz), mzc, mzr

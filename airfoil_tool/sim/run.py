@@ -1,0 +1,263 @@
+"""``simulate``: couple the rigid body, the wing model, the controller and the power budget.
+
+Time stepping: fixed-step RK4 (``dt_s``, 1 ms by default). The controller runs once per step and its
+motor thrusts are held over the step (a 1 kHz digital controller, thrust commanded directly); the
+wing loads are re-evaluated at every RK stage from the cached (omega, v_axial) table
+(:class:`~airfoil_tool.sim.aero.WingLoadTable`), so the free dynamics stay 4th order. A simple ground
+keeps z >= 0 (the vehicle starts at rest near the ground). History is recorded every
+``record_dt_s`` (10 ms).
+
+Steady state = the mean over the last 15 % of the run (:data:`STEADY_FRACTION`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+import pandas as pd
+
+from airfoil_tool.errors import InputError, collect_warnings, warn
+from airfoil_tool.sim.aero import MODELS, WingLoadTable, WingModel, derive_pitch, wing_geometry
+from airfoil_tool.sim.checks import run_checks
+from airfoil_tool.sim.control import Controller
+from airfoil_tool.sim.dynamics import RigidBody, initial_state
+from airfoil_tool.sim.power import power_budget
+
+STEADY_FRACTION = 0.15
+SETTLE_BAND = 0.02
+
+
+@dataclass
+class SimResult:
+    """Outcome of :func:`simulate`.
+
+    ``history``: one row per record instant; columns t_s, x_m, y_m, z_m, vz_m_s (world),
+    roll_deg, pitch_deg, yaw_rate_rad_s, p_rad_s, q_rad_s, wing_lift_N, wing_drag_torque_Nm,
+    wing_induced_velocity_m_s, motor_thrust_total_N, motor_thrust_vertical_N, motor_yaw_torque_Nm,
+    motor_yaw_canted_Nm, motor_yaw_reaction_Nm, residual_torque_Nm, f1_N .. fn_N.
+    ``steady``: the issue's --json ``steady`` block plus extra keys. ``checks``: list of
+    {name, ok, value, limit}. ``elements``: per-element table at the steady state.
+    """
+    history: pd.DataFrame
+    steady: dict
+    checks: list[dict]
+    warnings: list[str]
+    vehicle: str = ""
+    aero: str = ""
+    duration_s: float = 0.0
+    elements: pd.DataFrame | None = None
+    wall_s: float = 0.0
+    info: dict = field(default_factory=dict)
+
+    def to_json(self) -> dict:
+        return {"vehicle": self.vehicle, "aero": self.aero, "duration_s": self.duration_s,
+                "steady": self.steady, "checks": self.checks, "warnings": self.warnings}
+
+
+def build_wing_model(vehicle, wing, polars, aero: str = "bemt") -> WingModel | None:
+    """The wing model of a vehicle (None when it has no wings). ``wing`` overrides its table."""
+    if aero not in MODELS:
+        raise InputError(f"unknown aero model '{aero}' (known: {', '.join(MODELS)})", option="--aero")
+    n = vehicle.wings.count
+    if n == 0:
+        return None
+    if wing is None:
+        from airfoil_tool.wingtable import read_wing_table
+
+        wing = read_wing_table(vehicle.wings.table)
+    if polars is None:
+        raise InputError("the wings need polars: give --polars PATH (no bundled polars found)",
+                         option="--polars")
+    rho, mu = vehicle.density_kg_m3, vehicle.viscosity_Pa_s
+    has = lambda c: c in wing.columns and np.all(np.isfinite(wing[c].to_numpy(float)))  # noqa: E731
+    if aero == "bemt" and not has("pitch_deg"):
+        if not has("alpha_deg"):
+            raise InputError("the wing table needs pitch_deg or alpha_deg", option="--wing")
+        warn(f"wing table has no pitch_deg: using alpha + phi of a hover BEM at "
+             f"{vehicle.wings.design_omega_rad_s:g} rad/s")
+        wing = derive_pitch(wing, polars, n, vehicle.wings.design_omega_rad_s, rho, mu,
+                            vehicle.wings.r_tip_m)
+    if aero == "paper" and not has("alpha_deg"):
+        raise InputError("the paper aero model needs an alpha_deg column in the wing table",
+                         option="--aero")
+    geom = wing_geometry(wing, n, vehicle.wings.elements, vehicle.wings.r_tip_m)
+    return WingModel(geom, polars, aero, rho=rho, mu=mu)
+
+
+def simulate(vehicle, wing: pd.DataFrame | None = None, polars=None, aero: str = "bemt",
+             duration_s: float = 10.0, dt_s: float = 1e-3, progress: Callable | None = None,
+             spin_rate_rad_s: float | None = None, record_dt_s: float = 0.01,
+             wing_model: WingModel | None = None) -> SimResult:
+    """Simulate spinning hover of ``vehicle`` (see the module docstring).
+
+    ``progress(k)`` is called with the number of steps done every 1000 steps.
+    """
+    import time
+
+    if not duration_s > 0:
+        raise InputError("must be > 0", option="--duration")
+    if not 0 < dt_s <= 0.05:
+        raise InputError("must be in (0, 0.05] s", option="--dt")
+    t_wall = time.perf_counter()
+    with collect_warnings() as warns:
+        model = wing_model if wing_model is not None else build_wing_model(vehicle, wing, polars, aero)
+        table = WingLoadTable(model) if model is not None else None
+        hist, info = _integrate(vehicle, table, duration_s, dt_s, spin_rate_rad_s, record_dt_s,
+                                progress)
+        if info["saturated_steps"]:
+            warn(f"motor thrust saturated in {info['saturated_steps']} of {info['steps']} steps")
+        if table is not None and table.clamped:
+            warn(f"wing table clamped in {table.clamped} evaluations (state outside its grid)")
+        if (hist["yaw_rate_rad_s"] < -0.05).any():
+            warn("the vehicle spun backwards (omega < 0): wing loads use |omega| there")
+        steady, elements = _steady(vehicle, hist, model, duration_s)
+        checks = run_checks(vehicle, hist, steady, elements, duration_s)
+    return SimResult(history=hist, steady=steady, checks=checks, warnings=list(warns),
+                     vehicle=vehicle.name, aero=aero if model is not None else "none",
+                     duration_s=float(duration_s), elements=elements,
+                     wall_s=time.perf_counter() - t_wall, info=info)
+
+
+def _integrate(vehicle, table, duration_s, dt, spin_rate, record_dt, progress):
+    body = RigidBody(vehicle.mass_kg, vehicle.inertia_kg_m2, vehicle.gravity_m_s2)
+    ctl = Controller(vehicle, spin_rate)
+    s = initial_state(vehicle.initial_altitude_m, vehicle.initial_yaw_rate_rad_s)
+    n_steps = int(round(duration_s / dt))
+    rec_every = max(1, int(round(record_dt / dt)))
+    nm = len(vehicle.motors)
+    held = [0.0] * 6
+    step = body.step
+    cols = {k: [] for k in ("t_s", "x_m", "y_m", "z_m", "vz_m_s", "roll_deg", "pitch_deg",
+                            "yaw_rate_rad_s", "p_rad_s", "q_rad_s", "wing_lift_N",
+                            "wing_drag_torque_Nm", "wing_induced_velocity_m_s",
+                            "motor_thrust_total_N", "motor_thrust_vertical_N",
+                            "motor_yaw_torque_Nm", "motor_yaw_canted_Nm", "motor_yaw_reaction_Nm",
+                            "residual_torque_Nm")}
+    fcols = [[] for _ in range(nm)]
+
+    if table is not None:
+        def loads(st):
+            L, Mz, _ = table(st[12], st[5])
+            return (held[0], held[1], held[2] + L, held[3], held[4], held[5] + Mz)
+    else:
+        def loads(st):
+            return held
+
+    for k in range(n_steps + 1):
+        t = k * dt
+        if table is not None:
+            L, Mzw, vi = table(s[12], s[5])
+        else:
+            L = Mzw = vi = 0.0
+        f = ctl.command(t, s, L, Mzw, dt)
+        m, mzc, mzr = ctl.motor_loads(f)
+        held[:] = m
+        if k % rec_every == 0:
+            qw, qx, qy, qz = s[6], s[7], s[8], s[9]
+            r20 = 2 * (qx * qz - qw * qy); r21 = 2 * (qy * qz + qw * qx)
+            r22 = 1 - 2 * (qx * qx + qy * qy)
+            roll = math.degrees(math.atan2(2 * (qw * qx + qy * qz), 1 - 2 * (qx * qx + qy * qy)))
+            pitch = math.degrees(math.asin(max(-1.0, min(1.0, 2 * (qw * qy - qz * qx)))))
+            c = cols
+            c["t_s"].append(t); c["x_m"].append(s[0]); c["y_m"].append(s[1]); c["z_m"].append(s[2])
+            c["vz_m_s"].append(r20 * s[3] + r21 * s[4] + r22 * s[5])
+            c["roll_deg"].append(roll); c["pitch_deg"].append(pitch)
+            c["yaw_rate_rad_s"].append(s[12]); c["p_rad_s"].append(s[10]); c["q_rad_s"].append(s[11])
+            c["wing_lift_N"].append(L); c["wing_drag_torque_Nm"].append(-Mzw)
+            c["wing_induced_velocity_m_s"].append(vi)
+            c["motor_thrust_total_N"].append(sum(f))
+            c["motor_thrust_vertical_N"].append(r20 * m[0] + r21 * m[1] + r22 * m[2])
+            c["motor_yaw_torque_Nm"].append(m[5]); c["motor_yaw_canted_Nm"].append(mzc)
+            c["motor_yaw_reaction_Nm"].append(mzr); c["residual_torque_Nm"].append(m[5] + Mzw)
+            for i in range(nm):
+                fcols[i].append(f[i])
+        if k == n_steps:
+            break
+        s = step(s, dt, loads)
+        if s[2] < 0.0:  # ground: no penetration, no downward velocity
+            s[2] = 0.0
+            if s[5] < 0.0:
+                s[5] = 0.0
+        if progress is not None and (k + 1) % 1000 == 0:
+            progress(k + 1)
+    hist = pd.DataFrame(cols)
+    for i in range(nm):
+        hist[f"f{i + 1}_N"] = fcols[i]
+    info = {"steps": n_steps, "saturated_steps": ctl.saturated, "final_state": list(s),
+            "table_nodes": len(table.nodes) if table is not None else 0}
+    return hist, info
+
+
+def _settling(t, y, y_ss, band):
+    """First time after which |y - y_ss| <= band for the rest of the record (NaN if never)."""
+    out = np.abs(y - y_ss) > band
+    if not out.any():
+        return float(t[0])
+    last = int(np.nonzero(out)[0][-1])
+    return float(t[last + 1]) if last + 1 < len(t) else float("nan")
+
+
+def _steady(vehicle, hist, model, duration_s):
+    t = hist["t_s"].to_numpy()
+    win = t >= (1.0 - STEADY_FRACTION) * duration_s - 1e-12
+    mean = lambda c: float(hist[c].to_numpy()[win].mean())  # noqa: E731
+    omega = mean("yaw_rate_rad_s")
+    z = mean("z_m")
+    L = mean("wing_lift_N")
+    T = mean("motor_thrust_total_N")
+    Tv = mean("motor_thrust_vertical_N")
+    tau_m = mean("motor_yaw_torque_Nm")
+    tau_w = mean("wing_drag_torque_Nm")
+    W = vehicle.weight_N
+    yaw = hist["yaw_rate_rad_s"].to_numpy()
+    settle = _settling(t, yaw, omega, SETTLE_BAND * abs(omega)) if abs(omega) > 1e-9 else float("nan")
+    z0 = vehicle.initial_altitude_m
+    zs = hist["z_m"].to_numpy()
+    z_settle = _settling(t, zs, z, SETTLE_BAND * max(abs(z - z0), 1e-9))
+    power = power_budget(T, tau_m, tau_w, omega, W, vehicle.prop_area_m2, vehicle.density_kg_m3,
+                         vehicle.motor_efficiency)
+    fs = [mean(f"f{i + 1}_N") for i in range(len(vehicle.motors))]
+    steady = {
+        "yaw_rate_rad_s": omega,
+        "yaw_rate_rpm": omega * 60.0 / (2 * math.pi),
+        "altitude_m": z,
+        "altitude_error_m": z - vehicle.control.target_altitude_m,
+        "wing_lift_N": L,
+        "wing_lift_fraction": L / W,
+        "weight_N": W,
+        "motor_thrust_total_N": T,
+        "motor_thrust_vertical_N": Tv,
+        "motor_thrust_per_motor_N": fs,
+        "motor_yaw_torque_Nm": tau_m,
+        "motor_yaw_torque_canted_Nm": mean("motor_yaw_canted_Nm"),
+        "motor_yaw_torque_reaction_Nm": mean("motor_yaw_reaction_Nm"),
+        "wing_drag_torque_Nm": tau_w,
+        "residual_torque_Nm": tau_m - tau_w,
+        "wing_lift_to_drag": (L / (tau_w / 0.5)) if tau_w > 0 else float("nan"),
+        "wing_induced_velocity_m_s": mean("wing_induced_velocity_m_s"),
+        "settling_time_s": settle,
+        "altitude_settling_time_s": z_settle,
+        "power": power,
+    }
+    elements = None
+    if model is not None:
+        vz = mean("vz_m_s")
+        e = model.solve(omega, vz)
+        g = model.geom
+        elements = pd.DataFrame({
+            "r_m": g.r_m, "chord_m": g.chord_m, "foil": list(model.coeffs.station_foil),
+            "V_m_s": abs(omega) * g.r_m, "Re": np.asarray(e.re, float).ravel(),
+            "alpha_deg": np.degrees(np.asarray(e.alpha_rad, float).ravel()),
+            "phi_deg": np.degrees(np.asarray(e.phi_rad, float).ravel()),
+            "cl": np.asarray(e.cl).ravel(), "cd": np.asarray(e.cd).ravel(),
+            "lift_N_per_m": np.asarray(e.dT_dr_N_per_m).ravel(),
+            "torque_Nm_per_m": np.asarray(e.dQ_dr_Nm_per_m).ravel(),
+            "alpha_in_range": np.asarray(e.alpha_ok).ravel(),
+            "re_in_range": np.asarray(e.re_ok).ravel()})
+        steady["wing_tip_radius_m"] = g.r_tip_m
+        steady["wing_lift_direct_N"] = e.lift_N
+        steady["wing_drag_torque_direct_Nm"] = e.torque_Nm
+    return steady, elements

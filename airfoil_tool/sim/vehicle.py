@@ -1,0 +1,337 @@
+"""Vehicle description for ``airfoil simulate``: TOML files with SI units in the key names.
+
+A vehicle file (see ``data/vehicles/paper-sim.toml``) has these tables; every key is optional
+unless marked *required*; unknown keys and wrong types are an :class:`InputError` naming the key::
+
+    name = "paper-sim"                 description = "..."
+    mass_kg = 0.80                     (required)
+    inertia_kg_m2 = [Ixx, Iyy, Izz]    or a 3x3 list of lists (required)
+    gravity_m_s2 = 9.80665
+    estimates = ["inertia_kg_m2", ...] quantities that are estimates, not measured/published
+
+    [air]      density_kg_m3 = 1.225, viscosity_Pa_s = 1.81e-5
+    [[motors]] position_m = [x, y, z] (required), cant_deg = 0, cant_sense = 1 (+1 tilts the thrust
+               toward the +yaw tangential direction t = (-sin az, cos az, 0); -1 the other way),
+               spin_dir = 1 (sign of the propeller reaction torque about +z; +1 adds to the canted-
+               thrust yaw torque, as on the paper's vehicle where all props spin the same way),
+               thrust_min_N = 0, thrust_max_N (required), reaction_torque_m = 0.015 (reaction torque =
+               reaction_torque_m x thrust, about the thrust axis; its z part is k f cos(cant)),
+               prop_diameter_m (required)
+    [wings]    count = 0, azimuth_deg = [...], table = "paper-wing.csv" (a wing table CSV; relative
+               paths are looked up beside the TOML file, then in data/designs), elements = 30,
+               r_tip_m (default: the table's last radius), design_omega_rad_s = 9.27 (used to derive
+               pitch from alpha when the table has no pitch_deg)
+    [control]  target_altitude_m = 1.5, altitude_kp_N_m = 5, altitude_kd_N_s_m = 20,
+               altitude_ki_N_m_s = 0, gain_ramp_s = 3 (smoothstep ramp of the altitude PID gains),
+               attitude_kp_Nm_rad, attitude_kd_Nm_s_rad, spin_kp_Nm_s_rad (for --spin-rate)
+    [initial]  altitude_m = 0.05, yaw_rate_rad_s = 0
+    [power]    motor_efficiency = 0.65
+    [checks]   max_spin_rate_rad_s = 10, max_altitude_error_m = 0.05, thrust_margin = 0.10,
+               max_mass_kg = 1.0, max_arm_m = 0.65
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from airfoil_tool.errors import InputError
+from airfoil_tool.paths import designs_dir, vehicles_dir
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+PRESETS = ("paper-sim", "config-1", "config-2")
+
+_NUM, _INT, _STR = "number", "integer", "string"
+
+_TOP = {"name": _STR, "description": _STR, "mass_kg": _NUM, "inertia_kg_m2": "inertia",
+        "gravity_m_s2": _NUM, "estimates": ("list", _STR),
+        "air": "table", "motors": "motors", "wings": "table", "control": "table",
+        "initial": "table", "power": "table", "checks": "table"}
+_TABLES = {
+    "air": {"density_kg_m3": (_NUM, 1.225), "viscosity_Pa_s": (_NUM, 1.81e-5)},
+    "wings": {"count": (_INT, 0), "azimuth_deg": (("list", _NUM), None), "table": (_STR, None),
+              "elements": (_INT, 30), "r_tip_m": (_NUM, None), "design_omega_rad_s": (_NUM, 9.27)},
+    "control": {"target_altitude_m": (_NUM, 1.5), "altitude_kp_N_m": (_NUM, 5.0),
+                "altitude_kd_N_s_m": (_NUM, 20.0), "altitude_ki_N_m_s": (_NUM, 0.0),
+                "gain_ramp_s": (_NUM, 3.0), "attitude_kp_Nm_rad": (_NUM, None),
+                "attitude_kd_Nm_s_rad": (_NUM, None), "spin_kp_Nm_s_rad": (_NUM, None)},
+    "initial": {"altitude_m": (_NUM, 0.05), "yaw_rate_rad_s": (_NUM, 0.0)},
+    "power": {"motor_efficiency": (_NUM, 0.65)},
+    "checks": {"max_spin_rate_rad_s": (_NUM, 10.0), "max_altitude_error_m": (_NUM, 0.05),
+               "thrust_margin": (_NUM, 0.10), "max_mass_kg": (_NUM, 1.0), "max_arm_m": (_NUM, 0.65)},
+}
+_MOTOR = {"position_m": (("list", _NUM, 3), "required"), "cant_deg": (_NUM, 0.0),
+          "cant_sense": (_INT, 1), "spin_dir": (_INT, 1), "thrust_min_N": (_NUM, 0.0),
+          "thrust_max_N": (_NUM, "required"), "reaction_torque_m": (_NUM, 0.015),
+          "prop_diameter_m": (_NUM, "required")}
+
+
+@dataclass(frozen=True)
+class Motor:
+    """One rotor. Thrust is commanded directly (no motor dynamics), in [thrust_min_N, thrust_max_N]."""
+    position_m: tuple[float, float, float]
+    cant_deg: float
+    cant_sense: int
+    spin_dir: int
+    thrust_min_N: float
+    thrust_max_N: float
+    reaction_torque_m: float
+    prop_diameter_m: float
+
+    @property
+    def radius_m(self) -> float:
+        return math.hypot(self.position_m[0], self.position_m[1])
+
+    @property
+    def axis(self) -> tuple[float, float, float]:
+        """Unit thrust direction in the body frame: sin(a) t_i + cos(a) z (paper Eq. resulting force)."""
+        x, y, _ = self.position_m
+        rr = math.hypot(x, y)
+        tx, ty = (-y / rr, x / rr) if rr > 0 else (0.0, 1.0)
+        a = math.radians(self.cant_deg) * self.cant_sense
+        return (math.sin(a) * tx, math.sin(a) * ty, math.cos(a))
+
+
+@dataclass(frozen=True)
+class WingSpec:
+    count: int = 0
+    azimuth_deg: tuple[float, ...] = ()
+    table: str | None = None          # resolved path of the wing table CSV
+    elements: int = 30
+    r_tip_m: float | None = None
+    design_omega_rad_s: float = 9.27
+
+
+@dataclass(frozen=True)
+class Control:
+    target_altitude_m: float = 1.5
+    altitude_kp_N_m: float = 5.0
+    altitude_kd_N_s_m: float = 20.0
+    altitude_ki_N_m_s: float = 0.0
+    gain_ramp_s: float = 3.0
+    attitude_kp_Nm_rad: float | None = None     # default: I_xy * (10 rad/s)^2
+    attitude_kd_Nm_s_rad: float | None = None   # default: 2 * 0.9 * I_xy * 10 rad/s
+    spin_kp_Nm_s_rad: float | None = None       # default: I_zz * 5 1/s
+
+
+@dataclass(frozen=True)
+class Checks:
+    max_spin_rate_rad_s: float = 10.0
+    max_altitude_error_m: float = 0.05
+    thrust_margin: float = 0.10
+    max_mass_kg: float = 1.0
+    max_arm_m: float = 0.65
+
+
+@dataclass(frozen=True)
+class Vehicle:
+    """A spinning-quadrotor airframe (all SI)."""
+    name: str
+    mass_kg: float
+    inertia_kg_m2: tuple[tuple[float, float, float], ...]
+    motors: tuple[Motor, ...]
+    wings: WingSpec = WingSpec()
+    control: Control = Control()
+    checks: Checks = Checks()
+    density_kg_m3: float = 1.225
+    viscosity_Pa_s: float = 1.81e-5
+    gravity_m_s2: float = 9.80665
+    motor_efficiency: float = 0.65
+    initial_altitude_m: float = 0.05
+    initial_yaw_rate_rad_s: float = 0.0
+    description: str = ""
+    estimates: tuple[str, ...] = ()
+    source: str = ""
+
+    @property
+    def weight_N(self) -> float:
+        return self.mass_kg * self.gravity_m_s2
+
+    @property
+    def prop_area_m2(self) -> float:
+        """Total propeller disk area (m^2), the paper's A_motor."""
+        return sum(math.pi * (m.prop_diameter_m / 2) ** 2 for m in self.motors)
+
+    @property
+    def arm_m(self) -> float:
+        """Largest radius of any motor or wing tip (m)."""
+        r = [m.radius_m for m in self.motors]
+        if self.wings.count and self.wings.r_tip_m:
+            r.append(self.wings.r_tip_m)
+        return max(r) if r else 0.0
+
+
+# --------------------------------------------------------------------------- loading
+
+def _kind_ok(kind, v) -> bool:
+    if kind == _NUM:
+        return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+    if kind == _INT:
+        return isinstance(v, int) and not isinstance(v, bool)
+    if kind == _STR:
+        return isinstance(v, str)
+    if isinstance(kind, tuple) and kind[0] == "list":
+        if not isinstance(v, list) or not all(_kind_ok(kind[1], x) for x in v):
+            return False
+        return len(kind) < 3 or len(v) == kind[2]
+    return False
+
+
+def _kind_name(kind) -> str:
+    if isinstance(kind, tuple):
+        n = f" of {kind[2]}" if len(kind) > 2 else ""
+        return f"a list{n} of {kind[1]}s"
+    return f"a{'n' if kind == _INT else ''} {kind}"
+
+
+def _check(where: str, key: str, kind, v, path) -> Any:
+    if not _kind_ok(kind, v):
+        raise InputError(f"{where}{key}: expected {_kind_name(kind)}, got {v!r}", path=path)
+    return float(v) if kind == _NUM else v
+
+
+def _table(doc: dict, name: str, path) -> dict:
+    raw = doc.get(name, {})
+    if not isinstance(raw, dict):
+        raise InputError(f"[{name}]: expected a table", path=path)
+    schema = _TABLES[name]
+    out = {}
+    for k, v in raw.items():
+        if k not in schema:
+            raise InputError(f"[{name}] {k}: unknown key (known: {', '.join(schema)})", path=path)
+        out[k] = _check(f"[{name}] ", k, schema[k][0], v, path)
+    for k, (_, default) in schema.items():
+        out.setdefault(k, default)
+    return out
+
+
+def _inertia(v, path):
+    bad = InputError(f"inertia_kg_m2: expected [Ixx, Iyy, Izz] or a 3x3 list of numbers, got {v!r}",
+                     path=path)
+    if _kind_ok(("list", _NUM, 3), v):
+        I = ((float(v[0]), 0.0, 0.0), (0.0, float(v[1]), 0.0), (0.0, 0.0, float(v[2])))
+    elif isinstance(v, list) and len(v) == 3 and all(_kind_ok(("list", _NUM, 3), row) for row in v):
+        I = tuple(tuple(float(x) for x in row) for row in v)
+    else:
+        raise bad
+    if any(abs(I[i][j] - I[j][i]) > 1e-12 for i in range(3) for j in range(3)):
+        raise InputError("inertia_kg_m2: the matrix is not symmetric", path=path)
+    if min(I[0][0], I[1][1], I[2][2]) <= 0:
+        raise InputError("inertia_kg_m2: diagonal entries must be positive", path=path)
+    return I
+
+
+def _resolve_table(text: str, base: Path | None, path) -> str:
+    p = Path(text).expanduser()
+    cands = [p] if p.is_absolute() else ([base / p] if base else []) + [designs_dir() / p, Path.cwd() / p]
+    for c in cands:
+        if c.is_file():
+            return str(c)
+    raise InputError(f"[wings] table: wing table '{text}' not found (looked beside the vehicle file "
+                     f"and in {designs_dir()})", path=path)
+
+
+def vehicle_from_dict(doc: dict, path: str | Path | None = None, base: Path | None = None) -> Vehicle:
+    """Build and validate a :class:`Vehicle` from a parsed TOML document."""
+    for k in doc:
+        if k not in _TOP:
+            raise InputError(f"{k}: unknown key (known: {', '.join(_TOP)})", path=path)
+    for k in ("mass_kg", "inertia_kg_m2", "motors"):
+        if k not in doc:
+            raise InputError(f"{k}: required key is missing", path=path)
+    top = {}
+    for k, kind in _TOP.items():
+        if k in doc and kind not in ("table", "motors", "inertia"):
+            top[k] = _check("", k, kind, doc[k], path)
+    if top["mass_kg"] <= 0:
+        raise InputError("mass_kg: must be positive", path=path)
+    inertia = _inertia(doc["inertia_kg_m2"], path)
+    mots = doc["motors"]
+    if not isinstance(mots, list) or not mots or not all(isinstance(m, dict) for m in mots):
+        raise InputError("motors: expected one or more [[motors]] tables", path=path)
+    motors = []
+    for i, m in enumerate(mots):
+        where = f"[[motors]] #{i + 1} "
+        vals = {}
+        for k, v in m.items():
+            if k not in _MOTOR:
+                raise InputError(f"{where}{k}: unknown key (known: {', '.join(_MOTOR)})", path=path)
+            vals[k] = _check(where, k, _MOTOR[k][0], v, path)
+        for k, (_, default) in _MOTOR.items():
+            if k not in vals:
+                if default == "required":
+                    raise InputError(f"{where}{k}: required key is missing", path=path)
+                vals[k] = default
+        if vals["cant_sense"] not in (-1, 1) or vals["spin_dir"] not in (-1, 1):
+            raise InputError(f"{where}cant_sense/spin_dir: must be 1 or -1", path=path)
+        if not 0 <= vals["thrust_min_N"] < vals["thrust_max_N"]:
+            raise InputError(f"{where}thrust_max_N: need 0 <= thrust_min_N < thrust_max_N", path=path)
+        if vals["prop_diameter_m"] <= 0:
+            raise InputError(f"{where}prop_diameter_m: must be positive", path=path)
+        vals["position_m"] = tuple(float(x) for x in vals["position_m"])
+        motors.append(Motor(**vals))
+    air = _table(doc, "air", path)
+    wt = _table(doc, "wings", path)
+    ctl = _table(doc, "control", path)
+    ini = _table(doc, "initial", path)
+    pw = _table(doc, "power", path)
+    ck = _table(doc, "checks", path)
+    if wt["count"] < 0:
+        raise InputError("[wings] count: must be >= 0", path=path)
+    table = None
+    if wt["count"] > 0:
+        if not wt["table"]:
+            raise InputError("[wings] table: required when count > 0", path=path)
+        table = _resolve_table(wt["table"], base, path)
+    az = wt["azimuth_deg"]
+    if az is None:
+        az = [360.0 * k / wt["count"] for k in range(wt["count"])] if wt["count"] else []
+    if len(az) != wt["count"]:
+        raise InputError(f"[wings] azimuth_deg: {len(az)} values for count = {wt['count']}", path=path)
+    if wt["elements"] < 2:
+        raise InputError("[wings] elements: need at least 2", path=path)
+    if not 0 < pw["motor_efficiency"] <= 1:
+        raise InputError("[power] motor_efficiency: must be in (0, 1]", path=path)
+    if air["density_kg_m3"] <= 0 or air["viscosity_Pa_s"] <= 0:
+        raise InputError("[air]: density and viscosity must be positive", path=path)
+    return Vehicle(
+        name=top.get("name", Path(path).stem if path else "vehicle"),
+        description=top.get("description", ""),
+        mass_kg=top["mass_kg"], inertia_kg_m2=inertia, motors=tuple(motors),
+        wings=WingSpec(count=wt["count"], azimuth_deg=tuple(float(a) for a in az), table=table,
+                       elements=wt["elements"], r_tip_m=wt["r_tip_m"],
+                       design_omega_rad_s=wt["design_omega_rad_s"]),
+        control=Control(**ctl), checks=Checks(**ck),
+        density_kg_m3=air["density_kg_m3"], viscosity_Pa_s=air["viscosity_Pa_s"],
+        gravity_m_s2=top.get("gravity_m_s2", 9.80665), motor_efficiency=pw["motor_efficiency"],
+        initial_altitude_m=ini["altitude_m"], initial_yaw_rate_rad_s=ini["yaw_rate_rad_s"],
+        estimates=tuple(top.get("estimates", ())), source=str(path) if path else "")
+
+
+def load_vehicle(name_or_path: str) -> Vehicle:
+    """A preset by name (``paper-sim``, ``config-1``, ``config-2``) or a TOML file path."""
+    text = str(name_or_path)
+    p = Path(text).expanduser()
+    if not p.suffix and not p.exists():
+        cand = vehicles_dir() / f"{text}.toml"
+        if not cand.is_file():
+            known = sorted(x.stem for x in vehicles_dir().glob("*.toml")) or list(PRESETS)
+            raise InputError(f"unknown vehicle '{text}' (presets: {', '.join(known)}; or give a "
+                             f".toml file)", option="--vehicle")
+        p = cand
+    if not p.is_file():
+        raise InputError("vehicle file not found", path=p)
+    try:
+        doc = tomllib.loads(p.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as e:
+        raise InputError(f"not valid TOML: {e}", path=p) from None
+    except UnicodeDecodeError:
+        raise InputError("not a UTF-8 text file", path=p) from None
+    return vehicle_from_dict(doc, path=p, base=p.parent)
