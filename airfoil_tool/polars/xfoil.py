@@ -492,12 +492,16 @@ def run_xfoil_polar(foil, re: float, alphas_deg: Iterable[float], ncrit: float =
 
 @dataclass(frozen=True)
 class PolarJob:
-    """One polar to compute: ``foil`` (Airfoil), ``re`` (-), ``alphas_deg``; ``tag`` is the caller's."""
+    """One polar to compute: ``foil`` (Airfoil), ``re`` (-), ``alphas_deg``; ``tag`` is the caller's.
+
+    ``timeout_s`` overrides the batch's per-polar wall-time limit for this job [s].
+    """
 
     foil: object
     re: float
     alphas_deg: tuple[float, ...]
     tag: object = None
+    timeout_s: float | None = None
 
 
 def default_workers() -> int:
@@ -526,8 +530,9 @@ def run_xfoil_batch(jobs: Sequence[PolarJob], *, ncrit: float = 9.0, mach: float
     with XServer() as xs:
         def one(job: PolarJob) -> PolarRun:
             try:
+                tmo = timeout_s if job.timeout_s is None else job.timeout_s
                 r = run_xfoil_polar(job.foil, job.re, job.alphas_deg, ncrit, mach, panels,
-                                    timeout_s, iterations, xserver=xs, tag=job.tag,
+                                    tmo, iterations, xserver=xs, tag=job.tag,
                                     retry=retry)
             except InputError as e:
                 r = PolarRun(getattr(job.foil, "name", "?"), job.re, None,

@@ -1,0 +1,182 @@
+"""XFOIL backend: known values, symmetry, failure handling, the `airfoil polar` command."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from conftest import REPO, needs_xfoil, run_cli
+
+from airfoil_tool.errors import SolverError
+from airfoil_tool.geometry import naca4, write_selig
+from airfoil_tool.polars import xfoil as X
+
+
+# ----------------------------------------------------------------- parsing (no xfoil needed)
+
+_LOG = """
+.OPERva   c>  a =  0.000 ...
+.OPERva   c>    Minimum Inviscid Cp = -0.6142   at x =  0.1457
+  Minimum Viscous  Cp = -0.9412   at x =  0.0040
+ VISCAL:  Convergence failed
+.OPERva   c>    Minimum Inviscid Cp =-26.3823   at x =  0.0003
+  Minimum Viscous  Cp = -0.8945   at x =  0.0694
+.OPERva   c>    Minimum Inviscid Cp = -1.2000   at x =  0.0100
+  Minimum Viscous  Cp = -1.5000   at x =  0.0040
+"""
+
+
+def test_golden_split_points_pairs_cpmn_reports_with_alfa_commands():
+    flags = X._split_points(_LOG, 4)
+    assert flags[0] == (True, -0.9412)
+    assert flags[1][0] is False                    # "Convergence failed" before the 2nd report
+    assert flags[2] == (True, -1.5)
+    assert flags[3][0] is False and np.isnan(flags[3][1])   # no report: counted as failed
+
+
+def test_invariant_sweep_goes_up_from_zero_then_down_after_init():
+    plan = X.sweep_plan([-1, 2, 0, 1, -2])
+    assert plan == [0, 1, 2, X.INIT, 0, -1, -2]
+    assert X.sweep_plan([3, 5, 4]) == [3, 4, 5]          # nothing below the pivot: no down sweep
+    assert X._plan_after(plan, 4) == [-1, -2]            # after the 4th alpha (the re-solved 0)
+
+
+def test_golden_parse_pacc_rows():
+    text = """ Mach =   0.000     Re =     0.060 e 6     Ncrit =   9.000  9.000
+
+   alpha    CL        CD       CDp       CM     Top_Xtr  Bot_Xtr  Top_Itr  Bot_Itr
+  ------ -------- --------- --------- -------- -------- -------- -------- --------
+   0.000   0.0771   0.02110   0.00859  -0.0408   0.9865   1.0000   2.6017 160.0000
+  -2.000  -0.1124   0.02285   0.00844  -0.0420   1.0000   0.1563   1.0000 103.5066
+"""
+    rows = X.parse_pacc(text)
+    assert rows.shape == (2, 7)
+    assert rows[1, 0] == -2.0 and rows[1, 6] == 0.1563
+
+
+# ----------------------------------------------------------------- real XFOIL
+
+
+@needs_xfoil
+def test_golden_naca0012_re1e6_alpha4():
+    """Textbook XFOIL result for NACA 0012, Re 1e6, Ncrit 9: CL ~ 0.43, CD ~ 0.0073."""
+    run = X.run_xfoil_polar(naca4("0012"), 1e6, [4.0], ncrit=9)
+    assert run.error is None and run.polar.n_failed == 0
+    row = run.polar.data.iloc[0]
+    assert row.cl == pytest.approx(0.43, abs=0.015)
+    assert row.cd == pytest.approx(0.0073, abs=0.0004)
+    assert -2.0 < row.cpmin < -1.0                     # suction peak near the LE at 4 deg
+    assert run.polar.source.startswith("xfoil 6.")
+    assert run.polar.panels == 160
+
+
+@needs_xfoil
+def test_invariant_symmetric_foil_cl_is_odd_in_alpha():
+    run = X.run_xfoil_polar(naca4("0012"), 2e5, [-5, -2.5, 0, 2.5, 5])
+    d = run.polar.data.set_index("alpha_deg")
+    assert len(d) == 5
+    for a in (2.5, 5.0):
+        assert d.cl[-a] == pytest.approx(-d.cl[a], abs=0.01)
+        assert d.cd[-a] == pytest.approx(d.cd[a], rel=0.02)
+    assert abs(d.cl[0.0]) < 0.01
+
+
+@needs_xfoil
+def test_invariant_raw_panels_use_the_file_nodes():
+    foil = naca4("0012", n=101)
+    run = X.run_xfoil_polar(foil, 5e5, [2.0], panels=None)
+    assert run.polar.panels == len(foil.coords)
+    ref = X.run_xfoil_polar(foil, 5e5, [2.0], panels=160)
+    assert run.polar.data.cl[0] == pytest.approx(ref.polar.data.cl[0], abs=0.01)
+
+
+@needs_xfoil
+def test_robust_tiny_timeout_fails_alone_while_others_complete():
+    foil = naca4("0012")
+    jobs = [X.PolarJob(foil, 3e5, (0.0, 2.0), tag="a"),
+            X.PolarJob(foil, 4e5, tuple(np.arange(0, 10.1, 0.5)), tag="slow", timeout_s=0.02),
+            X.PolarJob(foil, 5e5, (0.0, 2.0), tag="c")]
+    seen = []
+    runs = X.run_xfoil_batch(jobs, workers=2, on_done=lambda r: seen.append(r.tag))
+    assert [r.tag for r in runs] == ["a", "slow", "c"]
+    assert runs[1].polar is None and "timed out" in runs[1].error
+    assert runs[0].n_converged == 2 and runs[2].n_converged == 2
+    assert sorted(seen) == ["a", "c", "slow"]
+
+
+# ----------------------------------------------------------------- the CLI
+
+
+@needs_xfoil
+def test_e2e_cli_writes_readable_xflr5_files_and_resumes(tmp_path):
+    from airfoil_tool.polars.formats import read_polar
+
+    dat = write_selig(naca4("0012"), tmp_path / "n12.dat")
+    out = tmp_path / "pol"
+    r = run_cli("polar", dat, "--re", "100k,200k", "--alpha", "-2:2:2", "-o", out)
+    assert r.returncode == 0, r.stderr
+    files = sorted((out / "n12").glob("*.txt"))
+    assert [f.name for f in files] == ["NACA 0012_T1_Re0.100_M0.00_N9.0.txt",
+                                       "NACA 0012_T1_Re0.200_M0.00_N9.0.txt"]
+    p = read_polar(files[0])
+    assert p.re == 100000 and list(p.data.alpha_deg) == [-2.0, 0.0, 2.0]
+    assert p.data.cl[0] == pytest.approx(-p.data.cl[2], abs=0.01)
+    assert np.all(p.data.cpmin < 0)
+    assert "3/3" in r.stdout
+    again = run_cli("polar", dat, "--re", "100k,200k", "--alpha", "-2:2:2", "-o", out)
+    assert again.returncode == 0 and again.stdout.count("skipped") == 2
+
+
+@needs_xfoil
+def test_robust_cli_timeout_reports_failure_and_writes_nothing(tmp_path):
+    dat = write_selig(naca4("0012"), tmp_path / "n12.dat")
+    r = run_cli("polar", dat, "--re", "1e5", "--alpha", "0:10:0.5", "--timeout", "0.02",
+                "-o", tmp_path / "o")
+    assert r.returncode == 1
+    assert "timed out" in r.stderr and "FAILED" in r.stdout
+    assert not list((tmp_path / "o").rglob("*.txt"))
+
+
+def _cli_with_path(path_dirs: list[Path], *args):
+    env = dict(os.environ, PATH=os.pathsep.join(map(str, path_dirs)), PYTHONPATH=str(REPO))
+    return subprocess.run([sys.executable, "-m", "airfoil_tool", *map(str, args)], cwd=REPO,
+                          capture_output=True, text=True, env=env, timeout=60)
+
+
+def test_robust_xfoil_missing_gives_one_line_and_exit_2(tmp_path):
+    r = _cli_with_path([tmp_path], "polar", "sd7037", "--re", "1e5", "-o", tmp_path / "o")
+    assert r.returncode == 2
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and "xfoil is not installed" in lines[0]
+    assert "apt-get install xfoil xvfb xauth" in lines[0]
+    assert not (tmp_path / "o").exists()
+
+
+@needs_xfoil
+def test_robust_xvfb_missing_gives_one_line_and_exit_2(tmp_path):
+    (tmp_path / "xfoil").symlink_to(shutil.which("xfoil"))
+    r = _cli_with_path([tmp_path], "polar", "sd7037", "--re", "1e5", "-o", tmp_path / "o")
+    assert r.returncode == 2
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Xvfb" in lines[0] and "apt-get install" in lines[0]
+
+
+def test_robust_library_raises_solver_error_without_xfoil(monkeypatch):
+    monkeypatch.setattr(shutil, "which", lambda name: None)
+    with pytest.raises(SolverError, match="apt-get install xfoil"):
+        X.run_xfoil_polar(naca4("0012"), 1e5, [0])
+
+
+def test_robust_cli_bad_options_exit_2(tmp_path):
+    r = run_cli("polar", "sd7037", "--re", "-5", "-o", tmp_path)
+    assert r.returncode == 2 and "--re" in r.stderr
+    r = run_cli("polar", "sd7037", "--re", "1e5", "--panels", "lots", "-o", tmp_path)
+    assert r.returncode == 2 and "--panels" in r.stderr
+    r = run_cli("polar", "nosuchfoil", "--re", "1e5", "-o", tmp_path)
+    assert r.returncode == 2 and "nosuchfoil" in r.stderr
