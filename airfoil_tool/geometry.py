@@ -509,7 +509,7 @@ def parse_airfoil(text: str | bytes, path: str = "<string>", name: str | None = 
             raise InputError(f"expected 2 numbers (x y), found {len(vals)}", path=path, line=ln)
         if not all(math.isfinite(v) for v in vals):
             raise InputError("coordinate is NaN or inf", path=path, line=ln)
-        if blank_before:
+        if blank_before or not rows:
             blocks.append(len(rows))
         blank_before = False
         rows.append((ln, vals))
@@ -665,8 +665,9 @@ def _start_at_te(xy: np.ndarray) -> np.ndarray:
     n = len(pts)
     i = int(np.argmax(pts[:, 0]))
     nxt = (i + 1) % n
-    if pts[nxt, 0] >= xmax - tol and pts[nxt, 1] > pts[i, 1]:
-        i = nxt                           # blunt TE: start at the upper corner
+    dx, dy = pts[nxt] - pts[i]
+    if abs(dy) > abs(dx) and dy > 0:
+        i = nxt                           # blunt TE (a near-vertical base): start at the upper corner
     out = np.roll(pts, -i, axis=0)
     last = out[-1] - out[0]
     if abs(last[0]) > abs(last[1]):       # the closing segment is not a TE base: close sharply
