@@ -207,15 +207,23 @@ def normalize_cpmin(cp: np.ndarray, norm: str, sense: str, re: float) -> np.ndar
 
 def _select_foils(ps, foils: Sequence[str] | None) -> list[str]:
     if foils is None:
-        names = list(ps.foils)
+        names = []
+        for name in ps.foils:
+            if ps.polars_for(name):
+                names.append(name)
+            else:
+                warn(f"{name}: no fixed-Re (type 1/2) polar with data; left out")
     else:
         names = []
         for f in foils:
-            name = ps.resolve(f)
+            name = ps.resolve(f, option="--foils")
+            if not ps.polars_for(name):
+                raise InputError(f"foil '{name}' has no fixed-Re (type 1/2) polar with data",
+                                 option="--foils")
             if name not in names:
                 names.append(name)
     if not names:
-        raise InputError("no foils to score (the polar set is empty)", option="--polars")
+        raise InputError("no foil with a fixed-Re polar to score", option="--polars")
     return names
 
 

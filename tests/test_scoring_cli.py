@@ -153,3 +153,18 @@ def test_e2e_screen_command_and_score_screen_k(polar_dir):
     for f in kept:
         assert f in scored
     assert len([ln for ln in scored.splitlines() if ln.strip() and ln.split()[0] in {"A", "B", "Franky", "Franky-2"}]) == 2
+
+
+def test_e2e_real_xflr5_exports_type4_and_empty_left_out(shared_dir):
+    r = run_cli("score", "--re", "60k", "--polars", shared_dir / "polars" / "xflr5", "--json")
+    assert r.returncode == 0, r.stderr
+    obj = json.loads(r.stdout)
+    got = {x["foil"]: x for x in obj["results"]}
+    assert set(got) == {"AG14", "RG-15 8.9%"}  # SD7032: only a type-4 and an empty polar
+    assert "re-clamped" in got["RG-15 8.9%"]["flags"] and "re-clamped" not in got["AG14"]["flags"]
+    a = got["AG14"]  # the values of its row in the AG14 file
+    row = {6.5: (0.9157, 0.03073, -3.7197)}.get(a["alpha_deg"])
+    if row is not None:
+        assert (a["cl"], a["cd"], a["cpmin"]) == pytest.approx(row)
+    assert a["cl_cd"] == pytest.approx(a["cl"] / a["cd"])
+    assert any("SD7032" in w for w in obj["warnings"])

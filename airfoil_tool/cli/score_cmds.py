@@ -163,7 +163,7 @@ def register(app: typer.Typer) -> None:
         screen_k: Optional[int] = typer.Option(None, "--screen", metavar="K",
                                                help="First screen by Cl/Cd over the Re span and --alpha window; "
                                                     "score only the best K."),
-        min_cl: Optional[float] = typer.Option(None, "--min-cl", help="Screening: minimum Cl [-] of a point."),
+        min_cl: Optional[float] = typer.Option(None, "--min-cl", metavar="CL", help="Screening: minimum Cl [-] of a point."),
         as_json: bool = typer.Option(False, "--json", help="Print JSON (one object per Re; a list when several)."),
         csv: Optional[Path] = typer.Option(None, "--csv", metavar="FILE", help="Also write the rows as CSV."),
         plot: Optional[Path] = typer.Option(None, "--plot", metavar="FILE",
@@ -204,7 +204,7 @@ def register(app: typer.Typer) -> None:
         for m in load_warnings:
             warn(m)
         if foil_ids is not None:
-            foil_ids = [ps.resolve(f) for f in foil_ids]
+            foil_ids = [ps.resolve(f, option="--foils") for f in foil_ids]
 
         out = sys.stderr if as_json else sys.stdout
         if screen_k is not None:
@@ -261,9 +261,9 @@ def register(app: typer.Typer) -> None:
                                help="Reynolds range [-]: LO:HI or a list (its min and max); 30k = 30000."),
         alpha: Optional[str] = typer.Option(None, "--alpha", metavar="MIN:MAX",
                                             help="Angle-of-attack window [deg]; default the whole polar."),
-        min_cl: Optional[float] = typer.Option(None, "--min-cl", help="Minimum Cl [-] of a qualifying point."),
+        min_cl: Optional[float] = typer.Option(None, "--min-cl", metavar="CL", help="Minimum Cl [-] of a qualifying point."),
         keep: Optional[int] = typer.Option(None, "--keep", "-k", metavar="K", help="Keep the best K (default all)."),
-        n_re: int = typer.Option(5, "--n-re", help="Number of Re samples spread over the range."),
+        n_re: int = typer.Option(5, "--n-re", metavar="N", help="Number of Re samples spread over the range."),
         polars: Optional[List[Path]] = typer.Option(None, "--polars", metavar="PATH",
                                                     help="Polar folder or file (repeatable); default: bundled data/polars."),
         foils: Optional[str] = typer.Option(None, "--foils", metavar="ID,ID,...", help="Candidate foils (default all)."),
@@ -289,7 +289,7 @@ def register(app: typer.Typer) -> None:
         with collect_warnings() as caught:
             ps = load_polar_set(polars)
             if foil_ids is not None:
-                foil_ids = [ps.resolve(f) for f in foil_ids]
+                foil_ids = [ps.resolve(f, option="--foils") for f in foil_ids]
             df = scoring.screen(ps, (lo, hi), win, min_cl=min_cl, k=keep, foils=foil_ids, n_re=n_re)
         for m in caught:
             warn(m)
