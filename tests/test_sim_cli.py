@@ -1,0 +1,124 @@
+"""`airfoil simulate` end to end, and vehicle-file validation."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+from conftest import run_cli
+
+from airfoil_tool.errors import InputError
+from airfoil_tool.polars.formats import write_xflr5, xflr5_filename
+from airfoil_tool.sim import load_vehicle
+
+from test_sim import linear_polars
+
+STEADY_KEYS = {"yaw_rate_rad_s", "altitude_m", "wing_lift_N", "wing_lift_fraction",
+               "motor_thrust_total_N", "motor_thrust_vertical_N", "motor_yaw_torque_Nm",
+               "wing_drag_torque_Nm", "settling_time_s", "power"}
+POWER_KEYS = {"wing_W", "motor_induced_velocity_m_s", "thrust_W", "yaw_W", "total_W", "baseline_W",
+              "reduction"}
+
+
+@pytest.fixture(scope="module")
+def polar_dir(tmp_path_factory):
+    d = tmp_path_factory.mktemp("polars")
+    for p in linear_polars():
+        write_xflr5(p, d / f"{p.foil}_{xflr5_filename(p)}")
+    return d
+
+
+def test_golden_paper_sim_preset_matches_the_paper():
+    v = load_vehicle("paper-sim")
+    assert v.mass_kg == 0.80
+    assert [v.inertia_kg_m2[i][i] for i in range(3)] == [0.0319, 0.0320, 0.0598]
+    assert len(v.motors) == 4
+    az = sorted(round(math.degrees(math.atan2(m.position_m[1], m.position_m[0])) % 360) for m in v.motors)
+    assert az == [45, 135, 225, 315]
+    assert all(m.radius_m == pytest.approx(0.40, abs=1e-6) and m.cant_deg == 44.0 and
+               m.thrust_max_N == 4.0 and m.prop_diameter_m == 0.10 for m in v.motors)
+    assert v.motor_efficiency == 0.65 and v.control.target_altitude_m == 1.5
+    assert (v.control.altitude_kp_N_m, v.control.altitude_kd_N_s_m, v.control.altitude_ki_N_m_s) == (5, 20, 0)
+    assert v.wings.count == 4 and v.wings.elements == 30
+    from airfoil_tool.wingtable import read_wing_table
+
+    w = read_wing_table(v.wings.table)
+    assert list(w["r_m"]) == [0.40, 0.45, 0.50, 0.55, 0.60, 0.65]
+    assert list(w["chord_m"]) == [0.10, 0.19, 0.285, 0.27, 0.255, 0.24]
+    assert list(w["alpha_deg"]) == [8.6, 10.5, 10.0, 10.0, 10.0, 10.0]
+    assert [f.lower() for f in w["foil"]] == ["sd7037"] + ["franky"] * 5
+
+
+def test_golden_hardware_presets_layout():
+    c1, c2 = load_vehicle("config-1"), load_vehicle("config-2")
+    assert c1.mass_kg == 0.658 and c2.mass_kg == 0.960
+    assert c1.wings.count == 2 and c2.wings.count == 4
+    canted = sorted((round(m.radius_m, 3), m.cant_deg) for m in c1.motors)
+    assert canted == [(0.3, 0.0), (0.3, 0.0), (0.5, 10.0), (0.5, 10.0)]
+    assert all(round(m.radius_m, 3) == 0.3 and m.cant_deg == 10.0 for m in c2.motors)
+    assert "inertia_kg_m2" in c1.estimates and "inertia_kg_m2" in c2.estimates
+
+
+@pytest.mark.parametrize("text, key", [
+    ("mass_kg = 0.8\ninertia_kg_m2 = [1, 1, 1]\nmotors = []\nbogus = 1\n", "bogus"),
+    ("mass_kg = 'heavy'\ninertia_kg_m2 = [1, 1, 1]\n[[motors]]\nposition_m=[1,0,0]\nthrust_max_N=1\nprop_diameter_m=0.1\n", "mass_kg"),
+    ("mass_kg = 0.8\ninertia_kg_m2 = [1, 1, 1]\n[[motors]]\nposition_m=[1,0,0]\nthrust_max_N=1\nprop_diameter_m=0.1\ncant = 3\n", "cant"),
+    ("mass_kg = 0.8\ninertia_kg_m2 = [1, 1, 1]\n[[motors]]\nposition_m=[1,0]\nthrust_max_N=1\nprop_diameter_m=0.1\n", "position_m"),
+    ("mass_kg = 0.8\ninertia_kg_m2 = [1, 1, 1]\n[[motors]]\nposition_m=[1,0,0]\nprop_diameter_m=0.1\n", "thrust_max_N"),
+    ("mass_kg = 0.8\ninertia_kg_m2 = [1, 1, 1]\n[[motors]]\nposition_m=[1,0,0]\nthrust_max_N=1\nprop_diameter_m=0.1\n[control]\nkp = 1\n", "kp"),
+])
+def test_robust_bad_vehicle_file_names_the_key(tmp_path, text, key):
+    p = tmp_path / "v.toml"
+    p.write_text(text)
+    with pytest.raises(InputError, match=key):
+        load_vehicle(str(p))
+    r = run_cli("simulate", "--vehicle", str(p))
+    assert r.returncode == 2
+    assert key in r.stderr and len(r.stderr.strip().splitlines()) == 1 and "Traceback" not in r.stderr
+
+
+def test_robust_missing_vehicle_file_and_unknown_preset():
+    r = run_cli("simulate", "--vehicle", "no/such/file.toml")
+    assert r.returncode == 2 and "not found" in r.stderr
+    r = run_cli("simulate", "--vehicle", "paper-simm")
+    assert r.returncode == 2 and "paper-sim" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+
+
+def test_e2e_json_layout_csv_and_check(tmp_path, polar_dir):
+    csv = tmp_path / "h.csv"
+    r = run_cli("simulate", "--vehicle", "paper-sim", "--polars", str(polar_dir), "--aero", "paper",
+                "--duration", "2", "--json", "--csv", str(csv), "--check")
+    assert r.returncode == 1, r.stderr          # 2 s is too short to reach the altitude
+    out = json.loads(r.stdout)
+    assert {"vehicle", "aero", "duration_s", "steady", "checks"} <= set(out)
+    assert out["vehicle"] == "paper-sim" and out["aero"] == "paper" and out["duration_s"] == 2
+    assert STEADY_KEYS <= set(out["steady"]) and POWER_KEYS <= set(out["steady"]["power"])
+    assert all(set(c) >= {"name", "ok", "value", "limit"} for c in out["checks"])
+    bad = [c["name"] for c in out["checks"] if not c["ok"]]
+    assert "altitude_error" in bad and "altitude_error" in r.stderr
+    import pandas as pd
+
+    h = pd.read_csv(csv)
+    assert h["t_s"].iloc[-1] == pytest.approx(2.0) and "wing_lift_N" in h.columns
+    # no overwrite without --force, and nothing changed
+    before = csv.read_bytes()
+    r2 = run_cli("simulate", "--polars", str(polar_dir), "--duration", "0.1", "--csv", str(csv))
+    assert r2.returncode == 2 and "--force" in r2.stderr and csv.read_bytes() == before
+
+
+def test_e2e_plot_writes_four_figures(tmp_path, polar_dir):
+    r = run_cli("simulate", "--polars", str(polar_dir), "--aero", "bemt", "--duration", "1",
+                "--plot", str(tmp_path / "figs"))
+    assert r.returncode == 0, r.stderr
+    names = sorted(p.name for p in (tmp_path / "figs").iterdir())
+    assert names == sorted(["sim_torque.png", "sim_lift.png", "sim_convergence.png", "sim_power.png"])
+    assert "yaw rate" in r.stdout and "checks" in r.stdout
+
+
+def test_robust_bad_options_exit_2(polar_dir):
+    for args in (["--aero", "cfd"], ["--duration", "-1"], ["--dt", "0"],
+                 ["--vehicle", "paper-sim", "--spin-rate", "8"]):
+        r = run_cli("simulate", "--polars", str(polar_dir), *args)
+        assert r.returncode == 2, args
+        assert len(r.stderr.strip().splitlines()) == 1 and "Traceback" not in r.stderr
