@@ -1,0 +1,427 @@
+"""Loft a wing table into a closed triangle mesh (STL / OBJ / PLY / GLB).
+
+Frame (right-handed, the spin axis is +Z, up = thrust): the wing lies along +Y (radius r),
+its chord along X with the leading edge towards -X, i.e. the direction of motion of a wing
+at +Y on a vehicle spinning counter-clockwise seen from above (omega along +Z). At each
+station the foil (unit chord, Selig order) is
+
+1. resampled to a common point count: each surface (TE->LE upper, LE->TE lower) gets ``m``
+   points at cosine-spaced fractions of its arc length, so point k of every section is the
+   same place on the outline (and the LE is the same index), which makes blending two foils a
+   point-wise linear interpolation (the "arc" blend of XFOIL ``INTE``);
+2. scaled by the chord, its quarter chord put on the span axis (x from -c/4 to 3c/4);
+3. rotated nose-up by the pitch about the quarter chord;
+4. placed at Y = r.
+
+Between two stations with different foils, ``blend_sections`` intermediate sections blend the
+shapes linearly (with linearly interpolated chord and pitch) instead of jumping. A blunt
+trailing edge is closed by the side-wall strip between the last and first outline points
+(the outline is a closed ring); a sharp one shares one TE vertex. The root and tip caps are
+ear-clipped polygons (no centroid fan, which folds on cambered sections such as S1223), every
+cap triangle is checked to face outward along -Y / +Y. An optional winglet continues the tip
+section through a quarter-circle bend up to ``winglet_m`` above the chord plane (+Z), its cap
+faces +Z. ``rotor=True`` puts ``n_wings`` copies around the Z axis (one file, separate bodies).
+"""
+
+from __future__ import annotations
+
+import math
+import struct
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable, Sequence
+
+import numpy as np
+
+from airfoil_tool.errors import InputError
+
+UNITS = {"mm": 1000.0, "m": 1.0}
+MESH_SUFFIXES = (".stl", ".obj", ".ply", ".glb")
+MIN_TE_GAP = 5e-4  # chords: TE thickness given to a sharp foil lofted beside a blunt one
+
+
+# ---------------------------------------------------------------------------------------------
+# section shapes
+# ---------------------------------------------------------------------------------------------
+
+def section_outline(coords: np.ndarray, m: int = 61) -> np.ndarray:
+    """Resample a Selig-order outline (any chord/position) to ``2m - 1`` points.
+
+    The outline is first brought to unit chord (LE = the point of minimum x after aligning the
+    LE->TE-midpoint line with +x; LE (0, 0), TE midpoint (1, 0)). Then each surface is
+    resampled at cosine-spaced fractions of its own arc length (``m`` points each, the LE shared).
+    Returns ``(2m - 1, 2)``: TE upper -> LE -> TE lower.
+    """
+    xy = np.asarray(coords, dtype=float)
+    if xy.ndim != 2 or xy.shape[1] != 2 or len(xy) < 5:
+        raise InputError("a foil outline needs at least 5 (x, y) points")
+    te = 0.5 * (xy[0] + xy[-1])
+    d = np.hypot(*(xy - te).T)
+    ile = int(np.argmax(d))
+    le = xy[ile]
+    v = te - le
+    chord = float(np.hypot(*v))
+    if chord <= 0:
+        raise InputError("degenerate foil outline (zero chord)")
+    ang = math.atan2(v[1], v[0])
+    ca, sa = math.cos(-ang), math.sin(-ang)
+    p = (xy - le) / chord
+    p = np.column_stack([p[:, 0] * ca - p[:, 1] * sa, p[:, 0] * sa + p[:, 1] * ca])
+    ile = int(np.argmin(p[:, 0] + 1e-9 * np.abs(np.arange(len(p)) - ile)))
+    up = p[: ile + 1]
+    lo = p[ile:]
+    u = 0.5 * (1.0 - np.cos(np.linspace(0.0, np.pi, m)))
+    up_s = _resample(up[::-1], u)[::-1]   # LE->TE arc fractions, back to TE->LE
+    lo_s = _resample(lo, u)
+    return np.concatenate([up_s, lo_s[1:]])
+
+
+def _resample(curve: np.ndarray, u: np.ndarray) -> np.ndarray:
+    seg = np.hypot(*np.diff(curve, axis=0).T)
+    s = np.concatenate([[0.0], np.cumsum(seg)])
+    keep = np.concatenate([[True], seg > 0])
+    s, c = s[keep], curve[keep]
+    if s[-1] <= 0:
+        raise InputError("degenerate foil surface")
+    t = u * s[-1]
+    return np.column_stack([np.interp(t, s, c[:, 0]), np.interp(t, s, c[:, 1])])
+
+
+def polygon_area(xy: np.ndarray) -> float:
+    """Signed shoelace area of a closed ring (positive counter-clockwise)."""
+    x, y = xy[:, 0], xy[:, 1]
+    return 0.5 * float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+
+
+def triangulate_polygon(xy: np.ndarray) -> np.ndarray:
+    """Ear-clipping triangulation of a simple polygon ``(n, 2)``; ``(n - 2, 3)`` vertex indices,
+    each triangle oriented like the ring (counter-clockwise for a counter-clockwise ring).
+
+    An ear is a strictly convex vertex whose triangle holds no other vertex; among the valid
+    ears the one with the largest smallest angle is cut first (avoids slivers).
+    """
+    pts = np.asarray(xy, dtype=float)
+    n = len(pts)
+    if n < 3:
+        raise InputError("a polygon needs at least 3 points")
+    ccw = polygon_area(pts) > 0
+    idx = list(range(n)) if ccw else list(range(n - 1, -1, -1))
+    scale = float(np.ptp(pts, axis=0).max()) or 1.0
+    eps = 1e-14 * scale * scale
+    tris: list[tuple[int, int, int]] = []
+    while len(idx) > 3:
+        ia = np.asarray(idx)
+        P = pts[ia]
+        A = np.roll(P, 1, axis=0)
+        C = np.roll(P, -1, axis=0)
+        e1 = P - A
+        e2 = C - P
+        cross = e1[:, 0] * e2[:, 1] - e1[:, 1] * e2[:, 0]
+        convex = cross > eps
+        reflex = ~convex
+        cand = np.nonzero(convex)[0]
+        Rp = P[reflex]
+        ok = np.ones(cand.size, dtype=bool)
+        if Rp.size:
+            # point-in-triangle for every (candidate, reflex vertex) pair, vectorized
+            a, b, c = A[cand][:, None, :], P[cand][:, None, :], C[cand][:, None, :]
+            q = Rp[None, :, :]
+
+            def side(u, v, w):
+                return (v[..., 0] - u[..., 0]) * (w[..., 1] - u[..., 1]) - \
+                       (v[..., 1] - u[..., 1]) * (w[..., 0] - u[..., 0])
+
+            s1, s2, s3 = side(a, b, q), side(b, c, q), side(c, a, q)
+            inside = (s1 >= -eps) & (s2 >= -eps) & (s3 >= -eps)
+            # a reflex vertex that is a corner of the candidate triangle does not count
+            ridx = np.nonzero(reflex)[0]
+            m = len(ia)
+            corner = (ridx[None, :] == ((cand - 1) % m)[:, None]) | (ridx[None, :] == ((cand + 1) % m)[:, None])
+            ok = ~np.any(inside & ~corner, axis=1)
+        good = cand[ok]
+        if good.size == 0:  # only degenerate ears left (collinear runs): take the best one
+            k = int(np.argmax(cross))
+        else:
+            # quality: smallest angle of the ear triangle
+            ga, gb, gc = A[good], P[good], C[good]
+            ang = np.minimum.reduce([_angle(ga, gb, gc), _angle(gb, gc, ga), _angle(gc, ga, gb)])
+            k = int(good[int(np.argmax(ang))])
+        m = len(idx)
+        tris.append((idx[(k - 1) % m], idx[k], idx[(k + 1) % m]))
+        del idx[k]
+    tris.append((idx[0], idx[1], idx[2]))
+    out = np.asarray(tris, dtype=np.int64)
+    return out if ccw else out[:, ::-1].copy()  # same orientation as the ring
+
+
+def _angle(a, b, c):
+    u, v = b - a, c - a
+    cos = np.sum(u * v, axis=1) / np.maximum(np.hypot(*u.T) * np.hypot(*v.T), 1e-300)
+    return np.arccos(np.clip(cos, -1.0, 1.0))
+
+
+# ---------------------------------------------------------------------------------------------
+# the mesh
+# ---------------------------------------------------------------------------------------------
+
+@dataclass
+class WingMesh:
+    """A closed triangle mesh: ``vertices`` (V, 3) float in ``units``, ``faces`` (F, 3) int
+    (counter-clockwise seen from outside). ``cap_faces``: face indices of the end caps with
+    the outward unit normal each must have."""
+
+    vertices: np.ndarray
+    faces: np.ndarray
+    units: str = "mm"
+    cap_faces: list = field(default_factory=list)   # [(face_index_array, normal(3,))]
+    info: dict = field(default_factory=dict)
+
+    def to_trimesh(self):
+        import trimesh
+
+        return trimesh.Trimesh(vertices=self.vertices, faces=self.faces, process=False)
+
+    def face_normals(self) -> np.ndarray:
+        v = self.vertices[self.faces]
+        n = np.cross(v[:, 1] - v[:, 0], v[:, 2] - v[:, 0])
+        return n / np.maximum(np.linalg.norm(n, axis=1), 1e-300)[:, None]
+
+    def volume(self) -> float:
+        v = self.vertices[self.faces]
+        return float(np.sum(np.einsum("ij,ij->i", v[:, 0], np.cross(v[:, 1], v[:, 2]))) / 6.0)
+
+    def folded_cap_faces(self, tol_deg: float = 1.0) -> int:
+        """Number of cap triangles whose normal is not the cap's outward normal (within tol)."""
+        nrm = self.face_normals()
+        bad = 0
+        for fi, want in self.cap_faces:
+            cos = nrm[fi] @ np.asarray(want, dtype=float)
+            bad += int(np.sum(cos < math.cos(math.radians(tol_deg))))
+        return bad
+
+
+def _frame_points(sec2d: np.ndarray, chord: float, pitch_rad: float) -> np.ndarray:
+    """Section outline (unit chord) -> (x, z) in the wing frame: quarter chord at 0, LE to -x,
+    nose-up pitch (LE up)."""
+    x = (sec2d[:, 0] - 0.25) * chord
+    z = sec2d[:, 1] * chord
+    c, s = math.cos(pitch_rad), math.sin(pitch_rad)
+    # nose-up: the LE (x < 0) goes up: x' = x c + z s, z' = -x s + z c
+    return np.column_stack([x * c + z * s, -x * s + z * c])
+
+
+def loft_sections(r_m: Sequence[float], chord_m: Sequence[float], pitch_deg: Sequence[float],
+                  foils: Sequence[str], *, foil_coords: Callable[[str], np.ndarray] | None = None,
+                  points_per_side: int = 61, blend_sections: int = 8, winglet_m: float | None = None,
+                  winglet_sections: int = 10, units: str = "mm", rotor: bool = False,
+                  n_wings: int = 4) -> WingMesh:
+    """Loft the stations into a closed mesh (see the module docstring).
+
+    r_m, chord_m, pitch_deg, foils: per station (sorted by r, at least 2 stations).
+    foil_coords: ``id -> (N, 2) coords`` (default: :func:`airfoil_tool.geometry.load_foil`
+        with a fallback to the first word of the id). points_per_side: outline points per
+        surface (the ring has ``2m - 1`` points, ``2m - 2`` for a sharp TE). blend_sections:
+        intermediate sections across a foil change. winglet_m: winglet height above the chord
+        plane (m). units: "mm" or "m". rotor: ``n_wings`` copies around +Z.
+    """
+    if units not in UNITS:
+        raise InputError(f"units must be mm or m, not '{units}'", option="--units")
+    r = np.asarray(r_m, dtype=float)
+    c = np.asarray(chord_m, dtype=float)
+    th = np.radians(np.asarray(pitch_deg, dtype=float))
+    foils = [str(f) for f in foils]
+    if r.size < 2:
+        raise InputError("a loft needs at least 2 stations")
+    if not (len(c) == len(th) == len(foils) == r.size):
+        raise InputError("stations, chords, pitches and foils differ in length")
+    if np.any(np.diff(r) <= 0):
+        raise InputError("station radii must be strictly increasing")
+    if np.any(~(c > 0)):
+        raise InputError("chord must be > 0 at every station")
+    if winglet_m is not None and not (winglet_m > 0):
+        raise InputError(f"winglet height {winglet_m} m must be > 0", option="--winglet")
+    get = foil_coords or _default_foil_coords
+    m = int(points_per_side)
+    if m < 8:
+        raise InputError("points_per_side must be >= 8")
+    shapes: dict[str, np.ndarray] = {}
+    for f in dict.fromkeys(foils):
+        shapes[f] = section_outline(get(f), m)
+
+    # sharp or blunt trailing edge, decided for the whole loft: if any foil is blunt, a sharp
+    # one is opened to a TE thickness of MIN_TE_GAP chords so that every ring has the same points
+    gaps = {f: float(np.hypot(*(s[0] - s[-1]))) for f, s in shapes.items()}
+    sharp = max(gaps.values()) < 1e-9
+    if not sharp:
+        for f, g in gaps.items():
+            if g < MIN_TE_GAP:
+                shp = shapes[f].copy()
+                shp[0, 1] += 0.5 * (MIN_TE_GAP - g)
+                shp[-1, 1] -= 0.5 * (MIN_TE_GAP - g)
+                shapes[f] = shp
+
+    # the list of sections: (y, chord, pitch, shape)
+    secs: list[tuple[float, float, float, np.ndarray]] = []
+    for i in range(r.size):
+        secs.append((r[i], c[i], th[i], shapes[foils[i]]))
+        if i + 1 < r.size and foils[i] != foils[i + 1] and blend_sections > 0:
+            a, b = shapes[foils[i]], shapes[foils[i + 1]]
+            for k in range(1, blend_sections + 1):
+                t = k / (blend_sections + 1)
+                secs.append((r[i] + t * (r[i + 1] - r[i]), c[i] + t * (c[i + 1] - c[i]),
+                             th[i] + t * (th[i + 1] - th[i]), (1 - t) * a + t * b))
+
+
+    def ring(shape2d):
+        return shape2d[:-1] if sharp else shape2d
+
+    # 3-D rings: (x, y, z) for each section, plus the outward normal directions of the caps
+    rings = []
+    for y, ch, pt, shp in secs:
+        xz = _frame_points(ring(shp), ch, pt)
+        rings.append(np.column_stack([xz[:, 0], np.full(len(xz), y), xz[:, 1]]))
+    tip_normal = np.array([0.0, 1.0, 0.0])
+    if winglet_m:
+        y_tip, ch, pt, shp = secs[-1]
+        xz = _frame_points(ring(shp), ch, pt)
+        zmax = float(np.max(xz[:, 1]))  # the inner (upper) side of the bend
+        h = float(winglet_m)
+        # bend radius: clear of the inner surface; a winglet lower than that is a partial bend
+        rb = max(0.3 * h, 1.25 * zmax + 1e-3 * ch)
+        th_end = 0.5 * math.pi if rb < h else math.acos(max(-1.0, 1.0 - h / rb))
+        nb = max(2, int(winglet_sections))
+        for k in range(1, nb + 1):
+            a = th_end * k / nb
+            cy, cz = y_tip + rb * math.sin(a), rb * (1 - math.cos(a))
+            # span tangent (0, cos a, sin a); section normal n = (0, -sin a, cos a)
+            rings.append(np.column_stack([xz[:, 0], cy - xz[:, 1] * math.sin(a), cz + xz[:, 1] * math.cos(a)]))
+        if rb < h:
+            y_top = y_tip + rb
+            for k in range(1, 3):
+                zc = rb + (h - rb) * k / 2
+                rings.append(np.column_stack([xz[:, 0], y_top - xz[:, 1], np.full(len(xz), zc)]))
+            tip_normal = np.array([0.0, 0.0, 1.0])
+        else:
+            tip_normal = np.array([0.0, math.cos(th_end), math.sin(th_end)])
+        path = th_end * rb + max(0.0, h - rb)
+        winglet_info = {"bend_radius_m": rb, "bend_angle_deg": math.degrees(th_end), "path_m": path}
+    else:
+        winglet_info = None
+
+    nr = len(rings[0])
+    ns = len(rings)
+    V = np.concatenate(rings) * UNITS[units]
+    # side walls: ring j edge k->k+1 to ring j+1
+    j = np.arange(ns - 1)[:, None]
+    k = np.arange(nr)[None, :]
+    a0 = j * nr + k
+    a1 = j * nr + (k + 1) % nr
+    b0 = a0 + nr
+    b1 = a1 + nr
+    # the 2-D ring runs counter-clockwise in (x, z), whose normal is -Y: walls (a0, b0, b1), (a0, b1, a1)
+    side = np.concatenate([np.stack([a0, b0, b1], -1).reshape(-1, 3),
+                           np.stack([a0, b1, a1], -1).reshape(-1, 3)])
+    root_2d = ring(secs[0][3])
+    tri_root = triangulate_polygon(root_2d)  # CCW in (x, z) -> normal -Y: outward at the root
+    tip_shape = ring(secs[-1][3])
+    tri_tip = triangulate_polygon(tip_shape)[:, ::-1] + (ns - 1) * nr
+    faces = np.concatenate([side, tri_root, tri_tip]).astype(np.int64)
+    nf_side = len(side)
+    caps = [(np.arange(nf_side, nf_side + len(tri_root)), np.array([0.0, -1.0, 0.0])),
+            (np.arange(nf_side + len(tri_root), len(faces)), tip_normal)]
+    mesh = WingMesh(V, faces, units, caps, {
+        "sections": ns, "ring_points": nr, "sharp_te": bool(sharp), "winglet_m": winglet_m,
+        "foils": list(shapes), "blend_sections": int(blend_sections),
+        "winglet": winglet_info})
+    if mesh.volume() < 0:  # pitch/ring conventions guarantee this does not happen; stay safe
+        mesh.faces = mesh.faces[:, ::-1].copy()
+    if rotor:
+        B = int(n_wings)
+        if B < 1:
+            raise InputError("need at least 1 wing", option="--wings")
+        vs, fs, cp = [], [], []
+        for q in range(B):
+            psi = 2 * math.pi * q / B
+            R = np.array([[math.cos(psi), -math.sin(psi), 0.0], [math.sin(psi), math.cos(psi), 0.0],
+                          [0.0, 0.0, 1.0]])
+            vs.append(mesh.vertices @ R.T)
+            fs.append(mesh.faces + q * len(mesh.vertices))
+            for fi, nn in mesh.cap_faces:
+                cp.append((fi + q * len(mesh.faces), R @ nn))
+        mesh = WingMesh(np.concatenate(vs), np.concatenate(fs), units, cp, dict(mesh.info, rotor=B))
+    return mesh
+
+
+def loft_table(table, **kw) -> WingMesh:
+    """Loft a wing table (DataFrame with ``r_m``, ``chord_m``, ``pitch_deg`` (else ``alpha_deg``),
+    ``foil``); keyword arguments as :func:`loft_sections`."""
+    pcol = "pitch_deg" if "pitch_deg" in table.columns else "alpha_deg"
+    t = table.sort_values("r_m")
+    return loft_sections(t["r_m"].to_numpy(), t["chord_m"].to_numpy(), t[pcol].to_numpy(),
+                         list(t["foil"]), **kw)
+
+
+_COORD_CACHE: dict[str, np.ndarray] = {}
+
+
+def _default_foil_coords(foil_id: str) -> np.ndarray:
+    """Coordinates of a foil id: the bundled/file foil by the foil-id rule, else the first word
+    of a display name (``'SD7037-092-88'`` -> ``sd7037``)."""
+    import re
+
+    from airfoil_tool.geometry import load_foil
+
+    if foil_id in _COORD_CACHE:
+        return _COORD_CACHE[foil_id]
+    tries = [foil_id]
+    head = re.split(r"[\s(]", foil_id.strip())[0]
+    if head and head != foil_id:
+        tries.append(head)
+    m = re.match(r"([A-Za-z]+[\s_-]?\d+)", foil_id.strip())
+    if m and m.group(1) not in tries:
+        tries.append(m.group(1))
+    last = None
+    for t in tries:
+        try:
+            xy = np.asarray(load_foil(t).coords, dtype=float)
+            _COORD_CACHE[foil_id] = xy
+            return xy
+        except InputError as e:
+            last = e
+    raise InputError(f"no coordinates for foil '{foil_id}' ({last})")
+
+
+# ---------------------------------------------------------------------------------------------
+# export
+# ---------------------------------------------------------------------------------------------
+
+def stl_bytes(mesh: WingMesh, header: str | None = None) -> bytes:
+    """Binary STL of the mesh; the 80-byte header states the units."""
+    text = header or (f"airfoil wing loft; units: {mesh.units}; span +Y, LE -X, up +Z")
+    hb = text.encode("ascii", "replace")[:80].ljust(80, b" ")
+    v = mesh.vertices[mesh.faces].astype(np.float32)
+    nrm = mesh.face_normals().astype(np.float32)
+    rec = np.zeros(len(mesh.faces), dtype=np.dtype([("n", "<f4", 3), ("v", "<f4", (3, 3)), ("a", "<u2")]))
+    rec["n"] = nrm
+    rec["v"] = v
+    return hb + struct.pack("<I", len(mesh.faces)) + rec.tobytes()
+
+
+def write_mesh(mesh: WingMesh, path, force: bool = False) -> Path:
+    """Write STL (own binary writer, units in the header) or OBJ/PLY/GLB (trimesh), atomically."""
+    from airfoil_tool.fileio import atomic_path
+
+    p = Path(path)
+    suf = p.suffix.lower()
+    if suf not in MESH_SUFFIXES:
+        raise InputError(f"'{p}' must end in {', '.join(MESH_SUFFIXES)}", option="--export")
+    with atomic_path(p, force) as tmp:
+        if suf == ".stl":
+            tmp.write_bytes(stl_bytes(mesh))
+        else:
+            tm = mesh.to_trimesh()
+            tm.metadata["units"] = mesh.units
+            tm.units = mesh.units
+            data = tm.export(file_type=suf[1:])
+            tmp.write_bytes(data if isinstance(data, bytes) else data.encode("utf-8"))
+    return p

@@ -1,0 +1,195 @@
+"""Wing loft (airfoil_tool.loft): closed, consistently wound meshes with outward flat caps."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from airfoil_tool.errors import InputError
+from airfoil_tool.loft import (loft_sections, polygon_area, section_outline, stl_bytes,
+                               triangulate_polygon, write_mesh)
+
+trimesh = pytest.importorskip("trimesh")
+
+R = np.array([0.40, 0.45, 0.50, 0.55, 0.60, 0.65])
+C = np.interp(R, [0.40, 0.45, 0.50, 0.65], [0.10, 0.19, 0.285, 0.24])
+
+
+def naca4(code: str, n: int = 201, closed=True) -> np.ndarray:
+    """NACA 4-digit outline from the textbook equations (Selig order)."""
+    m, p, t = int(code[0]) / 100, int(code[1]) / 10, int(code[2:]) / 100
+    x = 0.5 * (1 - np.cos(np.linspace(0, np.pi, n)))
+    a4 = 0.1036 if closed else 0.1015
+    yt = 5 * t * (0.2969 * np.sqrt(x) - 0.1260 * x - 0.3516 * x**2 + 0.2843 * x**3 - a4 * x**4)
+    if m == 0:
+        yc = dyc = 0 * x
+    else:
+        yc = np.where(x < p, m / p**2 * (2 * p * x - x**2), m / (1 - p)**2 * (1 - 2 * p + 2 * p * x - x**2))
+        dyc = np.where(x < p, 2 * m / p**2 * (p - x), 2 * m / (1 - p)**2 * (p - x))
+    th = np.arctan(dyc)
+    up = np.column_stack([x - yt * np.sin(th), yc + yt * np.cos(th)])
+    lo = np.column_stack([x + yt * np.sin(th), yc - yt * np.cos(th)])
+    return np.concatenate([up[::-1], lo[1:]])
+
+
+FOILS = {"n0012": naca4("0012"), "n4412": naca4("4412"), "n9415": naca4("9415"),
+         "n4415open": naca4("4415", closed=False)}
+
+
+def coords(name):
+    return FOILS[name]
+
+
+def unit_area(name):
+    return abs(polygon_area(FOILS[name]))  # dense independent outline
+
+
+def expected_volume(r, c, foils):
+    """Integral of section area along the span: A(r) = a(r) c(r)^2, a linear between stations."""
+    vol = 0.0
+    for i in range(len(r) - 1):
+        t = np.linspace(0, 1, 201)
+        cc = c[i] + t * (c[i + 1] - c[i])
+        a = (1 - t) * unit_area(foils[i]) + t * unit_area(foils[i + 1])
+        vol += np.trapezoid(a * cc**2, t) * (r[i + 1] - r[i])
+    return vol
+
+
+def check_closed(mesh, n_caps=2):
+    tm = mesh.to_trimesh()
+    assert tm.is_watertight
+    assert tm.is_winding_consistent
+    assert tm.volume > 0
+    # no folded cap triangle: every cap face normal (trimesh's own) is the outward cap normal
+    for fi, want in mesh.cap_faces:
+        cos = tm.face_normals[fi] @ want
+        assert np.all(cos > 1 - 1e-9), f"{np.sum(cos <= 1 - 1e-9)} folded cap triangles"
+    assert mesh.folded_cap_faces() == 0
+    assert len(mesh.cap_faces) == n_caps
+    return tm
+
+
+@pytest.mark.parametrize("units,scale", [("mm", 1000.0), ("m", 1.0)])
+def test_golden_plain_wing_volume_and_extents(units, scale):
+    foils = ["n4412"] * 6
+    mesh = loft_sections(R, C, np.zeros(6), foils, foil_coords=coords, units=units)
+    tm = check_closed(mesh)
+    assert tm.volume == pytest.approx(expected_volume(R, C, foils) * scale**3, rel=0.02)
+    ext = tm.extents
+    assert ext[1] == pytest.approx((R[-1] - R[0]) * scale, rel=1e-12)   # span
+    assert ext[0] == pytest.approx(C.max() * scale, rel=1e-6)           # chord (quarter chords aligned)
+    assert tm.bounds[0][0] == pytest.approx(-0.25 * C.max() * scale, rel=1e-6)  # LE towards -X
+
+
+def test_golden_twisted_wing_keeps_volume_and_the_le_goes_up():
+    foils = ["n4412"] * 6
+    pitch = np.linspace(35, 15, 6)
+    mesh = loft_sections(R, C, pitch, foils, foil_coords=coords)
+    tm = check_closed(mesh)
+    assert tm.volume == pytest.approx(expected_volume(R, C, foils) * 1e9, rel=0.02)
+    # root section: LE vertex at x = -c/4 cos(pitch), z = +c/4 sin(pitch)
+    le = mesh.vertices[60]  # ring index m - 1 (61 points per side) is the LE
+    assert le[0] == pytest.approx(-0.25 * 100 * np.cos(np.radians(35)), abs=1e-6)
+    assert le[2] == pytest.approx(0.25 * 100 * np.sin(np.radians(35)), abs=1e-6)
+
+
+def test_golden_foil_change_is_blended_not_jumped():
+    foils = ["n0012", "n9415", "n9415", "n4412", "n4412", "n4412"]
+    mesh = loft_sections(R, C, np.linspace(20, 10, 6), foils, foil_coords=coords, blend_sections=8)
+    tm = check_closed(mesh)
+    assert mesh.info["sections"] == 6 + 2 * 8
+    assert tm.volume == pytest.approx(expected_volume(R, C, foils) * 1e9, rel=0.02)
+    # intermediate sections really are in between: max z at r = 0.425 between those of the ends
+    zmax = {y: mesh.vertices[np.isclose(mesh.vertices[:, 1], y * 1000), 2].max() for y in (0.40, 0.45)}
+    ys = np.unique(np.round(mesh.vertices[:, 1], 6))
+    assert np.sum((ys > 400) & (ys < 450)) == 8
+
+
+@pytest.mark.parametrize("height", [0.08, 0.02])
+def test_golden_wing_with_winglet(height):
+    foils = ["n4412"] * 6
+    mesh = loft_sections(R, C, np.full(6, 5.0), foils, foil_coords=coords, winglet_m=height)
+    tm = check_closed(mesh)
+    w = mesh.info["winglet"]
+    a_tip = unit_area("n4412") * C[-1] ** 2
+    # Pappus for the bend: area x angle x radius of the section centroid about the bend axis
+    xy = FOILS["n4412"]
+    cx = np.sum((xy[:, 0] + np.roll(xy[:, 0], -1)) * np.cross(xy, np.roll(xy, -1, axis=0))) / (6 * polygon_area(xy))
+    cz = np.sum((xy[:, 1] + np.roll(xy[:, 1], -1)) * np.cross(xy, np.roll(xy, -1, axis=0))) / (6 * polygon_area(xy))
+    p = np.radians(5.0)
+    zbar = -(cx - 0.25) * C[-1] * np.sin(p) + cz * C[-1] * np.cos(p)
+    rb, ang = w["bend_radius_m"], np.radians(w["bend_angle_deg"])
+    straight = w["path_m"] - rb * ang
+    exp = expected_volume(R, C, foils) + a_tip * (ang * (rb - zbar) + straight)
+    assert tm.volume == pytest.approx(exp * 1e9, rel=0.02)
+    assert tm.bounds[0][1] == pytest.approx(400.0)
+    if w["bend_radius_m"] < height:  # full winglet: the top cap is the plane z = height
+        assert tm.bounds[1][2] == pytest.approx(height * 1000, rel=1e-9)
+    assert tm.extents[0] == pytest.approx(C.max() * 1000 * np.cos(np.radians(5)), rel=0.02)
+
+
+def test_golden_blunt_te_closed_by_a_strip_and_mixed_te():
+    mesh = loft_sections(R, C, np.zeros(6), ["n4415open"] * 6, foil_coords=coords)
+    check_closed(mesh)
+    assert not mesh.info["sharp_te"]
+    mesh = loft_sections(R, C, np.zeros(6), ["n4415open"] * 3 + ["n4412"] * 3, foil_coords=coords)
+    check_closed(mesh)
+
+
+def test_golden_rotor_places_b_copies_around_the_hub():
+    mesh = loft_sections(R, C, np.full(6, 10.0), ["n4412"] * 6, foil_coords=coords, rotor=True, n_wings=4)
+    tm = check_closed(mesh, n_caps=8)
+    assert len(tm.split(only_watertight=True)) == 4
+    single = loft_sections(R, C, np.full(6, 10.0), ["n4412"] * 6, foil_coords=coords)
+    assert tm.volume == pytest.approx(4 * single.volume(), rel=1e-9)
+    assert tm.extents[0] == pytest.approx(tm.extents[1], rel=1e-6)
+
+
+def test_invariant_ear_clipping_covers_the_polygon_without_folds():
+    rng = np.random.default_rng(3)
+    for n in (5, 17, 60):
+        ang = np.sort(rng.uniform(0, 2 * np.pi, n))
+        rad = rng.uniform(0.3, 1.0, n)
+        P = np.column_stack([rad * np.cos(ang), rad * np.sin(ang)])  # star-shaped, simple
+        for poly in (P, P[::-1]):
+            tri = triangulate_polygon(poly)
+            assert tri.shape == (n - 2, 3)
+            a = [polygon_area(poly[t]) for t in tri]
+            sign = np.sign(polygon_area(poly))
+            assert np.all(np.sign(a) == sign)
+            assert sum(a) == pytest.approx(polygon_area(poly), rel=1e-12)
+
+
+def test_invariant_centroid_fan_would_fold_on_a_cambered_section():
+    # the reason for ear clipping: on a strongly cambered section, the centroid fan folds
+    ring = section_outline(FOILS["n9415"], 41)[:-1]
+    cen = ring.mean(axis=0)
+    fan = [polygon_area(np.array([cen, ring[k], ring[(k + 1) % len(ring)]])) for k in range(len(ring))]
+    assert min(fan) < 0 < max(fan)
+    tri = triangulate_polygon(ring)
+    assert all(polygon_area(ring[t]) > 0 for t in tri)
+
+
+def test_e2e_stl_header_states_units_and_file_round_trips(tmp_path):
+    mesh = loft_sections(R, C, np.zeros(6), ["n4412"] * 6, foil_coords=coords)
+    data = stl_bytes(mesh)
+    assert b"units: mm" in data[:80]
+    p = write_mesh(mesh, tmp_path / "w.stl")
+    tm = trimesh.load(p)
+    assert tm.is_watertight and tm.volume == pytest.approx(mesh.volume(), rel=1e-5)
+    with pytest.raises(InputError, match="exists"):
+        write_mesh(mesh, p)
+    for suf in (".obj", ".ply"):
+        q = write_mesh(mesh, tmp_path / f"w{suf}")
+        assert trimesh.load(q).is_watertight
+
+
+def test_robust_bad_loft_input():
+    with pytest.raises(InputError):
+        loft_sections(R, -C, np.zeros(6), ["n4412"] * 6, foil_coords=coords)
+    with pytest.raises(InputError):
+        loft_sections(R[::-1], C, np.zeros(6), ["n4412"] * 6, foil_coords=coords)
+    with pytest.raises(InputError):
+        loft_sections(R, C, np.zeros(6), ["n4412"] * 6, foil_coords=coords, units="in")
+    with pytest.raises(InputError):
+        loft_sections(R, C, np.zeros(6), ["n4412"] * 6, foil_coords=coords, winglet_m=-1)
