@@ -45,7 +45,11 @@ def main() -> None:
 
     src = a.polars or (str(polars_dir()) if any(polars_dir().rglob("*.txt")) else None)
     t0 = time.perf_counter()
-    ps = load_polars(src)[0] if src else _fallback_polars()
+    ps = load_polars(src)[0] if src else None
+    if ps is not None and not {"sd7037", "franky"} <= {f.lower() for f in ps.foils}:
+        src, ps = None, None   # the bundled database is incomplete
+    if ps is None:
+        ps = _fallback_polars()
     t_load = time.perf_counter() - t0
     print(f"polars: {src or 'hand-made fallback'} (load {t_load:.2f} s, not counted)")
     v = load_vehicle("paper-sim")
