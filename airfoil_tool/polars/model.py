@@ -38,27 +38,46 @@ GAP_FACTOR = 1.5
 
 def _normalize_data(data: pd.DataFrame | dict | None, polar_type: int) -> pd.DataFrame:
     """Return a float DataFrame with every COLUMNS entry (NaN where absent), sorted by alpha
-    (by alpha then re for type 4), without NaN alpha and without duplicate alpha (first kept)."""
-    df = pd.DataFrame(data if data is not None else {})
-    df = df.copy()
-    for c in COLUMNS:
-        if c not in df.columns:
-            df[c] = np.nan
-    keep = list(COLUMNS)
-    if polar_type == 4 or "re" in df.columns:
-        if "re" not in df.columns:
-            df["re"] = np.nan
-        keep.append("re")
-    keep += [c for c in EXTRA_COLUMNS if c in df.columns]
-    df = df[keep].apply(pd.to_numeric, errors="coerce").astype(float)
-    df = df[np.isfinite(df["alpha_deg"].to_numpy())]
-    if "re" in keep and polar_type == 4:
-        df = df.sort_values(["re", "alpha_deg"], kind="mergesort")
-        df = df.drop_duplicates(subset=["re", "alpha_deg"], keep="first")
+    (by re then alpha for type 4), without NaN alpha and without duplicate alpha (first kept).
+    Done with numpy (one DataFrame construction) because interpolated polars are built often."""
+    src = data if data is not None else {}
+    if isinstance(src, pd.DataFrame):
+        names = list(src.columns)
+        get = lambda c: src[c].to_numpy()  # noqa: E731
     else:
-        df = df.sort_values("alpha_deg", kind="mergesort")
-        df = df.drop_duplicates(subset=["alpha_deg"], keep="first")
-    return df.reset_index(drop=True)
+        names = list(src.keys())
+        get = lambda c: np.asarray(src[c])  # noqa: E731
+    keep = list(COLUMNS)
+    if polar_type == 4 or "re" in names:
+        keep.append("re")
+    keep += [c for c in EXTRA_COLUMNS if c in names]
+    n = len(get(names[0])) if names else 0
+    cols: dict[str, np.ndarray] = {}
+    for c in keep:
+        if c in names:
+            v = get(c)
+            if v.dtype.kind not in "fiub":
+                v = pd.to_numeric(pd.Series(v), errors="coerce").to_numpy()
+            cols[c] = np.array(v, dtype=float).reshape(-1)
+        else:
+            cols[c] = np.full(n, np.nan)
+    a = cols["alpha_deg"]
+    ok = np.isfinite(a)
+    if polar_type == 4:
+        r = cols["re"]
+        order = np.lexsort((a, r))
+        order = order[ok[order]]
+        ra, aa = r[order], a[order]
+        first = np.ones(len(order), dtype=bool)
+        first[1:] = ~((ra[1:] == ra[:-1]) & (aa[1:] == aa[:-1]))
+    else:
+        order = np.argsort(a, kind="mergesort")
+        order = order[ok[order]]
+        aa = a[order]
+        first = np.ones(len(order), dtype=bool)
+        first[1:] = aa[1:] != aa[:-1]
+    order = order[first]
+    return pd.DataFrame({c: v[order] for c, v in cols.items()})
 
 
 @dataclass(frozen=True, eq=False)
@@ -132,59 +151,71 @@ class Polar:
 
 
 # ---------------------------------------------------------------------------------------
-# fast gap-aware interpolation inside one polar
-
-class _Curve:
-    """Precomputed gap-aware linear interpolant of one polar column vs alpha [deg]."""
-
-    __slots__ = ("a", "y", "gap", "amin", "amax")
-
-    def __init__(self, a: np.ndarray, y: np.ndarray):
-        self.a = np.asarray(a, dtype=float)
-        self.y = np.asarray(y, dtype=float)
-        n = len(self.a)
-        if n >= 2:
-            d = np.diff(self.a)
-            step = float(np.median(d))
-            self.gap = d > GAP_FACTOR * step * (1.0 + 1e-9)
-        else:
-            self.gap = np.zeros(0, dtype=bool)
-        self.amin = self.a[0] if n else np.nan
-        self.amax = self.a[-1] if n else np.nan
-
-    def __call__(self, alpha: np.ndarray) -> np.ndarray:
-        a = self.a
-        n = len(a)
-        if n == 0:
-            return np.full(alpha.shape, np.nan)
-        if n == 1:
-            return np.where(alpha == a[0], self.y[0], np.nan)
-        out = np.interp(alpha, a, self.y)
-        bad = (alpha < self.amin) | (alpha > self.amax) | ~np.isfinite(alpha)
-        if self.gap.any():
-            k = np.clip(np.searchsorted(a, alpha, side="right") - 1, 0, n - 2)
-            bad |= self.gap[k] & (alpha > a[k]) & (alpha < a[k + 1])
-        if bad.any():
-            out = np.where(bad, np.nan, out)
-        return out
-
+# fast gap-aware interpolation inside the polars of one foil
 
 class _FoilGrid:
-    """Per-foil precomputation: the sorted fixed-Re polars and their curves per column."""
+    """Per-foil precomputation for fully vectorized evaluation of all its fixed-Re polars.
+
+    All polars' alpha arrays are concatenated, each shifted by ``j * _SHIFT`` so that one
+    ``np.searchsorted`` locates (polar j, alpha) pairs of any mix of polars at once.
+    """
+
+    _SHIFT = 4096.0   # > any alpha span [deg]; a power of two keeps the shifted sums exact
 
     def __init__(self, name: str, polars: list[Polar]):
         self.name = name
         self.polars = polars
         self.re = np.array([p.re for p in polars], dtype=float)
-        self._curves: dict[str, list[_Curve]] = {}
+        alphas = [p.data["alpha_deg"].to_numpy(dtype=float) for p in polars]
+        counts = np.array([len(a) for a in alphas], dtype=int)
+        self.start = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(int) if len(counts) \
+            else np.zeros(0, int)
+        self.end = self.start + counts
+        self.a = np.concatenate(alphas) if alphas else np.zeros(0)
+        self.a_shift = np.concatenate([a + j * self._SHIFT for j, a in enumerate(alphas)]) \
+            if alphas else np.zeros(0)
+        gap = np.zeros(len(self.a), dtype=bool)        # gap[k]: interval (k, k+1) is a gap
+        for j, a in enumerate(alphas):
+            if len(a) >= 2:
+                d = np.diff(a)
+                gap[self.start[j]:self.end[j] - 1] = d > GAP_FACTOR * np.median(d) * (1 + 1e-9)
+        self.gap = gap
+        self._cols: dict[str, np.ndarray] = {}
 
-    def curves(self, column: str) -> list[_Curve]:
-        c = self._curves.get(column)
-        if c is None:
-            c = [_Curve(p.data["alpha_deg"].to_numpy(dtype=float), p.values(column))
-                 for p in self.polars]
-            self._curves[column] = c
-        return c
+    def column(self, name: str) -> np.ndarray:
+        y = self._cols.get(name)
+        if y is None:
+            y = (np.concatenate([p.values(name) for p in self.polars]) if self.polars
+                 else np.zeros(0))
+            self._cols[name] = y
+        return y
+
+    def evaluate(self, j: np.ndarray, alpha: np.ndarray, cols: Sequence[str]) -> list[np.ndarray]:
+        """Values of ``cols`` of polar ``j[i]`` at ``alpha[i]`` (gap-aware linear, NaN outside)."""
+        j = np.asarray(j, dtype=np.intp)
+        x = np.asarray(alpha, dtype=float)
+        s, e = self.start[j], self.end[j]
+        k = np.searchsorted(self.a_shift, x + j * self._SHIFT, side="right") - 1
+        k = np.minimum(np.maximum(k, s), np.maximum(e - 2, s))
+        k1 = np.minimum(k + 1, e - 1)
+        a0, a1 = self.a[k], self.a[k1]
+        den = a1 - a0
+        den[den == 0.0] = np.inf          # one-point polars: t = 0
+        t = (x - a0) / den
+        bad = ~((x >= self.a[s]) & (x <= self.a[e - 1]))          # also catches NaN alpha
+        bad |= self.gap[k] & (x > a0) & (x < a1)
+        any_bad = bad.any()
+        out = []
+        for c in cols:
+            y = self.column(c)
+            y0, y1 = y[k], y[k1]
+            v = (1.0 - t) * y0 + t * y1       # exact at t = 0 and t = 1 for finite y
+            if np.isnan(v).any():             # a NaN neighbour must not spoil a node value
+                v = np.where(t == 0.0, y0, np.where(t == 1.0, y1, v))
+            if any_bad:
+                v[bad] = np.nan
+            out.append(v)
+        return out
 
 
 class PolarSet:
@@ -281,21 +312,19 @@ class PolarSet:
         R = g.re
         n = len(R)
         re = np.asarray(re, dtype=float)
+        if re.size == 0:
+            z = np.zeros(re.shape, dtype=np.intp)
+            return z, z, np.zeros(re.shape)
+        rmin, rmax = re.min(), re.max()
+        if rmin < R[0]:
+            self._clamp_warn(g, "below", float(rmin))
+        if rmax > R[-1]:
+            self._clamp_warn(g, "above", float(rmax))
         if n == 1:
-            j = np.zeros(re.shape, dtype=int)
-            if np.any(re < R[0]):
-                self._clamp_warn(g, "below", float(np.min(re)))
-            if np.any(re > R[0]):
-                self._clamp_warn(g, "above", float(np.max(re)))
-            return j, j, np.zeros(re.shape)
-        low = re < R[0]
-        high = re > R[-1]
-        if low.any():
-            self._clamp_warn(g, "below", float(np.min(re[low])))
-        if high.any():
-            self._clamp_warn(g, "above", float(np.max(re[high])))
-        rc = np.clip(re, R[0], R[-1])
-        j0 = np.clip(np.searchsorted(R, rc, side="right") - 1, 0, n - 2)
+            z = np.zeros(re.shape, dtype=np.intp)
+            return z, z, np.zeros(re.shape)
+        rc = np.minimum(np.maximum(re, R[0]), R[-1])
+        j0 = np.minimum(np.searchsorted(R, rc, side="right") - 1, n - 2)
         j1 = j0 + 1
         w = (rc - R[j0]) / (R[j1] - R[j0])
         return j0, j1, w
@@ -315,28 +344,24 @@ class PolarSet:
         if f is not None:
             return f
         g = self._need(foil)
-        curves = [g.curves(c) for c in cols]
-        npol = len(g.polars)
         single = isinstance(column, str)
+        for c in cols:       # validate the names now, not at the first call
+            g.column(c)
 
         def f(re, alpha_deg):
             re_b, al_b = np.broadcast_arrays(np.asarray(re, dtype=float),
                                              np.asarray(alpha_deg, dtype=float))
             shape = re_b.shape
-            re_f = re_b.ravel()
             al_f = al_b.ravel()
-            j0, j1, w = self._bracket(g, re_f)
-            used = np.unique(np.concatenate([j0, j1])) if re_f.size else np.zeros(0, int)
+            j0, j1, w = self._bracket(g, re_b.ravel())
+            n = al_f.size
+            vals = g.evaluate(np.concatenate([j0, j1]), np.concatenate([al_f, al_f]), cols)
             outs = []
-            for cv in curves:
-                V = np.full((npol, al_f.size), np.nan)
-                for j in used:
-                    V[j] = cv[j](al_f)
-                idx = np.arange(al_f.size)
-                v0 = V[j0, idx]
-                v1 = V[j1, idx]
-                val = (1.0 - w) * v0 + w * v1
-                val = np.where(w == 0.0, v0, np.where(w == 1.0, v1, val))
+            for v in vals:
+                v0, v1 = v[:n], v[n:]
+                val = (1.0 - w) * v0 + w * v1     # exact at w = 0 / 1 for finite values
+                if np.isnan(val).any():
+                    val = np.where(w == 0.0, v0, np.where(w == 1.0, v1, val))
                 outs.append(val.reshape(shape))
             return outs[0] if single else tuple(outs)
 
@@ -379,18 +404,17 @@ class PolarSet:
         lo, hi = max(a0[0], a1[0]), min(a0[-1], a1[-1])
         grid = np.unique(np.round(np.concatenate([a0, a1]), 9))
         grid = grid[(grid >= lo) & (grid <= hi)]
-        valid = np.ones(grid.shape, dtype=bool)
-        for cv in (g.curves("cl")[j0], g.curves("cl")[j1]):
-            valid &= np.isfinite(cv(grid))
-        # a point is valid when alpha is supported by both (cl may legitimately be NaN
-        # only if the source lacks it; we use cl as the support indicator)
-        grid = grid[valid]
-        cols = {"alpha_deg": grid}
-        extra = [c for c in EXTRA_COLUMNS if c in p0.data.columns and c in p1.data.columns]
-        for c in COLUMNS[1:] + extra:
-            c0 = g.curves(c)[j0](grid)
-            c1 = g.curves(c)[j1](grid)
-            cols[c] = (1.0 - w) * c0 + w * c1
+        names = COLUMNS[1:] + [c for c in EXTRA_COLUMNS
+                               if c in p0.data.columns and c in p1.data.columns]
+        m = len(grid)
+        both = g.evaluate(np.r_[np.full(m, j0), np.full(m, j1)], np.r_[grid, grid],
+                          ["alpha_deg"] + names)
+        # a point is kept when its alpha is supported (in range, not in a gap) by both polars
+        support = both[0]
+        valid = np.isfinite(support[:m]) & np.isfinite(support[m:])
+        cols = {"alpha_deg": grid[valid]}
+        for c, v in zip(names, both[1:]):
+            cols[c] = ((1.0 - w) * v[:m] + w * v[m:])[valid]
         same = lambda a, b: a if a == b else float("nan")  # noqa: E731
         return Polar(foil=g.name, re=re, data=pd.DataFrame(cols),
                      mach=same(p0.mach, p1.mach), ncrit=same(p0.ncrit, p1.ncrit),
