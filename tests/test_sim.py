@@ -258,3 +258,14 @@ def test_golden_power_budget_reproduces_the_paper():
     assert p["total_W"] == pytest.approx(52.3, abs=0.15)
     assert p["baseline_W"] == pytest.approx(122.0, abs=0.1)
     assert p["reduction"] == pytest.approx(0.571, abs=0.002)
+
+
+def test_invariant_spin_rate_loop_reaches_a_reachable_target():
+    v = load_vehicle("config-1")
+    v = vehicle_from_dict({**_doc(v), "motors": [{"position_m": list(m.position_m), "cant_deg": m.cant_deg,
+                                                  "thrust_max_N": m.thrust_max_N, "prop_diameter_m": 0.127}
+                                                 for m in v.motors],
+                           "initial": {"altitude_m": 1.5}})
+    r = simulate(v, paper_table(), linear_polars(), aero="paper", duration_s=6.0, spin_rate_rad_s=5.0)
+    assert r.steady["yaw_rate_rad_s"] == pytest.approx(5.0, abs=0.02)
+    assert r.steady["altitude_m"] == pytest.approx(1.5, abs=0.01)

@@ -73,16 +73,24 @@ class Controller:
         self.spin_ref = spin_rate_rad_s
         F, M, self.mz_cant, self.mz_react = motor_unit_loads(v)
         self.F_unit, self.M_unit = F, M
-        rows = [[f[2] for f in F], [mm[0] for mm in M], [mm[1] for mm in M]]
-        if spin_rate_rad_s is not None:
-            rows.append([mm[2] for mm in M])
-        B = np.array(rows, float)
-        if np.linalg.matrix_rank(B, tol=1e-9 * max(1.0, np.abs(B).max())) < B.shape[0]:
-            what = ("yaw torque independent of thrust (all motors share one cant and arm)"
-                    if spin_rate_rad_s is not None else "independent vertical force, roll and pitch")
-            raise InputError(f"vehicle '{v.name}' has no {what}",
-                             option="--spin-rate" if spin_rate_rad_s is not None else None)
+        B = np.array([[f[2] for f in F], [mm[0] for mm in M], [mm[1] for mm in M]], float)
+        if np.linalg.matrix_rank(B, tol=1e-9 * max(1.0, np.abs(B).max())) < 3:
+            raise InputError(f"vehicle '{v.name}' has no independent vertical force, roll and pitch "
+                             f"authority (need 3 or more motors at distinct places)")
         self.P = np.linalg.pinv(B).tolist()
+        self.yaw_dir = None
+        if spin_rate_rad_s is not None:
+            # yaw acts only in the null space of (F_z, M_x, M_y): it never disturbs them
+            mz = np.array([mm[2] for mm in M], float)
+            _, sv, vt = np.linalg.svd(B)
+            N = vt[3:].T if vt.shape[0] > 3 else np.zeros((len(M), 0))
+            d = N @ (N.T @ mz) if N.size else np.zeros(len(M))
+            gain = float(mz @ d)
+            if not gain > 1e-9 * max(1.0, float(np.abs(mz).max()) ** 2):
+                raise InputError(f"vehicle '{v.name}' has no yaw torque independent of thrust "
+                                 f"(all motors share one cant and arm)", option="--spin-rate")
+            self.yaw_dir = (d / gain).tolist()   # thrust change per N m of extra yaw torque
+            self.mz_unit = mz.tolist()
         self.fmin = [mo.thrust_min_N for mo in v.motors]
         self.fmax = [mo.thrust_max_N for mo in v.motors]
         self.n = len(v.motors)
@@ -115,19 +123,30 @@ class Controller:
         eby = r01 * ex_w + r11 * ey_w
         Mx = self.kp_att * ebx - self.kd_att * s[10]
         My = self.kp_att * eby - self.kd_att * s[11]
-        d = [Fz, Mx, My]
-        if self.spin_ref is not None:
-            d.append(-wing_torque + self.kp_spin * (self.spin_ref - s[12]))
-        f = []
+        n = self.n
+        f = [self.P[i][0] * Fz + self.P[i][1] * Mx + self.P[i][2] * My for i in range(n)]
+        if self.yaw_dir is not None:
+            want = -wing_torque + self.kp_spin * (self.spin_ref - s[12])
+            have = sum(self.mz_unit[i] * f[i] for i in range(n))
+            c = want - have
+            # the largest part of c that keeps every motor inside its limits (yaw has the lowest priority)
+            for i in range(n):
+                delta = c * self.yaw_dir[i]
+                if delta > 0:
+                    lim = self.fmax[i] - f[i]
+                elif delta < 0:
+                    lim = f[i] - self.fmin[i]
+                else:
+                    continue
+                if abs(delta) > lim:
+                    c *= max(lim, 0.0) / abs(delta)
+            f = [f[i] + c * self.yaw_dir[i] for i in range(n)]
         sat = False
-        for i in range(self.n):
-            row = self.P[i]
-            fi = sum(row[k] * d[k] for k in range(len(d)))
-            if fi < self.fmin[i]:
-                fi = self.fmin[i]; sat = True
-            elif fi > self.fmax[i]:
-                fi = self.fmax[i]; sat = True
-            f.append(fi)
+        for i in range(n):
+            if f[i] < self.fmin[i]:
+                f[i] = self.fmin[i]; sat = True
+            elif f[i] > self.fmax[i]:
+                f[i] = self.fmax[i]; sat = True
         if sat:
             self.saturated += 1
         return f
