@@ -38,7 +38,7 @@ import pandas as pd
 
 from airfoil_tool.errors import InputError, warn
 from airfoil_tool.fileio import atomic_path
-from airfoil_tool.polars.model import COLUMNS, Polar, PolarSet
+from airfoil_tool.polars.model import Polar, PolarSet
 
 # header name (lowercased, spaces/underscores removed) -> data column
 _NAME_MAP = {
