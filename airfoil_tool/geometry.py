@@ -730,7 +730,7 @@ def load_foil(id_or_path: str | Path) -> Airfoil:
         key = resolve_foil(s, known.keys())
     except InputError:
         raise InputError(f"'{s}' is neither a file nor a bundled foil id; bundled: "
-                         f"{', '.join(known) or 'none'}") from None
+                         f"{', '.join(sorted(known)) or 'none'}") from None
     return read_airfoil(known[key])
 
 
@@ -823,6 +823,12 @@ def blend(a: Airfoil, b: Airfoil, ratio: float, method: str = "arc", points: int
                          option="--ratio")
     if points is not None and int(points) < MIN_POINTS:
         raise InputError(f"{points} points is too few; need at least {MIN_POINTS}", option="--points")
+    ca, cb = a.chord, b.chord
+    if abs(ca - cb) > 1e-2 * max(ca, cb) or np.hypot(*(a.leading_edge - b.leading_edge)) > 1e-2 * max(ca, cb):
+        from airfoil_tool.errors import warn
+
+        warn(f"blending '{a.name}' (chord {ca:.4g}) and '{b.name}' (chord {cb:.4g}) whose chords or "
+             f"leading edges differ; normalize() them first for a chord-wise blend")
     if method == "arc":
         xy = _blend_arc(a, b, F)
     elif method in ("camber-thickness", "camber_thickness", "ct"):

@@ -228,3 +228,16 @@ def test_invariant_write_read_roundtrip(tmp_path, fid):
         write_selig(f, p)
     write_selig(f.with_name("renamed"), p, force=True)
     assert read_airfoil(p).name == "renamed"
+
+
+def test_robust_blend_warns_when_chords_differ():
+    from airfoil_tool.errors import collect_warnings
+
+    a = load_foil("sd7037")
+    b = Airfoil("big", a.coords * 150.0)          # e.g. millimetres
+    with collect_warnings() as w:
+        blend(a, b, 0.5)
+    assert len(w) == 1 and "normalize" in w[0]
+    with collect_warnings() as w:
+        blend(a, b.normalize(), 0.5)
+    assert w == []
