@@ -1,9 +1,218 @@
-"""CLI commands of the planform stage (to be filled in)."""
+"""CLI commands of the planform stage: ``airfoil planform``."""
 
 from __future__ import annotations
 
+from pathlib import Path
+from typing import List, Optional
+
 import typer
+
+from airfoil_tool.cli.common import dumps_json, parse_float, parse_number_list, parse_range, print_table
+from airfoil_tool.errors import InputError
+
+EXPORTS = ("csv", "json", "stl", "obj", "ply", "glb", "png", "svg")
+
+HELP = """Radial section table of a spinning wing, with pitch from the induced inflow.
+
+At each station r: V = omega*r, Re = rho*V*c/mu (c from the chord law), the foil and alpha*
+that maximize the J-score at that Re, Cl and Cd there, the section lift and drag per unit span
+(0.5*rho*V^2*c*Cl, ...*Cd), the induced inflow of the hover BEM of --wings wings (Prandtl tip
+and root loss) with alpha held at alpha*, and the pitch = alpha* + phi. Totals: lift per wing
+and of all wings, drag torque, aerodynamic power = torque*omega, mean induced velocity.
+
+Exports (--export may repeat): PREFIX.csv (the wing table `airfoil simulate --wing` reads),
+PREFIX.json (table, totals, inputs, warnings), PREFIX.stl/.obj/.ply/.glb (the lofted wing,
+--units, --winglet, --rotor), PREFIX.png/.svg (dimensioned top view and pitch/alpha vs r).
+
+Example: airfoil planform --omega 9.27 --export csv --export stl --out wing
+"""
+
+
+def _parse_exports(values: Optional[List[str]]) -> list[str]:
+    out: list[str] = []
+    for v in values or []:
+        for part in str(v).split(","):
+            p = part.strip().lower().lstrip(".")
+            if not p:
+                continue
+            if p not in EXPORTS:
+                raise InputError(f"'{part}' is not one of {', '.join(EXPORTS)}", option="--export")
+            if p not in out:
+                out.append(p)
+    return out
+
+
+def _print_planform(pf, file=None) -> None:
+    t = pf.table
+    rows = []
+    for rec in t.itertuples(index=False):
+        rows.append([rec.r_m, rec.V_m_s, rec.Re, rec.foil, rec.alpha_deg, rec.phi_deg, rec.pitch_deg,
+                     rec.chord_m, rec.cl, rec.cd, rec.cl_cd, rec.lift_N_per_m, rec.drag_N_per_m,
+                     rec.F, rec.v_i_m_s])
+    inp = pf.inputs
+    title = (f"Wing sections at omega = {inp['omega_rad_s']:g} rad/s, {inp['n_wings']} wings, "
+             f"r = {inp['r_root_m']:g}..{inp['r_tip_m']:g} m (V = omega*r, Re = rho*V*c/mu)")
+    print_table(rows, ["r_m", "V_m_s", "Re", "foil", "alpha_deg", "phi_deg", "pitch_deg", "chord_m",
+                       "cl", "cd", "cl_cd", "lift_N_per_m", "drag_N_per_m", "F", "v_i_m_s"], title=title,
+                file=file)
+    tot = pf.totals
+    import sys
+
+    out = file or sys.stdout
+    out.write(
+        f"lift (0.5 rho V^2 c Cl, no inflow): {tot['lift_paper_N_per_wing']:.4g} N per wing, "
+        f"{tot['lift_paper_N']:.4g} N for {tot['n_wings']} wings\n"
+        f"BEM thrust (with inflow, tip/root loss): {tot['thrust_N_per_wing']:.4g} N per wing, "
+        f"{tot['thrust_N']:.4g} N for {tot['n_wings']} wings\n"
+        f"drag torque {tot['drag_torque_Nm']:.4g} N m, aerodynamic power {tot['power_W']:.4g} W, "
+        f"mean induced velocity {tot['mean_v_i_m_s']:.4g} m/s, wing area {tot['wing_area_m2']:.4g} m^2\n")
 
 
 def register(app: typer.Typer) -> None:
     """Add this module's commands to app."""
+
+    @app.command("planform", help=HELP)
+    def planform_cmd(
+        omega: str = typer.Option(..., "--omega", metavar="RAD_S", help="Spin rate omega [rad/s] (> 0)."),
+        r_root: str = typer.Option("0.40", "--r-root", metavar="M", help="Wing root radius [m]."),
+        r_tip: str = typer.Option("0.65", "--r-tip", metavar="M", help="Wing tip radius [m]."),
+        stations: Optional[str] = typer.Option(None, "--stations", metavar="R,R,...",
+                                               help="Station radii [m] (or START:STOP:STEP); default "
+                                                    "every 0.05 m from root to tip."),
+        n_stations: Optional[int] = typer.Option(None, "--n-stations", metavar="N",
+                                                 help="N evenly spaced stations, root and tip included."),
+        chord: Optional[str] = typer.Option(None, "--chord", metavar="R:C,...",
+                                            help="Chord law, radius [m] : chord [m] pairs, linear between "
+                                                 "(default the paper's 0.40:0.10,0.45:0.19,0.50:0.285,0.65:0.24)."),
+        foils: Optional[str] = typer.Option(None, "--foils", metavar="ID,ID,...",
+                                            help="Candidate foils (default every foil with polars)."),
+        foil: Optional[str] = typer.Option(None, "--foil", metavar="ID",
+                                           help="One fixed foil at every station (alpha* still from J)."),
+        polars: Optional[List[Path]] = typer.Option(None, "--polars", metavar="PATH",
+                                                    help="Polar folder(s)/file(s) (default the bundled data/polars)."),
+        wings: int = typer.Option(4, "--wings", metavar="B", help="Number of wings B [-]."),
+        weights: str = typer.Option("0.5,0.3,0.2", "--weights", metavar="W1,W2,W3",
+                                    help="J weights of Cl/Cd, Cl, Cp,min [-]."),
+        cpmin: str = typer.Option("reward", "--cpmin", metavar="reward|penalize", help="Sense of the Cp,min term."),
+        norm: str = typer.Option("max", "--norm", metavar="max|minmax", help="Per-Re normalization."),
+        alpha: Optional[str] = typer.Option(None, "--alpha", metavar="MIN:MAX",
+                                            help="Alpha window [deg] for alpha*."),
+        rho: str = typer.Option("1.225", "--rho", metavar="KG_M3", help="Air density [kg/m^3]."),
+        mu: str = typer.Option("1.81e-5", "--mu", metavar="PA_S", help="Dynamic viscosity [Pa s]."),
+        export: Optional[List[str]] = typer.Option(None, "--export", metavar="FMT",
+                                                   help="Write PREFIX.FMT; FMT: " + ", ".join(EXPORTS)
+                                                        + " (repeat or comma-separate)."),
+        out: str = typer.Option("wing", "--out", metavar="PREFIX", help="Output file prefix (path allowed)."),
+        units: str = typer.Option("mm", "--units", metavar="mm|m", help="Length unit of the 3-D mesh."),
+        winglet: Optional[str] = typer.Option(None, "--winglet", metavar="HEIGHT_M",
+                                              help="Winglet height above the chord plane at the tip [m]."),
+        rotor: bool = typer.Option(False, "--rotor", help="Mesh: all --wings wings around the hub axis in one file."),
+        force: bool = typer.Option(False, "--force", help="Overwrite existing output files."),
+        as_json: bool = typer.Option(False, "--json", help="Print table, totals, inputs and warnings as JSON."),
+    ) -> None:
+        from airfoil_tool import scoring
+        from airfoil_tool.cli.score_cmds import _parse_weights, load_polar_set
+        from airfoil_tool.errors import collect_warnings
+        from airfoil_tool.fileio import check_writable
+        from airfoil_tool.planform import ChordLaw, design_planform
+
+        om = parse_float(omega, "--omega")
+        if om <= 0:
+            raise InputError(f"omega {om:g} rad/s must be > 0", option="--omega")
+        r0 = parse_float(r_root, "--r-root")
+        r1 = parse_float(r_tip, "--r-tip")
+        if r0 < 0:
+            raise InputError(f"{r0:g} m must be >= 0", option="--r-root")
+        if r1 <= r0:
+            raise InputError(f"tip {r1:g} m must be greater than the root {r0:g} m", option="--r-tip")
+        st = parse_number_list(stations, "--stations") if stations is not None else None
+        if st is not None and n_stations is not None:
+            raise InputError("give --stations or --n-stations, not both", option="--stations")
+        law = ChordLaw.parse(chord) if chord is not None else None
+        foil_list = None
+        if foils is not None:
+            foil_list = [f.strip() for f in foils.split(",") if f.strip()]
+            if not foil_list:
+                raise InputError("is empty", option="--foils")
+        if foils is not None and foil is not None:
+            raise InputError("give --foil or --foils, not both", option="--foil")
+        if wings < 1:
+            raise InputError(f"need at least 1 wing, got {wings}", option="--wings")
+        rho_v, mu_v = parse_float(rho, "--rho"), parse_float(mu, "--mu")
+        if rho_v <= 0:
+            raise InputError(f"{rho_v:g} must be > 0", option="--rho")
+        if mu_v <= 0:
+            raise InputError(f"{mu_v:g} must be > 0", option="--mu")
+        units_v = units.strip().lower()
+        if units_v not in ("mm", "m"):
+            raise InputError(f"'{units}' is not mm or m", option="--units")
+        wl = None
+        if winglet is not None:
+            wl = parse_float(winglet, "--winglet")
+            if wl <= 0:
+                raise InputError(f"winglet height {wl:g} m must be > 0", option="--winglet")
+        win = parse_range(alpha, "--alpha") if alpha is not None else None
+        opts = scoring.ScoreOptions(weights=_parse_weights(weights), norm=norm.strip().lower(),
+                                    cpmin=cpmin.strip().lower(), alpha_range_deg=win).validate()
+        fmts = _parse_exports(export)
+        if (wl is not None or rotor or units != "mm") and not any(f in fmts for f in ("stl", "obj", "ply", "glb")):
+            raise InputError("only applies to a mesh export (--export stl|obj|ply|glb)",
+                             option="--winglet" if wl is not None else ("--rotor" if rotor else "--units"))
+        if out.endswith(("/", "\\")) or not Path(out).name:
+            raise InputError(f"'{out}' is not a file prefix", option="--out")
+        paths = {f: Path(f"{out}.{f}") for f in fmts}
+        for p in paths.values():
+            check_writable(p, force)
+
+        with collect_warnings() as warns:
+            ps = load_polar_set(polars)
+            pf = design_planform(ps, om, r_root_m=r0, r_tip_m=r1, stations_m=st, n_stations=n_stations,
+                                 chord_law=law, foils=foil_list, foil=foil, n_wings=wings,
+                                 score_options=opts, rho=rho_v, mu=mu_v)
+            mesh = None
+            if any(f in fmts for f in ("stl", "obj", "ply", "glb")):
+                from airfoil_tool.loft import loft_table
+
+                mesh = loft_table(pf.table, units=units_v, winglet_m=wl, rotor=rotor, n_wings=wings)
+        doc = pf.to_dict()
+        doc["warnings"] = list(warns)
+        if mesh is not None:
+            doc["mesh"] = {"units": units_v, "winglet_m": wl, "rotor": rotor, "faces": int(len(mesh.faces)),
+                           "volume": mesh.volume(), "volume_unit": f"{units_v}^3"}
+        doc["files"] = {f: str(p) for f, p in paths.items()}
+
+        from airfoil_tool.fileio import write_text
+
+        written = []
+        try:
+            for f, p in paths.items():
+                if f == "csv":
+                    from airfoil_tool.wingtable import write_wing_table
+
+                    write_wing_table(pf.table, p, force=force)
+                elif f == "json":
+                    write_text(p, dumps_json(doc) + "\n", force=force)
+                elif f in ("png", "svg"):
+                    from airfoil_tool.plots.planform import plot_planform
+
+                    plot_planform(pf, p, force=force)
+                else:
+                    from airfoil_tool.loft import write_mesh
+
+                    write_mesh(mesh, p, force=force)
+                written.append(p)
+        except BaseException:
+            for p in written:  # no half-finished set of outputs
+                if not force:
+                    p.unlink(missing_ok=True)
+            raise
+        if as_json:
+            import sys
+
+            sys.stdout.write(dumps_json(doc) + "\n")
+        else:
+            _print_planform(pf)
+            for w in warns:
+                typer.echo(f"airfoil: warning: {w}", err=True)
+            for p in written:
+                typer.echo(f"wrote {p}")
