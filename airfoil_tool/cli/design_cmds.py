@@ -1,9 +1,85 @@
-"""CLI commands of the design stage (to be filled in)."""
+"""``airfoil design``: the paper's whole design chain in one command, with a report."""
 
 from __future__ import annotations
 
+from pathlib import Path
+from typing import Optional
+
 import typer
+
+HELP = """Run the whole design chain and write a report.
+
+Blend the parent foils, make sure polars exist for every foil over the envelope (computing only
+the missing ones), screen by Cl/Cd, score J per Re, build the planform at the design spin rate
+(pitch from induced inflow), export the STL, simulate the vehicle under both aero models, and
+write DIR/report.md and a self-contained DIR/report.html. Every step's output lands in DIR as
+CSV, JSON, PNG and STL. With no DESIGN.toml it runs the paper's design (data/designs/paper.toml).
+
+Exit status: 0 all design checks pass; 1 a design check failed; 2 bad input.
+"""
 
 
 def register(app: typer.Typer) -> None:
-    """Add this module's commands to app."""
+    @app.command("design", help=HELP)
+    def design_cmd(
+        design: Optional[Path] = typer.Argument(None, metavar="[DESIGN.toml]",
+                                                help="Design file (default: the paper's, data/designs/paper.toml)."),
+        out: Path = typer.Option(Path("design-out"), "--out", "-o", metavar="DIR",
+                                 help="Output folder (created; default ./design-out)."),
+        force: bool = typer.Option(False, "--force", help="Overwrite a report already in DIR."),
+        as_json: bool = typer.Option(False, "--json", help="Print a JSON summary instead of the text one."),
+        quiet: bool = typer.Option(False, "--quiet", "-q", help="Print only the summary."),
+    ) -> None:
+        import sys
+
+        from airfoil_tool.cli.common import dumps_json, print_table
+        from airfoil_tool.design import run_design
+        from airfoil_tool.designcfg import load_design
+        from airfoil_tool.errors import collect_warnings
+
+        cfg = load_design(design)
+        bars: dict[str, object] = {}
+
+        def progress(stage: str, done: int, total: int) -> None:
+            if not sys.stderr.isatty() or quiet:
+                return
+            frac = min(1.0, done / max(1, total))
+            sys.stderr.write(f"\r{stage:<40} [{'#' * int(30 * frac):<30}] {done}/{total}")
+            if done >= total:
+                sys.stderr.write("\n")
+            sys.stderr.flush()
+
+        def log(line: str) -> None:
+            if not quiet and not as_json:
+                typer.echo(line)
+
+        with collect_warnings() as warns:
+            res = run_design(cfg, out, force=force, progress=progress, log=log)
+        failed = res.failed_checks
+        if as_json:
+            doc = {
+                "design": cfg.source, "out": str(res.out_dir), "shortlist": res.shortlist,
+                "winners": [{"re": r.re, "foil": r.winner, "alpha_deg": float(r.best["alpha_deg"].iloc[0])}
+                            for r in res.scores],
+                "planform": res.planform.totals,
+                "simulations": {k: {"steady": r.steady, "checks": r.checks} for k, r in res.sims.items()},
+                "failed_checks": failed, "files": {k: str(v) for k, v in res.files.items()},
+                "timings_s": res.timings_s, "warnings": list(warns),
+            }
+            sys.stdout.write(dumps_json(doc) + "\n")
+        else:
+            for w in warns:
+                typer.echo(f"airfoil: warning: {w}", err=True)
+            rows = []
+            for label, r in res.sims.items():
+                s = r.steady
+                rows.append([label, s["yaw_rate_rad_s"], s["wing_lift_N"], 100 * s["wing_lift_fraction"],
+                             s["power"]["total_W"], 100 * s["power"]["reduction"],
+                             "ok" if all(c["ok"] for c in r.checks) else "FAIL"])
+            print_table(rows, ["run", "yaw_rad_s", "wing_lift_N", "lift_%W", "power_W", "reduction_%", "checks"],
+                        title=f"design '{cfg['design']['name']}' -> {res.out_dir}")
+            typer.echo(f"report: {res.files['report_md']} and {res.files['report_html']}")
+            if failed:
+                typer.echo("failed checks: " + "; ".join(failed), err=True)
+        if failed:
+            raise typer.Exit(1)
