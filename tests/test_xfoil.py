@@ -180,3 +180,56 @@ def test_robust_cli_bad_options_exit_2(tmp_path):
     assert r.returncode == 2 and "--panels" in r.stderr
     r = run_cli("polar", "nosuchfoil", "--re", "1e5", "-o", tmp_path)
     assert r.returncode == 2 and "nosuchfoil" in r.stderr
+
+
+_MOCK = r'''#!{python}
+# A stand-in for xfoil: reads the script, answers each ALFA like XFOIL 6.99 does.
+import os, signal, sys, time
+lines = sys.stdin.read().splitlines()
+pacc = lines[lines.index("PACC") + 1]
+out = sys.stdout
+out.write(" XFOIL         Version 6.99\n.OPERva   c>  \n"); out.flush()
+rows = []
+def save():
+    with open(pacc, "w") as f:
+        f.write("   alpha    CL        CD       CDp       CM     Top_Xtr  Bot_Xtr  Top_Itr  Bot_Itr\n")
+        f.write("  ------ -------- --------- --------- -------- -------- -------- -------- --------\n")
+        for a in rows:
+            f.write(f"  {{a:6.3f}}  {{0.1 * a:7.4f}}   0.01000   0.00500  -0.0100   0.5000   0.6000   1.0  160.0\n")
+for ln in lines:
+    if not ln.startswith("ALFA "):
+        continue
+    a = float(ln.split()[1])
+    if a == 2.0 and not os.path.exists("{marker}"):
+        open("{marker}", "w").close()
+        time.sleep(60)                      # hangs the first time it sees alpha 2
+    if a == -1.0:
+        os.kill(os.getpid(), signal.SIGFPE)
+    if a == 3.0:
+        out.write(" VISCAL:  Convergence failed\n")
+    else:
+        rows.append(a); save()
+    out.write(f".OPERva   c>    Minimum Inviscid Cp = -1.0000   at x =  0.1000\n")
+    out.write(f"  Minimum Viscous  Cp = {{-1 - a / 10:7.4f}}   at x =  0.0100\n")
+    out.flush()
+'''
+
+
+def test_robust_hung_and_crashed_points_are_skipped_and_the_sweep_goes_on(tmp_path, monkeypatch):
+    """A hang (no point finishes) and a SIGFPE each cost one point; a fresh XFOIL goes on."""
+    bindir = tmp_path / "bin"
+    bindir.mkdir()
+    mock = bindir / "xfoil"
+    mock.write_text(_MOCK.format(python=sys.executable, marker=tmp_path / "hung-once"))
+    mock.chmod(0o755)
+    monkeypatch.setenv("PATH", f"{bindir}{os.pathsep}{os.environ.get('PATH', '')}")
+    if shutil.which("Xvfb") is None:
+        pytest.skip("Xvfb is not installed")
+    run = X.run_xfoil_polar(naca4("0012"), 1e5, [-2, -1, 0, 1, 2, 3, 4], point_timeout_s=1.0)
+    assert run.error is None
+    # plan 0 1 2(hang) | 3(fail) 4 INIT 0 -1(crash) | -2
+    assert list(run.polar.data.alpha_deg) == [-2.0, 0.0, 1.0, 4.0]
+    assert run.polar.n_failed == 3
+    assert run.info == {"restarts": 2, "hangs": 1}
+    assert run.polar.data.cpmin.tolist() == pytest.approx([-0.8, -1.0, -1.1, -1.4])
+    assert run.polar.data.cl.tolist() == pytest.approx([-0.2, 0.0, 0.1, 0.4])

@@ -66,7 +66,10 @@ def register(app: typer.Typer) -> None:
         panels: str = typer.Option("160", "--panels",
                                    help="XFOIL panel nodes (PPAR N + PANE), or 'raw' for the file's own nodes."),
         iterations: int = typer.Option(100, "--iter", help="XFOIL viscous iterations per point [-]."),
-        timeout: str = typer.Option("120", "--timeout", help="Wall-time limit per polar [s]."),
+        timeout: str = typer.Option("300", "--timeout", help="XFOIL wall-time limit per polar [s]."),
+        point_timeout: str = typer.Option("5", "--point-timeout",
+                                          help="XFOIL: a point unfinished after this long is a hang; "
+                                               "it is skipped and the sweep goes on [s]."),
         workers: Optional[int] = typer.Option(None, "--workers",
                                               help="Parallel XFOIL processes [-] (default: one per core)."),
         model_size: str = typer.Option("xlarge", "--model-size", help="NeuralFoil model size."),
@@ -98,6 +101,9 @@ def register(app: typer.Typer) -> None:
         tmo = parse_float(timeout, "--timeout")
         if tmo <= 0:
             raise InputError("must be positive", option="--timeout")
+        ptmo = parse_float(point_timeout, "--point-timeout")
+        if ptmo <= 0:
+            raise InputError("must be positive", option="--point-timeout")
         if workers is not None and workers < 1:
             raise InputError("must be at least 1", option="--workers")
         mconf = parse_float(min_confidence, "--min-confidence")
@@ -171,7 +177,8 @@ def register(app: typer.Typer) -> None:
         if jobs:
             out.mkdir(parents=True, exist_ok=True)
             compute_polars(jobs, backend, ncrit=nc, mach=ma, panels=npan, iterations=iterations,
-                           timeout_s=tmo, workers=workers, model_size=model_size,
+                           timeout_s=tmo, point_timeout_s=ptmo, workers=workers,
+                           model_size=model_size,
                            min_confidence=mconf, on_done=done)
         bar.close()
         wall = time.monotonic() - t0

@@ -11,8 +11,8 @@ import time
 from typing import Callable, Sequence
 
 from airfoil_tool.errors import InputError
-from airfoil_tool.polars.xfoil import (DEFAULT_TIMEOUT_S, PolarJob, PolarRun, find_xfoil,
-                                       find_xvfb, run_xfoil_batch)
+from airfoil_tool.polars.xfoil import (DEFAULT_POINT_TIMEOUT_S, DEFAULT_TIMEOUT_S, PolarJob,
+                                       PolarRun, find_xfoil, find_xvfb, run_xfoil_batch)
 
 BACKENDS = ("xfoil", "neuralfoil")
 
@@ -33,13 +33,15 @@ def check_backend(backend: str) -> None:
 
 def compute_polars(jobs: Sequence[PolarJob], backend: str = "xfoil", *, ncrit: float = 9.0,
                    mach: float = 0.0, panels: int | None = 160, iterations: int = 100,
-                   timeout_s: float = DEFAULT_TIMEOUT_S, workers: int | None = None,
+                   timeout_s: float = DEFAULT_TIMEOUT_S,
+                   point_timeout_s: float = DEFAULT_POINT_TIMEOUT_S, workers: int | None = None,
                    model_size: str = "xlarge", min_confidence: float = 0.0,
                    on_done: Callable[[PolarRun], None] | None = None) -> list[PolarRun]:
     """Compute the polar of every job (foil, Re, alphas in degrees) with ``backend``.
 
     XFOIL options: ``panels`` (None = the file's own nodes), ``iterations``, ``timeout_s``
-    (per polar, seconds), ``workers`` (parallel XFOIL processes). NeuralFoil options:
+    (per polar, seconds), ``point_timeout_s`` (hang detection per point, seconds), ``workers``
+    (parallel XFOIL processes). NeuralFoil options:
     ``model_size``, ``min_confidence``; its runs carry ``info = {"confidence": array,
     "cpmin_reliable": array}``. ``on_done`` is called once per finished run. Results come
     back in job order; failed runs have ``polar = None`` and ``error`` set.
@@ -47,7 +49,8 @@ def compute_polars(jobs: Sequence[PolarJob], backend: str = "xfoil", *, ncrit: f
     check_backend(backend)
     if backend == "xfoil":
         return run_xfoil_batch(jobs, ncrit=ncrit, mach=mach, panels=panels, timeout_s=timeout_s,
-                               iterations=iterations, workers=workers, on_done=on_done)
+                               point_timeout_s=point_timeout_s, iterations=iterations,
+                               workers=workers, on_done=on_done)
 
     from airfoil_tool.polars.neural import run_neuralfoil_polars
 

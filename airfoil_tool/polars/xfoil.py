@@ -47,7 +47,9 @@ import numpy as np
 from airfoil_tool.errors import InputError, SolverError
 
 INSTALL_HINT = "sudo apt-get install xfoil xvfb xauth"
-DEFAULT_TIMEOUT_S = 120.0
+DEFAULT_TIMEOUT_S = 300.0
+#: A point that does not finish within this many seconds is a hung XFOIL (killed, skipped).
+DEFAULT_POINT_TIMEOUT_S = 5.0
 #: XFOIL 6.99 array limit on airfoil nodes (IQX in XFOIL.INC, Debian build).
 MAX_RAW_NODES = 360
 
@@ -324,35 +326,77 @@ class _Segment:
     log: str
     rows: np.ndarray
     flags: list[tuple[bool, float]]   # one per command that produced a CPMN report
-    error: str | None                 # crash / timeout text, None if XFOIL quit normally
-    timed_out: bool
+    error: str | None                 # crash / hang / timeout text, None if XFOIL quit normally
+    timed_out: bool                   # the polar's whole time budget ran out
+    hung: bool                        # no point finished within point_timeout_s
     elapsed_s: float
 
 
+_MARK = b"Minimum Inviscid Cp"
+
+
 def _run_segment(exe: str, xserver: XServer, name: str, xy: np.ndarray, re: float,
-                 plan: Sequence, ncrit: float, mach: float,
-                 panels: int | None, iterations: int, timeout_s: float) -> _Segment:
-    """One XFOIL process in a fresh temporary directory (fact d)."""
+                 plan: Sequence, ncrit: float, mach: float, panels: int | None,
+                 iterations: int, timeout_s: float, point_timeout_s: float) -> _Segment:
+    """One XFOIL process in a fresh temporary directory (fact d).
+
+    XFOIL's console output is made unbuffered (``GFORTRAN_UNBUFFERED_PRECONNECTED``) and read
+    as it comes: every ``CPMN`` report marks one finished point. When no point finishes within
+    ``point_timeout_s`` (XFOIL can loop forever on a diverged solution) or the segment's time
+    budget ``timeout_s`` is spent, the process group is killed.
+    """
     script = build_script("f.dat", "p.txt", re, plan, ncrit, mach, panels, iterations)
     tmp = Path(tempfile.mkdtemp(prefix="afx"))
     t0 = time.monotonic()
-    err, timed_out = None, False
+    err, timed_out, hung = None, False, False
+    chunks: list[bytes] = []
     try:
         _write_dat(tmp / "f.dat", name, xy)
+        env = xserver.env()
+        env["GFORTRAN_UNBUFFERED_PRECONNECTED"] = "y"
         proc = subprocess.Popen(xserver.wrapper + [exe], cwd=tmp, stdin=subprocess.PIPE,
                                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                                env=xserver.env(), start_new_session=True)
+                                env=env, start_new_session=True)
         try:
-            out, _ = proc.communicate(script.encode(), timeout=max(timeout_s, 0.001))
-        except subprocess.TimeoutExpired:
-            _kill_group(proc)
-            out, _ = proc.communicate()
-            err, timed_out = "timed out", True
+            try:
+                proc.stdin.write(script.encode())
+                proc.stdin.close()   # EOF after the script
+            except BrokenPipeError:
+                pass
+            fd = proc.stdout.fileno()
+            deadline = t0 + max(timeout_s, 0.001)
+            last_progress = t0
+            n_marks, tail = 0, b""
+            while True:
+                now = time.monotonic()
+                wait = min(deadline - now, last_progress + point_timeout_s - now)
+                if wait <= 0:
+                    if now >= deadline:
+                        err, timed_out = "timed out", True
+                    else:
+                        err, hung = f"no progress for {point_timeout_s:g} s (xfoil hung)", True
+                    _kill_group(proc)
+                    break
+                if not select.select([fd], [], [], wait)[0]:
+                    continue
+                data = os.read(fd, 1 << 16)
+                if not data:
+                    break
+                chunks.append(data)
+                k = (tail + data).count(_MARK)
+                if k:
+                    n_marks += k
+                    last_progress = time.monotonic()
+                tail = data[-(len(_MARK) - 1):]
         finally:
-            if proc.poll() is None:  # pragma: no cover
-                _kill_group(proc)
-                proc.wait()
-        log = out.decode(errors="replace")
+            if proc.poll() is None:
+                try:
+                    proc.wait(timeout=2)
+                except subprocess.TimeoutExpired:
+                    _kill_group(proc)
+                    proc.wait()
+            proc.stdout.close()
+        log = b"".join(chunks).decode(errors="replace")
         if err is None and proc.returncode != 0:
             rc = proc.returncode
             sig = -rc if rc < 0 else (rc - 128 if rc > 128 else None)
@@ -370,7 +414,7 @@ def _run_segment(exe: str, xserver: XServer, name: str, xy: np.ndarray, re: floa
     flags = _split_points(log, n_cmds)
     n_reports = len(_CPMIN_INV.findall(log))
     flags = flags[:min(n_reports, n_cmds)]
-    return _Segment(log, rows, flags, err, timed_out, time.monotonic() - t0)
+    return _Segment(log, rows, flags, err, timed_out, hung, time.monotonic() - t0)
 
 
 def _plan_after(plan: Sequence, n_alphas: int) -> list:
@@ -392,7 +436,8 @@ def run_xfoil_polar(foil, re: float, alphas_deg: Iterable[float], ncrit: float =
                     mach: float = 0.0, panels: int | None = 160,
                     timeout_s: float = DEFAULT_TIMEOUT_S, iterations: int = 100,
                     xserver: XServer | None = None, tag: object = None,
-                    retry: bool = False) -> PolarRun:
+                    retry: bool = False,
+                    point_timeout_s: float = DEFAULT_POINT_TIMEOUT_S) -> PolarRun:
     """Run one XFOIL polar of ``foil`` at Reynolds number ``re`` over ``alphas_deg`` (degrees).
 
     ``foil`` is an :class:`~airfoil_tool.geometry.Airfoil` (anything with ``name`` and an
@@ -403,8 +448,10 @@ def run_xfoil_polar(foil, re: float, alphas_deg: Iterable[float], ncrit: float =
     of the whole polar (seconds). Without ``xserver`` a private one is started for this call.
 
     The Debian build traps floating-point exceptions, so XFOIL sometimes dies (SIGFPE) in the
-    middle of a sweep. The point being solved then counts as non-converged and a fresh XFOIL
-    continues the sweep from the next alpha (at most :data:`MAX_CRASHES` times per polar).
+    middle of a sweep; on a diverged solution it can also loop forever (caught when no point
+    finishes within ``point_timeout_s`` seconds). The point being solved then counts as
+    non-converged and a fresh XFOIL continues the sweep from the next alpha (at most
+    :data:`MAX_CRASHES` times per polar; ``info["restarts"]``, ``info["hangs"]`` count them).
     With ``retry`` every alpha still non-converged after the sweeps is solved once more right
     after ``INIT`` (XFLR5 re-initialises the boundary layers after a failure). Off by default:
     on the bundled foils it recovered no point and cost about 50 % more time.
@@ -417,7 +464,8 @@ def run_xfoil_polar(foil, re: float, alphas_deg: Iterable[float], ncrit: float =
     if xserver is None:
         with XServer() as xs:
             return run_xfoil_polar(foil, re, alphas_deg, ncrit, mach, panels, timeout_s,
-                                   iterations, xserver=xs, tag=tag, retry=retry)
+                                   iterations, xserver=xs, tag=tag, retry=retry,
+                                   point_timeout_s=point_timeout_s)
     name, xy = _coords_of(foil)
     if not (re > 0 and math.isfinite(re)):
         raise InputError(f"Reynolds number must be positive, got {re}", option="--re")
@@ -430,12 +478,12 @@ def run_xfoil_polar(foil, re: float, alphas_deg: Iterable[float], ncrit: float =
     got: dict[float, tuple[np.ndarray, float]] = {}
     logs: list[str] = []
     elapsed = 0.0
-    crashes = 0
+    crashes = hangs = 0
     source = "xfoil"
     retried = not retry
     while plan:
         seg = _run_segment(exe, xserver, name, xy, re, plan, ncrit, mach, panels,
-                           iterations, timeout_s - elapsed)
+                           iterations, timeout_s - elapsed, point_timeout_s)
         elapsed += seg.elapsed_s
         logs.append(seg.log)
         if source == "xfoil":
@@ -454,6 +502,7 @@ def run_xfoil_polar(foil, re: float, alphas_deg: Iterable[float], ncrit: float =
         rest: list = []
         if seg.error is not None:
             crashes += 1
+            hangs += seg.hung
             if not seg.flags and ".OPERva" not in seg.log:  # died before its first ALFA
                 if not got:
                     return PolarRun(name, re, None, n_attempted, elapsed, seg.error,
@@ -484,7 +533,8 @@ def run_xfoil_polar(foil, re: float, alphas_deg: Iterable[float], ncrit: float =
     pol = make_polar(name, re, arr, cps, mach=mach, ncrit=ncrit,
                      panels=(int(panels) if panels is not None else len(xy)),
                      source=source, n_failed=n_attempted - len(keys))
-    return PolarRun(name, re, pol, n_attempted, elapsed, None, log, tag)
+    return PolarRun(name, re, pol, n_attempted, elapsed, None, log, tag,
+                    {"restarts": crashes, "hangs": hangs})
 
 
 # --------------------------------------------------------------------------- batch
@@ -515,6 +565,7 @@ def default_workers() -> int:
 def run_xfoil_batch(jobs: Sequence[PolarJob], *, ncrit: float = 9.0, mach: float = 0.0,
                     panels: int | None = 160, timeout_s: float = DEFAULT_TIMEOUT_S,
                     iterations: int = 100, workers: int | None = None, retry: bool = False,
+                    point_timeout_s: float = DEFAULT_POINT_TIMEOUT_S,
                     on_done: Callable[[PolarRun], None] | None = None) -> list[PolarRun]:
     """Run many polars, ``workers`` XFOIL processes at a time (default: one per core), sharing one Xvfb.
 
@@ -533,7 +584,7 @@ def run_xfoil_batch(jobs: Sequence[PolarJob], *, ncrit: float = 9.0, mach: float
                 tmo = timeout_s if job.timeout_s is None else job.timeout_s
                 r = run_xfoil_polar(job.foil, job.re, job.alphas_deg, ncrit, mach, panels,
                                     tmo, iterations, xserver=xs, tag=job.tag,
-                                    retry=retry)
+                                    retry=retry, point_timeout_s=point_timeout_s)
             except InputError as e:
                 r = PolarRun(getattr(job.foil, "name", "?"), job.re, None,
                              len(set(job.alphas_deg)), 0.0, str(e), "", job.tag)
