@@ -282,29 +282,41 @@ def loft_sections(r_m: Sequence[float], chord_m: Sequence[float], pitch_deg: Seq
         rings.append(np.column_stack([xz[:, 0], np.full(len(xz), y), xz[:, 1]]))
     tip_normal = np.array([0.0, 1.0, 0.0])
     if winglet_m:
+        # the winglet bends the tip section up about its own (pitched) chord line, so the bend
+        # radius only has to clear the section's thickness, then runs straight on
         y_tip, ch, pt, shp = secs[-1]
-        xz = _frame_points(ring(shp), ch, pt)
-        zmax = float(np.max(xz[:, 1]))  # the inner (upper) side of the bend
+        rg = ring(shp)
+        x0 = (rg[:, 0] - 0.25) * ch          # unpitched section coordinates
+        z0 = rg[:, 1] * ch
+        cp_, sp_ = math.cos(pt), math.sin(pt)
+        e_c = np.array([cp_, 0.0, -sp_])     # chord direction (LE -> TE), pitched nose-up
+        e_n = np.array([sp_, 0.0, cp_])      # section normal (suction side)
+        e_s = np.array([0.0, 1.0, 0.0])
+        base = np.array([0.0, y_tip, 0.0])
         h = float(winglet_m)
-        # bend radius: clear of the inner surface; a winglet lower than that is a partial bend
-        rb = max(0.3 * h, 1.25 * zmax + 1e-3 * ch)
-        th_end = 0.5 * math.pi if rb < h else math.acos(max(-1.0, 1.0 - h / rb))
+        H = h / max(cp_, 1e-3)               # centre-line length along e_n for a height h (z)
+        rb = max(0.3 * H, 1.25 * float(np.max(z0)) + 1e-3 * ch)
+        th_end = 0.5 * math.pi if rb < H else math.acos(max(-1.0, 1.0 - H / rb))
         nb = max(2, int(winglet_sections))
+
+        def section_at(a, extra=0.0):
+            es = math.cos(a) * e_s + math.sin(a) * e_n
+            en = -math.sin(a) * e_s + math.cos(a) * e_n
+            p = base + rb * (math.sin(a) * e_s + (1 - math.cos(a)) * e_n) + extra * es
+            return p[None, :] + x0[:, None] * e_c[None, :] + z0[:, None] * en[None, :], es
+
         for k in range(1, nb + 1):
-            a = th_end * k / nb
-            cy, cz = y_tip + rb * math.sin(a), rb * (1 - math.cos(a))
-            # span tangent (0, cos a, sin a); section normal n = (0, -sin a, cos a)
-            rings.append(np.column_stack([xz[:, 0], cy - xz[:, 1] * math.sin(a), cz + xz[:, 1] * math.cos(a)]))
-        if rb < h:
-            y_top = y_tip + rb
+            pts, es = section_at(th_end * k / nb)
+            rings.append(pts)
+        straight = max(0.0, H - rb) if rb < H else 0.0
+        if straight > 0:
             for k in range(1, 3):
-                zc = rb + (h - rb) * k / 2
-                rings.append(np.column_stack([xz[:, 0], y_top - xz[:, 1], np.full(len(xz), zc)]))
-            tip_normal = np.array([0.0, 0.0, 1.0])
-        else:
-            tip_normal = np.array([0.0, math.cos(th_end), math.sin(th_end)])
-        path = th_end * rb + max(0.0, h - rb)
-        winglet_info = {"bend_radius_m": rb, "bend_angle_deg": math.degrees(th_end), "path_m": path}
+                pts, es = section_at(th_end, straight * k / 2)
+                rings.append(pts)
+        tip_normal = es
+        path = th_end * rb + straight
+        winglet_info = {"bend_radius_m": rb, "bend_angle_deg": math.degrees(th_end), "path_m": path,
+                        "height_m": h}
     else:
         winglet_info = None
 

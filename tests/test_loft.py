@@ -105,27 +105,28 @@ def test_golden_foil_change_is_blended_not_jumped():
     assert np.sum((ys > 400) & (ys < 450)) == 8
 
 
-@pytest.mark.parametrize("height", [0.08, 0.02])
-def test_golden_wing_with_winglet(height):
+@pytest.mark.parametrize("height,tip_pitch", [(0.08, 5.0), (0.08, 0.0), (0.01, 5.0)])
+def test_golden_wing_with_winglet(height, tip_pitch):
     foils = ["n4412"] * 6
-    mesh = loft_sections(R, C, np.full(6, 5.0), foils, foil_coords=coords, winglet_m=height)
+    pitch = np.full(6, tip_pitch)
+    mesh = loft_sections(R, C, pitch, foils, foil_coords=coords, winglet_m=height)
     tm = check_closed(mesh)
     w = mesh.info["winglet"]
     a_tip = unit_area("n4412") * C[-1] ** 2
     # Pappus for the bend: area x angle x radius of the section centroid about the bend axis
     xy = FOILS["n4412"]
-    cx = np.sum((xy[:, 0] + np.roll(xy[:, 0], -1)) * np.cross(xy, np.roll(xy, -1, axis=0))) / (6 * polygon_area(xy))
-    cz = np.sum((xy[:, 1] + np.roll(xy[:, 1], -1)) * np.cross(xy, np.roll(xy, -1, axis=0))) / (6 * polygon_area(xy))
-    p = np.radians(5.0)
-    zbar = -(cx - 0.25) * C[-1] * np.sin(p) + cz * C[-1] * np.cos(p)
+    nx = np.roll(xy, -1, axis=0)
+    cr = xy[:, 0] * nx[:, 1] - nx[:, 0] * xy[:, 1]
+    cz = np.sum((xy[:, 1] + nx[:, 1]) * cr) / (6 * polygon_area(xy))
+    zbar = cz * C[-1]
     rb, ang = w["bend_radius_m"], np.radians(w["bend_angle_deg"])
     straight = w["path_m"] - rb * ang
     exp = expected_volume(R, C, foils) + a_tip * (ang * (rb - zbar) + straight)
     assert tm.volume == pytest.approx(exp * 1e9, rel=0.02)
     assert tm.bounds[0][1] == pytest.approx(400.0)
-    if w["bend_radius_m"] < height:  # full winglet: the top cap is the plane z = height
+    if tip_pitch == 0 and rb < height:  # full upright winglet: the top cap is the plane z = height
         assert tm.bounds[1][2] == pytest.approx(height * 1000, rel=1e-9)
-    assert tm.extents[0] == pytest.approx(C.max() * 1000 * np.cos(np.radians(5)), rel=0.02)
+        assert tm.extents[0] == pytest.approx(C.max() * 1000, rel=1e-9)
 
 
 def test_golden_blunt_te_closed_by_a_strip_and_mixed_te():

@@ -107,6 +107,8 @@ def register(app: typer.Typer) -> None:
         winglet: Optional[str] = typer.Option(None, "--winglet", metavar="HEIGHT_M",
                                               help="Winglet height above the chord plane at the tip [m]."),
         rotor: bool = typer.Option(False, "--rotor", help="Mesh: all --wings wings around the hub axis in one file."),
+        render: Optional[Path] = typer.Option(None, "--render", metavar="FILE.png",
+                                              help="Also render the lofted mesh to a shaded PNG/SVG picture."),
         force: bool = typer.Option(False, "--force", help="Overwrite existing output files."),
         as_json: bool = typer.Option(False, "--json", help="Print table, totals, inputs and warnings as JSON."),
     ) -> None:
@@ -155,12 +157,17 @@ def register(app: typer.Typer) -> None:
         opts = scoring.ScoreOptions(weights=_parse_weights(weights), norm=norm.strip().lower(),
                                     cpmin=cpmin.strip().lower(), alpha_range_deg=win).validate()
         fmts = _parse_exports(export)
-        if (wl is not None or rotor or units != "mm") and not any(f in fmts for f in ("stl", "obj", "ply", "glb")):
+        want_mesh = render is not None or any(f in fmts for f in ("stl", "obj", "ply", "glb"))
+        if (wl is not None or rotor or units != "mm") and not want_mesh:
             raise InputError("only applies to a mesh export (--export stl|obj|ply|glb)",
                              option="--winglet" if wl is not None else ("--rotor" if rotor else "--units"))
         if out.endswith(("/", "\\")) or not Path(out).name:
             raise InputError(f"'{out}' is not a file prefix", option="--out")
         paths = {f: Path(f"{out}.{f}") for f in fmts}
+        if render is not None:
+            if render.suffix.lower() not in (".png", ".svg"):
+                raise InputError(f"'{render}' must end in .png or .svg", option="--render")
+            paths["render"] = render
         for p in paths.values():
             check_writable(p, force)
 
@@ -170,7 +177,7 @@ def register(app: typer.Typer) -> None:
                                  chord_law=law, foils=foil_list, foil=foil, n_wings=wings,
                                  score_options=opts, rho=rho_v, mu=mu_v)
             mesh = None
-            if any(f in fmts for f in ("stl", "obj", "ply", "glb")):
+            if want_mesh:
                 from airfoil_tool.loft import loft_table
 
                 mesh = loft_table(pf.table, units=units_v, winglet_m=wl, rotor=rotor, n_wings=wings)
@@ -196,6 +203,11 @@ def register(app: typer.Typer) -> None:
                     from airfoil_tool.plots.planform import plot_planform
 
                     plot_planform(pf, p, force=force)
+                elif f == "render":
+                    from airfoil_tool.plots.planform import render_mesh
+
+                    render_mesh(mesh, p, force=force, title=f"Wing loft at omega = {om:g} rad/s "
+                                f"({', '.join(pf.totals['foils_used'])}; {units_v})")
                 else:
                     from airfoil_tool.loft import write_mesh
 
