@@ -46,8 +46,14 @@ def main() -> None:
     src = a.polars or (str(polars_dir()) if any(polars_dir().rglob("*.txt")) else None)
     t0 = time.perf_counter()
     ps = load_polars(src)[0] if src else None
-    if ps is not None and not {"sd7037", "franky"} <= {f.lower() for f in ps.foils}:
-        src, ps = None, None   # the bundled database is incomplete
+    if ps is not None:
+        from airfoil_tool.sim.aero import resolve_wing_foil
+
+        try:
+            for f in ("sd7037", "franky"):
+                resolve_wing_foil(ps, f)
+        except Exception:  # the bundled database is incomplete
+            src, ps = None, None
     if ps is None:
         ps = _fallback_polars()
     t_load = time.perf_counter() - t0
@@ -55,11 +61,11 @@ def main() -> None:
     v = load_vehicle("paper-sim")
     ref = REFERENCE_S_PER_S * a.duration
     for aero in ("paper", "bemt"):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         r = simulate(v, None, ps, aero=aero, duration_s=a.duration)
-        wall = time.perf_counter() - t0
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         print(f"aero {aero:5s}: {a.duration:g} s simulated in {wall:.2f} s wall "
-              f"({wall / a.duration * 1000:.1f} ms per simulated s; {r.info['table_nodes']} table nodes; "
+              f"(cpu {cpu:.2f} s; {wall / a.duration * 1000:.1f} ms per simulated s; {r.info['table_nodes']} table nodes; "
               f"reference {ref:.0f} s -> {ref / wall:.1f}x faster; goal < 2.5 s: "
               f"{'met' if wall < 2.5 else 'MISSED'})")
 

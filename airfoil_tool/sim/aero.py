@@ -115,6 +115,28 @@ def _smoothstep(x):
     return x * x * (3.0 - 2.0 * x)
 
 
+def resolve_wing_foil(polars, name: str) -> str:
+    """The PolarSet display name of a wing-table foil id.
+
+    First the foil-id rule on the display names (``polars.resolve``); failing that, the bundled
+    layout ``data/polars/<foil_id>/...``: the polars whose file sits in a folder whose name matches
+    ``name`` by the foil-id rule (so ``sd7037`` finds "SD7037-092-88").
+    """
+    from pathlib import Path
+
+    from airfoil_tool.ids import foil_key
+
+    try:
+        return polars.resolve(name)
+    except InputError as err:
+        key = foil_key(name)
+        hits = {p.foil for p in getattr(polars, "polars", [])
+                if p.source and foil_key(Path(p.source).parent.name) == key}
+        if len(hits) == 1:
+            return hits.pop()
+        raise InputError(f"wing foil '{name}' has no polar: {err.message}") from None
+
+
 class CoeffTable:
     """Fast (Re, alpha) -> (Cl, Cd) lookup per blade element, with the post-stall extension.
 
@@ -129,7 +151,9 @@ class CoeffTable:
     def __init__(self, polars, station_foils):
         if polars is None:
             raise InputError("the wings need polars (give --polars PATH)")
-        names = [polars.resolve(f) for f in station_foils]
+        cache: dict[str, str] = {}
+        names = [cache.setdefault(f, resolve_wing_foil(polars, f)) if f not in cache else cache[f]
+                 for f in station_foils]
         self.foils = sorted(set(names))
         self.station_foil = tuple(names)
         self.grid = np.arange(-180.0, 180.0 + 1e-9, self.STEP_DEG)
@@ -398,7 +422,9 @@ def derive_pitch(table, polars, n_wings: int, omega_rad_s: float, rho: float = 1
                  mu: float = 1.81e-5, r_tip_m: float | None = None):
     """Geometric pitch (deg) per table row: alpha + phi from a hover BEM at ``omega_rad_s`` with
     the angle of attack held (the planform rule; Re from omega r), solved on 60 elements and
-    interpolated back to the table rows. Returns a new DataFrame with ``pitch_deg`` and ``phi_deg``."""
+    interpolated back to the table rows; a row at the tip takes the inflow angle of the row inboard
+    of it (the tip-loss inflow there would twist the tip to 60+ deg). Returns a new DataFrame with
+    ``pitch_deg`` and ``phi_deg``."""
     from airfoil_tool.bem import solve_hover
 
     df = table.copy()
@@ -407,8 +433,11 @@ def derive_pitch(table, polars, n_wings: int, omega_rad_s: float, rho: float = 1
     coeffs = CoeffTable(polars, geom.foil)
     res = solve_hover(geom.r_m, geom.chord_m, omega_rad_s, n_wings, geom.r_root_m, geom.r_tip_m,
                       coeffs, alpha_rad=geom.alpha_rad, rho=rho, mu=mu, re_speed="omega_r")
-    # back to the table rows (the end rows take the nearest element's inflow angle)
+    # back to the table rows. A row at the tip would take the tip-loss inflow (phi -> 60+ deg as
+    # F -> 0) and twist the tip absurdly; it takes the inflow angle of the row inboard of it instead.
     phi = np.interp(r, geom.r_m, np.degrees(res.phi_rad))
+    if len(r) >= 2 and r[-1] >= geom.r_tip_m - 1e-9:
+        phi[-1] = phi[-2]
     df["phi_deg"] = phi
     df["pitch_deg"] = df["alpha_deg"].to_numpy(float) + phi
     return df
