@@ -185,6 +185,15 @@ def run_design(cfg: DesignConfig, out_dir: str | Path, *, force: bool = False,
     from airfoil_tool.plots.scoring import plot_comparison, plot_sweep
     from airfoil_tool.wingtable import write_wing_table
 
+    from airfoil_tool.sim.vehicle import load_vehicle
+
+    sim = cfg["simulate"]
+    veh_path = cfg.base_dir / sim["vehicle"]
+    try:  # bad vehicle input fails before anything is written
+        vehicle = load_vehicle(str(veh_path) if veh_path.suffix == ".toml" and veh_path.is_file()
+                               else sim["vehicle"])
+    except InputError as e:
+        raise InputError(f"[simulate] vehicle: {e}", path=cfg.source) from None
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
         raise InputError("exists and is not a folder", path=out)
@@ -276,12 +285,7 @@ def run_design(cfg: DesignConfig, out_dir: str | Path, *, force: bool = False,
     # 6. simulation --------------------------------------------------------------------------
     from airfoil_tool.plots.sim import write_figures
     from airfoil_tool.sim.run import simulate
-    from airfoil_tool.sim.vehicle import load_vehicle
 
-    sim = cfg["simulate"]
-    veh_name = sim["vehicle"]
-    veh_path = cfg.base_dir / veh_name
-    vehicle = load_vehicle(str(veh_path) if veh_path.suffix == ".toml" and veh_path.is_file() else veh_name)
     sims = {}
     plan = [(f"design wing, {a} aero", pf.table, a) for a in sim["aero"]]
     plan.append(("paper wing, paper aero", None, "paper"))   # the paper's own table: the reproduction
