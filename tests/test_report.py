@@ -27,3 +27,24 @@ def test_robust_html_escapes_text(tmp_path):
 def test_e2e_write_report_writes_both(tmp_path):
     md, ht = write_report(tmp_path, "T", [Section("S", ["p"])])
     assert md.read_text().startswith("# T") and ht.read_text().startswith("<!DOCTYPE html>")
+
+
+def test_invariant_atomic_write_gives_usual_file_mode_and_refuses_overwrite(tmp_path):
+    import os
+
+    import pytest
+
+    from airfoil_tool.errors import InputError
+    from airfoil_tool.fileio import write_text
+
+    umask = os.umask(0o022)
+    try:
+        p = write_text(tmp_path / "a.txt", "x")
+        assert (p.stat().st_mode & 0o777) == 0o644
+        with pytest.raises(InputError):
+            write_text(p, "y")
+        assert p.read_text() == "x"
+        write_text(p, "y", force=True)
+        assert p.read_text() == "y" and len(list(tmp_path.iterdir())) == 1
+    finally:
+        os.umask(umask)
