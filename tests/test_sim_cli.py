@@ -122,3 +122,33 @@ def test_robust_bad_options_exit_2(polar_dir):
         r = run_cli("simulate", "--polars", str(polar_dir), *args)
         assert r.returncode == 2, args
         assert len(r.stderr.strip().splitlines()) == 1 and "Traceback" not in r.stderr
+
+
+def _bundled():
+    from airfoil_tool.paths import polars_dir
+    from airfoil_tool.polars.formats import load_polars
+    from airfoil_tool.sim.aero import resolve_wing_foil
+
+    if not any(polars_dir().rglob("*.txt")):
+        pytest.skip("no bundled polars")
+    ps, _ = load_polars(polars_dir())
+    try:
+        for f in ("sd7037", "franky"):
+            resolve_wing_foil(ps, f)
+    except InputError:
+        pytest.skip("bundled polars lack sd7037/franky")
+    return ps
+
+
+def test_golden_paper_model_reproduces_the_papers_spin_equilibrium():
+    from airfoil_tool.sim.run import simulate
+
+    ps = _bundled()
+    r = simulate(load_vehicle("paper-sim"), None, ps, aero="paper", duration_s=10.0)
+    s = r.steady
+    assert s["yaw_rate_rad_s"] == pytest.approx(9.27, rel=0.04)
+    assert s["wing_lift_N"] == pytest.approx(5.27, rel=0.04)
+    assert s["motor_thrust_vertical_N"] == pytest.approx(2.58, rel=0.05)
+    assert s["wing_drag_torque_Nm"] == pytest.approx(1.043, rel=0.04)
+    assert s["power"]["total_W"] == pytest.approx(52.3, rel=0.04)
+    assert s["power"]["reduction"] == pytest.approx(0.571, abs=0.02)
