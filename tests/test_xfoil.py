@@ -190,6 +190,7 @@ pacc = lines[lines.index("PACC") + 1]
 out = sys.stdout
 out.write(" XFOIL         Version 6.99\n.OPERva   c>  \n"); out.flush()
 rows = []
+bad = 0   # consecutive failures; from 2 on every point fails (diverged boundary layers)
 def save():
     with open(pacc, "w") as f:
         f.write("   alpha    CL        CD       CDp       CM     Top_Xtr  Bot_Xtr  Top_Itr  Bot_Itr\n")
@@ -205,9 +206,11 @@ for ln in lines:
         time.sleep(60)                      # hangs the first time it sees alpha 2
     if a == -1.0:
         os.kill(os.getpid(), signal.SIGFPE)
-    if a == 3.0:
+    if a in (3.0, 5.0, 6.0) or bad >= 2:
+        bad += 1
         out.write(" VISCAL:  Convergence failed\n")
     else:
+        bad = 0
         rows.append(a); save()
     out.write(f".OPERva   c>    Minimum Inviscid Cp = -1.0000   at x =  0.1000\n")
     out.write(f"  Minimum Viscous  Cp = {{-1 - a / 10:7.4f}}   at x =  0.0100\n")
@@ -216,7 +219,8 @@ for ln in lines:
 
 
 def test_robust_hung_and_crashed_points_are_skipped_and_the_sweep_goes_on(tmp_path, monkeypatch):
-    """A hang (no point finishes) and a SIGFPE each cost one point; a fresh XFOIL goes on."""
+    """A hang (no point finishes) and a SIGFPE each cost one point; a fresh XFOIL goes on.
+    After two failed points in a row a fresh XFOIL continues (the mock would fail forever)."""
     bindir = tmp_path / "bin"
     bindir.mkdir()
     mock = bindir / "xfoil"
@@ -225,11 +229,11 @@ def test_robust_hung_and_crashed_points_are_skipped_and_the_sweep_goes_on(tmp_pa
     monkeypatch.setenv("PATH", f"{bindir}{os.pathsep}{os.environ.get('PATH', '')}")
     if shutil.which("Xvfb") is None:
         pytest.skip("Xvfb is not installed")
-    run = X.run_xfoil_polar(naca4("0012"), 1e5, [-2, -1, 0, 1, 2, 3, 4], point_timeout_s=1.0)
+    run = X.run_xfoil_polar(naca4("0012"), 1e5, range(-2, 8), point_timeout_s=1.0)
     assert run.error is None
-    # plan 0 1 2(hang) | 3(fail) 4 INIT 0 -1(crash) | -2
-    assert list(run.polar.data.alpha_deg) == [-2.0, 0.0, 1.0, 4.0]
-    assert run.polar.n_failed == 3
-    assert run.info == {"restarts": 2, "hangs": 1}
-    assert run.polar.data.cpmin.tolist() == pytest.approx([-0.8, -1.0, -1.1, -1.4])
-    assert run.polar.data.cl.tolist() == pytest.approx([-0.2, 0.0, 0.1, 0.4])
+    # plan 0 1 2(hang) | 3(fail) 4 5(fail) 6(fail) | 7 INIT 0 -1(crash) | -2
+    assert list(run.polar.data.alpha_deg) == [-2.0, 0.0, 1.0, 4.0, 7.0]
+    assert run.polar.n_failed == 5
+    assert run.info == {"restarts": 2, "hangs": 1, "fresh_starts": 1}
+    assert run.polar.data.cpmin.tolist() == pytest.approx([-0.8, -1.0, -1.1, -1.4, -1.7])
+    assert run.polar.data.cl.tolist() == pytest.approx([-0.2, 0.0, 0.1, 0.4, 0.7])

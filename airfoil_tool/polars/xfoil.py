@@ -50,6 +50,8 @@ INSTALL_HINT = "sudo apt-get install xfoil xvfb xauth"
 DEFAULT_TIMEOUT_S = 300.0
 #: A point that does not finish within this many seconds is a hung XFOIL (killed, skipped).
 DEFAULT_POINT_TIMEOUT_S = 5.0
+#: After this many consecutive non-converged points a fresh XFOIL continues the sweep.
+RESTART_AFTER_FAILURES = 2
 #: XFOIL 6.99 array limit on airfoil nodes (IQX in XFOIL.INC, Debian build).
 MAX_RAW_NODES = 360
 
@@ -330,26 +332,33 @@ class _Segment:
     timed_out: bool                   # the polar's whole time budget ran out
     hung: bool                        # no point finished within point_timeout_s
     elapsed_s: float
+    fresh_start: bool = False         # stopped on purpose after a run of failed points
 
 
 _MARK = b"Minimum Inviscid Cp"
+_CONV_FAIL_B = _CONV_FAIL.encode()
 
 
 def _run_segment(exe: str, xserver: XServer, name: str, xy: np.ndarray, re: float,
                  plan: Sequence, ncrit: float, mach: float, panels: int | None,
-                 iterations: int, timeout_s: float, point_timeout_s: float) -> _Segment:
+                 iterations: int, timeout_s: float, point_timeout_s: float,
+                 restart_after: int = 0) -> _Segment:
     """One XFOIL process in a fresh temporary directory (fact d).
 
     XFOIL's console output is made unbuffered (``GFORTRAN_UNBUFFERED_PRECONNECTED``) and read
     as it comes: every ``CPMN`` report marks one finished point. When no point finishes within
     ``point_timeout_s`` (XFOIL can loop forever on a diverged solution) or the segment's time
-    budget ``timeout_s`` is spent, the process group is killed.
+    budget ``timeout_s`` is spent, the process group is killed. With ``restart_after`` = k > 0
+    the process is also stopped after k consecutive non-converged points (``fresh_start``):
+    their garbage boundary layers would spoil the rest of the sweep.
     """
     script = build_script("f.dat", "p.txt", re, plan, ncrit, mach, panels, iterations)
     tmp = Path(tempfile.mkdtemp(prefix="afx"))
     t0 = time.monotonic()
-    err, timed_out, hung = None, False, False
+    err, timed_out, hung, fresh = None, False, False, False
+    n_cmds = sum(1 for item in plan if not isinstance(item, str))
     chunks: list[bytes] = []
+    n_marks = 0
     try:
         _write_dat(tmp / "f.dat", name, xy)
         env = xserver.env()
@@ -366,8 +375,8 @@ def _run_segment(exe: str, xserver: XServer, name: str, xy: np.ndarray, re: floa
             fd = proc.stdout.fileno()
             deadline = t0 + max(timeout_s, 0.001)
             last_progress = t0
-            n_marks, tail = 0, b""
-            while True:
+            n_marks, pending, consec = 0, b"", 0
+            while not fresh:
                 now = time.monotonic()
                 wait = min(deadline - now, last_progress + point_timeout_s - now)
                 if wait <= 0:
@@ -383,11 +392,19 @@ def _run_segment(exe: str, xserver: XServer, name: str, xy: np.ndarray, re: floa
                 if not data:
                     break
                 chunks.append(data)
-                k = (tail + data).count(_MARK)
-                if k:
-                    n_marks += k
+                pending += data
+                while True:
+                    i = pending.find(_MARK)
+                    if i < 0:
+                        break
+                    point_text, pending = pending[:i], pending[i + len(_MARK):]
+                    n_marks += 1
                     last_progress = time.monotonic()
-                tail = data[-(len(_MARK) - 1):]
+                    consec = consec + 1 if _CONV_FAIL_B in point_text else 0
+                    if restart_after and consec >= restart_after and n_marks < n_cmds:
+                        fresh = True
+                        _kill_group(proc)
+                        break
         finally:
             if proc.poll() is None:
                 try:
@@ -410,11 +427,11 @@ def _run_segment(exe: str, xserver: XServer, name: str, xy: np.ndarray, re: floa
         rows = parse_pacc(pacc.read_text(errors="replace")) if pacc.exists() else np.zeros((0, 7))
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
-    n_cmds = sum(1 for item in plan if not isinstance(item, str))
-    flags = _split_points(log, n_cmds)
     n_reports = len(_CPMIN_INV.findall(log))
-    flags = flags[:min(n_reports, n_cmds)]
-    return _Segment(log, rows, flags, err, timed_out, hung, time.monotonic() - t0)
+    if fresh:   # points reported after the one that triggered the stop are not counted
+        n_reports, err = min(n_reports, n_marks), None
+    flags = _split_points(log, n_cmds)[:min(n_reports, n_cmds)]
+    return _Segment(log, rows, flags, err, timed_out, hung, time.monotonic() - t0, fresh)
 
 
 def _plan_after(plan: Sequence, n_alphas: int) -> list:
@@ -437,7 +454,8 @@ def run_xfoil_polar(foil, re: float, alphas_deg: Iterable[float], ncrit: float =
                     timeout_s: float = DEFAULT_TIMEOUT_S, iterations: int = 100,
                     xserver: XServer | None = None, tag: object = None,
                     retry: bool = False,
-                    point_timeout_s: float = DEFAULT_POINT_TIMEOUT_S) -> PolarRun:
+                    point_timeout_s: float = DEFAULT_POINT_TIMEOUT_S,
+                    restart_after_failures: int = RESTART_AFTER_FAILURES) -> PolarRun:
     """Run one XFOIL polar of ``foil`` at Reynolds number ``re`` over ``alphas_deg`` (degrees).
 
     ``foil`` is an :class:`~airfoil_tool.geometry.Airfoil` (anything with ``name`` and an
@@ -452,6 +470,10 @@ def run_xfoil_polar(foil, re: float, alphas_deg: Iterable[float], ncrit: float =
     finishes within ``point_timeout_s`` seconds). The point being solved then counts as
     non-converged and a fresh XFOIL continues the sweep from the next alpha (at most
     :data:`MAX_CRASHES` times per polar; ``info["restarts"]``, ``info["hangs"]`` count them).
+    After ``restart_after_failures`` consecutive non-converged points (0 = never) the process
+    is stopped and a fresh XFOIL goes on with the next alpha (``info["fresh_starts"]``): the
+    diverged boundary layers of a failed point otherwise spoil the rest of the sweep (at
+    Re 50k S1223 lost all 49 points that way; ``INIT`` alone did not recover them).
     With ``retry`` every alpha still non-converged after the sweeps is solved once more right
     after ``INIT`` (XFLR5 re-initialises the boundary layers after a failure). Off by default:
     on the bundled foils it recovered no point and cost about 50 % more time.
@@ -465,7 +487,8 @@ def run_xfoil_polar(foil, re: float, alphas_deg: Iterable[float], ncrit: float =
         with XServer() as xs:
             return run_xfoil_polar(foil, re, alphas_deg, ncrit, mach, panels, timeout_s,
                                    iterations, xserver=xs, tag=tag, retry=retry,
-                                   point_timeout_s=point_timeout_s)
+                                   point_timeout_s=point_timeout_s,
+                                   restart_after_failures=restart_after_failures)
     name, xy = _coords_of(foil)
     if not (re > 0 and math.isfinite(re)):
         raise InputError(f"Reynolds number must be positive, got {re}", option="--re")
@@ -478,12 +501,13 @@ def run_xfoil_polar(foil, re: float, alphas_deg: Iterable[float], ncrit: float =
     got: dict[float, tuple[np.ndarray, float]] = {}
     logs: list[str] = []
     elapsed = 0.0
-    crashes = hangs = 0
+    crashes = hangs = fresh_starts = 0
     source = "xfoil"
     retried = not retry
     while plan:
         seg = _run_segment(exe, xserver, name, xy, re, plan, ncrit, mach, panels,
-                           iterations, timeout_s - elapsed, point_timeout_s)
+                           iterations, timeout_s - elapsed, point_timeout_s,
+                           restart_after_failures)
         elapsed += seg.elapsed_s
         logs.append(seg.log)
         if source == "xfoil":
@@ -500,7 +524,10 @@ def run_xfoil_polar(foil, re: float, alphas_deg: Iterable[float], ncrit: float =
             return PolarRun(name, re, None, n_attempted, elapsed,
                             f"timed out after {timeout_s:g} s", "\n".join(logs), tag)
         rest: list = []
-        if seg.error is not None:
+        if seg.fresh_start:
+            fresh_starts += 1
+            rest = _plan_after(plan, len(seg.flags))
+        elif seg.error is not None:
             crashes += 1
             hangs += seg.hung
             if not seg.flags and ".OPERva" not in seg.log:  # died before its first ALFA
@@ -534,7 +561,7 @@ def run_xfoil_polar(foil, re: float, alphas_deg: Iterable[float], ncrit: float =
                      panels=(int(panels) if panels is not None else len(xy)),
                      source=source, n_failed=n_attempted - len(keys))
     return PolarRun(name, re, pol, n_attempted, elapsed, None, log, tag,
-                    {"restarts": crashes, "hangs": hangs})
+                    {"restarts": crashes, "hangs": hangs, "fresh_starts": fresh_starts})
 
 
 # --------------------------------------------------------------------------- batch
