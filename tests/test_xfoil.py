@@ -229,7 +229,8 @@ def test_robust_hung_and_crashed_points_are_skipped_and_the_sweep_goes_on(tmp_pa
     monkeypatch.setenv("PATH", f"{bindir}{os.pathsep}{os.environ.get('PATH', '')}")
     if shutil.which("Xvfb") is None:
         pytest.skip("Xvfb is not installed")
-    run = X.run_xfoil_polar(naca4("0012"), 1e5, range(-2, 8), point_timeout_s=1.0)
+    run = X.run_xfoil_polar(naca4("0012"), 1e5, range(-2, 8), point_timeout_s=1.0,
+                            restart_after_failures=2)
     assert run.error is None
     # plan 0 1 2(hang) | 3(fail) 4 5(fail) 6(fail) | 7 INIT 0 -1(crash) | -2
     assert list(run.polar.data.alpha_deg) == [-2.0, 0.0, 1.0, 4.0, 7.0]

@@ -50,8 +50,10 @@ INSTALL_HINT = "sudo apt-get install xfoil xvfb xauth"
 DEFAULT_TIMEOUT_S = 300.0
 #: A point that does not finish within this many seconds is a hung XFOIL (killed, skipped).
 DEFAULT_POINT_TIMEOUT_S = 5.0
-#: After this many consecutive non-converged points a fresh XFOIL continues the sweep.
+#: In the second pass, after this many consecutive non-converged points a fresh XFOIL goes on.
 RESTART_AFTER_FAILURES = 2
+#: A second pass (with fresh restarts) is run when the first lost more than this fraction.
+AUTO_FRESH_FRACTION = 0.1
 #: XFOIL 6.99 array limit on airfoil nodes (IQX in XFOIL.INC, Debian build).
 MAX_RAW_NODES = 360
 
@@ -455,7 +457,7 @@ def run_xfoil_polar(foil, re: float, alphas_deg: Iterable[float], ncrit: float =
                     xserver: XServer | None = None, tag: object = None,
                     retry: bool = False,
                     point_timeout_s: float = DEFAULT_POINT_TIMEOUT_S,
-                    restart_after_failures: int = RESTART_AFTER_FAILURES) -> PolarRun:
+                    restart_after_failures: int | None = None) -> PolarRun:
     """Run one XFOIL polar of ``foil`` at Reynolds number ``re`` over ``alphas_deg`` (degrees).
 
     ``foil`` is an :class:`~airfoil_tool.geometry.Airfoil` (anything with ``name`` and an
@@ -470,10 +472,14 @@ def run_xfoil_polar(foil, re: float, alphas_deg: Iterable[float], ncrit: float =
     finishes within ``point_timeout_s`` seconds). The point being solved then counts as
     non-converged and a fresh XFOIL continues the sweep from the next alpha (at most
     :data:`MAX_CRASHES` times per polar; ``info["restarts"]``, ``info["hangs"]`` count them).
-    After ``restart_after_failures`` consecutive non-converged points (0 = never) the process
-    is stopped and a fresh XFOIL goes on with the next alpha (``info["fresh_starts"]``): the
-    diverged boundary layers of a failed point otherwise spoil the rest of the sweep (at
-    Re 50k S1223 lost all 49 points that way; ``INIT`` alone did not recover them).
+    With ``restart_after_failures`` = k > 0 the process is stopped after k consecutive
+    non-converged points and a fresh XFOIL goes on with the next alpha (``info["fresh_starts"]``):
+    the diverged boundary layers of a failed point can spoil the rest of the sweep (S1223 at
+    Re 50k lost all 49 points that way; ``INIT`` alone did not recover them), but a cold start
+    past stall can also fail where the continued sweep recovers. Default (None): one plain
+    sweep; if it lost more than :data:`AUTO_FRESH_FRACTION` of the points, a second sweep with
+    k = :data:`RESTART_AFTER_FAILURES` and the polar with more converged points is kept
+    (``info["passes"] = 2``).
     With ``retry`` every alpha still non-converged after the sweeps is solved once more right
     after ``INIT`` (XFLR5 re-initialises the boundary layers after a failure). Off by default:
     on the bundled foils it recovered no point and cost about 50 % more time.
@@ -489,6 +495,28 @@ def run_xfoil_polar(foil, re: float, alphas_deg: Iterable[float], ncrit: float =
                                    iterations, xserver=xs, tag=tag, retry=retry,
                                    point_timeout_s=point_timeout_s,
                                    restart_after_failures=restart_after_failures)
+    if restart_after_failures is not None:
+        return _run_once(exe, foil, re, alphas_deg, ncrit, mach, panels, timeout_s, iterations,
+                         xserver, tag, retry, point_timeout_s, restart_after_failures)
+    t0 = time.monotonic()
+    first = _run_once(exe, foil, re, alphas_deg, ncrit, mach, panels, timeout_s, iterations,
+                      xserver, tag, retry, point_timeout_s, 0)
+    lost = first.n_attempted - first.n_converged
+    if first.error is not None and first.error.startswith("timed out"):
+        return first
+    if lost <= max(2, AUTO_FRESH_FRACTION * first.n_attempted):
+        return first
+    second = _run_once(exe, foil, re, alphas_deg, ncrit, mach, panels,
+                       timeout_s - (time.monotonic() - t0), iterations, xserver, tag, retry,
+                       point_timeout_s, RESTART_AFTER_FAILURES)
+    best = second if second.n_converged > first.n_converged else first
+    best.elapsed_s = first.elapsed_s + second.elapsed_s
+    best.info = dict(best.info, passes=2)
+    return best
+
+
+def _run_once(exe, foil, re, alphas_deg, ncrit, mach, panels, timeout_s, iterations, xserver,
+              tag, retry, point_timeout_s, restart_after_failures) -> PolarRun:
     name, xy = _coords_of(foil)
     if not (re > 0 and math.isfinite(re)):
         raise InputError(f"Reynolds number must be positive, got {re}", option="--re")
