@@ -129,7 +129,9 @@ def register(app: typer.Typer) -> None:
                 raise InputError(f"'{spec}' and '{ids[fid]}' both map to folder '{fid}'")
             if fid not in ids:
                 ids[fid] = spec
-                loaded.append((fid, f))
+                # the polar's foil name is the foil id, so polars, coordinates and wing tables
+                # meet by the foil-id rule (the name line may be "SD7037-092-88")
+                loaded.append((fid, f.with_name(fid)))
 
         if out.exists() and not out.is_dir():
             raise InputError("exists and is not a folder", option="-o")
