@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import json
+from pathlib import Path
 
 import pandas as pd
 import pytest
@@ -170,17 +171,16 @@ def test_e2e_real_xflr5_exports_type4_and_empty_left_out(shared_dir):
     assert any("SD7032" in w for w in obj["warnings"])
 
 
-def test_e2e_per_foil_subfolder_names_the_foil(tmp_path):
-    # bundled layout: data/polars/<id>/ holding files whose name line is the coordinate file's
-    d = tmp_path / "polars"
-    for re in (40e3, 80e3):
-        p = Polar(foil="RG 14 AIRFOIL", re=re, data=pd.DataFrame(
-            {"alpha_deg": [0, 2, 4], "cl": [.2, .5, .8], "cd": [.02, .02, .03], "cpmin": [-.5, -.8, -1.2]}))
-        (d / "rg14").mkdir(parents=True, exist_ok=True)
-        write_xflr5(p, d / "rg14" / xflr5_filename(p))
-    flat = Polar(foil="My Foil", re=60e3, data=pd.DataFrame(
-        {"alpha_deg": [0, 2], "cl": [.3, .6], "cd": [.02, .02], "cpmin": [-.5, -.9]}))
-    write_xflr5(flat, d / xflr5_filename(flat))  # directly in the given folder: keeps its name
-    r = run_cli("score", "--re", "60k", "--polars", d, "--foils", "RG14,my foil", "--json")
+def test_e2e_bundled_polars_are_named_by_foil_id():
+    # every bundled polar carries its folder's foil id, so ids resolve without aliases
+    from airfoil_tool.ids import foil_key
+    from airfoil_tool.paths import polars_dir
+    from airfoil_tool.polars.formats import load_polars
+
+    ps, failures = load_polars(polars_dir())
+    assert not failures
+    for p in ps.polars:
+        assert p.key == foil_key(Path(p.source).parent.name), p.source
+    r = run_cli("score", "--re", "60k", "--foils", "RG14,Franky_2,franky", "--json")
     assert r.returncode == 0, r.stderr
-    assert sorted(x["foil"] for x in json.loads(r.stdout)["results"]) == ["My Foil", "rg14"]
+    assert sorted(x["foil"] for x in json.loads(r.stdout)["results"]) == ["franky", "franky-2", "rg14"]

@@ -85,60 +85,12 @@ def _check_plot_path(plot: Optional[Path], force: bool) -> None:
     check_writable(plot, force)
 
 
-def name_by_folder(ps, roots):
-    """Name the polars of a per-foil sub-folder ``<root>/<id>/`` by the folder: ``<id>``.
-
-    The bundled layout is ``data/polars/<foil_id>/*.txt`` and the files carry the coordinate
-    file's name line ("RG 14 AIRFOIL", "S1223HiRes"), so without this ``--foils rg14`` would not
-    resolve. Applied only when every polar in that sub-folder is one foil (same foil key) and
-    the folder is below a given ``--polars`` folder (files in the folder itself keep their names).
-    """
-    from collections import defaultdict
-
-    from airfoil_tool.ids import foil_key
-    from airfoil_tool.polars.model import PolarSet
-
-    dirs = [Path(r).resolve() for r in roots if Path(r).is_dir()]
-    groups = defaultdict(list)
-    for p in ps.polars:
-        try:
-            parent = Path(p.source).resolve().parent
-        except (OSError, ValueError):
-            continue
-        if parent in dirs or not any(d in parent.parents for d in dirs):
-            continue
-        groups[parent].append(p)
-    changed = False
-    for parent, pols in groups.items():
-        if len({p.key for p in pols}) != 1 or foil_key(parent.name) == pols[0].key:
-            continue
-        for p in pols:  # fresh objects from load_polars; replace() would re-normalize the data
-            object.__setattr__(p, "foil", parent.name)
-        changed = True
-    return PolarSet(ps.polars) if changed else ps
-
-
 def load_polar_set(paths: Optional[List[Path]]):
-    """PolarSet from ``--polars`` paths (default: the bundled data/polars). Failures are warned.
+    """PolarSet from ``--polars`` paths (default: the bundled data/polars); see
+    :func:`airfoil_tool.polars.formats.load_polar_set`."""
+    from airfoil_tool.polars.formats import load_polar_set as _load
 
-    Raises InputError when nothing readable is found.
-    """
-    from airfoil_tool import paths as apaths
-    from airfoil_tool.errors import warn
-    from airfoil_tool.polars.formats import load_polars
-
-    use = list(paths) if paths else [apaths.polars_dir()]
-    for p in use:
-        if not Path(p).exists():
-            raise InputError(f"{p} does not exist", option="--polars")
-    ps, failures = load_polars(*use)
-    for f, why in failures:
-        warn(f"{f}: skipped ({why})")
-    ps = name_by_folder(ps, use)
-    if not list(ps.foils):
-        where = ", ".join(str(p) for p in use)
-        raise InputError(f"no readable polar in {where}", option="--polars")
-    return ps
+    return _load(paths)
 
 
 def _rows(best):

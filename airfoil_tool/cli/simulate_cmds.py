@@ -10,30 +10,6 @@ import typer
 from airfoil_tool.errors import InputError
 
 
-def _load_polar_set(paths: list[str] | None):
-    """The PolarSet from ``paths`` (or the bundled data/polars); None if there is none."""
-    from airfoil_tool.errors import warn
-    from airfoil_tool.paths import polars_dir
-    from airfoil_tool.polars.formats import load_polars
-
-    if paths:
-        for p in paths:
-            if not Path(p).exists():
-                raise InputError(f"'{p}' does not exist", option="--polars")
-        src = list(paths)
-    else:
-        d = polars_dir()
-        if not d.is_dir() or not any(d.rglob("*.txt")):
-            return None
-        src = [str(d)]
-    ps, failures = load_polars(*src)
-    for f, why in failures:
-        warn(f"skipped polar file {f}: {why}")
-    if len(ps) == 0:
-        raise InputError("no polar found in " + ", ".join(src), option="--polars")
-    return ps
-
-
 def _steady_rows(r):
     s = r.steady
     p = s["power"]
@@ -130,7 +106,9 @@ def register(app: typer.Typer) -> None:
                 if veh.wings.count == 0:
                     raise InputError(f"vehicle '{veh.name}' has no wings ([wings] count = 0)",
                                      option="--wing")
-            ps = _load_polar_set(polars) if veh.wings.count else None
+            from airfoil_tool.polars.formats import load_polar_set
+
+            ps = load_polar_set(polars) if veh.wings.count else None
             n_steps = int(round(duration / dt))
             bar = progress(total=n_steps, desc="simulate", disable=None if n_steps >= 1000 else True)
             done = [0]

@@ -490,3 +490,24 @@ def write_xflr5(polar: Polar, path: str | os.PathLike, force: bool = False) -> P
     with atomic_path(p, force) as tmp:
         tmp.write_text(text, encoding="utf-8")
     return p
+
+
+def load_polar_set(paths=None, option: str = "--polars"):
+    """The PolarSet of ``paths`` (folders or files; default the bundled ``data/polars``).
+
+    Unreadable files are warned (``errors.warn``) and skipped; a path that does not exist, or
+    no readable polar at all, is an InputError naming ``option``.
+    """
+    from airfoil_tool.errors import warn
+    from airfoil_tool.paths import polars_dir
+
+    use = [Path(p) for p in paths] if paths else [polars_dir()]
+    for p in use:
+        if not p.exists():
+            raise InputError(f"{p} does not exist", option=option)
+    ps, failures = load_polars(*use)
+    for f, why in failures:
+        warn(f"skipped polar file {f}: {why}")
+    if not ps.foils:
+        raise InputError(f"no readable polar in {', '.join(str(p) for p in use)}", option=option)
+    return ps

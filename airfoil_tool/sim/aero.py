@@ -116,24 +116,11 @@ def _smoothstep(x):
 
 
 def resolve_wing_foil(polars, name: str) -> str:
-    """The PolarSet display name of a wing-table foil id.
-
-    First the foil-id rule on the display names (``polars.resolve``); failing that, the bundled
-    layout ``data/polars/<foil_id>/...``: the polars whose file sits in a folder whose name matches
-    ``name`` by the foil-id rule (so ``sd7037`` finds "SD7037-092-88").
-    """
-    from pathlib import Path
-
-    from airfoil_tool.ids import foil_key
-
+    """The PolarSet display name of a wing-table foil id (the foil-id rule); an InputError that
+    names the wing foil when the polars have no such foil."""
     try:
         return polars.resolve(name)
     except InputError as err:
-        key = foil_key(name)
-        hits = {p.foil for p in getattr(polars, "polars", [])
-                if p.source and foil_key(Path(p.source).parent.name) == key}
-        if len(hits) == 1:
-            return hits.pop()
         raise InputError(f"wing foil '{name}' has no polar: {err.message}") from None
 
 
