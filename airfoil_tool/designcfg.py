@@ -82,7 +82,7 @@ SCHEMA: dict[str, dict[str, tuple[Any, Any]]] = {
     "simulate": {
         "vehicle": (_STR, "paper-sim"),
         "aero": (("list", _STR), ["paper", "bemt"]),
-        "duration_s": (_NUM, 10.0),
+        "duration_s": (_NUM, 30.0),
         "dt_s": (_NUM, 1e-3),
     },
 }

@@ -36,7 +36,28 @@ DEFAULT_CHORD_LAW = ((0.40, 0.10), (0.45, 0.19), (0.50, 0.285), (0.65, 0.24))
 TRANSITION_REGION_M = (0.40, 0.45)
 DEFAULT_STATION_STEP_M = 0.05
 
-EXTRA_COLUMNS = ["F", "v_i_m_s", "W_m_s", "bem_thrust_N_per_m", "bem_torque_Nm_per_m", "dr_m", "J"]
+EXTRA_COLUMNS = ["F", "v_i_m_s", "W_m_s", "bem_thrust_N_per_m", "bem_torque_Nm_per_m", "dr_m", "J",
+                 "twist_limited"]
+
+
+def _twist_limit(phi_deg: np.ndarray, F: np.ndarray, F_min: float | None):
+    """Inflow angle [deg] to build the pitch from, and the mask of twist-limited stations.
+
+    Holding alpha* where Prandtl's factor F -> 0 (tip, root) asks for an inflow angle that grows
+    without bound (momentum carried by a vanishing F), i.e. a section twisted to 50-70 deg that
+    stalls as soon as the inflow differs a little. Stations with ``F < F_min * max(F)`` (a
+    fraction of the span's largest loss factor) take the inflow angle of the nearest station
+    above it (linear between two such stations); they then fly below alpha*. ``F_min = None``
+    turns the limit off (pitch = alpha* + phi everywhere).
+    """
+    limited = np.zeros(phi_deg.shape, dtype=bool)
+    if F_min is None or phi_deg.size < 2:
+        return phi_deg, limited
+    ok = F >= F_min * np.max(F)
+    if not ok.any() or ok.all():
+        return phi_deg, limited
+    idx = np.arange(phi_deg.size)
+    return np.interp(idx, idx[ok], phi_deg[ok]), ~ok
 
 
 @dataclass(frozen=True)
@@ -157,7 +178,7 @@ def design_planform(ps, omega_rad_s: float, r_root_m: float = 0.40, r_tip_m: flo
                     chord_law: ChordLaw | Sequence | None = None, foils: Sequence[str] | None = None,
                     foil: str | None = None, n_wings: int = 4, score_options=None,
                     rho: float = 1.225, mu: float = 1.81e-5, tip_loss: bool = True,
-                    root_loss: bool = True) -> Planform:
+                    root_loss: bool = True, twist_limit_F: float | None = 0.5) -> Planform:
     """Design the radial section table of one wing (see the module docstring).
 
     ps: :class:`airfoil_tool.polars.model.PolarSet`.
@@ -270,15 +291,22 @@ def design_planform(ps, omega_rad_s: float, r_root_m: float = 0.40, r_tip_m: flo
         bem = solve_hover(r, c, omega, int(n_wings), r_root_m, r_tip_m, lambda _re, _a: (cl, cd),
                           alpha_rad=alpha, rho=rho, mu=mu, re_speed="omega_r",
                           tip_loss=tip_loss, root_loss=root_loss)
+    phi_deg = np.degrees(bem.phi_rad)
+    phi_pitch, limited = _twist_limit(phi_deg, bem.F, twist_limit_F)
+    if limited.any():
+        warn(f"twist limited at r = {_fmt_list(np.round(r[limited], 4))} m: the Prandtl factor there is "
+             f"below {twist_limit_F:g} x its span maximum, where holding alpha* would twist the section up to "
+             f"{np.max(a_star[limited] + phi_deg[limited]):.0f} deg; pitch uses the inflow angle of the "
+             "nearest station with F >= that, so these stations fly below alpha*")
     q = 0.5 * rho * V ** 2 * c
     table = pd.DataFrame({
         "r_m": r, "V_m_s": V, "Re": re, "foil": chosen, "alpha_deg": a_star,
-        "phi_deg": np.degrees(bem.phi_rad), "pitch_deg": a_star + np.degrees(bem.phi_rad),
+        "phi_deg": phi_deg, "pitch_deg": a_star + phi_pitch,
         "chord_m": c, "cl": cl, "cd": cd, "cl_cd": cl / cd,
         "lift_N_per_m": q * cl, "drag_N_per_m": q * cd,
         "F": bem.F, "v_i_m_s": bem.v_i_m_s, "W_m_s": bem.W_m_s,
         "bem_thrust_N_per_m": bem.dT_dr_N_per_m, "bem_torque_Nm_per_m": bem.dQ_dr_Nm_per_m,
-        "dr_m": bem.dr_m, "J": J,
+        "dr_m": bem.dr_m, "J": J, "twist_limited": limited,
     })[WING_COLUMNS + EXTRA_COLUMNS]
     B = int(n_wings)
     lift_w = float(np.sum(table["lift_N_per_m"].to_numpy() * bem.dr_m))

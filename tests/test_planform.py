@@ -48,7 +48,9 @@ def test_golden_v_re_chord_law_and_pitch_follow_their_formulas(ps):
     np.testing.assert_array_equal(t["Re"], RHO * t["V_m_s"] * t["chord_m"] / MU)
     # the paper's chord law at its nodes, linear in between
     np.testing.assert_allclose(t["chord_m"], [0.10, 0.19, 0.285, 0.27, 0.255, 0.24], rtol=1e-12)
-    np.testing.assert_allclose(t["pitch_deg"] - t["alpha_deg"], t["phi_deg"], atol=1e-12)
+    free = ~t["twist_limited"].to_numpy()
+    assert free.sum() >= 3  # only the loss-dominated end stations may be limited
+    np.testing.assert_allclose((t["pitch_deg"] - t["alpha_deg"])[free], t["phi_deg"][free], atol=1e-12)
     np.testing.assert_allclose(np.tan(np.radians(t["phi_deg"])) * t["V_m_s"], t["v_i_m_s"], rtol=1e-9)
     q = 0.5 * RHO * t["V_m_s"] ** 2 * t["chord_m"]
     np.testing.assert_allclose(t["lift_N_per_m"], q * t["cl"], rtol=1e-12)
@@ -188,3 +190,22 @@ def test_robust_cli_bad_input_exit_2_one_line_no_file(tmp_path, polar_dir, args,
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and needle in lines[0] and "Traceback" not in r.stderr
     assert list(tmp_path.iterdir()) == []
+
+
+def test_invariant_twist_limit_holds_the_inflow_of_the_nearest_healthy_station(ps):
+    # without the limit pitch = alpha* + phi everywhere (the pure BEM design)
+    raw = design_planform(ps, 9.27, n_stations=11, twist_limit_F=None).table
+    np.testing.assert_allclose(raw["pitch_deg"] - raw["alpha_deg"], raw["phi_deg"], atol=1e-12)
+    assert not raw["twist_limited"].any()
+    lim = design_planform(ps, 9.27, n_stations=11, twist_limit_F=0.5).table
+    F = lim["F"].to_numpy()
+    bad = F < 0.5 * F.max()
+    assert bad.any() and (lim["twist_limited"].to_numpy() == bad).all()
+    twist = (lim["pitch_deg"] - lim["alpha_deg"]).to_numpy()
+    phi = lim["phi_deg"].to_numpy()
+    ok = np.flatnonzero(~bad)
+    # limited end stations take the inflow angle of the nearest healthy one
+    for i in np.flatnonzero(bad):
+        j = ok[np.argmin(np.abs(ok - i))]
+        assert twist[i] == pytest.approx(phi[j])
+    np.testing.assert_allclose(twist[~bad], phi[~bad], atol=1e-12)
