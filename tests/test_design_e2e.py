@@ -1,0 +1,66 @@
+"""End to end: ``airfoil design`` on the bundled data, and its numbers against the individual commands."""
+
+from __future__ import annotations
+
+import json
+import re
+
+import pytest
+
+from conftest import run_cli
+
+
+@pytest.fixture(scope="module")
+def design(tmp_path_factory):
+    out = tmp_path_factory.mktemp("design") / "paper"
+    r = run_cli("design", "--out", out, "--json", timeout=600)
+    assert r.returncode == 0, r.stderr[-3000:]
+    return out, json.loads(r.stdout)
+
+
+def test_e2e_design_writes_report_and_every_step_file(design):
+    out, doc = design
+    for name in ("report.md", "report.html", "wing.csv", "wing.stl", "wing.png", "score.json", "screen.csv",
+                 "blend_shapes.png", "foils/franky.dat", "foils/franky-2.dat"):
+        assert (out / name).is_file(), name
+    html = (out / "report.html").read_text()
+    # self-contained: every image is embedded, none is linked
+    srcs = re.findall(r"<img[^>]+src='([^']+)'", html)
+    assert srcs and all(s.startswith("data:image/") for s in srcs)
+    md = (out / "report.md").read_text()
+    for title in ("Candidate airfoils", "Blended sections", "Polars", "Screening", "J-score", "Wing planform",
+                  "simulation", "Design checks", "against the paper"):
+        assert title in md, title
+    assert doc["failed_checks"] == []
+
+
+def test_e2e_design_numbers_match_the_individual_commands(design):
+    out, doc = design
+    # the planform of the report is what `airfoil planform` prints for the same inputs
+    short = ",".join(doc["shortlist"])
+    r = run_cli("planform", "--omega", "9.27", "--n-stations", "30", "--foils", short, "--json")
+    assert r.returncode == 0, r.stderr
+    pf = json.loads(r.stdout)
+    for k in ("thrust_N", "drag_torque_Nm", "power_W", "lift_paper_N"):
+        assert doc["planform"][k] == pytest.approx(pf["totals"][k], rel=1e-12), k
+    # the paper-wing reproduction is what `airfoil simulate` prints
+    r = run_cli("simulate", "--vehicle", "paper-sim", "--aero", "paper", "--duration", "30", "--json")
+    assert r.returncode == 0, r.stderr
+    sim = json.loads(r.stdout)["steady"]
+    ours = doc["simulations"]["paper wing, paper aero"]["steady"]
+    for k in ("yaw_rate_rad_s", "wing_lift_N", "motor_yaw_torque_Nm"):
+        assert ours[k] == pytest.approx(sim[k], rel=1e-9), k
+    assert ours["power"]["total_W"] == pytest.approx(sim["power"]["total_W"], rel=1e-9)
+    # the winners per Re are what `airfoil score` ranks first on the shortlist
+    r = run_cli("score", "--re", "30k:100k:10k", "--foils", short, "--json")
+    assert r.returncode == 0, r.stderr
+    firsts = [g["results"][0]["foil"] for g in json.loads(r.stdout)]
+    assert firsts == [w["foil"] for w in doc["winners"]]
+
+
+def test_robust_design_refuses_to_overwrite_a_report(design):
+    out, _ = design
+    before = (out / "report.md").read_bytes()
+    r = run_cli("design", "--out", out)
+    assert r.returncode == 2 and "--force" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+    assert (out / "report.md").read_bytes() == before
