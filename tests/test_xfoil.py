@@ -122,10 +122,10 @@ def test_e2e_cli_writes_readable_xflr5_files_and_resumes(tmp_path):
     r = run_cli("polar", dat, "--re", "100k,200k", "--alpha", "-2:2:2", "-o", out)
     assert r.returncode == 0, r.stderr
     files = sorted((out / "n12").glob("*.txt"))
-    assert [f.name for f in files] == ["NACA 0012_T1_Re0.100_M0.00_N9.0.txt",
-                                       "NACA 0012_T1_Re0.200_M0.00_N9.0.txt"]
+    # the polar is named by the foil id (the file stem), not the name line "NACA 0012"
+    assert [f.name for f in files] == ["n12_T1_Re0.100_M0.00_N9.0.txt", "n12_T1_Re0.200_M0.00_N9.0.txt"]
     p = read_polar(files[0])
-    assert p.re == 100000 and list(p.data.alpha_deg) == [-2.0, 0.0, 2.0]
+    assert p.foil == "n12" and p.re == 100000 and list(p.data.alpha_deg) == [-2.0, 0.0, 2.0]
     assert p.data.cl[0] == pytest.approx(-p.data.cl[2], abs=0.01)
     assert np.all(p.data.cpmin < 0)
     assert "3/3" in r.stdout
