@@ -27,10 +27,11 @@ def shared_dir() -> Path:
 
 
 def xfoil_available() -> bool:
-    return shutil.which("xfoil") is not None
+    """XFOIL and an X server to run it under (Xvfb or xvfb-run) are both installed."""
+    return shutil.which("xfoil") is not None and bool(shutil.which("Xvfb") or shutil.which("xvfb-run"))
 
 
-needs_xfoil = pytest.mark.skipif(not xfoil_available(), reason="xfoil is not installed")
+needs_xfoil = pytest.mark.skipif(not xfoil_available(), reason="xfoil or Xvfb is not installed")
 
 
 def run_cli(*args: str, cwd: Path | None = None, timeout: float = 300, input: str | None = None):
