@@ -23,6 +23,7 @@ from typing import Iterable, Sequence
 
 import numpy as np
 
+from airfoil_tool.polars.xfoil import foil_coordinates
 from airfoil_tool.errors import InputError, SolverError
 
 INSTALL_HINT = 'pip install "airfoil-tool[neural]" (or: pip install neuralfoil)'
@@ -90,12 +91,6 @@ def cpmin_from_edge_velocity(ue_upper: np.ndarray, ue_lower: np.ndarray) -> tupl
     return cpmin, reliable
 
 
-def _coords(foil) -> tuple[str, np.ndarray]:
-    name = " ".join(str(getattr(foil, "name", "") or "").split()) or "foil"
-    xy = np.asarray(foil.coords, dtype=float)
-    if xy.ndim != 2 or xy.shape[1] != 2 or len(xy) < 5 or not np.all(np.isfinite(xy)):
-        raise InputError(f"airfoil '{name}' has no usable coordinates (need N x 2, N >= 5)")
-    return name, xy
 
 
 def run_neuralfoil_polars(foil, res: Iterable[float], alphas_deg: Sequence[float],
@@ -117,7 +112,7 @@ def run_neuralfoil_polars(foil, res: Iterable[float], alphas_deg: Sequence[float
     if model_size not in MODEL_SIZES:
         raise InputError(f"unknown NeuralFoil model size '{model_size}'; known: {', '.join(MODEL_SIZES)}",
                          option="--model-size")
-    name, xy = _coords(foil)
+    name, xy = foil_coordinates(foil)
     res = [float(r) for r in res]
     if not res or any(not (r > 0) for r in res):
         raise InputError("Reynolds numbers must be positive", option="--re")

@@ -287,7 +287,7 @@ def _xfoil_version(log: str) -> str:
     return f"xfoil {m.group(1)}" if m else "xfoil"
 
 
-def _coords_of(foil) -> tuple[str, np.ndarray]:
+def foil_coordinates(foil) -> tuple[str, np.ndarray]:
     name = " ".join(str(getattr(foil, "name", "") or "").split()) or "foil"
     xy = np.asarray(foil.coords, dtype=float)
     if xy.ndim != 2 or xy.shape[1] != 2 or len(xy) < 5 or not np.all(np.isfinite(xy)):
@@ -517,7 +517,7 @@ def run_xfoil_polar(foil, re: float, alphas_deg: Iterable[float], ncrit: float =
 
 def _run_once(exe, foil, re, alphas_deg, ncrit, mach, panels, timeout_s, iterations, xserver,
               tag, retry, point_timeout_s, restart_after_failures) -> PolarRun:
-    name, xy = _coords_of(foil)
+    name, xy = foil_coordinates(foil)
     if not (re > 0 and math.isfinite(re)):
         raise InputError(f"Reynolds number must be positive, got {re}", option="--re")
     if panels is None and len(xy) > MAX_RAW_NODES:
