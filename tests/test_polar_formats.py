@@ -221,3 +221,33 @@ def test_invariant_write_read_round_trip_exact_to_printed_precision(tmp_path_fac
         exp = [_rounded(v, c) for v in p.data[c]]
         got = q.data[c].tolist()
         assert all(math.isclose(g, e, abs_tol=0) or (g == 0 and e == 0) for g, e in zip(got, exp)), c
+
+
+def test_invariant_parse_cache_gives_the_same_polars_and_sees_changed_files(tmp_path, monkeypatch):
+    import pandas as pd
+
+    from airfoil_tool.polars.formats import load_polars, write_xflr5, xflr5_filename
+    from airfoil_tool.polars.model import Polar
+
+    monkeypatch.setenv("AIRFOIL_CACHE", str(tmp_path / "cache"))
+    monkeypatch.delenv("AIRFOIL_NO_CACHE", raising=False)
+    d = tmp_path / "p"
+    p = Polar(foil="f1", re=6e4, data=pd.DataFrame({"alpha_deg": [0.0, 1.0], "cl": [0.3, 0.4],
+                                                    "cd": [0.02, 0.021], "cpmin": [-0.5, -0.6]}))
+    f = d / xflr5_filename(p)
+    d.mkdir()
+    write_xflr5(p, f)
+    (d / "junk.txt").write_text("not a polar\n")
+    first, fail1 = load_polars(d)
+    assert any((tmp_path / "cache").iterdir())            # the cache was written
+    second, fail2 = load_polars(d)                          # served from the cache
+    assert fail1 == fail2 and len(fail1) == 1
+    pd.testing.assert_frame_equal(first.polars[0].data, second.polars[0].data)
+    # a changed file is parsed again
+    q = p.with_data(p.data.assign(cl=[0.5, 0.6]))
+    write_xflr5(q, f, force=True)
+    third, _ = load_polars(d)
+    assert list(third.polars[0].data.cl) == [0.5, 0.6]
+    monkeypatch.setenv("AIRFOIL_NO_CACHE", "1")
+    fourth, _ = load_polars(d)
+    assert list(fourth.polars[0].data.cl) == [0.5, 0.6]

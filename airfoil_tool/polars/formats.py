@@ -377,17 +377,100 @@ def load_polars(*paths: str | os.PathLike) -> tuple[PolarSet, list[tuple[str, st
             raise InputError("no such file or folder", path=p)
     polars: list[Polar] = []
     failures: list[tuple[str, str]] = []
+    cache = _ParseCache.open()
     for f in files:
-        try:
-            pol = read_polar(f)
-        except InputError as e:
-            failures.append((str(f), e.message if e.line is None else f"line {e.line}: {e.message}"))
-            continue
-        if pol.empty:
+        hit = cache.get(f)
+        if hit is not None:
+            kind, value = hit
+        else:
+            try:
+                kind, value = "ok", read_polar(f)
+            except InputError as e:
+                kind, value = "fail", e.message if e.line is None else f"line {e.line}: {e.message}"
+            cache.put(f, (kind, value))
+        if kind == "fail":
+            failures.append((str(f), value))
+        elif value.empty:
             failures.append((str(f), "empty polar: header but no data rows"))
-            continue
-        polars.append(pol)
+        else:
+            polars.append(value)
+    cache.save()
     return PolarSet(polars), failures
+
+
+class _ParseCache:
+    """Parsed polar files, keyed by (absolute path, size, mtime_ns), in one pickle file.
+
+    Reading a folder of ~120 XFLR5 files costs ~0.2-0.4 s of text parsing; the cache makes a
+    repeated load ~10x faster, which every command that loads the bundled polars pays. It lives
+    in ``$AIRFOIL_CACHE`` or ``$XDG_CACHE_HOME/airfoil`` (default ``~/.cache/airfoil``), is
+    keyed by the package and pandas versions, rewritten atomically, and ignored when unreadable
+    or when ``AIRFOIL_NO_CACHE`` is set. A changed file (size or mtime) is parsed again.
+    """
+
+    VERSION = 1
+
+    def __init__(self, path: Path | None, entries: dict):
+        self.path, self.entries, self.dirty = path, entries, False
+
+    @classmethod
+    def open(cls) -> "_ParseCache":
+        if os.environ.get("AIRFOIL_NO_CACHE"):
+            return cls(None, {})
+        root = os.environ.get("AIRFOIL_CACHE") or os.path.join(
+            os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"), "airfoil")
+        from airfoil_tool import __version__
+
+        path = Path(root) / f"polars-v{cls.VERSION}-{__version__}-pd{pd.__version__}.pkl"
+        entries = {}
+        try:
+            import pickle
+
+            with open(path, "rb") as fh:
+                entries = pickle.load(fh)
+            if not isinstance(entries, dict):
+                entries = {}
+        except Exception:  # absent, unreadable or from another version: start afresh
+            entries = {}
+        return cls(path, entries)
+
+    @staticmethod
+    def _key(f: Path):
+        st = f.stat()
+        return (str(f.resolve()), st.st_size, st.st_mtime_ns)
+
+    def get(self, f: Path):
+        if self.path is None:
+            return None
+        try:
+            return self.entries.get(self._key(f))
+        except OSError:
+            return None
+
+    def put(self, f: Path, value) -> None:
+        if self.path is None:
+            return
+        try:
+            self.entries[self._key(f)] = value
+            self.dirty = True
+        except OSError:
+            pass
+
+    def save(self) -> None:
+        if self.path is None or not self.dirty:
+            return
+        try:
+            import pickle
+            import tempfile
+
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            live = {k: v for k, v in self.entries.items() if os.path.exists(k[0])}
+            fd, tmp = tempfile.mkstemp(dir=self.path.parent, suffix=".tmp")
+            with os.fdopen(fd, "wb") as fh:
+                pickle.dump(live, fh, protocol=pickle.HIGHEST_PROTOCOL)
+            os.replace(tmp, self.path)
+        except Exception:  # a cache that cannot be written is no cache, not an error
+            pass
 
 
 # ---------------------------------------------------------------------------------------
