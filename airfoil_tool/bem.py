@@ -58,6 +58,8 @@ _GL_X, _GL_W = np.polynomial.legendre.leggauss(6)
 _GL_X = 0.5 * (_GL_X + 1.0)  # on [0, 1]
 _GL_W = 0.5 * _GL_W
 _SIN_MIN = 1e-12
+#: points of the branch scan of pitch-held solves (see solve_hover)
+_BRANCH_SCAN = 48
 _OMEGA_R_MIN = 1e-9  # m/s: below this the station is taken as not turning
 
 
@@ -259,6 +261,22 @@ def solve_hover(r_m, chord_m, omega_rad_s, n_wings, r_root_m, r_tip_m,
         s2 = 0.5 * (np.sqrt(k ** 4 + 4.0 * k ** 2) - k ** 2)
         x_prev, g_prev = phi0, g0
         x_cur = phi0 + sign * np.arcsin(np.sqrt(np.clip(s2, 0.0, 1.0)))
+        if not held_alpha:
+            # With pitch held, a stall drop in Cl can give several roots: a stalled one at small
+            # inflow and the attached-flow one at larger inflow. Take the attached branch: scan
+            # g from phi0 towards +-pi/2 and bracket the sign change nearest to +-pi/2.
+            t = np.linspace(0.0, 1.0, _BRANCH_SCAN + 1)[1:-1]
+            xs = [phi0] + [phi0 + (b - phi0) * tk for tk in t]
+            gs = [g0] + [evaluate(x)[0] for x in xs[1:]]
+            same = np.array([np.sign(gk) == np.sign(g0) for gk in gs])   # (K, n)
+            k_last = same.shape[0] - 1 - np.argmax(same[::-1], axis=0)    # last index still on g0's side
+            X = np.array(xs)
+            cols = np.arange(n)
+            a = np.where(done, a, X[k_last, cols])
+            nxt = np.minimum(k_last + 1, X.shape[0] - 1)
+            b = np.where(done | (k_last == X.shape[0] - 1), b, X[nxt, cols])
+            x_prev, g_prev = a, np.array(gs)[k_last, cols]
+            x_cur = 0.5 * (a + b)
         x_cur = np.where(done, phi0, np.clip(x_cur, np.minimum(a, b) + 1e-9, np.maximum(a, b) - 1e-9))
         last = evaluate(x_cur)
         g_cur = last[0]

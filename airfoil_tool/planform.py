@@ -40,6 +40,35 @@ EXTRA_COLUMNS = ["F", "v_i_m_s", "W_m_s", "bem_thrust_N_per_m", "bem_torque_Nm_p
                  "twist_limited"]
 
 
+def _as_built(ps, table, omega, n_wings, r_root_m, r_tip_m, rho, mu, tip_loss, root_loss, same=None):
+    """Totals of the wing as built (pitch held, alpha from the inflow it meets) at ``omega``.
+
+    Equal to the design totals where no station is twist-limited (``same`` is then that BEM
+    result); otherwise a second, pitch-held BEM solve with the polars extended past their
+    converged range by the simulator's post-stall model. Keys: thrust_N, drag_torque_Nm,
+    power_W, min/max alpha_deg over the stations, and ``alpha_deg`` per station.
+    """
+    from airfoil_tool.bem import solve_hover
+    from airfoil_tool.errors import AirfoilError
+
+    res = same
+    if res is None:
+        try:
+            from airfoil_tool.sim.aero import CoeffTable
+
+            coeffs = CoeffTable(ps, list(table["foil"]))
+            res = solve_hover(table["r_m"].to_numpy(), table["chord_m"].to_numpy(), omega, n_wings,
+                              r_root_m, r_tip_m, coeffs, pitch_rad=np.radians(table["pitch_deg"].to_numpy()),
+                              rho=rho, mu=mu, re_speed="omega_r", tip_loss=tip_loss, root_loss=root_loss)
+        except AirfoilError as e:
+            warn(f"no as-built solution of the twist-limited wing: {e}")
+            return None
+    a = np.degrees(res.alpha_rad)
+    return {"thrust_N": float(res.thrust_N), "drag_torque_Nm": float(res.torque_Nm),
+            "power_W": float(res.power_W), "mean_v_i_m_s": float(res.mean_v_i_m_s),
+            "alpha_deg": [float(x) for x in a]}
+
+
 def _twist_limit(phi_deg: np.ndarray, F: np.ndarray, F_min: float | None):
     """Inflow angle [deg] to build the pitch from, and the mask of twist-limited stations.
 
@@ -319,6 +348,8 @@ def design_planform(ps, omega_rad_s: float, r_root_m: float = 0.40, r_tip_m: flo
         "wing_area_m2": float(np.sum(c * bem.dr_m)),
         "foils_used": sorted(set(chosen)),
     }
+    totals["as_built"] = _as_built(ps, table, omega, B, r_root_m, r_tip_m, rho, mu, tip_loss, root_loss,
+                                   bem if not limited.any() else None)
     inputs = {
         "omega_rad_s": omega, "r_root_m": float(r_root_m), "r_tip_m": float(r_tip_m),
         "stations_m": [float(x) for x in r], "chord_law": law.to_dict(),

@@ -155,3 +155,33 @@ def test_invariant_annulus_edges_tile_the_wing():
     e = annulus_edges(R, R0, R1)
     assert e[0] == R0 and e[-1] == R1 and np.all(np.diff(e) > 0)
     assert np.sum(np.diff(e)) == pytest.approx(R1 - R0)
+
+
+def test_invariant_pitch_held_solve_takes_the_attached_branch_past_a_stall_drop():
+    # Cl rises 2*pi*alpha to 1.6 at 14 deg, then drops to 0.8: at a pitch of 30 deg a station has
+    # a stalled root (small inflow, alpha past 14 deg) and an attached root (alpha below 14 deg)
+    import numpy as np
+
+    from airfoil_tool.bem import solve_hover
+
+    def coeffs(re, a):
+        a = np.asarray(a, float)
+        cl = np.where(a < np.radians(14.0), 2 * np.pi * a, 0.8)
+        return np.minimum(cl, 1.6), np.full(a.shape, 0.02)
+
+    r = np.array([0.5])
+    c = np.array([0.25])
+    res = solve_hover(r, c, 9.0, 4, 0.4, 0.65, coeffs, pitch_rad=np.radians([30.0]),
+                      tip_loss=False, root_loss=False)
+    alpha = np.degrees(res.alpha_rad[0])
+    assert alpha < 14.0                                   # attached
+    # and it is a true root: momentum (all wings) equals blade element (per wing x B)
+    np.testing.assert_allclose(res.momentum_dT_dr(), 4 * res.dT_dr_N_per_m, rtol=1e-6)
+    # the stalled root exists too (the scan skipped it): g changes sign at small inflow
+    phi = np.radians(np.linspace(0.5, 30.0, 600))
+    a = np.radians(30.0) - phi
+    cl, cd = coeffs(None, a)
+    mom = 4 * np.pi * 0.5 * np.sin(phi) ** 2
+    be = 0.5 * 4 * 0.25 * (cl * np.cos(phi) - cd * np.sin(phi))
+    roots = np.flatnonzero(np.diff(np.sign(mom - be)) != 0)
+    assert roots.size >= 2 and np.degrees(phi[roots[0]]) < 30.0 - 14.0

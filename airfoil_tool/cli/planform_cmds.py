@@ -66,6 +66,11 @@ def _print_planform(pf, file=None) -> None:
         f"{tot['thrust_N']:.4g} N for {tot['n_wings']} wings\n"
         f"drag torque {tot['drag_torque_Nm']:.4g} N m, aerodynamic power {tot['power_W']:.4g} W, "
         f"mean induced velocity {tot['mean_v_i_m_s']:.4g} m/s, wing area {tot['wing_area_m2']:.4g} m^2\n")
+    built = tot.get("as_built")
+    if built and any(pf.table["twist_limited"]):
+        out.write(f"as built (pitch held; twist-limited stations fly below alpha*): thrust "
+                  f"{built['thrust_N']:.4g} N, drag torque {built['drag_torque_Nm']:.4g} N m, "
+                  f"power {built['power_W']:.4g} W\n")
 
 
 def register(app: typer.Typer) -> None:
