@@ -242,6 +242,27 @@ def solve_hover(r_m, chord_m, omega_rad_s, n_wings, r_root_m, r_tip_m,
         g = four_pi_r * F * np.abs(s) * (s - lam * co) - half_bc * (cl * co - cd * s)
         return g, F, cl, cd, alpha
 
+    def scan(X):
+        """The residual g on a (K, n) grid of inflow angles in one vectorized call (pitch held)."""
+        S, CO = np.sin(X), np.cos(X)
+        if re_speed == "W":
+            RE = rho * omr[None, :] / np.maximum(np.abs(CO), 1e-12) * c[None, :] / mu
+        else:
+            RE = np.broadcast_to(re_fixed[None, :], X.shape)
+        CL, CD = _call(coeffs, RE, held[None, :] - X)
+        if a_tip is None and a_root is None:
+            FF = np.ones(X.shape)
+        else:
+            inv = 1.0 / np.maximum(np.abs(S), _SIN_MIN)[..., None]
+            Fp = 1.0
+            if a_tip is not None:
+                Fp = _TWO_OVER_PI * np.arccos(np.exp(-a_tip[None] * inv))
+            if a_root is not None:
+                Fp = Fp * (_TWO_OVER_PI * np.arccos(np.exp(-a_root[None] * inv)))
+            FF = np.sum(Fp * wts[None], axis=2)
+        return (four_pi_r[None, :] * FF * np.abs(S) * (S - lam[None, :] * CO)
+                - half_bc[None, :] * (CL * CO - CD * S))
+
     # --- bracket and first guess -------------------------------------------------------
     phi0 = np.arctan2(va, np.where(turning, omr, 1.0))
     last = evaluate(phi0)
@@ -265,17 +286,17 @@ def solve_hover(r_m, chord_m, omega_rad_s, n_wings, r_root_m, r_tip_m,
             # With pitch held, a stall drop in Cl can give several roots: a stalled one at small
             # inflow and the attached-flow one at larger inflow. Take the attached branch: scan
             # g from phi0 towards +-pi/2 and bracket the sign change nearest to +-pi/2.
-            t = np.linspace(0.0, 1.0, _BRANCH_SCAN + 1)[1:-1]
-            xs = [phi0] + [phi0 + (b - phi0) * tk for tk in t]
-            gs = [g0] + [evaluate(x)[0] for x in xs[1:]]
-            same = np.array([np.sign(gk) == np.sign(g0) for gk in gs])   # (K, n)
+            t = np.linspace(0.0, 1.0, _BRANCH_SCAN + 1)[:-1]
+            X = phi0[None, :] + (b - phi0)[None, :] * t[:, None]          # (K, n), X[0] = phi0
+            G = scan(X)
+            G[0] = g0
+            same = np.sign(G) == np.sign(g0)[None, :]
             k_last = same.shape[0] - 1 - np.argmax(same[::-1], axis=0)    # last index still on g0's side
-            X = np.array(xs)
             cols = np.arange(n)
             a = np.where(done, a, X[k_last, cols])
             nxt = np.minimum(k_last + 1, X.shape[0] - 1)
             b = np.where(done | (k_last == X.shape[0] - 1), b, X[nxt, cols])
-            x_prev, g_prev = a, np.array(gs)[k_last, cols]
+            x_prev, g_prev = a, G[k_last, cols]
             x_cur = 0.5 * (a + b)
         x_cur = np.where(done, phi0, np.clip(x_cur, np.minimum(a, b) + 1e-9, np.maximum(a, b) - 1e-9))
         last = evaluate(x_cur)
