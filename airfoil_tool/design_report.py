@@ -129,13 +129,17 @@ def build_sections(res) -> list[Section]:
     tt = pf.totals
     out.append(Section("6. Wing planform", [
         f"omega = {p['omega_rad_s']:g} rad/s, {p['wings']} wings, r = {p['r_root_m']:g} to {p['r_tip_m']:g} m, "
-        f"{len(t)} stations (every {step}th shown; all in `wing.csv`). Foil and alpha* per station from the "
+        f"{len(t)} stations (one in {step} shown; all in `wing.csv`). Foil and alpha* per station from the "
         "J-score at the station's Re; pitch = alpha* + phi from the blade-element momentum balance with "
         "Prandtl tip and root loss.",
         f"Totals: BEM thrust {tt['thrust_N']:.3f} N for {p['wings']} wings "
         f"(paper's formula 0.5 rho V^2 c Cl without inflow: {tt['lift_paper_N']:.3f} N), drag torque "
         f"{tt['drag_torque_Nm']:.3f} N m, aerodynamic power {tt['power_W']:.2f} W, mean v_i "
-        f"{tt['mean_v_i_m_s']:.3f} m/s."],
+        f"{tt['mean_v_i_m_s']:.3f} m/s."
+        + (f" As built (pitch held; the {int(t['twist_limited'].sum())} twist-limited end stations fly below "
+           f"alpha*): thrust {tt['as_built']['thrust_N']:.3f} N, drag torque "
+           f"{tt['as_built']['drag_torque_Nm']:.3f} N m, power {tt['as_built']['power_W']:.2f} W."
+           if tt.get("as_built") and t["twist_limited"].any() else "")],
         [Table(cols, [[_f(getattr(r, c), 4) if c != "foil" else r.foil for c in cols]
                       for r in sel.itertuples(index=False)])],
         [(files["wing_png"], "Planform (mm) and pitch/alpha against r")]
