@@ -38,8 +38,10 @@ def results(tmp_path_factory):
     """Run every case once, four at a time (each is a separate process), keyed by name."""
     from concurrent.futures import ThreadPoolExecutor
 
+    dirs = {c["name"]: tmp_path_factory.mktemp("case") for c in CASES}  # mktemp is not thread-safe
+
     def one(case):
-        d = tmp_path_factory.mktemp("bad")
+        d = dirs[case["name"]]
         shutil.copy(BAD / "existing.txt", d / "existing.txt")
         r = run_cli(*[_expand(a) for a in case["args"]], cwd=d, timeout=180)
         return case["name"], (r, d)
