@@ -59,7 +59,7 @@ _GL_X = 0.5 * (_GL_X + 1.0)  # on [0, 1]
 _GL_W = 0.5 * _GL_W
 _SIN_MIN = 1e-12
 #: points of the branch scan of pitch-held solves (see solve_hover)
-_BRANCH_SCAN = 48
+_BRANCH_SCAN = 180
 _OMEGA_R_MIN = 1e-9  # m/s: below this the station is taken as not turning
 
 
