@@ -66,8 +66,8 @@ def to_markdown(title: str, sections: list[Section], base: Path) -> str:
                 out.append("| " + " | ".join(_cell(c).replace("|", "/") for c in r) + " |")
             out.append("")
         for path, cap in s.figures:
-            rel = Path(path).relative_to(base) if Path(path).is_absolute() and base in Path(path).parents \
-                else Path(path).name
+            p = Path(path).resolve()
+            rel = p.relative_to(base) if base in p.parents else Path(p.name)
             out += [f"![{cap}]({rel.as_posix()})", "", f"*{cap}*", ""]
     return "\n".join(out)
 

@@ -12,8 +12,10 @@ from conftest import run_cli
 
 @pytest.fixture(scope="module")
 def design(tmp_path_factory):
-    out = tmp_path_factory.mktemp("design") / "paper"
-    r = run_cli("design", "--out", out, "--json", timeout=600)
+    cwd = tmp_path_factory.mktemp("design")
+    out = cwd / "paper"
+    # a relative --out, as in the README's Quick start
+    r = run_cli("design", "--out", "paper", "--json", cwd=cwd, timeout=600)
     assert r.returncode == 0, r.stderr[-3000:]
     return out, json.loads(r.stdout)
 

@@ -48,3 +48,13 @@ def test_invariant_atomic_write_gives_usual_file_mode_and_refuses_overwrite(tmp_
         assert p.read_text() == "y" and len(list(tmp_path.iterdir())) == 1
     finally:
         os.umask(umask)
+
+
+def test_robust_relative_output_folder_links_figures_relative(tmp_path, monkeypatch):
+    # `airfoil design --out d` from another folder: figure paths are relative to the cwd
+    monkeypatch.chdir(tmp_path)
+    out = tmp_path / "d"
+    out.mkdir()
+    (out / "f.png").write_bytes(PNG)
+    md = to_markdown("T", [Section("S", figures=[(__import__("pathlib").Path("d/f.png"), "cap")])], out.resolve())
+    assert "](f.png)" in md

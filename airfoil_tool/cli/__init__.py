@@ -80,22 +80,27 @@ def main(argv: list[str] | None = None) -> None:
     except AirfoilError as e:
         print(f"airfoil: error: {e}", file=sys.stderr)
         sys.exit(2)
-    except click_exc.NoArgsIsHelpError as e:  # bare group: help was shown
+    except getattr(click_exc, "NoArgsIsHelpError", ()) as e:  # bare group: help was shown
         print(e.ctx.get_help() if e.ctx else "", file=sys.stdout)
         sys.exit(0)
     except click_exc.UsageError as e:
         cmd = e.ctx.command_path if e.ctx is not None else "airfoil"
         print(f"{cmd}: error: {e.format_message()} (see '{cmd} --help')", file=sys.stderr)
         sys.exit(2)
-    except click_exc.Exit as e:
+    except typer.Exit as e:
         sys.exit(e.exit_code)
-    except click_exc.Abort:
-        print("airfoil: aborted", file=sys.stderr)
-        sys.exit(130)
-    except KeyboardInterrupt:
+    except (typer.Abort, KeyboardInterrupt):
         print("airfoil: interrupted", file=sys.stderr)
         sys.exit(130)
     except BrokenPipeError:
         sys.exit(0)
+    except Exception as e:  # a bug, not bad input: one line, the traceback on request
+        import os
+
+        if os.environ.get("AIRFOIL_DEBUG"):
+            raise
+        print(f"airfoil: internal error: {type(e).__name__}: {e} (set AIRFOIL_DEBUG=1 for the "
+              "traceback, and please report it)", file=sys.stderr)
+        sys.exit(1)
     if isinstance(rv, int):
         sys.exit(rv)
