@@ -94,8 +94,7 @@ def _bundled_matches(fid: str, foil) -> bool:
     return ref.coords.shape == foil.coords.shape and bool(np.allclose(ref.coords, foil.coords, atol=2e-6))
 
 
-def _polar_set(cfg: DesignConfig, foils: dict, out_dir: Path, progress: Callable | None,
-               force: bool):
+def _polar_set(cfg: DesignConfig, foils: dict, out_dir: Path, progress: Callable | None):
     """Bundled (and configured) polars, plus computed ones for every missing (foil, Re)."""
     from airfoil_tool.paths import polars_dir
     from airfoil_tool.polars.formats import load_polars, write_xflr5, xflr5_filename
@@ -174,7 +173,6 @@ def run_design(cfg: DesignConfig, out_dir: str | Path, *, force: bool = False,
     ``progress(stage, done, total)`` reports long steps (polar generation, simulation);
     ``log(line)`` receives one line per finished stage.
     """
-    import pandas as pd
 
     from airfoil_tool import scoring
     from airfoil_tool.fileio import write_text
@@ -223,8 +221,7 @@ def run_design(cfg: DesignConfig, out_dir: str | Path, *, force: bool = False,
     say(f"blend: {', '.join(f'{n} ({100 * f.max_thickness[0]:.1f}% thick, {100 * f.max_camber[0]:.1f}% camber)' for n, f in blends.items())}")
 
     # 2. polars ------------------------------------------------------------------------------
-    ps, runs = _polar_set(cfg, foils, out, (lambda d, n: progress("polars", d, n)) if progress else None,
-                          force)
+    ps, runs = _polar_set(cfg, foils, out, (lambda d, n: progress("polars", d, n)) if progress else None)
     study = [ps.resolve(fid, option="[candidates] foils") for fid in foils]
     lap("polars")
     say(f"polars: {len(ps.polars)} polars for {len(study)} foils ({len(runs)} computed now)")
@@ -271,7 +268,17 @@ def run_design(cfg: DesignConfig, out_dir: str | Path, *, force: bool = False,
     from airfoil_tool.plots.planform import plot_planform
 
     files["wing_png"] = plot_planform(pf, out / "wing.png", force=True)
-    mesh = loft_table(pf.table, units=p["units"], winglet_m=p["winglet_height_m"] or None)
+    by_key = {foil_key(k): np.asarray(f.coords) for k, f in foils.items()}  # the design's own blends
+
+    def coords(fid: str):
+        hit = by_key.get(foil_key(fid))
+        if hit is not None:
+            return hit
+        from airfoil_tool.loft import default_foil_coords
+
+        return default_foil_coords(fid)
+
+    mesh = loft_table(pf.table, units=p["units"], winglet_m=p["winglet_height_m"] or None, foil_coords=coords)
     files["wing_stl"] = write_mesh(mesh, out / "wing.stl", force=True)
     try:
         from airfoil_tool.plots.planform import render_mesh

@@ -8,7 +8,6 @@ Numbers are taken from the result objects, so they are the same as the individua
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 from airfoil_tool.report import Section, Table
 

@@ -240,7 +240,7 @@ def loft_sections(r_m: Sequence[float], chord_m: Sequence[float], pitch_deg: Seq
         raise InputError("chord must be > 0 at every station")
     if winglet_m is not None and not (winglet_m > 0):
         raise InputError(f"winglet height {winglet_m} m must be > 0", option="--winglet")
-    get = foil_coords or _default_foil_coords
+    get = foil_coords or default_foil_coords
     m = int(points_per_side)
     if m < 8:
         raise InputError("points_per_side must be >= 8")
@@ -376,7 +376,7 @@ def loft_table(table, **kw) -> WingMesh:
 _COORD_CACHE: dict[str, np.ndarray] = {}
 
 
-def _default_foil_coords(foil_id: str) -> np.ndarray:
+def default_foil_coords(foil_id: str) -> np.ndarray:
     """Coordinates of a foil id: the bundled/file foil by the foil-id rule, else the first word
     of a display name (``'SD7037-092-88'`` -> ``sd7037``)."""
     import re

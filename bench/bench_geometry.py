@@ -63,7 +63,7 @@ def main() -> None:
             # fresh parents each time so cached splines are rebuilt (worst case)
             blend(read_airfoil(c / "s1223.dat"), read_airfoil(c / "sd7037.dat"), 0.26, method=method, points=pts)
         print(f"blend {method:16s} points={str(pts):4s} median {1000 * _median_call(run, 20):7.2f} ms")
-    f = blend(a, b, 0.26)
+    blend(a, b, 0.26)
     print(f"info figures of franky         median {1000 * _median_call(lambda: read_airfoil(c / 'franky.dat').summary(), 10):7.2f} ms")
 
 

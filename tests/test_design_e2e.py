@@ -66,3 +66,37 @@ def test_robust_design_refuses_to_overwrite_a_report(design):
     r = run_cli("design", "--out", out)
     assert r.returncode == 2 and "--force" in r.stderr and len(r.stderr.strip().splitlines()) == 1
     assert (out / "report.md").read_bytes() == before
+
+
+@pytest.mark.skipif(not __import__("conftest").xfoil_available(), reason="xfoil or Xvfb is not installed")
+def test_e2e_design_computes_only_the_missing_polars(tmp_path):
+    # a new blend has no bundled polars: the design computes them (and only them) with XFOIL
+    (tmp_path / "d.toml").write_text("""
+[blend]
+names = ["franky-40"]
+ratios = [0.40]
+[candidates]
+foils = ["sd7037", "franky", "franky-40"]
+[polars]
+re = [60000, 90000]
+alpha_deg = [0.0, 8.0, 2.0]
+[screen]
+keep = 3
+always_keep = ["franky-40"]
+[score]
+re_start = 60000
+re_stop = 90000
+re_step = 30000
+[planform]
+n_stations = 6
+[simulate]
+aero = ["paper"]
+duration_s = 1.0
+""")
+    r = run_cli("design", tmp_path / "d.toml", "--out", tmp_path / "out", "--json", timeout=600)
+    assert r.returncode in (0, 1), r.stderr[-3000:]
+    doc = json.loads(r.stdout)
+    made = sorted(p.name for p in (tmp_path / "out" / "polars").rglob("*.txt"))
+    assert made == ["franky-40_T1_Re0.060_M0.00_N9.0.txt", "franky-40_T1_Re0.090_M0.00_N9.0.txt"]
+    assert any("computing 2 missing polars" in w for w in doc["warnings"])
+    assert "franky-40" in doc["shortlist"]

@@ -99,8 +99,7 @@ def test_golden_foil_change_is_blended_not_jumped():
     tm = check_closed(mesh)
     assert mesh.info["sections"] == 6 + 2 * 8
     assert tm.volume == pytest.approx(expected_volume(R, C, foils) * 1e9, rel=0.02)
-    # intermediate sections really are in between: max z at r = 0.425 between those of the ends
-    zmax = {y: mesh.vertices[np.isclose(mesh.vertices[:, 1], y * 1000), 2].max() for y in (0.40, 0.45)}
+    # the foil change is bridged by intermediate sections strictly between the two stations
     ys = np.unique(np.round(mesh.vertices[:, 1], 6))
     assert np.sum((ys > 400) & (ys < 450)) == 8
 

@@ -38,7 +38,6 @@ def register(app: typer.Typer) -> None:
         from airfoil_tool.errors import collect_warnings
 
         cfg = load_design(design)
-        bars: dict[str, object] = {}
 
         def progress(stage: str, done: int, total: int) -> None:
             if not sys.stderr.isatty() or quiet:

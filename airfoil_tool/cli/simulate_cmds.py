@@ -66,7 +66,7 @@ def register(app: typer.Typer) -> None:
         import dataclasses
         import math
 
-        from airfoil_tool.cli.common import dumps_json, print_json, print_table, progress
+        from airfoil_tool.cli.common import print_json, print_table, progress
         from airfoil_tool.errors import collect_warnings
         from airfoil_tool.fileio import atomic_path, check_writable
 
