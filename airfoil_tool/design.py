@@ -261,7 +261,8 @@ def run_design(cfg: DesignConfig, out_dir: str | Path, *, force: bool = False,
     p = cfg["planform"]
     pf = design_planform(ps, p["omega_rad_s"], r_root_m=p["r_root_m"], r_tip_m=p["r_tip_m"],
                          n_stations=p["n_stations"], chord_law=list(zip(p["chord_r_m"], p["chord_m"])),
-                         foils=shortlist, n_wings=p["wings"], score_options=opts)
+                         foils=shortlist, n_wings=p["wings"], score_options=opts,
+                         twist_limit_F=p["twist_limit_F"] or None)
     files["wing_csv"] = write_wing_table(pf.table, out / "wing.csv", force=True)
     files["wing_json"] = write_text(out / "wing.json", dumps_json(pf.to_dict()) + "\n", force=True)
     from airfoil_tool.loft import loft_table, write_mesh

@@ -77,6 +77,7 @@ SCHEMA: dict[str, dict[str, tuple[Any, Any]]] = {
         "chord_m": (("list", _NUM), [0.10, 0.19, 0.285, 0.24]),
         "wings": (_INT, 4),
         "winglet_height_m": (_NUM, 0.0),
+        "twist_limit_F": (_NUM, 0.5),
         "units": (_STR, "mm"),
     },
     "simulate": {
@@ -185,6 +186,8 @@ def _semantic_checks(s: dict[str, dict[str, Any]], source: str) -> None:
         bad("[planform] chord_m values must be > 0")
     if p["n_stations"] < 2:
         bad("[planform] n_stations must be >= 2")
+    if not 0.0 <= p["twist_limit_F"] < 1.0:
+        bad("[planform] twist_limit_F must be in [0, 1) (0 = off)")
     if p["wings"] < 1:
         bad("[planform] wings must be >= 1")
     sc = s["score"]

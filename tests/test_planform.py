@@ -209,3 +209,15 @@ def test_invariant_twist_limit_holds_the_inflow_of_the_nearest_healthy_station(p
         j = ok[np.argmin(np.abs(ok - i))]
         assert twist[i] == pytest.approx(phi[j])
     np.testing.assert_allclose(twist[~bad], phi[~bad], atol=1e-12)
+
+
+def test_e2e_twist_limit_option_switches_the_limit():
+    import json
+
+    from conftest import run_cli
+
+    on = json.loads(run_cli("planform", "--omega", "9.27", "--json").stdout)["table"]
+    off = json.loads(run_cli("planform", "--omega", "9.27", "--json", "--twist-limit", "0").stdout)["table"]
+    assert any(r["twist_limited"] for r in on) and not any(r["twist_limited"] for r in off)
+    for r in off:  # no limit: pitch = alpha* + phi at every station
+        assert r["pitch_deg"] == pytest.approx(r["alpha_deg"] + r["phi_deg"], abs=1e-9)

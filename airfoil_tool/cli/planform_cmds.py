@@ -104,6 +104,9 @@ def register(app: typer.Typer) -> None:
                                             help="Alpha window [deg] for alpha*."),
         rho: str = typer.Option("1.225", "--rho", metavar="KG_M3", help="Air density [kg/m^3]."),
         mu: str = typer.Option("1.81e-5", "--mu", metavar="PA_S", help="Dynamic viscosity [Pa s]."),
+        twist_limit: str = typer.Option("0.5", "--twist-limit", metavar="F",
+                                        help="Hold the inflow angle of the nearest healthy station where "
+                                             "Prandtl's F < F x its span maximum (tip, root) [-]; 0 = off."),
         export: Optional[List[str]] = typer.Option(None, "--export", metavar="FMT",
                                                    help="Write PREFIX.FMT; FMT: " + ", ".join(EXPORTS)
                                                         + " (repeat or comma-separate)."),
@@ -150,6 +153,9 @@ def register(app: typer.Typer) -> None:
             raise InputError(f"{rho_v:g} must be > 0", option="--rho")
         if mu_v <= 0:
             raise InputError(f"{mu_v:g} must be > 0", option="--mu")
+        tl = parse_float(twist_limit, "--twist-limit")
+        if not 0.0 <= tl < 1.0:
+            raise InputError(f"{tl:g} must be in [0, 1)", option="--twist-limit")
         units_v = units.strip().lower()
         if units_v not in ("mm", "m"):
             raise InputError(f"'{units}' is not mm or m", option="--units")
@@ -180,7 +186,8 @@ def register(app: typer.Typer) -> None:
             ps = load_polar_set(polars)
             pf = design_planform(ps, om, r_root_m=r0, r_tip_m=r1, stations_m=st, n_stations=n_stations,
                                  chord_law=law, foils=foil_list, foil=foil, n_wings=wings,
-                                 score_options=opts, rho=rho_v, mu=mu_v)
+                                 score_options=opts, rho=rho_v, mu=mu_v,
+                                 twist_limit_F=tl or None)
             mesh = None
             if want_mesh:
                 from airfoil_tool.loft import loft_table
