@@ -55,6 +55,7 @@ class DesignResult:
     files: dict[str, Path] = field(default_factory=dict)
     warnings: list[str] = field(default_factory=list)
     timings_s: dict[str, float] = field(default_factory=dict)
+    spin_history: list = field(default_factory=list)   # (design omega, simulated omega) per match-spin pass
 
     @property
     def failed_checks(self) -> list[str]:
@@ -159,6 +160,35 @@ def _polar_set(cfg: DesignConfig, foils: dict, out_dir: Path, progress: Callable
     return PolarSet(polars), runs
 
 
+def _match_spin(build, pf, omega0, vehicle, ps, sim, say, relax=0.5, tol_rad_s=0.01, max_iter=8):
+    """Redesign the wing at the spin rate it reaches until the two agree.
+
+    The wing is designed at omega_k; the vehicle flies it (``bemt`` model: the built pitch) and
+    settles at the spin rate where motor yaw torque balances the wing drag torque, omega_sim. The
+    next design rate is omega_k + relax*(omega_sim - omega_k) (relaxed: the foil choice per
+    station changes in steps, which makes the plain iteration oscillate). Stops when
+    |omega_sim - omega_k| <= tol_rad_s or after ``max_iter`` passes (with a warning).
+    Returns the last planform and the (omega_k, omega_sim) history.
+    """
+    from airfoil_tool.sim.run import simulate
+
+    aero = "bemt" if "bemt" in sim["aero"] else sim["aero"][0]
+    om, hist = float(omega0), []
+    for _ in range(max_iter):
+        r = simulate(vehicle, wing=pf.table, polars=ps, aero=aero, duration_s=sim["duration_s"],
+                     dt_s=sim["dt_s"])
+        w = float(r.steady["yaw_rate_rad_s"])
+        hist.append((om, w))
+        say(f"match spin: designed at {om:.3f} rad/s, flies at {w:.3f} rad/s ({aero})")
+        if abs(w - om) <= tol_rad_s:
+            return pf, hist
+        om = om + relax * (w - om)
+        pf = build(om)
+    warn(f"match spin: design and flown spin rate still differ after {max_iter} passes "
+         f"({hist[-1][0]:.3f} vs {hist[-1][1]:.3f} rad/s)")
+    return pf, hist
+
+
 def _other_sense(opts):
     from dataclasses import replace
 
@@ -259,10 +289,17 @@ def run_design(cfg: DesignConfig, out_dir: str | Path, *, force: bool = False,
 
     # 5. planform and loft -----------------------------------------------------------------------
     p = cfg["planform"]
-    pf = design_planform(ps, p["omega_rad_s"], r_root_m=p["r_root_m"], r_tip_m=p["r_tip_m"],
-                         n_stations=p["n_stations"], chord_law=list(zip(p["chord_r_m"], p["chord_m"])),
-                         foils=shortlist, n_wings=p["wings"], score_options=opts,
-                         twist_limit_F=p["twist_limit_F"] or None)
+
+    def build(omega):
+        return design_planform(ps, omega, r_root_m=p["r_root_m"], r_tip_m=p["r_tip_m"],
+                               n_stations=p["n_stations"], chord_law=list(zip(p["chord_r_m"], p["chord_m"])),
+                               foils=shortlist, n_wings=p["wings"], score_options=opts,
+                               twist_limit_F=p["twist_limit_F"] or None)
+
+    pf = build(p["omega_rad_s"])
+    spin_history: list[tuple[float, float]] = []
+    if p["match_spin"]:
+        pf, spin_history = _match_spin(build, pf, p["omega_rad_s"], vehicle, ps, sim, say)
     files["wing_csv"] = write_wing_table(pf.table, out / "wing.csv", force=True)
     files["wing_json"] = write_text(out / "wing.json", dumps_json(pf.to_dict()) + "\n", force=True)
     from airfoil_tool.loft import loft_table, write_mesh
@@ -288,7 +325,7 @@ def run_design(cfg: DesignConfig, out_dir: str | Path, *, force: bool = False,
     except ImportError:  # pragma: no cover - renderer not available
         pass
     lap("planform")
-    say(f"planform: {pf.totals['thrust_N']:.2f} N from {p['wings']} wings at {p['omega_rad_s']:g} rad/s")
+    say(f"planform: {pf.totals['thrust_N']:.2f} N from {p['wings']} wings at {pf.totals['omega_rad_s']:.4g} rad/s")
 
     # 6. simulation --------------------------------------------------------------------------
     from airfoil_tool.plots.sim import write_figures
@@ -315,7 +352,7 @@ def run_design(cfg: DesignConfig, out_dir: str | Path, *, force: bool = False,
     lap("simulate")
 
     result = DesignResult(out, cfg, foils, ps, runs, scr, shortlist, scores, scores_other, pf, sims, files,
-                          timings_s=timings)
+                          timings_s=timings, spin_history=spin_history)
     from airfoil_tool.design_report import build_sections
 
     from airfoil_tool.report import write_report

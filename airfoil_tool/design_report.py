@@ -127,7 +127,7 @@ def build_sections(res) -> list[Section]:
         sel = pd.concat([sel, t.iloc[[-1]]])
     tt = pf.totals
     out.append(Section("6. Wing planform", [
-        f"omega = {p['omega_rad_s']:g} rad/s, {p['wings']} wings, r = {p['r_root_m']:g} to {p['r_tip_m']:g} m, "
+        f"omega = {tt['omega_rad_s']:.4g} rad/s, {p['wings']} wings, r = {p['r_root_m']:g} to {p['r_tip_m']:g} m, "
         f"{len(t)} stations (one in {step} shown; all in `wing.csv`). Foil and alpha* per station from the "
         "J-score at the station's Re; pitch = alpha* + phi from the blade-element momentum balance with "
         "Prandtl tip and root loss.",
@@ -138,7 +138,11 @@ def build_sections(res) -> list[Section]:
         + (f" As built (pitch held; the {int(t['twist_limited'].sum())} twist-limited end stations fly below "
            f"alpha*): thrust {tt['as_built']['thrust_N']:.3f} N, drag torque "
            f"{tt['as_built']['drag_torque_Nm']:.3f} N m, power {tt['as_built']['power_W']:.2f} W."
-           if tt.get("as_built") and t["twist_limited"].any() else "")],
+           if tt.get("as_built") and t["twist_limited"].any() else "")]
+        + ([f"Spin matched: the wing was redesigned at the spin rate the vehicle reaches with it "
+            f"({len(res.spin_history)} passes: "
+            + ", ".join(f"{a:.3f} -> {b:.3f}" for a, b in res.spin_history)
+            + f" rad/s); the table is the design at {tt['omega_rad_s']:.3f} rad/s."] if res.spin_history else []),
         [Table(cols, [[_f(getattr(r, c), 4) if c != "foil" else r.foil for c in cols]
                       for r in sel.itertuples(index=False)])],
         [(files["wing_png"], "Planform (mm) and pitch/alpha against r")]

@@ -78,6 +78,7 @@ SCHEMA: dict[str, dict[str, tuple[Any, Any]]] = {
         "wings": (_INT, 4),
         "winglet_height_m": (_NUM, 0.0),
         "twist_limit_F": (_NUM, 0.5),
+        "match_spin": (_BOOL, False),
         "units": (_STR, "mm"),
     },
     "simulate": {

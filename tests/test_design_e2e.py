@@ -100,3 +100,18 @@ duration_s = 1.0
     assert made == ["franky-40_T1_Re0.060_M0.00_N9.0.txt", "franky-40_T1_Re0.090_M0.00_N9.0.txt"]
     assert any("computing 2 missing polars" in w for w in doc["warnings"])
     assert "franky-40" in doc["shortlist"]
+
+
+def test_e2e_match_spin_designs_the_wing_at_the_spin_rate_it_flies(tmp_path):
+    (tmp_path / "d.toml").write_text('[planform]\nmatch_spin = true\n[simulate]\naero = ["bemt"]\nduration_s = 8.0\n')
+    r = run_cli("design", tmp_path / "d.toml", "--out", tmp_path / "out", "--json", timeout=600)
+    assert r.returncode in (0, 1), r.stderr[-3000:]
+    doc = json.loads(r.stdout)
+    hist = doc["spin_history"]
+    assert len(hist) >= 2 and hist[0]["design_omega_rad_s"] == pytest.approx(9.27)
+    last = hist[-1]
+    assert abs(last["flown_omega_rad_s"] - last["design_omega_rad_s"]) <= 0.01
+    # the wing written is the one designed at the matched rate, and it flies there
+    assert doc["planform"]["omega_rad_s"] == pytest.approx(last["design_omega_rad_s"])
+    flown = doc["simulations"]["design wing, bemt aero"]["steady"]["yaw_rate_rad_s"]
+    assert flown == pytest.approx(last["design_omega_rad_s"], abs=0.01)

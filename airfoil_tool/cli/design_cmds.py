@@ -29,6 +29,9 @@ def register(app: typer.Typer) -> None:
         force: bool = typer.Option(False, "--force", help="Overwrite a report already in DIR."),
         as_json: bool = typer.Option(False, "--json", help="Print a JSON summary instead of the text one."),
         quiet: bool = typer.Option(False, "--quiet", "-q", help="Print only the summary."),
+        match_spin: bool = typer.Option(False, "--match-spin",
+                                        help="Redesign the wing at the spin rate the vehicle reaches (bemt) "
+                                             "until both agree ([planform] match_spin)."),
     ) -> None:
         import sys
 
@@ -38,6 +41,8 @@ def register(app: typer.Typer) -> None:
         from airfoil_tool.errors import collect_warnings
 
         cfg = load_design(design)
+        if match_spin:
+            cfg.sections["planform"]["match_spin"] = True
 
         def progress(stage: str, done: int, total: int) -> None:
             if not sys.stderr.isatty() or quiet:
@@ -61,6 +66,7 @@ def register(app: typer.Typer) -> None:
                 "winners": [{"re": r.re, "foil": r.winner, "alpha_deg": float(r.best["alpha_deg"].iloc[0])}
                             for r in res.scores],
                 "planform": res.planform.totals,
+                "spin_history": [{"design_omega_rad_s": a, "flown_omega_rad_s": b} for a, b in res.spin_history],
                 "simulations": {k: {"steady": r.steady, "checks": r.checks} for k, r in res.sims.items()},
                 "failed_checks": failed, "files": {k: str(v) for k, v in res.files.items()},
                 "timings_s": res.timings_s, "warnings": list(warns),
