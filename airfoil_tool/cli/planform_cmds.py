@@ -121,7 +121,8 @@ def register(app: typer.Typer) -> None:
         as_json: bool = typer.Option(False, "--json", help="Print table, totals, inputs and warnings as JSON."),
     ) -> None:
         from airfoil_tool import scoring
-        from airfoil_tool.cli.score_cmds import _parse_weights, load_polar_set
+        from airfoil_tool.cli.score_cmds import _parse_weights
+        from airfoil_tool.polars.formats import load_polar_set
         from airfoil_tool.errors import collect_warnings
         from airfoil_tool.fileio import check_writable
         from airfoil_tool.planform import ChordLaw, design_planform

@@ -85,14 +85,6 @@ def _check_plot_path(plot: Optional[Path], force: bool) -> None:
     check_writable(plot, force)
 
 
-def load_polar_set(paths: Optional[List[Path]]):
-    """PolarSet from ``--polars`` paths (default: the bundled data/polars); see
-    :func:`airfoil_tool.polars.formats.load_polar_set`."""
-    from airfoil_tool.polars.formats import load_polar_set as _load
-
-    return _load(paths)
-
-
 def _rows(best):
     return [[r.foil, r.alpha_deg, r.cl, r.cd, r.cl_cd, r.cpmin, r.J, ",".join(r.flags) or "-"]
             for r in best.itertuples(index=False)]
@@ -186,6 +178,8 @@ def register(app: typer.Typer) -> None:
             check_writable(csv, force)
 
         with collect_warnings() as load_warnings:
+            from airfoil_tool.polars.formats import load_polar_set
+
             ps = load_polar_set(polars)
         for m in load_warnings:
             warn(m)
@@ -273,6 +267,8 @@ def register(app: typer.Typer) -> None:
             check_writable(csv, force)
         foil_ids = _foil_list(foils)
         with collect_warnings() as caught:
+            from airfoil_tool.polars.formats import load_polar_set
+
             ps = load_polar_set(polars)
             if foil_ids is not None:
                 foil_ids = [ps.resolve(f, option="--foils") for f in foil_ids]
