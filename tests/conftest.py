@@ -1,4 +1,13 @@
-"""Shared test fixtures.
+"""Shared test fixtures and the test tiers.
+
+Tiers: the default ``pytest -q`` runs the fast tier (unit, golden, invariant and in-process CLI
+tests); tests marked with a slower tier (:data:`SLOW_TIERS`: ``slow``, ``xfoil``, ...) are
+deselected unless ``--all`` is given (or ``AIRFOIL_TEST_ALL=1``). ``pytest -q --all`` runs every
+tier; it is the README's test command and what ``.ci/run`` runs.
+
+Isolation: the parse cache (``AIRFOIL_CACHE``) and the polar store (``AIRFOIL_POLAR_STORE``) point
+at a temporary folder of the test session, so no test reads or writes the user's folders; the
+variables are set in ``os.environ`` so that subprocess runs of the CLI inherit them.
 
 ``shared_dir`` is the workplace's ``../shared`` reference folder beside the repository;
 tests that need it skip cleanly when it is absent (a user's clone does not have it).
@@ -10,6 +19,7 @@ import os
 import shutil
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 import pytest
@@ -17,6 +27,33 @@ import pytest
 REPO = Path(__file__).resolve().parents[1]
 DATA = REPO / "data"
 SHARED = REPO.parent / "shared"
+
+#: markers of the tiers that the default run leaves out
+SLOW_TIERS = ("slow", "xfoil", "dask", "slicer", "browser")
+
+_SESSION_TMP = Path(tempfile.mkdtemp(prefix="airfoil-tests-"))
+os.environ["AIRFOIL_CACHE"] = str(_SESSION_TMP / "cache")
+os.environ["AIRFOIL_POLAR_STORE"] = str(_SESSION_TMP / "polar-store")
+
+
+def pytest_addoption(parser):
+    parser.addoption("--all", action="store_true", default=False,
+                     help="run every test tier (slow, xfoil, ...), not only the fast one")
+
+
+def pytest_collection_modifyitems(config, items):
+    if config.getoption("--all") or os.environ.get("AIRFOIL_TEST_ALL") == "1":
+        return
+    keep, drop = [], []
+    for item in items:
+        (drop if any(item.get_closest_marker(m) for m in SLOW_TIERS) else keep).append(item)
+    if drop:
+        config.hook.pytest_deselected(items=drop)
+        items[:] = keep
+
+
+def pytest_sessionfinish(session, exitstatus):
+    shutil.rmtree(_SESSION_TMP, ignore_errors=True)
 
 
 @pytest.fixture
@@ -31,7 +68,12 @@ def xfoil_available() -> bool:
     return shutil.which("xfoil") is not None and bool(shutil.which("Xvfb") or shutil.which("xvfb-run"))
 
 
-needs_xfoil = pytest.mark.skipif(not xfoil_available(), reason="xfoil or Xvfb is not installed")
+_skip_no_xfoil = pytest.mark.skipif(not xfoil_available(), reason="xfoil or Xvfb is not installed")
+
+
+def needs_xfoil(f):
+    """Mark a test as needing XFOIL: it joins the ``xfoil`` tier and skips when XFOIL is absent."""
+    return pytest.mark.xfoil(_skip_no_xfoil(f))
 
 
 def run_cli(*args: str, cwd: Path | None = None, timeout: float = 300, input: str | None = None):

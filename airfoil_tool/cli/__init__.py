@@ -15,7 +15,7 @@ import warnings
 
 import typer
 
-from airfoil_tool.errors import AirfoilError, AirfoilWarning
+from airfoil_tool.errors import EXIT_CODES, AirfoilError, AirfoilWarning
 
 app = typer.Typer(
     name="airfoil",
@@ -79,7 +79,7 @@ def main(argv: list[str] | None = None) -> None:
         rv = app(args=argv, standalone_mode=False, prog_name="airfoil")
     except AirfoilError as e:
         print(f"airfoil: error: {e}", file=sys.stderr)
-        sys.exit(2)
+        sys.exit(e.exit_code)
     except getattr(click_exc, "NoArgsIsHelpError", ()) as e:  # bare group: help was shown
         print(e.ctx.get_help() if e.ctx else "", file=sys.stdout)
         sys.exit(0)
@@ -101,6 +101,6 @@ def main(argv: list[str] | None = None) -> None:
             raise
         print(f"airfoil: internal error: {type(e).__name__}: {e} (set AIRFOIL_DEBUG=1 for the "
               "traceback, and please report it)", file=sys.stderr)
-        sys.exit(1)
+        sys.exit(EXIT_CODES["bug"])
     if isinstance(rv, int):
         sys.exit(rv)
