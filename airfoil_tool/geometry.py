@@ -40,6 +40,8 @@ __all__ = [
     "write_selig",
     "selig_text",
     "blend",
+    "blend_file",
+    "check_blend_args",
     "load_foil",
     "bundled_foils",
     "naca4",
@@ -100,11 +102,12 @@ class Airfoil:
     def __post_init__(self) -> None:
         xy = np.array(self.coords, dtype=float, copy=True)
         if xy.ndim != 2 or xy.shape[1] != 2:
-            raise InputError(f"airfoil '{self.name}': coordinates must be an (N, 2) array, got shape {xy.shape}")
+            raise InputError(f"airfoil '{self.name}': coordinates must be an (N, 2) array, got shape {xy.shape}",
+                             field="coords")
         if len(xy) < 3:
-            raise InputError(f"airfoil '{self.name}': needs at least 3 points, got {len(xy)}")
+            raise InputError(f"airfoil '{self.name}': needs at least 3 points, got {len(xy)}", field="coords")
         if not np.all(np.isfinite(xy)):
-            raise InputError(f"airfoil '{self.name}': coordinates contain NaN or inf")
+            raise InputError(f"airfoil '{self.name}': coordinates contain NaN or inf", field="coords")
         xy.setflags(write=False)
         object.__setattr__(self, "coords", xy)
         object.__setattr__(self, "name", " ".join(str(self.name).split()))
@@ -201,7 +204,7 @@ class Airfoil:
         """
         n = int(n)
         if n < MIN_POINTS:
-            raise InputError(f"repanel needs at least {MIN_POINTS} points, got {n}")
+            raise InputError(f"repanel needs at least {MIN_POINTS} points, got {n}", field="n")
         sp = self._spline
         s0, s1, sle = sp.s[0], sp.s[-1], sp.s_le
         frac_up = (sle - s0) / (s1 - s0)
@@ -757,12 +760,12 @@ def naca4(code: str, n: int = 161, closed_te: bool = False) -> Airfoil:
     """
     code = str(code).strip().upper().replace("NACA", "").strip()
     if not re.fullmatch(r"\d{4}", code):
-        raise InputError(f"'{code}' is not a NACA 4-digit code (MPTT)")
+        raise InputError(f"'{code}' is not a NACA 4-digit code (MPTT)", field="code")
     m, p, t = int(code[0]) / 100.0, int(code[1]) / 10.0, int(code[2:]) / 100.0
     if t <= 0:
-        raise InputError(f"NACA {code}: zero thickness")
+        raise InputError(f"NACA {code}: zero thickness", field="code")
     if m > 0 and p <= 0:
-        raise InputError(f"NACA {code}: camber without a camber position")
+        raise InputError(f"NACA {code}: camber without a camber position", field="code")
     nh = (int(n) + 1) // 2
     x = 0.5 * (1.0 - np.cos(np.linspace(0.0, np.pi, nh)))
     yt, yc, dyc = naca4_distributions(code, x, closed_te=closed_te)
@@ -814,15 +817,7 @@ def blend(a: Airfoil, b: Airfoil, ratio: float, method: str = "arc", points: int
     is ``"<name>: 26% S1223 + 74% SD7037 (arc)"`` (without ``"<name>: "`` when ``name`` is None);
     the foil tokens come from :func:`foil_token`.
     """
-    try:
-        F = float(ratio)
-    except (TypeError, ValueError):
-        raise InputError(f"blend ratio '{ratio}' is not a number", option="--ratio") from None
-    if not (0.0 <= F <= 1.0) or not math.isfinite(F):
-        raise InputError(f"blend ratio {ratio} is outside [0, 1] (weight of the first foil)",
-                         option="--ratio")
-    if points is not None and int(points) < MIN_POINTS:
-        raise InputError(f"{points} points is too few; need at least {MIN_POINTS}", option="--points")
+    F, method = check_blend_args(ratio, method, points)
     ca, cb = a.chord, b.chord
     if abs(ca - cb) > 1e-2 * max(ca, cb) or np.hypot(*(a.leading_edge - b.leading_edge)) > 1e-2 * max(ca, cb):
         from airfoil_tool.errors import warn
@@ -831,18 +826,62 @@ def blend(a: Airfoil, b: Airfoil, ratio: float, method: str = "arc", points: int
              f"leading edges differ; normalize() them first for a chord-wise blend")
     if method == "arc":
         xy = _blend_arc(a, b, F)
-    elif method in ("camber-thickness", "camber_thickness", "ct"):
-        method = "camber-thickness"
+    else:
         nx = (int(points) + 1) // 2 if points is not None else (len(a) + 1) // 2
         xy = _blend_camber_thickness(a, b, F, max(nx, 6))
-    else:
-        raise InputError(f"unknown blend method '{method}'; use one of: {', '.join(BLEND_METHODS)}",
-                         option="--method")
     label = f"{_pct(F)} {foil_token(a)} + {_pct(1.0 - F)} {foil_token(b)} ({method})"
     full = f"{name}: {label}" if name else label
     out = Airfoil(full, xy)
     if points is not None and not (method == "camber-thickness" and len(out) == int(points)):
         out = out.repanel(int(points))
+    return out
+
+
+def check_blend_args(ratio, method: str = "arc", points: int | None = None) -> tuple[float, str]:
+    """Check the arguments of :func:`blend`; return the ratio as a float and the method's name.
+
+    Raises :class:`InputError` naming the field ``ratio`` (not a number, or outside [0, 1]),
+    ``method`` (not one of :data:`BLEND_METHODS`; ``camber_thickness`` and ``ct`` are accepted
+    spellings of ``camber-thickness``) or ``points`` (fewer than :data:`MIN_POINTS`).
+    """
+    try:
+        F = float(ratio)
+    except (TypeError, ValueError):
+        raise InputError(f"blend ratio '{ratio}' is not a number", field="ratio") from None
+    if not (0.0 <= F <= 1.0) or not math.isfinite(F):
+        raise InputError(f"blend ratio {ratio} is outside [0, 1] (weight of the first foil)",
+                         field="ratio")
+    m = str(method).strip().lower()
+    m = "camber-thickness" if m in ("camber_thickness", "ct") else m
+    if m not in BLEND_METHODS:
+        raise InputError(f"unknown blend method '{method}'; use one of: {', '.join(BLEND_METHODS)}",
+                         field="method")
+    if points is not None:
+        try:
+            n = int(points)
+        except (TypeError, ValueError):
+            raise InputError(f"'{points}' is not a whole number of points", field="points") from None
+        if n < MIN_POINTS:
+            raise InputError(f"{points} points is too few; need at least {MIN_POINTS}", field="points")
+    return F, m
+
+
+def blend_file(foil_a: str | Path, foil_b: str | Path, ratio: float, path: str | Path, *,
+               method: str = "arc", points: int | None = None, name: str | None = None,
+               force: bool = False) -> Airfoil:
+    """Blend two foils given by id or file (:func:`load_foil`) and write the result to ``path``.
+
+    Checks the blend arguments (:func:`check_blend_args`) and that ``path`` may be written
+    (an existing file needs ``force``) before anything is read or computed; then
+    :func:`blend` ``(load_foil(foil_a), load_foil(foil_b), ratio, ...)`` and
+    :func:`write_selig`. Returns the blended foil.
+    """
+    from airfoil_tool.fileio import check_writable
+
+    check_blend_args(ratio, method, points)
+    check_writable(path, force)
+    out = blend(load_foil(foil_a), load_foil(foil_b), ratio, method=method, points=points, name=name)
+    write_selig(out, path, force=force)
     return out
 
 

@@ -2,7 +2,8 @@
 
 A foil id is matched case-insensitively, ignoring spaces, hyphens and underscores:
 ``"franky 2"``, ``"Franky-2"`` and ``"franky_2"`` are one foil, and ``"franky"`` never
-matches it (exact match on the normalized key, never a prefix match).
+matches it (exact match on the normalized key, never a prefix match, never a partial name:
+``"naca4412-modified"`` is not ``naca4412``).
 """
 
 from __future__ import annotations
@@ -20,10 +21,13 @@ def foil_key(name: str) -> str:
     return _DROP.sub("", str(name)).lower()
 
 
-def resolve_foil(name: str, known: Iterable[str], *, option: str | None = None) -> str:
-    """Return the entry of ``known`` that is the same foil as ``name``.
+def resolve_foil(name: str, known: Iterable[str], *, field: str | None = None,
+                 option: str | None = None) -> str:
+    """Return the entry of ``known`` that is the same foil as ``name`` (equal :func:`foil_key`).
 
-    Raises :class:`InputError` listing the known ids when there is no exact match.
+    Raises :class:`InputError` listing the known ids when there is no exact match; the error
+    names ``field`` (the caller's parameter that held ``name``). ``option`` is accepted for
+    callers that still locate the error at a command-line option themselves.
     """
     known = list(known)
     key = foil_key(name)
@@ -31,4 +35,4 @@ def resolve_foil(name: str, known: Iterable[str], *, option: str | None = None) 
         if foil_key(k) == key:
             return k
     listing = ", ".join(sorted(known)) if known else "none"
-    raise InputError(f"unknown foil '{name}'; known foils: {listing}", option=option)
+    raise InputError(f"unknown foil '{name}'; known foils: {listing}", field=field, option=option)

@@ -54,7 +54,7 @@ def section_outline(coords: np.ndarray, m: int = 61) -> np.ndarray:
     """
     xy = np.asarray(coords, dtype=float)
     if xy.ndim != 2 or xy.shape[1] != 2 or len(xy) < 5:
-        raise InputError("a foil outline needs at least 5 (x, y) points")
+        raise InputError("a foil outline needs at least 5 (x, y) points", field="coords")
     te = 0.5 * (xy[0] + xy[-1])
     d = np.hypot(*(xy - te).T)
     ile = int(np.argmax(d))
@@ -62,7 +62,7 @@ def section_outline(coords: np.ndarray, m: int = 61) -> np.ndarray:
     v = te - le
     chord = float(np.hypot(*v))
     if chord <= 0:
-        raise InputError("degenerate foil outline (zero chord)")
+        raise InputError("degenerate foil outline (zero chord)", field="coords")
     ang = math.atan2(v[1], v[0])
     ca, sa = math.cos(-ang), math.sin(-ang)
     p = (xy - le) / chord
@@ -82,7 +82,7 @@ def _resample(curve: np.ndarray, u: np.ndarray) -> np.ndarray:
     keep = np.concatenate([[True], seg > 0])
     s, c = s[keep], curve[keep]
     if s[-1] <= 0:
-        raise InputError("degenerate foil surface")
+        raise InputError("degenerate foil surface", field="coords")
     t = u * s[-1]
     return np.column_stack([np.interp(t, s, c[:, 0]), np.interp(t, s, c[:, 1])])
 
@@ -103,7 +103,7 @@ def triangulate_polygon(xy: np.ndarray) -> np.ndarray:
     pts = np.asarray(xy, dtype=float)
     n = len(pts)
     if n < 3:
-        raise InputError("a polygon needs at least 3 points")
+        raise InputError("a polygon needs at least 3 points", field="xy")
     ccw = polygon_area(pts) > 0
     idx = list(range(n)) if ccw else list(range(n - 1, -1, -1))
     scale = float(np.ptp(pts, axis=0).max()) or 1.0
@@ -218,32 +218,37 @@ def loft_sections(r_m: Sequence[float], chord_m: Sequence[float], pitch_deg: Seq
     """Loft the stations into a closed mesh (see the module docstring).
 
     r_m, chord_m, pitch_deg, foils: per station (sorted by r, at least 2 stations).
-    foil_coords: ``id -> (N, 2) coords`` (default: :func:`airfoil_tool.geometry.load_foil`
-        with a fallback to the first word of the id). points_per_side: outline points per
-        surface (the ring has ``2m - 1`` points, ``2m - 2`` for a sharp TE). blend_sections:
-        intermediate sections across a foil change. winglet_m: winglet height above the chord
-        plane (m). units: "mm" or "m". rotor: ``n_wings`` copies around +Z.
+    foil_coords: ``id -> (N, 2) coords`` (default: :func:`default_foil_coords`, the foil-id
+        rule). points_per_side: outline points per surface (the ring has ``2m - 1`` points,
+        ``2m - 2`` for a sharp TE). blend_sections: intermediate sections across a foil change.
+        winglet_m: winglet height above the chord plane (m). units: "mm" or "m" (any case).
+        rotor: ``n_wings`` copies around +Z.
+
+    Every argument is checked before any foil is read; errors name the parameter (``field``).
     """
+    units = str(units).strip().lower()
     if units not in UNITS:
-        raise InputError(f"units must be mm or m, not '{units}'", option="--units")
+        raise InputError(f"units must be mm or m, not '{units}'", field="units")
     r = np.asarray(r_m, dtype=float)
     c = np.asarray(chord_m, dtype=float)
     th = np.radians(np.asarray(pitch_deg, dtype=float))
     foils = [str(f) for f in foils]
     if r.size < 2:
-        raise InputError("a loft needs at least 2 stations")
+        raise InputError("a loft needs at least 2 stations", field="r_m")
     if not (len(c) == len(th) == len(foils) == r.size):
-        raise InputError("stations, chords, pitches and foils differ in length")
+        raise InputError("stations, chords, pitches and foils differ in length", field="r_m")
     if np.any(np.diff(r) <= 0):
-        raise InputError("station radii must be strictly increasing")
+        raise InputError("station radii must be strictly increasing", field="r_m")
     if np.any(~(c > 0)):
-        raise InputError("chord must be > 0 at every station")
+        raise InputError("chord must be > 0 at every station", field="chord_m")
     if winglet_m is not None and not (winglet_m > 0):
-        raise InputError(f"winglet height {winglet_m} m must be > 0", option="--winglet")
-    get = foil_coords or default_foil_coords
+        raise InputError(f"winglet height {winglet_m} m must be > 0", field="winglet_m")
     m = int(points_per_side)
     if m < 8:
-        raise InputError("points_per_side must be >= 8")
+        raise InputError("points_per_side must be >= 8", field="points_per_side")
+    if rotor and int(n_wings) < 1:
+        raise InputError(f"need at least 1 wing, got {n_wings}", field="n_wings")
+    get = foil_coords or default_foil_coords
     shapes: dict[str, np.ndarray] = {}
     for f in dict.fromkeys(foils):
         shapes[f] = section_outline(get(f), m)
@@ -349,8 +354,6 @@ def loft_sections(r_m: Sequence[float], chord_m: Sequence[float], pitch_deg: Seq
         mesh.faces = mesh.faces[:, ::-1].copy()
     if rotor:
         B = int(n_wings)
-        if B < 1:
-            raise InputError("need at least 1 wing", option="--wings")
         vs, fs, cp = [], [], []
         for q in range(B):
             psi = 2 * math.pi * q / B
@@ -373,34 +376,20 @@ def loft_table(table, **kw) -> WingMesh:
                          list(t["foil"]), **kw)
 
 
-_COORD_CACHE: dict[str, np.ndarray] = {}
-
-
 def default_foil_coords(foil_id: str) -> np.ndarray:
-    """Coordinates of a foil id: the bundled/file foil by the foil-id rule, else the first word
-    of a display name (``'SD7037-092-88'`` -> ``sd7037``)."""
-    import re
+    """Coordinates of a foil: a coordinate file, or a bundled foil by the one foil-id rule of
+    :mod:`airfoil_tool.ids` (exact normalized key: ``'naca4412-modified'`` is not ``naca4412``).
 
+    Raises :class:`InputError` naming the field ``foils`` when neither matches.
+    """
     from airfoil_tool.geometry import load_foil
 
-    if foil_id in _COORD_CACHE:
-        return _COORD_CACHE[foil_id]
-    tries = [foil_id]
-    head = re.split(r"[\s(]", foil_id.strip())[0]
-    if head and head != foil_id:
-        tries.append(head)
-    m = re.match(r"([A-Za-z]+[\s_-]?\d+)", foil_id.strip())
-    if m and m.group(1) not in tries:
-        tries.append(m.group(1))
-    last = None
-    for t in tries:
-        try:
-            xy = np.asarray(load_foil(t).coords, dtype=float)
-            _COORD_CACHE[foil_id] = xy
-            return xy
-        except InputError as e:
-            last = e
-    raise InputError(f"no coordinates for foil '{foil_id}' ({last})")
+    try:
+        return np.asarray(load_foil(foil_id).coords, dtype=float)
+    except InputError as e:
+        if e.path is not None:   # a coordinate file that is missing or bad: its own message
+            raise
+        raise InputError(f"no coordinates for foil '{foil_id}': {e.message}", field="foils") from None
 
 
 # ---------------------------------------------------------------------------------------------
@@ -426,7 +415,7 @@ def write_mesh(mesh: WingMesh, path, force: bool = False) -> Path:
     p = Path(path)
     suf = p.suffix.lower()
     if suf not in MESH_SUFFIXES:
-        raise InputError(f"'{p}' must end in {', '.join(MESH_SUFFIXES)}", option="--export")
+        raise InputError(f"'{p}' must end in {', '.join(MESH_SUFFIXES)}", field="path")
     with atomic_path(p, force) as tmp:
         if suf == ".stl":
             tmp.write_bytes(stl_bytes(mesh))

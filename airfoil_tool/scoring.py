@@ -62,6 +62,7 @@ import numpy as np
 import pandas as pd
 
 from airfoil_tool.errors import InputError, collect_warnings, warn
+from airfoil_tool.ids import resolve_foil
 
 POINT_COLUMNS = ["foil", "alpha_deg", "cl", "cd", "cl_cd", "cpmin", "n_cl_cd", "n_cl", "n_cpmin", "J"]
 BEST_COLUMNS = ["foil", "alpha_deg", "cl", "cd", "cl_cd", "cpmin", "J", "flags"]
@@ -89,27 +90,32 @@ class ScoreOptions:
     alpha_range_deg: tuple[float, float] | None = None
 
     def validate(self) -> "ScoreOptions":
-        """Return self, or raise InputError naming the offending option."""
+        """Return self, or raise InputError naming the offending field (``weights``, ``norm``,
+        ``cpmin``, ``alpha_range_deg``)."""
         w = tuple(self.weights)
         if len(w) != 3:
-            raise InputError(f"needs 3 weights (Cl/Cd, Cl, Cpmin), got {len(w)}", option="--weights")
+            raise InputError(f"needs 3 weights (Cl/Cd, Cl, Cpmin), got {len(w)}", field="weights")
         try:
             wf = [float(x) for x in w]
         except (TypeError, ValueError):
-            raise InputError(f"weights {w} are not numbers", option="--weights") from None
+            raise InputError(f"weights {w} are not numbers", field="weights") from None
         if not all(np.isfinite(wf)):
-            raise InputError(f"weights {w} are not all finite", option="--weights")
+            raise InputError(f"weights {w} are not all finite", field="weights")
         if sum(wf) <= 0:
             raise InputError(f"weights {','.join(f'{x:g}' for x in wf)} sum to {sum(wf):g}; "
-                             "the sum must be positive", option="--weights")
+                             "the sum must be positive", field="weights")
         if self.norm not in NORMS:
-            raise InputError(f"'{self.norm}' is not one of {', '.join(NORMS)}", option="--norm")
+            raise InputError(f"'{self.norm}' is not one of {', '.join(NORMS)}", field="norm")
         if self.cpmin not in SENSES:
-            raise InputError(f"'{self.cpmin}' is not one of {', '.join(SENSES)}", option="--cpmin")
+            raise InputError(f"'{self.cpmin}' is not one of {', '.join(SENSES)}", field="cpmin")
         if self.alpha_range_deg is not None:
-            lo, hi = self.alpha_range_deg
+            try:
+                lo, hi = (float(x) for x in self.alpha_range_deg)
+            except (TypeError, ValueError):
+                raise InputError(f"alpha window {self.alpha_range_deg} is not two numbers MIN, MAX",
+                                 field="alpha_range_deg") from None
             if not (np.isfinite(lo) and np.isfinite(hi)) or hi < lo:
-                raise InputError(f"bad alpha window {self.alpha_range_deg}", option="--alpha")
+                raise InputError(f"bad alpha window {self.alpha_range_deg}", field="alpha_range_deg")
         return self
 
     def header(self) -> str:
@@ -141,7 +147,8 @@ class ScoreResult:
     warnings: list[str] = field(default_factory=list)
 
     def to_dict(self) -> dict:
-        """The ``--json`` object of this group (issue 4 item 5 layout)."""
+        """This group as a JSON-ready dict: re, weights, norm, cpmin, results (one per foil at
+        alpha*, best first) and warnings."""
         rows = []
         for r in self.best.itertuples(index=False):
             rows.append({"foil": r.foil, "alpha_deg": float(r.alpha_deg), "cl": float(r.cl),
@@ -216,14 +223,14 @@ def _select_foils(ps, foils: Sequence[str] | None) -> list[str]:
     else:
         names = []
         for f in foils:
-            name = ps.resolve(f, option="--foils")
+            name = resolve_foil(f, ps.foils, field="foils")
             if not ps.polars_for(name):
                 raise InputError(f"foil '{name}' has no fixed-Re (type 1/2) polar with data",
-                                 option="--foils")
+                                 field="foils")
             if name not in names:
                 names.append(name)
     if not names:
-        raise InputError("no foil with a fixed-Re polar to score", option="--polars")
+        raise InputError("no foil with a fixed-Re polar to score", field="ps")
     return names
 
 
@@ -331,7 +338,7 @@ def score_at_re(ps, re: float, foils: list[str] | None = None,
     options = options.validate()
     re = float(re)
     if not (np.isfinite(re) and re > 0):
-        raise InputError(f"Reynolds number {re:g} must be positive", option="--re")
+        raise InputError(f"Reynolds number {re:g} must be positive", field="re")
     names = _select_foils(ps, foils)
     w = np.asarray(options.weights, dtype=float)
     with collect_warnings() as caught:
@@ -345,7 +352,7 @@ def score_at_re(ps, re: float, foils: list[str] | None = None,
             if not has_cp:
                 if w[0] + w[1] <= 0:
                     raise InputError(f"{name} has no Cp,min and weights Cl/Cd + Cl = {w[0] + w[1]:g} "
-                                     "cannot be renormalized", option="--weights")
+                                     "cannot be renormalized", field="weights")
                 warn(f"{name}: polar has no Cp,min; term dropped, weights renormalized to "
                      + ",".join(f"{x:.4g}" for x in _renorm(w)))
             parts.append(d)
@@ -354,7 +361,7 @@ def score_at_re(ps, re: float, foils: list[str] | None = None,
             win = options.alpha_range_deg
             raise InputError(f"no converged polar point at Re {re:g}"
                              + (f" for alpha {win[0]:g}..{win[1]:g} deg" if win else ""),
-                             option="--alpha" if win else "--re")
+                             field="alpha_range_deg" if win else "re")
         col = {c: np.concatenate([d[c] for d in parts]) for c in ("alpha_deg", "cl", "cd", "cl_cd", "cpmin")}
         sizes = [d["alpha_deg"].size for d in parts]
         bounds = np.concatenate([[0], np.cumsum(sizes)])
@@ -394,22 +401,92 @@ def _renorm(w: np.ndarray) -> np.ndarray:
     return np.array([w[0], w[1], 0.0]) * (w.sum() / s)
 
 
+def check_res(res: Iterable[float]) -> list[float]:
+    """The Reynolds numbers of ``res`` as floats; InputError (field ``res``) when there is none
+    or one is not a finite positive number."""
+    try:
+        out = [float(r) for r in res]
+    except (TypeError, ValueError):
+        raise InputError(f"Reynolds numbers {res!r} are not numbers", field="res") from None
+    if not out:
+        raise InputError("no Reynolds number given", field="res")
+    for r in out:
+        if not (np.isfinite(r) and r > 0):
+            raise InputError(f"Reynolds number {r:g} must be positive", field="res")
+    return out
+
+
 def score(ps, res: Iterable[float], foils: list[str] | None = None,
           options: ScoreOptions = ScoreOptions()) -> list[ScoreResult]:
-    """:func:`score_at_re` at each Reynolds number of ``res`` (in the given order)."""
-    res = list(res)
-    if not res:
-        raise InputError("no Reynolds number given", option="--re")
+    """:func:`score_at_re` at each Reynolds number of ``res`` (in the given order).
+
+    Every argument is checked before the first group is scored (:func:`check_res`,
+    :meth:`ScoreOptions.validate`).
+    """
+    res = check_res(res)
+    options = options.validate()
     return [score_at_re(ps, r, foils, options) for r in res]
+
+
+@dataclass(frozen=True)
+class ScoreStudy:
+    """A scoring run: the optional screening table, then one :class:`ScoreResult` per Re.
+
+    screening: the :func:`screen` table (``None`` when the run did not screen).
+    results: the scored groups in the order of the Reynolds numbers asked for.
+    foils: the foils that were scored (the screened ones; ``None`` = every foil of the set).
+    """
+
+    screening: pd.DataFrame | None
+    results: tuple[ScoreResult, ...]
+    foils: tuple[str, ...] | None = None
+
+
+def score_study(ps, res: Iterable[float], foils: list[str] | None = None,
+                options: ScoreOptions = ScoreOptions(), *, screen_k: int | None = None,
+                min_cl: float | None = None) -> ScoreStudy:
+    """Score ``foils`` of ``ps`` at every Re of ``res``, after an optional screening step.
+
+    With ``screen_k`` the candidates are first screened (:func:`screen`) by max Cl/Cd over the
+    span min(res)..max(res), inside ``options.alpha_range_deg`` and with Cl >= ``min_cl``; only
+    the best ``screen_k`` are scored (paper: screening, then the J-score per Re). Arguments are
+    checked before anything is computed.
+    """
+    res = check_res(res)
+    options = options.validate()
+    table = None
+    if screen_k is not None:
+        table = screen(ps, (min(res), max(res)), options.alpha_range_deg, min_cl=min_cl, k=screen_k,
+                       foils=foils)
+        foils = [str(f) for f in table.loc[table["kept"], "foil"]]
+    results = tuple(score(ps, res, foils, options))
+    return ScoreStudy(table, results, None if foils is None else tuple(foils))
+
+
+RESULT_COLUMNS = ["re", "rank", *BEST_COLUMNS, "weights", "norm", "cpmin_sense"]
+
+
+def results_table(results: Sequence[ScoreResult]) -> pd.DataFrame:
+    """One row per (Re, foil) at alpha* over several results: columns :data:`RESULT_COLUMNS`
+    (``rank`` 1 = best J* at that Re, ``flags`` and ``weights`` joined with ``;``)."""
+    frames = []
+    for res in results:
+        b = res.best.copy()
+        b.insert(0, "rank", range(1, len(b) + 1))
+        b.insert(0, "re", res.re)
+        b["flags"] = [";".join(f) for f in b["flags"]]
+        b["weights"] = ";".join(f"{w:g}" for w in res.options.weights)
+        b["norm"] = res.options.norm
+        b["cpmin_sense"] = res.options.cpmin
+        frames.append(b)
+    if not frames:
+        return pd.DataFrame(columns=RESULT_COLUMNS)
+    return pd.concat(frames, ignore_index=True)[RESULT_COLUMNS]
 
 
 def sweep_table(results: Sequence[ScoreResult]) -> pd.DataFrame:
     """Long table of J* and alpha* per (re, foil) over several results: re, foil, alpha_deg, J, rank."""
-    rows = []
-    for res in results:
-        for i, r in enumerate(res.best.itertuples(index=False), start=1):
-            rows.append({"re": res.re, "foil": r.foil, "alpha_deg": r.alpha_deg, "J": r.J, "rank": i})
-    return pd.DataFrame(rows, columns=["re", "foil", "alpha_deg", "J", "rank"])
+    return results_table(results)[["re", "foil", "alpha_deg", "J", "rank"]]
 
 
 # ----------------------------------------------------------------------------------------------
@@ -431,10 +508,19 @@ def screen(ps, re_range: tuple[float, float], alpha_range_deg: tuple[float, floa
     by ``cl_cd_mean`` descending.
     """
     lo, hi = (float(re_range[0]), float(re_range[1]))
-    if not (lo > 0 and hi >= lo):
-        raise InputError(f"bad Reynolds range {lo:g}..{hi:g}", option="--re")
+    if not (np.isfinite(hi) and lo > 0 and hi >= lo):
+        raise InputError(f"bad Reynolds range {lo:g}..{hi:g} (need 0 < LO <= HI)", field="re_range")
+    if alpha_range_deg is not None:
+        a0, a1 = (float(x) for x in alpha_range_deg)
+        if not (np.isfinite(a0) and np.isfinite(a1) and a1 >= a0):
+            raise InputError(f"bad alpha window {a0:g}..{a1:g} deg (need MIN <= MAX)",
+                             field="alpha_range_deg")
+    if min_cl is not None and not np.isfinite(min_cl):
+        raise InputError(f"minimum Cl {min_cl} is not a finite number", field="min_cl")
     if k is not None and k < 1:
-        raise InputError(f"must keep at least 1 foil, got {k}", option="--screen")
+        raise InputError(f"must keep at least 1 foil, got {k}", field="k")
+    if int(n_re) < 1:
+        raise InputError(f"needs at least 1 Reynolds number sample, got {n_re}", field="n_re")
     grid = np.array([lo]) if hi == lo else np.linspace(lo, hi, max(2, int(n_re)))
     names = _select_foils(ps, foils)
     rows = []

@@ -173,11 +173,21 @@ def test_golden_blend_name_line_and_points_option():
     assert blend(a, b, 0.5, method="camber-thickness").name.endswith("(camber-thickness)")
 
 
-@pytest.mark.parametrize("ratio", [-0.1, 1.5, float("nan")])
-def test_robust_blend_ratio_outside_0_1(ratio):
+@pytest.mark.parametrize("ratio", [-0.1, 1.5, float("nan"), "abc"])
+def test_robust_blend_ratio_outside_0_1_names_the_field_not_a_flag(ratio):
     a = load_foil("sd7037")
-    with pytest.raises(InputError, match="--ratio"):
+    with pytest.raises(InputError, match="ratio") as e:
         blend(a, a, ratio)
+    assert e.value.field == "ratio" and e.value.option is None and "--" not in str(e.value)
+
+
+@pytest.mark.parametrize("kw,field", [({"method": "spline"}, "method"), ({"points": 4}, "points"),
+                                      ({"points": "many"}, "points")])
+def test_robust_blend_bad_method_or_points_names_the_field(kw, field):
+    a = load_foil("sd7037")
+    with pytest.raises(InputError) as e:
+        blend(a, a, 0.5, **kw)
+    assert e.value.field == field and "--" not in str(e.value)
 
 
 @pytest.mark.parametrize("ratio,fid,t_pct,xt,c_pct,xc", [

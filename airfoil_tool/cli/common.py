@@ -67,6 +67,25 @@ def parse_range(text: str, option: str) -> tuple[float, float]:
     return lo, hi
 
 
+def parse_weights(text: str, option: str) -> tuple[float, float, float]:
+    """Parse ``"W1,W2,W3"`` into three floats (their meaning is checked by the library)."""
+    parts = str(text).split(",")
+    if len(parts) != 3 or not all(p.strip() for p in parts):
+        raise InputError(f"'{text}' is not three comma-separated weights W_CLCD,W_CL,W_CPMIN",
+                         option=option)
+    return tuple(parse_float(p, option) for p in parts)  # type: ignore[return-value]
+
+
+def parse_id_list(text: str | None, option: str) -> list[str] | None:
+    """Parse ``"ID,ID,..."`` into a list of ids (``None`` stays ``None``); an empty list is refused."""
+    if text is None:
+        return None
+    ids = [f.strip() for f in str(text).split(",") if f.strip()]
+    if not ids:
+        raise InputError("is empty", option=option)
+    return ids
+
+
 def _jsonable(o: Any) -> Any:
     try:
         import numpy as np  # only loaded when we are emitting numbers anyway

@@ -1,7 +1,10 @@
 """CLI commands of the geometry stage: ``blend``, ``info``, ``plot``.
 
-Only typer/pathlib/stdlib at import time; numpy/scipy/matplotlib are imported inside the
-command functions (through :mod:`airfoil_tool.geometry` and :mod:`airfoil_tool.plots.geometry`).
+Each command parses its options, calls one library function and prints; the library checks
+the values and names the field it checked, which :func:`~airfoil_tool.errors.fields_named` maps
+to the option the user typed. Only typer/pathlib/stdlib at import time; numpy/scipy/matplotlib
+are imported inside the command functions (through :mod:`airfoil_tool.geometry` and
+:mod:`airfoil_tool.plots.geometry`).
 """
 
 from __future__ import annotations
@@ -11,18 +14,15 @@ from typing import List, Optional
 
 import typer
 
-from airfoil_tool.errors import InputError
-
-PLOT_SUFFIXES = (".png", ".svg", ".pdf")
+from airfoil_tool.errors import fields_named
 
 _INFO_HEADERS = ["foil", "name", "points", "t_max_%c", "x_t_max_%c", "camber_max_%c",
                  "x_camber_max_%c", "te_gap_%c", "le_radius_%c", "area_c2"]
 
-
-def _info_row(label: str, foil) -> dict:
-    d = foil.summary()
-    d = {"foil": label, "path": foil.source or None, **d}
-    return d
+#: library field -> option of `airfoil blend`
+BLEND_OPTIONS = {"ratio": "--ratio", "method": "--method", "points": "--points", "path": "--output"}
+#: library field -> option of `airfoil plot`
+PLOT_OPTIONS = {"path": "--output"}
 
 
 def _table_row(d: dict) -> list:
@@ -36,98 +36,89 @@ def _label(arg: str) -> str:
     return p.stem if p.suffix else arg
 
 
-def register(app: typer.Typer) -> None:
-    """Add this module's commands to app."""
+def blend_cmd(
+    foil_a: str = typer.Argument(..., metavar="A", help="First foil: a .dat file or a bundled id "
+                                 "(its weight is --ratio)."),
+    foil_b: str = typer.Argument(..., metavar="B", help="Second foil: a .dat file or a bundled id."),
+    ratio: float = typer.Option(..., "--ratio", "-r", help="Weight F of the FIRST foil, 0..1 "
+                                "(paper: Franky = 0.26 S1223 + 0.74 SD7037) [-]."),
+    output: Path = typer.Option(..., "--output", "-o", help="Output Selig .dat file."),
+    method: str = typer.Option("arc", "--method", "-m", help="arc (XFOIL INTE / XFLR5: blend points "
+                               "at equal normalized arc length from the LE) or camber-thickness."),
+    points: Optional[int] = typer.Option(None, "--points", "-n", help="Repanel the result to N "
+                                         "points (cosine clustered); default: keep A's nodes."),
+    name: Optional[str] = typer.Option(None, "--name", help="Name put in front of the name line, "
+                                       "e.g. franky -> 'franky: 26% S1223 + 74% SD7037 (arc)'."),
+    force: bool = typer.Option(False, "--force", "-f", help="Overwrite an existing output file."),
+) -> None:
+    """Blend two airfoils: F * A + (1 - F) * B, written as a Selig .dat file.
 
-    @app.command("blend")
-    def blend_cmd(
-        foil_a: str = typer.Argument(..., metavar="A", help="First foil: a .dat file or a bundled id "
-                                     "(its weight is --ratio)."),
-        foil_b: str = typer.Argument(..., metavar="B", help="Second foil: a .dat file or a bundled id."),
-        ratio: float = typer.Option(..., "--ratio", "-r", help="Weight F of the FIRST foil, 0..1 "
-                                    "(paper: Franky = 0.26 S1223 + 0.74 SD7037) [-]."),
-        output: Path = typer.Option(..., "--output", "-o", help="Output Selig .dat file."),
-        method: str = typer.Option("arc", "--method", "-m", help="arc (XFOIL INTE / XFLR5: blend points "
-                                   "at equal normalized arc length from the LE) or camber-thickness."),
-        points: Optional[int] = typer.Option(None, "--points", "-n", help="Repanel the result to N "
-                                             "points (cosine clustered); default: keep A's nodes."),
-        name: Optional[str] = typer.Option(None, "--name", help="Name put in front of the name line, "
-                                           "e.g. franky -> 'franky: 26% S1223 + 74% SD7037 (arc)'."),
-        force: bool = typer.Option(False, "--force", "-f", help="Overwrite an existing output file."),
-    ) -> None:
-        """Blend two airfoils: F * A + (1 - F) * B, written as a Selig .dat file.
+    Example: airfoil blend s1223 sd7037 --ratio 0.26 --name franky -o franky.dat
+    """
+    from airfoil_tool.geometry import blend_file
 
-        Example: airfoil blend s1223 sd7037 --ratio 0.26 --name franky -o franky.dat
-        """
-        from airfoil_tool.fileio import check_writable
-        from airfoil_tool.geometry import BLEND_METHODS, MIN_POINTS, blend, load_foil, write_selig
+    with fields_named(BLEND_OPTIONS):
+        out = blend_file(foil_a, foil_b, ratio, output, method=method, points=points, name=name,
+                         force=force)
+    t, xt = out.max_thickness
+    c, xc = out.max_camber
+    print(f"wrote {output}: '{out.name}', {out.n_points} points; max t/c {100 * t:.2f}% at "
+          f"x/c {100 * xt:.1f}%, max camber {100 * c:.2f}% at x/c {100 * xc:.1f}%")
 
-        if not (0.0 <= ratio <= 1.0):
-            raise InputError(f"{ratio:g} is outside [0, 1] (weight of the first foil)", option="--ratio")
-        if method not in BLEND_METHODS:
-            raise InputError(f"unknown method '{method}'; use one of: {', '.join(BLEND_METHODS)}",
-                             option="--method")
-        if points is not None and points < MIN_POINTS:
-            raise InputError(f"{points} is too few points; need at least {MIN_POINTS}", option="--points")
-        check_writable(output, force)
-        a, b = load_foil(foil_a), load_foil(foil_b)
-        out = blend(a, b, ratio, method=method, points=points, name=name)
-        write_selig(out, output, force=force)
-        t, xt = out.max_thickness
-        c, xc = out.max_camber
-        print(f"wrote {output}: '{out.name}', {out.n_points} points; max t/c {100 * t:.2f}% at "
-              f"x/c {100 * xt:.1f}%, max camber {100 * c:.2f}% at x/c {100 * xc:.1f}%")
 
-    @app.command("info")
-    def info_cmd(
-        foils: List[str] = typer.Argument(..., metavar="FOIL...", help="Foil .dat files or bundled ids "
-                                          "(ag14 rg14 rg15 s1223 sd7032 sd7037 sd7062 naca4412 franky "
-                                          "franky-2)."),
-        as_json: bool = typer.Option(False, "--json", help="Print JSON (fractions of chord) instead "
-                                     "of a table (percent of chord)."),
-    ) -> None:
-        """Geometry of airfoils: points, max thickness and camber with their x, TE gap, LE radius, area.
+def info_cmd(
+    foils: List[str] = typer.Argument(..., metavar="FOIL...", help="Foil .dat files or bundled ids "
+                                      "(ag14 rg14 rg15 s1223 sd7032 sd7037 sd7062 naca4412 franky "
+                                      "franky-2)."),
+    as_json: bool = typer.Option(False, "--json", help="Print JSON (fractions of chord) instead "
+                                 "of a table (percent of chord)."),
+) -> None:
+    """Geometry of airfoils: points, max thickness and camber with their x, TE gap, LE radius, area.
 
-        The table is in percent of chord (%c); --json gives fractions of chord.
-        """
-        from airfoil_tool.cli.common import print_json, print_table
-        from airfoil_tool.errors import collect_warnings
-        from airfoil_tool.geometry import load_foil
+    The table is in percent of chord (%c); --json gives fractions of chord.
+    """
+    from airfoil_tool.cli.common import print_json, print_table
+    from airfoil_tool.errors import collect_warnings
+    from airfoil_tool.geometry import load_foil
 
-        with collect_warnings() as warns:
-            rows = [_info_row(_label(f), load_foil(f)) for f in foils]
-        if as_json:
-            print_json({"foils": rows, "warnings": warns,
-                        "units": {"max_thickness": "t/c", "x_max_thickness": "x/c",
-                                  "max_camber": "camber/c", "x_max_camber": "x/c", "te_gap": "gap/c",
-                                  "le_radius": "r/c", "area": "area/c^2"}})
-            return
-        print_table([_table_row(d) for d in rows], _INFO_HEADERS)
-        for w in warns:
-            typer.echo(f"airfoil: warning: {w}", err=True)
+    rows = []
+    with collect_warnings() as warns:
+        for arg in foils:
+            foil = load_foil(arg)
+            rows.append({"foil": _label(arg), "path": foil.source or None, **foil.summary()})
+    if as_json:
+        print_json({"foils": rows, "warnings": warns,
+                    "units": {"max_thickness": "t/c", "x_max_thickness": "x/c",
+                              "max_camber": "camber/c", "x_max_camber": "x/c", "te_gap": "gap/c",
+                              "le_radius": "r/c", "area": "area/c^2"}})
+        return
+    print_table([_table_row(d) for d in rows], _INFO_HEADERS)
+    for w in warns:
+        typer.echo(f"airfoil: warning: {w}", err=True)
 
-    @app.command("plot")
-    def plot_cmd(
-        foils: List[str] = typer.Argument(..., metavar="FOIL...", help="Foil .dat files or bundled ids."),
-        output: Path = typer.Option(..., "--output", "-o", help="Figure file; format by extension: "
-                                    ".png, .svg or .pdf."),
-        camber: bool = typer.Option(True, "--camber/--no-camber", help="Draw the camber lines (dashed)."),
-        title: Optional[str] = typer.Option(None, "--title", help="Figure title."),
-        force: bool = typer.Option(False, "--force", "-f", help="Overwrite an existing output file."),
-    ) -> None:
-        """Overlay airfoil outlines at equal axis scale, with their camber lines."""
-        from airfoil_tool.fileio import atomic_path, check_writable
 
-        if output.suffix.lower() not in PLOT_SUFFIXES:
-            raise InputError(f"'{output}': unknown figure format '{output.suffix}'; use "
-                             f"{', '.join(PLOT_SUFFIXES)}", option="--output")
-        check_writable(output, force)
-        from airfoil_tool.geometry import load_foil
-        from airfoil_tool.plots.geometry import plot_outlines
+def plot_cmd(
+    foils: List[str] = typer.Argument(..., metavar="FOIL...", help="Foil .dat files or bundled ids."),
+    output: Path = typer.Option(..., "--output", "-o", help="Figure file; format by extension: "
+                                ".png, .svg or .pdf."),
+    camber: bool = typer.Option(True, "--camber/--no-camber", help="Draw the camber lines (dashed)."),
+    title: Optional[str] = typer.Option(None, "--title", help="Figure title."),
+    force: bool = typer.Option(False, "--force", "-f", help="Overwrite an existing output file."),
+) -> None:
+    """Overlay airfoil outlines at equal axis scale, with their camber lines."""
+    from airfoil_tool.geometry import load_foil
+    from airfoil_tool.plots.geometry import plot_outlines
 
+    with fields_named(PLOT_OPTIONS):
         loaded = [load_foil(f) for f in foils]
         labels = [f"{_label(arg)}: {f.name}" if _label(arg).lower() not in f.name.lower() else f.name
                   for arg, f in zip(foils, loaded)]
-        with atomic_path(output, force) as tmp:
-            plot_outlines(loaded, tmp, labels=labels, camber=camber, title=title)
-        print(f"wrote {output}: {len(loaded)} foil(s)")
+        plot_outlines(loaded, output, labels=labels, camber=camber, title=title, force=force)
+    print(f"wrote {output}: {len(loaded)} foil(s)")
+
+
+def register(app: typer.Typer) -> None:
+    """Attach this module's commands to ``app``."""
+    app.command("blend")(blend_cmd)
+    app.command("info")(info_cmd)
+    app.command("plot")(plot_cmd)

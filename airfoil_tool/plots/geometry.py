@@ -7,12 +7,17 @@ from typing import Sequence
 
 
 def plot_outlines(foils: Sequence, path, labels: Sequence[str] | None = None, camber: bool = True,
-                  title: str | None = None, dpi: int = 150) -> Path:
+                  title: str | None = None, dpi: int = 150, force: bool = False) -> Path:
     """Draw the outlines of ``foils`` (chord frame, x/c and y/c) on one equal-scale axis.
 
     Camber lines (mean of upper and lower surface at the same x) are dashed in the same
-    colour. The format follows the extension of ``path`` (png/svg/pdf). Returns ``path``.
+    colour. The format follows the extension of ``path`` (png/svg/pdf; otherwise an
+    InputError naming the field ``path``, raised before drawing); the file is written
+    atomically and an existing one is replaced only with ``force``. Returns ``path``.
     """
+    from airfoil_tool.plots.figures import check_figure_path, save_figure
+
+    check_figure_path(path, force)
     import matplotlib
 
     matplotlib.use("Agg")
@@ -39,7 +44,4 @@ def plot_outlines(foils: Sequence, path, labels: Sequence[str] | None = None, ca
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.22), fontsize=8, ncol=1, frameon=False)
     if title:
         ax.set_title(title)
-    fmt = Path(path).suffix.lstrip(".").lower() or "png"
-    fig.savefig(path, format=fmt, dpi=dpi)
-    plt.close(fig)
-    return Path(path)
+    return save_figure(fig, path, force=force, dpi=dpi)

@@ -1,8 +1,8 @@
 """Figures of the score stage (paper: "Optimal operating-point performance score as a function of
 Reynolds number" and "Airfoil characteristics comparison").
 
-The format follows the file extension (.png, .svg, .pdf). Files are written atomically and never
-overwrite without ``force``.
+The format follows the file extension (:data:`airfoil_tool.plots.figures.FIGURE_SUFFIXES`), checked
+before drawing. Files are written atomically and never overwrite without ``force``.
 """
 
 from __future__ import annotations
@@ -29,21 +29,17 @@ def _colors(names: Sequence[str]) -> dict:
 
 
 def _save(fig, path, force: bool) -> Path:
-    from airfoil_tool.fileio import atomic_path
+    from airfoil_tool.plots.figures import save_figure
 
-    plt = _pyplot()
-    path = Path(path)
-    try:
-        with atomic_path(path, force) as tmp:
-            fig.savefig(tmp, format=path.suffix.lstrip(".").lower() or "png", dpi=150)
-    finally:
-        plt.close(fig)
-    return path
+    return save_figure(fig, path, force=force)
 
 
 def plot_sweep(results, path, force: bool = False, title: str | None = None) -> Path:
     """J* (top) and alpha* (bottom) against Re for every scored foil; the winner per Re is ringed."""
+    from airfoil_tool.plots.figures import check_figure_path
     from airfoil_tool.scoring import sweep_table
+
+    check_figure_path(path, force)
 
     plt = _pyplot()
     t = sweep_table(results)
@@ -73,6 +69,9 @@ def plot_comparison(ps, result, path, force: bool = False) -> Path:
     The curves are the scored points of ``result.points`` (the polars at ``result.re`` inside the
     alpha window).
     """
+    from airfoil_tool.plots.figures import check_figure_path
+
+    check_figure_path(path, force)
     plt = _pyplot()
     pts = result.points
     best = result.best.set_index("foil")
