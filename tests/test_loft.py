@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
+from conftest import DATA
 from airfoil_tool.errors import InputError
-from airfoil_tool.loft import (loft_sections, polygon_area, section_outline, stl_bytes,
-                               triangulate_polygon, write_mesh)
+from airfoil_tool.geometry import read_airfoil
+from airfoil_tool.loft import (default_foil_coords, loft_sections, polygon_area, section_outline,
+                               stl_bytes, triangulate_polygon, write_mesh)
 
 trimesh = pytest.importorskip("trimesh")
 
@@ -184,12 +188,35 @@ def test_e2e_stl_header_states_units_and_file_round_trips(tmp_path):
         assert trimesh.load(q).is_watertight
 
 
-def test_robust_bad_loft_input():
-    with pytest.raises(InputError):
-        loft_sections(R, -C, np.zeros(6), ["n4412"] * 6, foil_coords=coords)
-    with pytest.raises(InputError):
-        loft_sections(R[::-1], C, np.zeros(6), ["n4412"] * 6, foil_coords=coords)
-    with pytest.raises(InputError):
-        loft_sections(R, C, np.zeros(6), ["n4412"] * 6, foil_coords=coords, units="in")
-    with pytest.raises(InputError):
-        loft_sections(R, C, np.zeros(6), ["n4412"] * 6, foil_coords=coords, winglet_m=-1)
+def test_robust_bad_loft_input_names_the_parameter_not_a_flag(tmp_path):
+    cases = [
+        (dict(chord_m=-C), "chord_m"),
+        (dict(r_m=R[::-1]), "r_m"),
+        (dict(units="in"), "units"),
+        (dict(winglet_m=-1), "winglet_m"),
+        (dict(rotor=True, n_wings=0), "n_wings"),
+    ]
+    for kw, field in cases:
+        args = dict(r_m=R, chord_m=C, pitch_deg=np.zeros(6), foils=["n4412"] * 6, foil_coords=coords)
+        args.update(kw)
+        with pytest.raises(InputError) as e:
+            loft_sections(**args)
+        assert e.value.field == field and "--" not in str(e.value), (kw, str(e.value))
+    mesh = loft_sections(R, C, np.zeros(6), ["n4412"] * 6, foil_coords=coords, units="MM")
+    assert mesh.units == "mm"
+    with pytest.raises(InputError) as e:
+        write_mesh(mesh, tmp_path / "w.step")
+    assert e.value.field == "path" and not list(tmp_path.iterdir())
+
+
+def test_robust_loft_foil_ids_are_exact_never_a_partial_name():
+    # the one foil-id rule: case, spaces, hyphens and underscores ignored, nothing else
+    bundled = read_airfoil(DATA / "coordinates" / "naca4412.dat").coords
+    for alias in ("naca4412", "NACA_4412", "Naca 4412"):
+        np.testing.assert_array_equal(default_foil_coords(alias), bundled)
+    for other in ("naca4412-modified", "naca4412 (thick TE)", "sd7037-092-88", "naca44"):
+        with pytest.raises(InputError, match=re.escape(other)) as e:
+            default_foil_coords(other)
+        assert e.value.field == "foils"
+    with pytest.raises(InputError, match="naca4412-modified"):
+        loft_sections(R, C, np.zeros(6), ["naca4412-modified"] * 6)
