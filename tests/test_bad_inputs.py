@@ -1,8 +1,12 @@
-"""Robustness: the bad-input corpus (tests/bad_inputs/cases.toml) through the real CLI.
+"""Robustness: the bad-input corpus (tests/bad_inputs/cases.toml) through the CLI.
 
 Each case must exit with status 2, print exactly one line on stderr that names the problem (the
 case's ``expect`` text: a file, an option or a key), print no traceback, leave no new file in the
 working folder, and leave the pre-existing file there unchanged.
+
+Every case runs in-process (``airfoil_tool.cli.main``, the console script's entry point); the
+cases marked ``e2e = true`` also run through the real CLI in a subprocess in the default tier,
+and every case does in the ``slow`` tier (``pytest --all``).
 """
 
 from __future__ import annotations
@@ -14,6 +18,7 @@ from pathlib import Path
 import pytest
 
 from conftest import DATA, run_cli
+from inproc import invoke
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -22,43 +27,61 @@ else:  # pragma: no cover
 
 BAD = Path(__file__).resolve().parent / "bad_inputs"
 CASES = tomllib.loads((BAD / "cases.toml").read_text())["case"]
+IDS = [c["name"] for c in CASES]
 
 
 def _expand(a: str) -> str:
     return a.replace("{bad}", str(BAD)).replace("{coord}", str(DATA / "coordinates"))
 
 
-def test_invariant_corpus_is_large_and_names_unique():
-    names = [c["name"] for c in CASES]
-    assert len(names) >= 40 and len(set(names)) == len(names)
+def _folder(root: Path) -> Path:
+    shutil.copy(BAD / "existing.txt", root / "existing.txt")
+    return root
 
 
-@pytest.fixture(scope="module")
-def results(tmp_path_factory):
-    """Run every case once, four at a time (each is a separate process), keyed by name."""
-    from concurrent.futures import ThreadPoolExecutor
-
-    dirs = {c["name"]: tmp_path_factory.mktemp("case") for c in CASES}  # mktemp is not thread-safe
-
-    def one(case):
-        d = dirs[case["name"]]
-        shutil.copy(BAD / "existing.txt", d / "existing.txt")
-        r = run_cli(*[_expand(a) for a in case["args"]], cwd=d, timeout=180)
-        return case["name"], (r, d)
-
-    with ThreadPoolExecutor(max_workers=4) as ex:
-        return dict(ex.map(one, CASES))
-
-
-@pytest.mark.parametrize("case", CASES, ids=[c["name"] for c in CASES])
-def test_robust_bad_input_is_one_line_exit_2(case, results):
-    r, d = results[case["name"]]
+def _check(case, r, d: Path) -> None:
     before = (BAD / "existing.txt").read_bytes()
     err_lines = [ln for ln in r.stderr.splitlines() if ln.strip() and "warning:" not in ln]
     assert r.returncode == 2, (r.returncode, r.stderr[-2000:])
     assert "Traceback" not in r.stderr
     assert len(err_lines) == 1, r.stderr
     assert case["expect"] in err_lines[0], err_lines[0]
+    assert err_lines[0].split(":")[0].startswith("airfoil"), err_lines[0]
     left = sorted(p.name for p in d.iterdir())
     assert left == ["existing.txt"], left
     assert (d / "existing.txt").read_bytes() == before
+
+
+def test_invariant_corpus_is_large_and_names_unique():
+    assert len(IDS) >= 40 and len(set(IDS)) == len(IDS)
+    assert 4 <= sum(bool(c.get("e2e")) for c in CASES) <= 8   # the real-CLI subset stays small
+
+
+@pytest.mark.parametrize("case", CASES, ids=IDS)
+def test_robust_bad_input_is_one_line_exit_2(case, tmp_path):
+    d = _folder(tmp_path)
+    _check(case, invoke(*[_expand(a) for a in case["args"]], cwd=d), d)
+
+
+@pytest.fixture(scope="module")
+def real_runs(request, tmp_path_factory):
+    """Run the selected cases of the real-CLI test once, four processes at a time."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    wanted = [item.callspec.params["case"] for item in request.session.items
+              if getattr(item, "originalname", "") == "test_e2e_bad_input_through_the_real_cli"]
+    dirs = {c["name"]: _folder(tmp_path_factory.mktemp("case")) for c in wanted}  # mktemp is not thread-safe
+
+    def one(case):
+        d = dirs[case["name"]]
+        return case["name"], (run_cli(*[_expand(a) for a in case["args"]], cwd=d, timeout=180), d)
+
+    with ThreadPoolExecutor(max_workers=4) as ex:
+        return dict(ex.map(one, wanted))
+
+
+@pytest.mark.parametrize("case", [c if c.get("e2e") else pytest.param(c, marks=pytest.mark.slow)
+                                  for c in CASES], ids=IDS)
+def test_e2e_bad_input_through_the_real_cli(case, real_runs):
+    r, d = real_runs[case["name"]]
+    _check(case, r, d)

@@ -1,11 +1,17 @@
 """The ``airfoil`` command line: a thin typer layer over the library.
 
-Each command group lives in its own module with a ``register(app)`` function. Modules
-import only light things at top level (typer, pathlib); numpy, scipy, pandas, matplotlib
-and trimesh are imported inside the command functions, so ``airfoil --help`` is fast.
+Each command group lives in its own module: module-level command functions that parse the
+options, call the library and print, and a ``register(app)`` function that attaches them. The
+library names the field it checked; each command maps fields to its options with
+:func:`airfoil_tool.errors.fields_named`. Modules import only light things at top level (typer,
+pathlib); numpy, scipy, pandas, matplotlib and trimesh are imported inside the command
+functions, so ``airfoil --help`` is fast.
 
-Errors: every :class:`~airfoil_tool.errors.AirfoilError` and every click usage error is
-printed as one line ``airfoil: error: ...`` on stderr with exit status 2, never a traceback.
+Errors (:func:`main`): an :class:`~airfoil_tool.errors.AirfoilError` is printed as one line
+``airfoil: error: ...`` on stderr and exits with its ``exit_code`` (2 bad input, 3
+:class:`~airfoil_tool.errors.EnvironmentProblem`); a click usage error exits 2; any other
+exception is a bug: one line ``airfoil: internal error: ...`` and exit 70 (``AIRFOIL_DEBUG=1``
+re-raises it with its traceback). Never a traceback otherwise.
 """
 
 from __future__ import annotations
@@ -27,7 +33,6 @@ app = typer.Typer(
     rich_markup_mode=None,
     context_settings={"help_option_names": ["-h", "--help"]},
 )
-
 
 
 def _version(value: bool) -> None:
