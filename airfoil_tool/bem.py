@@ -1,100 +1,121 @@
 """Blade-element momentum (BEM) theory for the spinning wings in hover and axial climb.
 
-Shared by the planform stage (angle of attack held, pitch follows) and the ``bemt`` model
-of the simulator (pitch held, angle of attack follows). Paper context: Sec. "Problem
-Premise" (V = omega*r, no axial free stream in hover) and Sec. "Wing Planform Design for
-Spinning Hover"; the induced-inflow correction itself is not in the paper.
+The one BEM of the toolkit, used by the planform (angle of attack held, pitch follows), the
+as-built solve and both simulator paths (pitch held, angle of attack follows). Paper context:
+Sec. "Problem Premise" (V = omega r, no axial free stream in hover) and Sec. "Wing Planform Design
+for Spinning Hover"; the induced-inflow correction itself is not in the paper.
 
-Equations, per annulus ``i`` (radius ``r``, width ``dr``) of ``B`` wings spinning at
-``omega`` with the vehicle climbing at ``v_axial`` (+ up, so the air comes through the
-disc from above at ``U = v_axial + v_i``):
+Equations, per annulus (radius ``r``, width ``dr``) of a :class:`~airfoil_tool.rotor.Rotor` with
+``B`` wings spinning at ``omega`` while the vehicle climbs at ``v_axial`` (+ up, so the air comes
+through the disc from above at ``U = v_axial + v_i``):
 
-* inflow angle and relative wind: ``phi = atan2(U, omega*r)``, ``W^2 = (omega*r)^2 + U^2``;
-* momentum: ``dT = 4*pi*rho*r*F*|U|*v_i*dr`` (``= 4*pi*rho*r*F*v_i^2*dr`` in hover; the
-  ``|U|`` keeps the sign of the thrust for negative loading);
-* blade element: ``dT = B*0.5*rho*W^2*c*(Cl*cos(phi) - Cd*sin(phi))*dr`` and
-  ``dQ = B*0.5*rho*W^2*c*(Cl*sin(phi) + Cd*cos(phi))*r*dr``;
-* Prandtl loss ``F = F_tip*F_root`` with ``F_tip = 2/pi*acos(exp(-B/2*(R_tip - r)/(r*sin(phi))))``
-  and ``F_root = 2/pi*acos(exp(-B/2*(r - R_root)/(R_root*sin(phi))))`` (the CCBlade form;
-  the hub inside ``R_root`` carries no wing).
+* inflow angle and relative wind: ``phi = atan2(U, omega r)``, ``W^2 = (omega r)^2 + U^2``;
+* momentum: ``dT = 4 pi rho r F |U| v_i dr`` (``= 4 pi rho r F v_i^2 dr`` in hover; ``|U|`` keeps
+  the sign of the thrust for negative loading);
+* blade element: ``dT = B 0.5 rho W^2 c (Cl cos phi - Cd sin phi) dr`` and
+  ``dQ = B 0.5 rho W^2 c (Cl sin phi + Cd cos phi) r dr``;
+* Prandtl loss ``F = F_tip F_root`` (:func:`prandtl_loss`, the CCBlade form; the hub inside
+  ``R_root`` carries no wing).
 
-Discretization: the stations ``r`` (strictly increasing, inside ``[r_root, r_tip]``) each
-own the annulus between the midpoints to their neighbours (the first from ``r_root``, the
-last to ``r_tip``). ``F`` of a station is the mean of Prandtl's point factor over its annulus
-(6-point Gauss-Legendre at the station's ``phi``), so a station exactly at the tip or root
-has a finite ``F`` in (0, 1] instead of the point value 0, which would make the momentum
-equation degenerate. ``loss_average=False`` uses the point value instead. Totals are the
-sums over annuli: ``thrust = B*sum(dT_dr*dr)``, ``torque = B*sum(dQ_dr*dr)``,
-``power = torque*omega``.
+Discretization: each station owns its annulus (:attr:`Rotor.edges_m`). ``F`` of a station is the
+mean of Prandtl's point factor over its annulus (:func:`annulus_loss`, 6-point Gauss-Legendre at
+the station's ``phi``), so a station exactly at the tip or root has a finite ``F`` in (0, 1]
+instead of the point value 0, which would make the momentum equation degenerate;
+``loss_average=False`` uses the point value. Totals are annulus sums: ``thrust = B sum(dT_dr dr)``,
+``torque = B sum(dQ_dr dr)``, ``power = torque omega``.
 
-Reynolds number: ``Re = rho*W*c/mu`` with the relative wind ``W`` by default
-(``re_speed="W"``); ``re_speed="omega_r"`` uses the tangential speed ``omega*r`` as the
-planform table does (``airfoil planform`` passes that, so that its ``cl``/``cd`` columns are
-the ones the BEM used).
+Reynolds number: ``Re = rho W c / mu`` with the relative wind (``re_speed="W"``, default) or with
+the tangential speed ``omega r`` (``re_speed="omega_r"``, the planform table's definition).
 
-Solution: the unknown is ``phi`` per station. Dividing the residual momentum - blade element
-by ``0.5*rho*W^2`` gives ``g(phi) = 4*pi*r*F*|s|*(s - lam*cos(phi)) - B*c*Cn/2`` with
-``s = sin(phi)`` and ``lam = v_axial/(omega*r)``. ``g(-pi/2) < 0 < g(pi/2)`` whenever
-``Cd >= 0`` and ``F > 0``, and ``g(phi0)``, ``phi0 = atan2(v_axial, omega*r)`` (no induced
-velocity), has the sign of ``-Cn``: the root is bracketed in ``[phi0, pi/2]`` for positive
-loading and ``[-pi/2, phi0]`` for negative loading, and is found by a vectorized Illinois
-(regula falsi) iteration until ``|g| <= tol*4*pi*r``. Zero loading gives ``v_i = 0`` exactly.
-Stations with ``omega*r`` ~ 0 (the wing does not turn) get no induced velocity: ``v_i = 0``,
-``phi = +-pi/2`` (or 0 with no axial flow) and only the blade-element forces of the axial
-wind.
+Solution, in three parts kept apart. The unknown is ``phi`` per station; dividing momentum minus
+blade element by ``0.5 rho W^2`` gives the residual (:func:`residual`)
+``g(phi) = 4 pi r F |s| (s - lam cos phi) - B c Cn / 2``, ``s = sin phi``, ``lam = v_axial/(omega r)``,
+``Cn = Cl cos phi - Cd sin phi``. ``g(-pi/2) < 0 < g(pi/2)`` whenever ``Cd >= 0`` and ``F > 0``, and
+``g(phi0)``, ``phi0 = atan2(v_axial, omega r)`` (no induced velocity), has the sign of ``-Cn``.
+:func:`bracket` brackets the root in ``[phi0, +-pi/2]``; with the pitch held a stall drop in Cl
+can give several roots, and the bracket is that of the attached-flow root (the sign change
+nearest ``+-pi/2`` on a 180-point scan). :func:`solve_hover` then runs a vectorized safeguarded
+secant (regula falsi with bisection) until ``|g| <= tol 4 pi r``. Zero loading gives ``v_i = 0``
+exactly. Stations with ``omega r`` ~ 0 (the wing does not turn) get no induced velocity and only
+the blade-element forces of the axial wind.
+
+Batches: ``omega_rad_s`` and ``v_axial_m_s`` may be 1-D arrays of states (broadcast together);
+every array of the result then has a leading state axis and the totals are arrays.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
 
 from airfoil_tool.errors import InputError, SolverError
+from airfoil_tool.rotor import Air, Rotor, annulus_edges  # noqa: F401  (annulus_edges re-exported)
 
 _TWO_OVER_PI = 2.0 / np.pi
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(6)
 _GL_X = 0.5 * (_GL_X + 1.0)  # on [0, 1]
 _GL_W = 0.5 * _GL_W
 _SIN_MIN = 1e-12
-#: points of the branch scan of pitch-held solves (see solve_hover)
-_BRANCH_SCAN = 180
+#: points of the branch scan of pitch-held solves (see :func:`bracket`)
+BRANCH_SCAN_POINTS = 180
 _OMEGA_R_MIN = 1e-9  # m/s: below this the station is taken as not turning
 
 
-def prandtl_loss(r_m, r_root_m, r_tip_m, n_wings, phi_rad) -> np.ndarray:
-    """Prandtl's tip x root loss factor F at radius ``r_m`` for inflow angle ``phi_rad``.
+def prandtl_loss(r_m, r_root_m: float, r_tip_m: float, n_wings: int, phi_rad, *,
+                 tip: bool = True, root: bool = True) -> np.ndarray:
+    """Prandtl's tip x root loss factor ``F`` at radius ``r_m`` for inflow angle ``phi_rad``.
 
-    ``F_tip = 2/pi*acos(exp(-B/2*(R_tip - r)/(r*|sin phi|)))``,
-    ``F_root = 2/pi*acos(exp(-B/2*(r - R_root)/(R_root*|sin phi|)))``.
-    ``F`` is in (0, 1] strictly between root and tip, tends to 1 as ``phi -> 0`` (no inflow:
-    no loss; handled without dividing by zero) and is 0 at ``r = r_tip`` and ``r = r_root``
-    (and outside). Broadcasts over its array arguments.
+    ``F_tip = 2/pi acos(exp(-B/2 (R_tip - r) / (r |sin phi|)))``,
+    ``F_root = 2/pi acos(exp(-B/2 (r - R_root) / (R_root |sin phi|)))`` (no root factor when
+    ``R_root <= 0``). ``F`` is in (0, 1] strictly between root and tip, tends to 1 as ``phi -> 0``
+    (handled without dividing by zero) and is 0 at the tip and the root. Broadcasts.
     """
     r = np.asarray(r_m, dtype=float)
     s = np.maximum(np.abs(np.sin(np.asarray(phi_rad, dtype=float))), _SIN_MIN)
     half_b = 0.5 * float(n_wings)
+    F = np.ones(np.broadcast(r, s).shape)
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        f_tip = half_b * np.maximum(r_tip_m - r, 0.0) / (np.maximum(r, 1e-300) * s)
-        f_root = half_b * np.maximum(r - r_root_m, 0.0) / (max(float(r_root_m), 1e-300) * s)
-    F = (_TWO_OVER_PI * np.arccos(np.exp(-f_tip))) * (_TWO_OVER_PI * np.arccos(np.exp(-f_root)))
-    if r_root_m <= 0:  # no hub: no root loss
-        F = _TWO_OVER_PI * np.arccos(np.exp(-f_tip))
+        if tip:
+            f = half_b * np.maximum(r_tip_m - r, 0.0) / (np.maximum(r, 1e-300) * s)
+            F = F * (_TWO_OVER_PI * np.arccos(np.exp(-f)))
+        if root and r_root_m > 0:
+            f = half_b * np.maximum(r - r_root_m, 0.0) / (r_root_m * s)
+            F = F * (_TWO_OVER_PI * np.arccos(np.exp(-f)))
     return np.clip(F, 0.0, 1.0)
+
+
+def annulus_loss(rotor: Rotor, phi_rad, *, tip: bool = True, root: bool = True,
+                 average: bool = True) -> np.ndarray:
+    """Loss factor ``F`` per station for inflow angles ``phi_rad`` (shape (..., n_stations)):
+    the mean of :func:`prandtl_loss` over each station's annulus (6-point Gauss-Legendre), or
+    with ``average=False`` the point value at the station."""
+    phi = np.asarray(phi_rad, dtype=float)
+    if not (tip or (root and rotor.r_root_m > 0)):
+        return np.ones(phi.shape)
+    if not average:
+        return prandtl_loss(rotor.r_m, rotor.r_root_m, rotor.r_tip_m, rotor.n_wings, phi,
+                            tip=tip, root=root)
+    e = rotor.edges_m
+    x = e[:-1, None] + np.diff(e)[:, None] * _GL_X[None, :]          # (n, 6)
+    Fp = prandtl_loss(x, rotor.r_root_m, rotor.r_tip_m, rotor.n_wings, phi[..., None],
+                      tip=tip, root=root)
+    return Fp @ _GL_W
 
 
 @dataclass
 class BemResult:
-    """Solution of :func:`solve_hover`; arrays are per station, SI units.
+    """Solution of :func:`solve_hover`; arrays per station (with a leading state axis for a
+    batch), SI units.
 
     ``dT_dr_N_per_m`` and ``dQ_dr_Nm_per_m`` are per wing; ``thrust_N`` and ``torque_Nm`` are
-    for all ``n_wings`` wings; ``power_W = torque_Nm*omega``. ``dr_m`` is the width of each
-    station's annulus. ``F`` is the loss factor used in the momentum equation.
+    for all wings; ``power_W = torque_Nm omega``. ``F`` is the loss factor of the momentum
+    equation. ``rotor`` is the rotor solved (its pitch as held or as it results).
     """
 
-    r_m: np.ndarray
-    dr_m: np.ndarray
+    rotor: Rotor
+    air: Air
     v_i_m_s: np.ndarray
     phi_rad: np.ndarray
     alpha_rad: np.ndarray
@@ -106,200 +127,178 @@ class BemResult:
     F: np.ndarray
     dT_dr_N_per_m: np.ndarray
     dQ_dr_Nm_per_m: np.ndarray
-    thrust_N: float
-    torque_Nm: float
-    power_W: float
-    n_wings: int = 4
-    omega_rad_s: float = 0.0
+    thrust_N: float | np.ndarray
+    torque_Nm: float | np.ndarray
+    power_W: float | np.ndarray
+    omega_rad_s: float | np.ndarray
+    v_axial_m_s: float | np.ndarray = 0.0
     iterations: int = 0
     residual: float = 0.0
-    extra: dict = field(default_factory=dict)
 
     @property
-    def mean_v_i_m_s(self) -> float:
+    def r_m(self) -> np.ndarray:
+        return self.rotor.r_m
+
+    @property
+    def dr_m(self) -> np.ndarray:
+        return self.rotor.dr_m
+
+    @property
+    def n_wings(self) -> int:
+        return self.rotor.n_wings
+
+    @property
+    def mean_v_i_m_s(self):
         """Annulus-area-weighted mean induced velocity over the wing annulus, m/s."""
         w = self.r_m * self.dr_m
-        return float(np.sum(w * self.v_i_m_s) / np.sum(w)) if np.sum(w) > 0 else 0.0
+        out = np.sum(w * self.v_i_m_s, axis=-1) / np.sum(w)
+        return float(out) if np.ndim(out) == 0 else out
 
-    def momentum_dT_dr(self, rho: float = 1.225, v_axial_m_s: float = 0.0) -> np.ndarray:
+    def momentum_dT_dr(self) -> np.ndarray:
         """Momentum-theory thrust per unit radius of the annulus (all wings), N/m."""
-        U = v_axial_m_s + self.v_i_m_s
-        return 4.0 * np.pi * rho * self.r_m * self.F * np.abs(U) * self.v_i_m_s
+        va = np.asarray(self.v_axial_m_s, float)
+        U = (va[..., None] if va.ndim else va) + self.v_i_m_s
+        return 4.0 * np.pi * self.air.rho_kg_m3 * self.r_m * self.F * np.abs(U) * self.v_i_m_s
 
 
-def annulus_edges(r_m: np.ndarray, r_root_m: float, r_tip_m: float) -> np.ndarray:
-    """Annulus edges of stations ``r_m``: midpoints between stations, ``r_root``/``r_tip`` at the ends."""
-    r = np.asarray(r_m, dtype=float)
-    mids = 0.5 * (r[1:] + r[:-1])
-    return np.concatenate(([r_root_m], mids, [r_tip_m]))
+@dataclass
+class _Problem:
+    """Everything the residual needs, fixed through the iteration; arrays (m states, n stations)."""
+
+    rotor: Rotor
+    air: Air
+    section: Callable
+    held: np.ndarray        # alpha (alpha held) or pitch (pitch held), rad
+    hold_alpha: bool
+    re_speed: str
+    tip: bool
+    root: bool
+    average: bool
+    omr: np.ndarray         # omega r
+    va: np.ndarray          # v_axial, (m, 1)
+    turning: np.ndarray
+    lam: np.ndarray
+    four_pi_r: np.ndarray
+    half_bc: np.ndarray
+    re_fixed: np.ndarray
+    const: tuple | None = None
 
 
-def solve_hover(r_m, chord_m, omega_rad_s, n_wings, r_root_m, r_tip_m,
-                coeffs: Callable, *, alpha_rad=None, pitch_rad=None, v_axial_m_s: float = 0.0,
-                rho: float = 1.225, mu: float = 1.81e-5, tip_loss: bool = True,
-                root_loss: bool = True, tol: float = 1e-10, re_speed: str = "W",
-                loss_average: bool = True, max_iter: int = 200) -> BemResult:
-    """Solve BEM for ``n_wings`` wings spinning at ``omega_rad_s`` (see the module docstring).
+def _coeffs(section, re, alpha):
+    cl, cd = section(np.maximum(re, 1.0), alpha)  # Re < 1 (a still wing in still air) asks for Re = 1
+    shape = np.shape(re)
+    return (np.broadcast_to(np.asarray(cl, float), shape), np.broadcast_to(np.asarray(cd, float), shape))
 
-    Parameters
-    ----------
-    r_m, chord_m: station radii (strictly increasing, within [r_root_m, r_tip_m]) and chords, m.
-    omega_rad_s: spin rate, rad/s (either sign; the magnitude is used).
-    coeffs: ``coeffs(re, alpha_rad) -> (cl, cd)``, vectorized over station arrays; must give
-        finite values with ``cd >= 0`` for any alpha in [-pi, pi] the iteration visits
-        (pitch held) and any Re.
-    alpha_rad / pitch_rad: exactly one, scalar or per station. ``alpha_rad`` holds the angle
-        of attack (planform: pitch = alpha + phi); ``pitch_rad`` holds the geometric pitch
-        (simulation: alpha = pitch - phi).
-    v_axial_m_s: vehicle climb speed (+ up), added to the inflow through the disc.
-    tip_loss, root_loss: include Prandtl's tip / root factor.
-    tol: converge ``|g| <= tol*4*pi*r`` (``g`` = residual / (0.5*rho*W^2), metres).
-    re_speed: ``"W"`` (Re from the relative wind) or ``"omega_r"`` (from the tangential speed).
-    loss_average: F as the annulus mean (default) or the point value at the station.
-    """
-    if (alpha_rad is None) == (pitch_rad is None):
-        raise InputError("give exactly one of alpha_rad (alpha held) or pitch_rad (pitch held)")
-    if re_speed not in ("W", "omega_r"):
-        raise InputError(f"re_speed must be 'W' or 'omega_r', not '{re_speed}'")
-    r = np.atleast_1d(np.asarray(r_m, dtype=float))
-    n = r.size
-    c = np.asarray(chord_m, dtype=float)
-    if c.shape != r.shape:
-        c = np.broadcast_to(c, r.shape).astype(float)
-    B = int(n_wings)
-    if B < 1:
-        raise InputError(f"n_wings must be >= 1, not {n_wings}")
-    if not (r_tip_m > r_root_m >= 0):
-        raise InputError(f"need r_tip > r_root >= 0 (r_root {r_root_m:g} m, r_tip {r_tip_m:g} m)")
-    if n == 0:
-        raise InputError("no stations")
-    if np.any(np.diff(r) <= 0):
-        raise InputError("station radii must be strictly increasing")
-    eps = 1e-12 * r_tip_m
-    if r[0] < r_root_m - eps or r[-1] > r_tip_m + eps:
-        raise InputError(f"stations must lie within r_root..r_tip ({r_root_m:g}..{r_tip_m:g} m)")
-    if np.any(~(c > 0)):
-        raise InputError("chord must be > 0 at every station")
-    held_alpha = alpha_rad is not None
-    held = np.asarray(alpha_rad if held_alpha else pitch_rad, dtype=float)
-    if held.shape != r.shape:
-        held = np.broadcast_to(held, r.shape).astype(float)
-    om = abs(float(omega_rad_s))
-    va = float(v_axial_m_s)
-    omr = om * r
 
-    edges = annulus_edges(r, r_root_m, r_tip_m)
-    dr = np.diff(edges)
-
-    # geometric factors of the loss exponents at the Gauss points (n, 6) or the stations (n, 1)
-    if loss_average:
-        x = edges[:-1, None] + dr[:, None] * _GL_X[None, :]
-        wts = _GL_W[None, :]
+def residual(phi_rad, prob: _Problem):
+    """``(g, F, cl, cd, alpha)`` at inflow angles ``phi_rad`` (shape (..., m, n)); see the module
+    docstring for ``g``."""
+    phi = np.asarray(phi_rad, dtype=float)
+    s, co = np.sin(phi), np.cos(phi)
+    alpha = prob.held if prob.hold_alpha else prob.held - phi
+    if prob.const is not None:
+        cl, cd = prob.const
     else:
-        x = r[:, None]
-        wts = np.ones((1, 1))
-    half_b = 0.5 * B
-    a_tip = half_b * np.maximum(r_tip_m - x, 0.0) / x if tip_loss else None
-    a_root = (half_b * np.maximum(x - r_root_m, 0.0) / r_root_m
-              if (root_loss and r_root_m > 0) else None)
+        if prob.re_speed == "W":
+            re = prob.air.rho_kg_m3 * prob.omr / np.maximum(np.abs(co), 1e-12) \
+                * prob.rotor.chord_m / prob.air.mu_Pa_s
+        else:
+            re = np.broadcast_to(prob.re_fixed, phi.shape)
+        cl, cd = _coeffs(prob.section, re, np.broadcast_to(alpha, phi.shape))
+    F = annulus_loss(prob.rotor, phi, tip=prob.tip, root=prob.root, average=prob.average)
+    g = prob.four_pi_r * F * np.abs(s) * (s - prob.lam * co) - prob.half_bc * (cl * co - cd * s)
+    return g, F, cl, cd, alpha
 
-    def loss(s):
-        if a_tip is None and a_root is None:
-            return np.ones(n)
-        inv = 1.0 / np.maximum(np.abs(s), _SIN_MIN)[:, None]
-        Fp = 1.0
-        if a_tip is not None:
-            Fp = _TWO_OVER_PI * np.arccos(np.exp(-a_tip * inv))
-        if a_root is not None:
-            Fp = Fp * (_TWO_OVER_PI * np.arccos(np.exp(-a_root * inv)))
-        return np.sum(Fp * wts, axis=1)
 
+def bracket(prob: _Problem, phi0: np.ndarray, g0: np.ndarray):
+    """A bracket ``[a, b]`` of the root per (state, station), the previous point and residual
+    for the secant, and a first guess. ``g(a)`` has the sign of ``g0 = g(phi0)``, ``g(b)`` the
+    opposite one (at ``+-pi/2`` only the sign is known a priori, ``|g| >= 4 pi r F``).
+
+    Alpha held: ``[phi0, +-pi/2]`` with the hover closed form (``F = 1``, ``Cd = 0``) as first
+    guess. Pitch held: the cell of a :data:`BRANCH_SCAN_POINTS`-point scan from ``phi0`` towards
+    ``+-pi/2`` that holds the sign change nearest ``+-pi/2`` (the attached-flow root)."""
+    sign = np.where(g0 <= 0.0, 1.0, -1.0)   # positive loading (g0 < 0): root above phi0
+    a, b = phi0.copy(), sign * (0.5 * np.pi)
+    if prob.hold_alpha:
+        # 4 pi r s^2 = (B c / 2) |Cn| sqrt(1 - s^2)  ->  s^2 = (sqrt(k^4 + 4 k^2) - k^2) / 2
+        k = np.abs(g0) / prob.four_pi_r
+        s2 = 0.5 * (np.sqrt(k ** 4 + 4.0 * k ** 2) - k ** 2)
+        guess = phi0 + sign * np.arcsin(np.sqrt(np.clip(s2, 0.0, 1.0)))
+        return a, b, phi0, g0, guess
+    t = np.linspace(0.0, 1.0, BRANCH_SCAN_POINTS + 1)[:-1]
+    t = t.reshape((-1,) + (1,) * phi0.ndim)
+    X = phi0[None] + (b - phi0)[None] * t                               # (K, m, n), X[0] = phi0
+    G = residual(X, prob)[0]
+    G[0] = g0
+    same = np.sign(G) == np.sign(g0)[None]
+    K = X.shape[0]
+    k_last = K - 1 - np.argmax(same[::-1], axis=0)                      # last index on g0's side
+    a = np.take_along_axis(X, k_last[None], 0)[0]
+    g_a = np.take_along_axis(G, k_last[None], 0)[0]
+    nxt = np.minimum(k_last + 1, K - 1)
+    b = np.where(k_last == K - 1, b, np.take_along_axis(X, nxt[None], 0)[0])
+    return a, b, a, g_a, 0.5 * (a + b)
+
+
+def solve_hover(rotor: Rotor, air: Air, section: Callable, omega_rad_s, *, alpha_rad=None,
+                v_axial_m_s=0.0, tip_loss: bool = True, root_loss: bool = True,
+                loss_average: bool = True, re_speed: str = "W", tol: float = 1e-10,
+                max_iter: int = 200) -> BemResult:
+    """Solve the BEM of ``rotor`` spinning at ``omega_rad_s`` (see the module docstring).
+
+    section: ``section(re, alpha_rad) -> (cl, cd)`` over arrays whose last axis is the station
+        axis (a :class:`~airfoil_tool.polars.section.SectionPolars`); finite with ``cd >= 0`` for any
+        alpha in [-pi, pi] the iteration visits (pitch held) and any Re.
+    alpha_rad: hold this angle of attack (scalar or per station; the planform: pitch = alpha + phi);
+        None holds the rotor's geometric pitch (``rotor.pitch_rad``; alpha = pitch - phi).
+    omega_rad_s, v_axial_m_s: spin rate (the magnitude is used) and climb speed (+ up), scalars or
+        1-D arrays of states.
+    tip_loss, root_loss: include Prandtl's tip / root factor; loss_average: F as the annulus mean
+        (default) or the point value. re_speed: ``"W"`` or ``"omega_r"``.
+    tol: converge ``|g| <= tol 4 pi r`` (g = residual / (0.5 rho W^2), metres).
+    """
+    if re_speed not in ("W", "omega_r"):
+        raise InputError(f"must be 'W' or 'omega_r', not '{re_speed}'", field="re_speed")
+    hold_alpha = alpha_rad is not None
+    if not hold_alpha and rotor.pitch_rad is None:
+        raise InputError("the rotor has no pitch to hold; give alpha_rad to design it", field="pitch_rad")
+    om_in = np.asarray(omega_rad_s, dtype=float)
+    va_in = np.asarray(v_axial_m_s, dtype=float)
+    batch = om_in.ndim > 0 or va_in.ndim > 0
+    om_b, va_b = np.broadcast_arrays(np.atleast_1d(np.abs(om_in)), np.atleast_1d(va_in))
+    if om_b.ndim != 1:
+        raise InputError("spin rates must be a scalar or a 1-D array of states", field="omega_rad_s")
+    if not (np.all(np.isfinite(om_b)) and np.all(np.isfinite(va_b))):
+        raise InputError("spin rate and climb speed must be finite", field="omega_rad_s")
+    n = rotor.n_stations
+    om = om_b[:, None]
+    va = va_b[:, None]
+    r, c = rotor.r_m, rotor.chord_m
+    held = np.broadcast_to(np.asarray(alpha_rad if hold_alpha else rotor.pitch_rad, dtype=float),
+                           (n,)).astype(float)
+    omr = om * r                                                         # (m, n)
     turning = omr > _OMEGA_R_MIN
-    # quantities that stay fixed through the iteration
-    const_coeffs = held_alpha and re_speed == "omega_r"
-    re_fixed = rho * np.where(turning, omr, abs(va)) * c / mu
-    if const_coeffs:
-        cl0, cd0 = _call(coeffs, re_fixed, held)
-    lam = np.where(turning, va / np.where(turning, omr, 1.0), 0.0)
-    four_pi_r = 4.0 * np.pi * r
-    half_bc = 0.5 * B * c
+    re_fixed = air.rho_kg_m3 * np.where(turning, omr, np.abs(va)) * c / air.mu_Pa_s
+    prob = _Problem(rotor=rotor, air=air, section=section, held=held, hold_alpha=hold_alpha,
+                    re_speed=re_speed, tip=tip_loss, root=root_loss, average=loss_average,
+                    omr=omr, va=va, turning=turning,
+                    lam=np.where(turning, va / np.where(turning, omr, 1.0), 0.0),
+                    four_pi_r=4.0 * np.pi * r, half_bc=0.5 * rotor.n_wings * c, re_fixed=re_fixed)
+    if hold_alpha and re_speed == "omega_r":
+        prob.const = _coeffs(section, re_fixed, np.broadcast_to(held, omr.shape))
 
-    def evaluate(phi):
-        s, co = np.sin(phi), np.cos(phi)
-        if held_alpha:
-            alpha = held
-        else:
-            alpha = held - phi
-        if const_coeffs:
-            cl, cd = cl0, cd0
-        else:
-            if re_speed == "W":
-                re = rho * omr / np.maximum(np.abs(co), 1e-12) * c / mu
-            else:
-                re = re_fixed
-            cl, cd = _call(coeffs, re, alpha)
-        F = loss(s)
-        g = four_pi_r * F * np.abs(s) * (s - lam * co) - half_bc * (cl * co - cd * s)
-        return g, F, cl, cd, alpha
-
-    def scan(X):
-        """The residual g on a (K, n) grid of inflow angles in one vectorized call (pitch held)."""
-        S, CO = np.sin(X), np.cos(X)
-        if re_speed == "W":
-            RE = rho * omr[None, :] / np.maximum(np.abs(CO), 1e-12) * c[None, :] / mu
-        else:
-            RE = np.broadcast_to(re_fixed[None, :], X.shape)
-        CL, CD = _call(coeffs, RE, held[None, :] - X)
-        if a_tip is None and a_root is None:
-            FF = np.ones(X.shape)
-        else:
-            inv = 1.0 / np.maximum(np.abs(S), _SIN_MIN)[..., None]
-            Fp = 1.0
-            if a_tip is not None:
-                Fp = _TWO_OVER_PI * np.arccos(np.exp(-a_tip[None] * inv))
-            if a_root is not None:
-                Fp = Fp * (_TWO_OVER_PI * np.arccos(np.exp(-a_root[None] * inv)))
-            FF = np.sum(Fp * wts[None], axis=2)
-        return (four_pi_r[None, :] * FF * np.abs(S) * (S - lam[None, :] * CO)
-                - half_bc[None, :] * (CL * CO - CD * S))
-
-    # --- bracket and first guess -------------------------------------------------------
-    phi0 = np.arctan2(va, np.where(turning, omr, 1.0))
-    last = evaluate(phi0)
+    phi0 = np.arctan2(np.broadcast_to(va, omr.shape), np.where(turning, omr, 1.0))
+    last = residual(phi0, prob)
     g0 = last[0]
-    sign = np.where(g0 <= 0.0, 1.0, -1.0)  # positive loading (g0 < 0): root above phi0
-    scale = tol * four_pi_r
+    scale = tol * prob.four_pi_r
     done = (np.abs(g0) <= scale) | ~turning
     phi = phi0
     it = 0
     if not np.all(done):
-        # bracket [a, b] with g(a) of the sign of g0 and g(b) of the opposite sign; at +-pi/2
-        # only the sign of g is known a priori (|g| >= 4*pi*r*F), no evaluation is needed there
-        a, b = phi0.copy(), sign * (0.5 * np.pi)
-        # first guess: hover closed form with F = 1, Cd = 0 at the loading of phi0:
-        # 4*pi*r*s^2 = (B*c/2)*|Cn|*sqrt(1 - s^2)  ->  s^2 = (sqrt(k^4 + 4k^2) - k^2)/2
-        k = np.abs(g0) / four_pi_r
-        s2 = 0.5 * (np.sqrt(k ** 4 + 4.0 * k ** 2) - k ** 2)
-        x_prev, g_prev = phi0, g0
-        x_cur = phi0 + sign * np.arcsin(np.sqrt(np.clip(s2, 0.0, 1.0)))
-        if not held_alpha:
-            # With pitch held, a stall drop in Cl can give several roots: a stalled one at small
-            # inflow and the attached-flow one at larger inflow. Take the attached branch: scan
-            # g from phi0 towards +-pi/2 and bracket the sign change nearest to +-pi/2.
-            t = np.linspace(0.0, 1.0, _BRANCH_SCAN + 1)[:-1]
-            X = phi0[None, :] + (b - phi0)[None, :] * t[:, None]          # (K, n), X[0] = phi0
-            G = scan(X)
-            G[0] = g0
-            same = np.sign(G) == np.sign(g0)[None, :]
-            k_last = same.shape[0] - 1 - np.argmax(same[::-1], axis=0)    # last index still on g0's side
-            cols = np.arange(n)
-            a = np.where(done, a, X[k_last, cols])
-            nxt = np.minimum(k_last + 1, X.shape[0] - 1)
-            b = np.where(done | (k_last == X.shape[0] - 1), b, X[nxt, cols])
-            x_prev, g_prev = a, G[k_last, cols]
-            x_cur = 0.5 * (a + b)
+        a, b, x_prev, g_prev, x_cur = bracket(prob, phi0, g0)
         x_cur = np.where(done, phi0, np.clip(x_cur, np.minimum(a, b) + 1e-9, np.maximum(a, b) - 1e-9))
-        last = evaluate(x_cur)
+        last = residual(x_cur, prob)
         g_cur = last[0]
         it = 1
         while True:
@@ -313,69 +312,65 @@ def solve_hover(r_m, chord_m, omega_rad_s, n_wings, r_root_m, r_tip_m,
             if it >= max_iter:
                 raise SolverError(f"BEM did not converge in {max_iter} iterations")
             if not np.all(np.isfinite(g_cur[~done])):
-                raise SolverError("BEM: the coefficient function returned a non-finite value "
-                                  "(extend the polars over the whole alpha range)")
+                raise SolverError("BEM: the section polars gave a non-finite value "
+                                  "(they must cover every alpha in [-180, 180] deg)")
             it += 1
             with np.errstate(divide="ignore", invalid="ignore"):
-                cand = x_cur - g_cur * (x_cur - x_prev) / (g_cur - g_prev)  # secant step
+                cand = x_cur - g_cur * (x_cur - x_prev) / (g_cur - g_prev)   # secant step
             lo, hi = np.minimum(a, b), np.maximum(a, b)
             bad = ~np.isfinite(cand) | (cand <= lo) | (cand >= hi)
             if it % 12 == 0:  # a plain bisection now and then guarantees progress
-                bad = np.ones(n, dtype=bool)
+                bad = np.ones(bad.shape, dtype=bool)
             cand = np.where(bad, 0.5 * (lo + hi), cand)
             cand = np.where(done, phi, cand)
             x_prev, g_prev = x_cur, g_cur
             x_cur = cand
-            last = evaluate(x_cur)
+            last = residual(x_cur, prob)
             g_cur = last[0]
+    return _assemble(prob, phi, last, it, batch, om_b, va_b)
 
-    g, F, cl, cd, alpha = last
-    all_turning = bool(np.all(turning))
-    if all_turning:
+
+def _assemble(prob: _Problem, phi, last, it, batch, om_b, va_b) -> BemResult:
+    g, F, cl, cd, _ = last
+    rotor, air, va, omr, turning = prob.rotor, prob.air, prob.va, prob.omr, prob.turning
+    if np.all(turning):
         U = omr * np.tan(phi)
         v_i = U - va
-    else:
-        # explicit handling of non-turning stations: no induced velocity, axial wind only
-        phi = np.where(turning, phi, np.where(va > 0, 0.5 * np.pi, np.where(va < 0, -0.5 * np.pi, 0.0)))
+    else:  # stations that do not turn: no induced velocity, axial wind only
+        axial = np.where(va > 0, 0.5 * np.pi, np.where(va < 0, -0.5 * np.pi, 0.0))
+        phi = np.where(turning, phi, axial)
         U = np.where(turning, omr * np.tan(phi), va)
         v_i = np.where(turning, U - va, 0.0)
-    if held_alpha:
-        alpha = held.copy()
-        pitch = alpha + phi
-    else:
-        pitch = held.copy()
-        alpha = pitch - phi
-    if not all_turning:
-        re_nt = rho * np.abs(va) * c / mu
-        cl_nt, cd_nt = _call(coeffs, np.where(turning, 1.0, re_nt), alpha)
+        cl_nt, cd_nt = _coeffs(prob.section, np.where(turning, 1.0, prob.re_fixed),
+                               (prob.held if prob.hold_alpha else prob.held - phi) * np.ones(phi.shape))
         cl = np.where(turning, cl, cl_nt)
         cd = np.where(turning, cd, cd_nt)
+    if prob.hold_alpha:
+        alpha = np.broadcast_to(prob.held, phi.shape).copy()
+        pitch = alpha + phi
+    else:
+        pitch = np.broadcast_to(prob.held, phi.shape).copy()
+        alpha = pitch - phi
     W = np.sqrt(omr ** 2 + U ** 2)
-    re = rho * (W if re_speed == "W" else np.where(turning, omr, np.abs(va))) * c / mu
-    q = 0.5 * rho * W ** 2 * c
+    re = air.rho_kg_m3 * (W if prob.re_speed == "W" else np.where(turning, omr, np.abs(va))) \
+        * rotor.chord_m / air.mu_Pa_s
+    q = 0.5 * air.rho_kg_m3 * W ** 2 * rotor.chord_m
     s, co = np.sin(phi), np.cos(phi)
-    dT = q * (cl * co - cd * s)
-    dQ = q * (cl * s + cd * co) * r
-    if not all_turning:  # no wind at all: no force, whatever the coefficients say
-        dT = np.where(q > 0, dT, 0.0)
-        dQ = np.where(q > 0, dQ, 0.0)
-    thrust = float(B * np.sum(dT * dr))
-    torque = float(B * np.sum(dQ * dr))
-    res = float(np.max(np.abs(g if all_turning else np.where(turning, g, 0.0))))
-    return BemResult(r_m=r, dr_m=dr, v_i_m_s=v_i, phi_rad=phi, alpha_rad=np.asarray(alpha, float),
-                     pitch_rad=np.asarray(pitch, float), W_m_s=W, re=re, cl=np.asarray(cl, float),
-                     cd=np.asarray(cd, float), F=F, dT_dr_N_per_m=dT, dQ_dr_Nm_per_m=dQ,
-                     thrust_N=thrust, torque_Nm=torque, power_W=torque * om, n_wings=B,
-                     omega_rad_s=om, iterations=it, residual=res)
-
-
-def _call(coeffs, re, alpha):
-    cl, cd = coeffs(np.maximum(re, 1.0), alpha)  # Re < 1 (a still wing in still air) asks for Re = 1
-    cl = np.asarray(cl, dtype=float)
-    cd = np.asarray(cd, dtype=float)
-    shape = np.shape(re)
-    if cl.shape != shape:
-        cl = np.broadcast_to(cl, shape)
-    if cd.shape != shape:
-        cd = np.broadcast_to(cd, shape)
-    return cl, cd
+    dT = np.where(q > 0, q * (cl * co - cd * s), 0.0)
+    dQ = np.where(q > 0, q * (cl * s + cd * co) * rotor.r_m, 0.0)
+    B, dr = rotor.n_wings, rotor.dr_m
+    thrust = B * np.sum(dT * dr, axis=-1)
+    torque = B * np.sum(dQ * dr, axis=-1)
+    res = float(np.max(np.abs(np.where(turning, g, 0.0))))
+    out = dict(v_i_m_s=v_i, phi_rad=phi, alpha_rad=alpha, pitch_rad=pitch, W_m_s=W, re=re,
+               cl=np.asarray(cl, float), cd=np.asarray(cd, float), F=np.asarray(F, float),
+               dT_dr_N_per_m=dT, dQ_dr_Nm_per_m=dQ)
+    if not batch:
+        out = {k: v[0] for k, v in out.items()}
+        return BemResult(rotor=rotor, air=air, **out, thrust_N=float(thrust[0]),
+                         torque_Nm=float(torque[0]), power_W=float(torque[0] * om_b[0]),
+                         omega_rad_s=float(om_b[0]), v_axial_m_s=float(va_b[0]), iterations=it,
+                         residual=res)
+    return BemResult(rotor=rotor, air=air, **out, thrust_N=thrust, torque_Nm=torque,
+                     power_W=torque * om_b, omega_rad_s=om_b, v_axial_m_s=va_b, iterations=it,
+                     residual=res)

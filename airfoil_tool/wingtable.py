@@ -158,7 +158,9 @@ def read_wing_table(path) -> "pd.DataFrame":  # noqa: F821
                 df[c] = pd.to_numeric(df[c])
             except (ValueError, TypeError):
                 pass
-    return df.sort_values("r_m", kind="stable").reset_index(drop=True)
+    df = df.sort_values("r_m", kind="stable").reset_index(drop=True)
+    df.attrs["source"] = str(p)
+    return df
 
 
 def write_wing_table(df, path, force: bool = False) -> Path:

@@ -77,7 +77,7 @@ def main() -> None:
     import numpy as np  # noqa: F401
     import pandas  # noqa: F401
 
-    from airfoil_tool.cli.score_cmds import load_polar_set
+    from airfoil_tool.polars.formats import load_polar_set
     from airfoil_tool.errors import collect_warnings
     from airfoil_tool.loft import loft_table, write_mesh
     from airfoil_tool.planform import design_planform
@@ -85,7 +85,9 @@ def main() -> None:
     with collect_warnings():
         ps = load_polar_set([polars] if polars else None)
         t2 = time.perf_counter()
-        pf = design_planform(ps, 9.27, n_stations=30)
+        from airfoil_tool.rotor import ChordLaw, Rotor
+
+        pf = design_planform(ps, 9.27, Rotor.from_chord_law(4, 0.40, 0.65, ChordLaw.default(), n_stations=30))
         t3 = time.perf_counter()
         mesh = loft_table(pf.table)
         t4 = time.perf_counter()
@@ -95,19 +97,21 @@ def main() -> None:
           f"loft {t4 - t3:.3f} s ({len(mesh.faces)} faces), STL write {t5 - t4:.3f} s")
 
     from airfoil_tool.bem import solve_hover
+    from airfoil_tool.rotor import Air, Rotor
 
     r = np.linspace(0.40, 0.65, 30)
     c = np.interp(r, [0.40, 0.45, 0.50, 0.65], [0.10, 0.19, 0.285, 0.24])
+    rotor = Rotor(4, 0.40, 0.65, r, c)
 
     def coeffs(re, al):
         return 2 * np.pi * al, 0.02 + 0.0 * al
 
-    for label, kw in (("pitch held", dict(pitch_rad=np.radians(22.0))),
-                      ("alpha held", dict(alpha_rad=np.radians(8.0)))):
+    for label, rot, kw in (("pitch held", rotor.with_pitch(np.radians(22.0)), {}),
+                           ("alpha held", rotor, dict(alpha_rad=np.radians(8.0)))):
         n = 2000
         t0 = time.perf_counter()
         for _ in range(n):
-            res = solve_hover(r, c, 9.27, 4, 0.40, 0.65, coeffs, **kw)
+            res = solve_hover(rot, Air(), coeffs, 9.27, **kw)
         dt = (time.perf_counter() - t0) / n
         print(f"  solve_hover, 30 elements, {label}: {dt * 1e3:.3f} ms per call ({res.iterations} iterations)")
 

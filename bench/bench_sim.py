@@ -47,11 +47,9 @@ def main() -> None:
     t0 = time.perf_counter()
     ps = load_polars(src)[0] if src else None
     if ps is not None:
-        from airfoil_tool.sim.aero import resolve_wing_foil
-
         try:
             for f in ("sd7037", "franky"):
-                resolve_wing_foil(ps, f)
+                ps.resolve(f)
         except Exception:  # the bundled database is incomplete
             src, ps = None, None
     if ps is None:

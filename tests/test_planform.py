@@ -11,11 +11,18 @@ from conftest import run_cli
 
 from airfoil_tool import scoring
 from airfoil_tool.errors import InputError, collect_warnings
-from airfoil_tool.planform import ChordLaw, design_planform
+from airfoil_tool.planform import design_planform
 from airfoil_tool.polars.model import Polar, PolarSet
+from airfoil_tool.rotor import ChordLaw, Rotor
 from airfoil_tool.wingtable import WING_COLUMNS, read_wing_table
 
 RHO, MU = 1.225, 1.81e-5
+
+
+def geo(n_wings=4, r_root_m=0.40, r_tip_m=0.65, chord_law=None, **kw):
+    """The planform geometry (the paper's by default)."""
+    law = ChordLaw.from_pairs(chord_law) if isinstance(chord_law, list) else chord_law
+    return Rotor.from_chord_law(n_wings, r_root_m, r_tip_m, law, **kw)
 
 
 def synth_polar(name, re, cl0=0.4, a_stall=12.0, cd0=0.012, k=0.02, zero_lift=False):
@@ -60,7 +67,7 @@ def test_golden_v_re_chord_law_and_pitch_follow_their_formulas(ps):
 
 
 def test_golden_foil_and_alpha_are_the_j_optimum_at_each_re(ps):
-    pf = design_planform(ps, 8.0, n_stations=7)
+    pf = design_planform(ps, 8.0, geo(n_stations=7))
     for row in pf.table.itertuples():
         best = scoring.score_at_re(ps, row.Re).best.iloc[0]
         assert row.foil == best["foil"] and row.alpha_deg == best["alpha_deg"]
@@ -71,7 +78,7 @@ def test_golden_foil_and_alpha_are_the_j_optimum_at_each_re(ps):
 
 
 def test_invariant_momentum_equals_blade_element_at_every_station(ps):
-    pf = design_planform(ps, 9.27, n_stations=30)
+    pf = design_planform(ps, 9.27, geo(n_stations=30))
     t = pf.table
     phi = np.radians(t["phi_deg"])
     mom = 4 * np.pi * RHO * t["r_m"] * t["F"] * t["v_i_m_s"] ** 2
@@ -101,7 +108,7 @@ def test_invariant_zero_lift_polars_give_no_inflow_and_pitch_equals_alpha():
 
 def test_golden_fixed_foil_custom_chord_and_stations(ps):
     law = ChordLaw.parse("0.40:0.20,0.65:0.20")
-    pf = design_planform(ps, 10.0, stations_m=[0.42, 0.5, 0.6], chord_law=law, foil="franky")
+    pf = design_planform(ps, 10.0, geo(stations_m=[0.42, 0.5, 0.6], chord_law=law), foil="franky")
     assert set(pf.table["foil"]) == {"Franky"}
     np.testing.assert_array_equal(pf.table["chord_m"], 0.2)
     assert pf.inputs["fixed_foil"] == "Franky"
@@ -116,19 +123,21 @@ def test_robust_re_outside_coverage_warns_once_with_the_stations(ps):
     assert pf.warnings
 
 
-@pytest.mark.parametrize("kw,what", [
-    (dict(omega_rad_s=0.0), "omega"),
-    (dict(omega_rad_s=-1.0), "omega"),
-    (dict(omega_rad_s=9.0, r_tip_m=0.40), "r-tip"),
-    (dict(omega_rad_s=9.0, chord_law=[(0.4, 0.1), (0.65, -0.1)]), "> 0"),
-    (dict(omega_rad_s=9.0, r_root_m=0.30), "outside the chord law"),
-    (dict(omega_rad_s=9.0, stations_m=[0.7]), "outside the wing"),
-    (dict(omega_rad_s=9.0, foil="nosuch"), "unknown foil"),
+@pytest.mark.parametrize("omega,geo_kw,kw,field,what", [
+    (0.0, {}, {}, "omega_rad_s", "> 0"),
+    (-1.0, {}, {}, "omega_rad_s", "> 0"),
+    (9.0, dict(r_tip_m=0.40), {}, "r_tip_m", "greater than the root"),
+    (9.0, dict(chord_law=[(0.4, 0.1), (0.65, -0.1)]), {}, "chord_law", "> 0"),
+    (9.0, dict(r_root_m=0.30), {}, "chord_law", "outside the chord law"),
+    (9.0, dict(stations_m=[0.7]), {}, "stations_m", "outside the wing"),
+    (9.0, dict(n_wings=0), {}, "n_wings", ">= 1"),
+    (9.0, {}, dict(foil="nosuch"), "foil", "unknown foil"),
 ])
-def test_robust_bad_input_is_one_line_input_error(ps, kw, what):
+def test_robust_bad_input_is_one_line_error_naming_the_field(ps, omega, geo_kw, kw, field, what):
     with pytest.raises(InputError) as e:
-        design_planform(ps, **kw)
-    assert what in str(e.value) and "\n" not in str(e.value)
+        design_planform(ps, omega, geo(**geo_kw), **kw)
+    assert e.value.field == field and e.value.option is None
+    assert what in str(e.value) and "\n" not in str(e.value) and "--" not in str(e.value)
 
 
 # ----------------------------------------------------------------------------------------- CLI
@@ -194,10 +203,10 @@ def test_robust_cli_bad_input_exit_2_one_line_no_file(tmp_path, polar_dir, args,
 
 def test_invariant_twist_limit_holds_the_inflow_of_the_nearest_healthy_station(ps):
     # without the limit pitch = alpha* + phi everywhere (the pure BEM design)
-    raw = design_planform(ps, 9.27, n_stations=11, twist_limit_F=None).table
+    raw = design_planform(ps, 9.27, geo(n_stations=11), twist_limit_F=None).table
     np.testing.assert_allclose(raw["pitch_deg"] - raw["alpha_deg"], raw["phi_deg"], atol=1e-12)
     assert not raw["twist_limited"].any()
-    lim = design_planform(ps, 9.27, n_stations=11, twist_limit_F=0.5).table
+    lim = design_planform(ps, 9.27, geo(n_stations=11), twist_limit_F=0.5).table
     F = lim["F"].to_numpy()
     bad = F < 0.5 * F.max()
     assert bad.any() and (lim["twist_limited"].to_numpy() == bad).all()

@@ -11,7 +11,9 @@ import pytest
 
 from airfoil_tool.polars.model import Polar, PolarSet
 from airfoil_tool.sim import load_vehicle, vehicle_from_dict
-from airfoil_tool.sim.aero import CoeffTable, WingLoadTable, WingModel, wing_geometry
+from airfoil_tool.polars.section import SectionPolars
+from airfoil_tool.rotor import Air
+from airfoil_tool.sim.aero import WingLoadTable, WingModel, wing_rotor
 from airfoil_tool.sim.control import Controller, motor_unit_loads
 from airfoil_tool.sim.dynamics import G, RigidBody, initial_state
 from airfoil_tool.sim.power import power_budget
@@ -39,6 +41,11 @@ def paper_table():
                          "foil": ["sd7037"] + ["franky"] * 5,
                          "alpha_deg": [8.6, 10.5, 10.0, 10.0, 10.0, 10.0],
                          "pitch_deg": [18.0, 19.0, 17.0, 16.0, 15.5, 15.0]})
+
+
+def wing_model(table, ps, model, n_wings=4, elements=30):
+    rotor = wing_rotor(table, n_wings, elements)
+    return WingModel(rotor, Air(), SectionPolars(ps, rotor.foil), model)
 
 
 def wingless(**over):
@@ -175,8 +182,7 @@ def test_robust_spin_rate_loop_refused_without_independent_yaw_authority():
 
 @pytest.mark.parametrize("model", ["paper", "bemt"])
 def test_golden_wings_at_zero_spin_give_zero_lift(model):
-    geom = wing_geometry(paper_table(), 4, 30)
-    wm = WingModel(geom, linear_polars(), model)
+    wm = wing_model(paper_table(), linear_polars(), model)
     e = wm.solve(0.0, 0.0)
     assert e.lift_N == 0.0 and e.torque_Nm == 0.0
     L, Mz, _ = WingLoadTable(wm)(0.0, 0.0)
@@ -186,25 +192,25 @@ def test_golden_wings_at_zero_spin_give_zero_lift(model):
 def test_golden_paper_model_small_chord_gives_the_lift_equation():
     # vanishing chord -> vanishing inflow: L = sum 1/2 rho (omega r)^2 c Cl dr (paper Eq. lift)
     tab = paper_table().assign(chord_m=1e-6)
-    geom = wing_geometry(tab, 4, 30)
     ps = linear_polars(cl_of=lambda a: 1.2 + 0 * a, cd_of=lambda a: 0.03 + 0 * a)
-    e = WingModel(geom, ps, "paper").solve(9.27, 0.0)
+    wm = wing_model(tab, ps, "paper")
+    geom = wm.rotor
+    e = wm.solve(9.27, 0.0)
     expect = 4 * np.sum(0.5 * 1.225 * (9.27 * geom.r_m) ** 2 * geom.chord_m * 1.2 * geom.dr_m)
     assert e.lift_N == pytest.approx(expect, rel=1e-4)
 
 
 def test_invariant_paper_model_induced_velocity_is_its_momentum_fixed_point():
-    geom = wing_geometry(paper_table(), 4, 30)
-    e = WingModel(geom, linear_polars(), "paper").solve(9.27, 0.0)
+    wm = wing_model(paper_table(), linear_polars(), "paper")
+    e = wm.solve(9.27, 0.0)
     assert e.v_i_m_s == pytest.approx(math.sqrt(e.lift_N / (2 * 1.225 * math.pi * 0.65 ** 2)), abs=1e-5)
     # climbing adds to the inflow: less lift
-    assert WingModel(geom, linear_polars(), "paper").solve(9.27, 0.5).lift_N < e.lift_N
+    assert wm.solve(9.27, 0.5).lift_N < e.lift_N
 
 
 @pytest.mark.parametrize("model", ["paper", "bemt"])
 def test_invariant_load_table_matches_direct_solution(model):
-    geom = wing_geometry(paper_table(), 4, 30)
-    wm = WingModel(geom, linear_polars(), model)
+    wm = wing_model(paper_table(), linear_polars(), model)
     tab = WingLoadTable(wm)
     for om, v in ((9.13, 0.0), (6.61, 0.23), (11.3, -0.17)):
         e = wm.solve(om, v)
@@ -215,8 +221,8 @@ def test_invariant_load_table_matches_direct_solution(model):
 
 def test_robust_post_stall_lookup_is_finite_and_flagged():
     ps = linear_polars()
-    ct = CoeffTable(ps, ["franky"] * 3)
-    cl, cd, a_ok, r_ok = ct(np.array([6e4, 6e4, 1e4]), np.radians([10.0, 40.0, 10.0]), flags=True)
+    co = SectionPolars(ps, ["franky"] * 3).evaluate(np.array([6e4, 6e4, 1e4]), np.radians([10.0, 40.0, 10.0]))
+    cl, cd, a_ok, r_ok = co.cl, co.cd, co.alpha_ok, co.re_ok
     assert np.all(np.isfinite(cl)) and np.all(cd > 0)
     assert cl[1] == pytest.approx(2 * math.sin(math.radians(40)) * math.cos(math.radians(40)), rel=1e-6)
     assert list(a_ok) == [True, False, True]

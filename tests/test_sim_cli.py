@@ -127,14 +127,12 @@ def test_robust_bad_options_exit_2(polar_dir):
 def _bundled():
     from airfoil_tool.paths import polars_dir
     from airfoil_tool.polars.formats import load_polars
-    from airfoil_tool.sim.aero import resolve_wing_foil
-
     if not any(polars_dir().rglob("*.txt")):
         pytest.skip("no bundled polars")
     ps, _ = load_polars(polars_dir())
     try:
         for f in ("sd7037", "franky"):
-            resolve_wing_foil(ps, f)
+            ps.resolve(f)
     except InputError:
         pytest.skip("bundled polars lack sd7037/franky")
     return ps

@@ -7,7 +7,7 @@ from typing import List, Optional
 
 import typer
 
-from airfoil_tool.cli.common import dumps_json, parse_float, parse_number_list, parse_range, print_table
+from airfoil_tool.cli.common import dumps_json, parse_number_list, parse_range, print_table
 from airfoil_tool.errors import InputError
 
 EXPORTS = ("csv", "json", "stl", "obj", "ply", "glb", "png", "svg")
@@ -73,171 +73,155 @@ def _print_planform(pf, file=None) -> None:
                   f"power {built['power_W']:.4g} W\n")
 
 
+#: library fields -> the options of this command (error messages name what the user typed)
+FIELDS = {"omega_rad_s": "--omega", "r_root_m": "--r-root", "r_tip_m": "--r-tip",
+          "stations_m": "--stations", "n_stations": "--n-stations", "chord_law": "--chord",
+          "chord_m": "--chord", "foils": "--foils", "foil": "--foil", "polars": "--polars",
+          "paths": "--polars", "n_wings": "--wings", "rho_kg_m3": "--rho", "mu_Pa_s": "--mu",
+          "twist_limit_F": "--twist-limit", "weights": "--weights", "cpmin": "--cpmin",
+          "norm": "--norm", "alpha_range_deg": "--alpha", "units": "--units", "winglet_m": "--winglet",
+          "winglet_height_m": "--winglet"}
+
+
+def planform_cmd(
+    omega: float = typer.Option(..., "--omega", metavar="RAD_S", help="Spin rate omega [rad/s] (> 0)."),
+    r_root: float = typer.Option(0.40, "--r-root", metavar="M", help="Wing root radius [m]."),
+    r_tip: float = typer.Option(0.65, "--r-tip", metavar="M", help="Wing tip radius [m]."),
+    stations: Optional[str] = typer.Option(None, "--stations", metavar="R,R,...",
+                                           help="Station radii [m] (or START:STOP:STEP); default "
+                                                "every 0.05 m from root to tip."),
+    n_stations: Optional[int] = typer.Option(None, "--n-stations", metavar="N",
+                                             help="N evenly spaced stations, root and tip included."),
+    chord: Optional[str] = typer.Option(None, "--chord", metavar="R:C,...",
+                                        help="Chord law, radius [m] : chord [m] pairs, linear between "
+                                             "(default the paper's 0.40:0.10,0.45:0.19,0.50:0.285,0.65:0.24)."),
+    foils: Optional[str] = typer.Option(None, "--foils", metavar="ID,ID,...",
+                                        help="Candidate foils (default every foil with polars)."),
+    foil: Optional[str] = typer.Option(None, "--foil", metavar="ID",
+                                       help="One fixed foil at every station (alpha* still from J)."),
+    polars: Optional[List[Path]] = typer.Option(None, "--polars", metavar="PATH",
+                                                help="Polar folder(s)/file(s) (default the bundled data/polars)."),
+    wings: int = typer.Option(4, "--wings", metavar="B", help="Number of wings B [-]."),
+    weights: str = typer.Option("0.5,0.3,0.2", "--weights", metavar="W1,W2,W3",
+                                help="J weights of Cl/Cd, Cl, Cp,min [-]."),
+    cpmin: str = typer.Option("reward", "--cpmin", metavar="reward|penalize", help="Sense of the Cp,min term."),
+    norm: str = typer.Option("max", "--norm", metavar="max|minmax", help="Per-Re normalization."),
+    alpha: Optional[str] = typer.Option(None, "--alpha", metavar="MIN:MAX",
+                                        help="Alpha window [deg] for alpha*."),
+    rho: float = typer.Option(1.225, "--rho", metavar="KG_M3", help="Air density [kg/m^3]."),
+    mu: float = typer.Option(1.81e-5, "--mu", metavar="PA_S", help="Dynamic viscosity [Pa s]."),
+    twist_limit: float = typer.Option(0.5, "--twist-limit", metavar="F",
+                                      help="Hold the inflow angle of the nearest healthy station where "
+                                           "Prandtl's F < F x its span maximum (tip, root) [-]; 0 = off."),
+    export: Optional[List[str]] = typer.Option(None, "--export", metavar="FMT",
+                                               help="Write PREFIX.FMT; FMT: " + ", ".join(EXPORTS)
+                                                    + " (repeat or comma-separate)."),
+    out: str = typer.Option("wing", "--out", metavar="PREFIX", help="Output file prefix (path allowed)."),
+    units: str = typer.Option("mm", "--units", metavar="mm|m", help="Length unit of the 3-D mesh."),
+    winglet: Optional[float] = typer.Option(None, "--winglet", metavar="M",
+                                            help="Winglet height above the chord plane at the tip [m]."),
+    rotor: bool = typer.Option(False, "--rotor", help="Mesh: all --wings wings around the hub axis in one file."),
+    render: Optional[Path] = typer.Option(None, "--render", metavar="FILE",
+                                          help="Also render the lofted mesh to a shaded .png/.svg picture."),
+    force: bool = typer.Option(False, "--force", "-f", help="Overwrite existing output files."),
+    as_json: bool = typer.Option(False, "--json", help="Print table, totals, inputs and warnings as JSON."),
+) -> None:
+    from airfoil_tool.errors import collect_warnings, fields_named
+    from airfoil_tool.fileio import check_writable
+
+    units_v = units.strip().lower()
+    fmts = _parse_exports(export)
+    want_mesh = render is not None or any(f in fmts for f in ("stl", "obj", "ply", "glb"))
+    if (winglet is not None or rotor or units_v != "mm") and not want_mesh:
+        raise InputError("only applies to a mesh export (--export stl|obj|ply|glb)",
+                         option="--winglet" if winglet is not None else ("--rotor" if rotor else "--units"))
+    if out.endswith(("/", "\\")) or not Path(out).name:
+        raise InputError(f"'{out}' is not a file prefix", option="--out")
+    paths = {f: Path(f"{out}.{f}") for f in fmts}
+    if render is not None:
+        if render.suffix.lower() not in (".png", ".svg"):
+            raise InputError(f"'{render}' must end in .png or .svg", option="--render")
+        paths["render"] = render
+    for p in paths.values():
+        check_writable(p, force)
+
+    with fields_named(FIELDS), collect_warnings() as warns:
+        from airfoil_tool import scoring
+        from airfoil_tool.planform import design_planform
+        from airfoil_tool.polars.formats import load_polar_set
+        from airfoil_tool.rotor import Air, ChordLaw, Rotor
+
+        geometry = Rotor.from_chord_law(
+            wings, r_root, r_tip, ChordLaw.parse(chord) if chord is not None else None,
+            stations_m=parse_number_list(stations, "--stations") if stations is not None else None,
+            n_stations=n_stations)
+        opts = scoring.ScoreOptions(weights=tuple(parse_number_list(weights, "--weights")),
+                                    norm=norm.strip().lower(), cpmin=cpmin.strip().lower(),
+                                    alpha_range_deg=parse_range(alpha, "--alpha") if alpha is not None
+                                    else None).validate()
+        foil_list = [f.strip() for f in foils.split(",") if f.strip()] if foils is not None else None
+        ps = load_polar_set(polars)
+        pf = design_planform(ps, omega, geometry, air=Air(rho, mu), foils=foil_list, foil=foil,
+                             score_options=opts, twist_limit_F=twist_limit or None)
+        mesh = None
+        if want_mesh:
+            from airfoil_tool.loft import loft_table
+
+            mesh = loft_table(pf.table, units=units_v, winglet_m=winglet, rotor=rotor, n_wings=wings)
+    doc = pf.to_dict()
+    doc["warnings"] = list(warns)
+    if mesh is not None:
+        doc["mesh"] = {"units": units_v, "winglet_m": winglet, "rotor": rotor, "faces": int(len(mesh.faces)),
+                       "volume": mesh.volume(), "volume_unit": f"{units_v}^3"}
+    doc["files"] = {f: str(p) for f, p in paths.items()}
+    written = _write_outputs(pf, doc, mesh, paths, force, omega, units_v)
+    if as_json:
+        import sys
+
+        sys.stdout.write(dumps_json(doc) + "\n")
+    else:
+        _print_planform(pf)
+        for w in warns:
+            typer.echo(f"airfoil: warning: {w}", err=True)
+        for p in written:
+            typer.echo(f"wrote {p}")
+
+
+def _write_outputs(pf, doc, mesh, paths, force, omega, units_v) -> list[Path]:
+    """Write every requested file, or none: the ones written are removed if a later one fails."""
+    from airfoil_tool.fileio import write_text
+
+    written = []
+    try:
+        for f, p in paths.items():
+            if f == "csv":
+                from airfoil_tool.wingtable import write_wing_table
+
+                write_wing_table(pf.table, p, force=force)
+            elif f == "json":
+                write_text(p, dumps_json(doc) + "\n", force=force)
+            elif f in ("png", "svg"):
+                from airfoil_tool.plots.planform import plot_planform
+
+                plot_planform(pf, p, force=force)
+            elif f == "render":
+                from airfoil_tool.plots.planform import render_mesh
+
+                render_mesh(mesh, p, force=force, title=f"Wing loft at omega = {omega:g} rad/s "
+                            f"({', '.join(pf.totals['foils_used'])}; {units_v})")
+            else:
+                from airfoil_tool.loft import write_mesh
+
+                write_mesh(mesh, p, force=force)
+            written.append(p)
+    except BaseException:
+        for p in written:
+            if not force:
+                p.unlink(missing_ok=True)
+        raise
+    return written
+
+
 def register(app: typer.Typer) -> None:
     """Add this module's commands to app."""
-
-    @app.command("planform", help=HELP)
-    def planform_cmd(
-        omega: str = typer.Option(..., "--omega", metavar="RAD_S", help="Spin rate omega [rad/s] (> 0)."),
-        r_root: str = typer.Option("0.40", "--r-root", metavar="M", help="Wing root radius [m]."),
-        r_tip: str = typer.Option("0.65", "--r-tip", metavar="M", help="Wing tip radius [m]."),
-        stations: Optional[str] = typer.Option(None, "--stations", metavar="R,R,...",
-                                               help="Station radii [m] (or START:STOP:STEP); default "
-                                                    "every 0.05 m from root to tip."),
-        n_stations: Optional[int] = typer.Option(None, "--n-stations", metavar="N",
-                                                 help="N evenly spaced stations, root and tip included."),
-        chord: Optional[str] = typer.Option(None, "--chord", metavar="R:C,...",
-                                            help="Chord law, radius [m] : chord [m] pairs, linear between "
-                                                 "(default the paper's 0.40:0.10,0.45:0.19,0.50:0.285,0.65:0.24)."),
-        foils: Optional[str] = typer.Option(None, "--foils", metavar="ID,ID,...",
-                                            help="Candidate foils (default every foil with polars)."),
-        foil: Optional[str] = typer.Option(None, "--foil", metavar="ID",
-                                           help="One fixed foil at every station (alpha* still from J)."),
-        polars: Optional[List[Path]] = typer.Option(None, "--polars", metavar="PATH",
-                                                    help="Polar folder(s)/file(s) (default the bundled data/polars)."),
-        wings: int = typer.Option(4, "--wings", metavar="B", help="Number of wings B [-]."),
-        weights: str = typer.Option("0.5,0.3,0.2", "--weights", metavar="W1,W2,W3",
-                                    help="J weights of Cl/Cd, Cl, Cp,min [-]."),
-        cpmin: str = typer.Option("reward", "--cpmin", metavar="reward|penalize", help="Sense of the Cp,min term."),
-        norm: str = typer.Option("max", "--norm", metavar="max|minmax", help="Per-Re normalization."),
-        alpha: Optional[str] = typer.Option(None, "--alpha", metavar="MIN:MAX",
-                                            help="Alpha window [deg] for alpha*."),
-        rho: str = typer.Option("1.225", "--rho", metavar="KG_M3", help="Air density [kg/m^3]."),
-        mu: str = typer.Option("1.81e-5", "--mu", metavar="PA_S", help="Dynamic viscosity [Pa s]."),
-        twist_limit: str = typer.Option("0.5", "--twist-limit", metavar="F",
-                                        help="Hold the inflow angle of the nearest healthy station where "
-                                             "Prandtl's F < F x its span maximum (tip, root) [-]; 0 = off."),
-        export: Optional[List[str]] = typer.Option(None, "--export", metavar="FMT",
-                                                   help="Write PREFIX.FMT; FMT: " + ", ".join(EXPORTS)
-                                                        + " (repeat or comma-separate)."),
-        out: str = typer.Option("wing", "--out", metavar="PREFIX", help="Output file prefix (path allowed)."),
-        units: str = typer.Option("mm", "--units", metavar="mm|m", help="Length unit of the 3-D mesh."),
-        winglet: Optional[str] = typer.Option(None, "--winglet", metavar="HEIGHT_M",
-                                              help="Winglet height above the chord plane at the tip [m]."),
-        rotor: bool = typer.Option(False, "--rotor", help="Mesh: all --wings wings around the hub axis in one file."),
-        render: Optional[Path] = typer.Option(None, "--render", metavar="FILE.png",
-                                              help="Also render the lofted mesh to a shaded PNG/SVG picture."),
-        force: bool = typer.Option(False, "--force", help="Overwrite existing output files."),
-        as_json: bool = typer.Option(False, "--json", help="Print table, totals, inputs and warnings as JSON."),
-    ) -> None:
-        from airfoil_tool import scoring
-        from airfoil_tool.cli.score_cmds import _parse_weights
-        from airfoil_tool.polars.formats import load_polar_set
-        from airfoil_tool.errors import collect_warnings
-        from airfoil_tool.fileio import check_writable
-        from airfoil_tool.planform import ChordLaw, design_planform
-
-        om = parse_float(omega, "--omega")
-        if om <= 0:
-            raise InputError(f"omega {om:g} rad/s must be > 0", option="--omega")
-        r0 = parse_float(r_root, "--r-root")
-        r1 = parse_float(r_tip, "--r-tip")
-        if r0 < 0:
-            raise InputError(f"{r0:g} m must be >= 0", option="--r-root")
-        if r1 <= r0:
-            raise InputError(f"tip {r1:g} m must be greater than the root {r0:g} m", option="--r-tip")
-        st = parse_number_list(stations, "--stations") if stations is not None else None
-        if st is not None and n_stations is not None:
-            raise InputError("give --stations or --n-stations, not both", option="--stations")
-        law = ChordLaw.parse(chord) if chord is not None else None
-        foil_list = None
-        if foils is not None:
-            foil_list = [f.strip() for f in foils.split(",") if f.strip()]
-            if not foil_list:
-                raise InputError("is empty", option="--foils")
-        if foils is not None and foil is not None:
-            raise InputError("give --foil or --foils, not both", option="--foil")
-        if wings < 1:
-            raise InputError(f"need at least 1 wing, got {wings}", option="--wings")
-        rho_v, mu_v = parse_float(rho, "--rho"), parse_float(mu, "--mu")
-        if rho_v <= 0:
-            raise InputError(f"{rho_v:g} must be > 0", option="--rho")
-        if mu_v <= 0:
-            raise InputError(f"{mu_v:g} must be > 0", option="--mu")
-        tl = parse_float(twist_limit, "--twist-limit")
-        if not 0.0 <= tl < 1.0:
-            raise InputError(f"{tl:g} must be in [0, 1)", option="--twist-limit")
-        units_v = units.strip().lower()
-        if units_v not in ("mm", "m"):
-            raise InputError(f"'{units}' is not mm or m", option="--units")
-        wl = None
-        if winglet is not None:
-            wl = parse_float(winglet, "--winglet")
-            if wl <= 0:
-                raise InputError(f"winglet height {wl:g} m must be > 0", option="--winglet")
-        win = parse_range(alpha, "--alpha") if alpha is not None else None
-        opts = scoring.ScoreOptions(weights=_parse_weights(weights), norm=norm.strip().lower(),
-                                    cpmin=cpmin.strip().lower(), alpha_range_deg=win).validate()
-        fmts = _parse_exports(export)
-        want_mesh = render is not None or any(f in fmts for f in ("stl", "obj", "ply", "glb"))
-        if (wl is not None or rotor or units != "mm") and not want_mesh:
-            raise InputError("only applies to a mesh export (--export stl|obj|ply|glb)",
-                             option="--winglet" if wl is not None else ("--rotor" if rotor else "--units"))
-        if out.endswith(("/", "\\")) or not Path(out).name:
-            raise InputError(f"'{out}' is not a file prefix", option="--out")
-        paths = {f: Path(f"{out}.{f}") for f in fmts}
-        if render is not None:
-            if render.suffix.lower() not in (".png", ".svg"):
-                raise InputError(f"'{render}' must end in .png or .svg", option="--render")
-            paths["render"] = render
-        for p in paths.values():
-            check_writable(p, force)
-
-        with collect_warnings() as warns:
-            ps = load_polar_set(polars)
-            pf = design_planform(ps, om, r_root_m=r0, r_tip_m=r1, stations_m=st, n_stations=n_stations,
-                                 chord_law=law, foils=foil_list, foil=foil, n_wings=wings,
-                                 score_options=opts, rho=rho_v, mu=mu_v,
-                                 twist_limit_F=tl or None)
-            mesh = None
-            if want_mesh:
-                from airfoil_tool.loft import loft_table
-
-                mesh = loft_table(pf.table, units=units_v, winglet_m=wl, rotor=rotor, n_wings=wings)
-        doc = pf.to_dict()
-        doc["warnings"] = list(warns)
-        if mesh is not None:
-            doc["mesh"] = {"units": units_v, "winglet_m": wl, "rotor": rotor, "faces": int(len(mesh.faces)),
-                           "volume": mesh.volume(), "volume_unit": f"{units_v}^3"}
-        doc["files"] = {f: str(p) for f, p in paths.items()}
-
-        from airfoil_tool.fileio import write_text
-
-        written = []
-        try:
-            for f, p in paths.items():
-                if f == "csv":
-                    from airfoil_tool.wingtable import write_wing_table
-
-                    write_wing_table(pf.table, p, force=force)
-                elif f == "json":
-                    write_text(p, dumps_json(doc) + "\n", force=force)
-                elif f in ("png", "svg"):
-                    from airfoil_tool.plots.planform import plot_planform
-
-                    plot_planform(pf, p, force=force)
-                elif f == "render":
-                    from airfoil_tool.plots.planform import render_mesh
-
-                    render_mesh(mesh, p, force=force, title=f"Wing loft at omega = {om:g} rad/s "
-                                f"({', '.join(pf.totals['foils_used'])}; {units_v})")
-                else:
-                    from airfoil_tool.loft import write_mesh
-
-                    write_mesh(mesh, p, force=force)
-                written.append(p)
-        except BaseException:
-            for p in written:  # no half-finished set of outputs
-                if not force:
-                    p.unlink(missing_ok=True)
-            raise
-        if as_json:
-            import sys
-
-            sys.stdout.write(dumps_json(doc) + "\n")
-        else:
-            _print_planform(pf)
-            for w in warns:
-                typer.echo(f"airfoil: warning: {w}", err=True)
-            for p in written:
-                typer.echo(f"wrote {p}")
+    app.command("planform", help=HELP)(planform_cmd)

@@ -33,125 +33,126 @@ def _steady_rows(r):
     ]
 
 
+#: library fields -> the options of this command
+FIELDS = {"duration_s": "--duration", "dt_s": "--dt", "aero": "--aero", "polars": "--polars",
+          "paths": "--polars", "spin_rate_rad_s": "--spin-rate", "wing": "--wing",
+          "max_spin_rate_rad_s": "--max-spin-rate", "vehicle": "--vehicle"}
+
+
+def simulate_cmd(
+    vehicle: str = typer.Option("paper-sim", "--vehicle", metavar="NAME|FILE",
+                                help="Preset name (paper-sim, config-1, config-2) or a vehicle .toml file."),
+    wing: Optional[Path] = typer.Option(None, "--wing", metavar="FILE",
+                                        help="Wing table CSV/JSON (from `airfoil planform`) replacing the "
+                                             "vehicle's (r_m, chord_m, foil, pitch_deg and/or alpha_deg)."),
+    polars: Optional[List[str]] = typer.Option(None, "--polars", metavar="PATH",
+                                               help="Polar folder or file (repeatable); default: the bundled "
+                                                    "data/polars."),
+    aero: str = typer.Option("bemt", "--aero", metavar="bemt|paper",
+                             help="Wing model: bemt (momentum + Prandtl loss, pitch held) or paper (the "
+                                  "paper's uniform-inflow model)."),
+    duration: float = typer.Option(10.0, "--duration", metavar="S", help="Simulated time [s]."),
+    dt: float = typer.Option(1e-3, "--dt", metavar="S", help="RK4 time step [s]."),
+    spin_rate: Optional[float] = typer.Option(None, "--spin-rate", metavar="RAD_S",
+                                              help="Regulate the spin to this yaw rate [rad/s] (needs "
+                                                   "independent yaw authority; default: yaw free)."),
+    max_spin_rate: Optional[float] = typer.Option(None, "--max-spin-rate", metavar="RAD_S",
+                                                  help="Spin-rate check limit [rad/s] (default: the "
+                                                       "vehicle's, 10)."),
+    as_json: bool = typer.Option(False, "--json", help="Print the result as JSON."),
+    csv: Optional[Path] = typer.Option(None, "--csv", metavar="FILE",
+                                       help="Write the time history (SI columns) to this CSV file."),
+    plot: Optional[Path] = typer.Option(None, "--plot", metavar="DIR",
+                                        help="Write figures (sim_*.png) into this folder."),
+    check: bool = typer.Option(False, "--check", help="Exit 1 when a design check fails."),
+    force: bool = typer.Option(False, "--force", "-f", help="Overwrite existing output files."),
+) -> None:
+    """Simulate spinning hover: rigid body, canted motors, BEMT wings, altitude control, power budget."""
+    import dataclasses
+
+    from airfoil_tool.cli.common import print_json, print_table, progress
+    from airfoil_tool.errors import collect_warnings, fields_named
+    from airfoil_tool.fileio import atomic_path, check_writable
+
+    if csv is not None:
+        check_writable(csv, force)
+    plot_files = []
+    if plot is not None:
+        if plot.exists() and not plot.is_dir():
+            raise InputError("is a file, not a folder", option="--plot")
+        from airfoil_tool.plots.sim import FIGURES
+
+        plot_files = [plot / f for f in FIGURES]
+        for f in plot_files:
+            check_writable(f, force)
+
+    from airfoil_tool.sim import load_vehicle
+    from airfoil_tool.sim.checks import failed
+    from airfoil_tool.sim.run import simulate
+
+    with fields_named(FIELDS), collect_warnings() as warns:
+        veh = load_vehicle(vehicle)
+        if max_spin_rate is not None:
+            veh = dataclasses.replace(
+                veh, checks=dataclasses.replace(veh.checks, max_spin_rate_rad_s=max_spin_rate))
+        wing_df = None
+        if wing is not None:
+            from airfoil_tool.wingtable import read_wing_table
+
+            wing_df = read_wing_table(wing)
+            if veh.wings.count == 0:
+                raise InputError(f"vehicle '{veh.name}' has no wings ([wings] count = 0)", option="--wing")
+        from airfoil_tool.polars.formats import load_polar_set
+
+        ps = load_polar_set(polars) if veh.wings.count else None
+        n_steps = int(round(duration / dt)) if dt > 0 else 0
+        bar = progress(total=n_steps, desc="simulate", disable=None if n_steps >= 1000 else True)
+        done = [0]
+
+        def tick(k):
+            bar.update(k - done[0])
+            done[0] = k
+
+        res = simulate(veh, wing_df, ps, aero=aero, duration_s=duration, dt_s=dt, progress=tick,
+                       spin_rate_rad_s=spin_rate)
+        bar.close()
+        if csv is not None:
+            with atomic_path(csv, force) as tmp:
+                res.history.to_csv(tmp, index=False, float_format="%.6g")
+        if plot is not None:
+            from airfoil_tool.plots.sim import write_figures
+
+            write_figures(res, veh, plot, force=force)
+    all_warn = list(dict.fromkeys(list(warns) + res.warnings))
+    bad = failed(res.checks)
+    if as_json:
+        out = res.to_json()
+        out["warnings"] = all_warn
+        out["failed_checks"] = bad
+        print_json(out)
+    else:
+        import sys
+
+        for w in all_warn:
+            print(f"airfoil: warning: {w}", file=sys.stderr)
+        print(f"vehicle {res.vehicle} ({veh.mass_kg:g} kg), aero {res.aero}, "
+              f"{res.duration_s:g} s simulated in {res.wall_s:.2f} s "
+              f"(steady = mean of the last 15 %)")
+        print_table(_steady_rows(res), ["quantity", "steady", "unit"])
+        print()
+        print_table([(c["name"], "ok" if c["ok"] else "FAIL", c["value"], c["limit"])
+                     for c in res.checks], ["check", "result", "value", "limit"], title="checks")
+        if csv is not None:
+            print(f"wrote {csv}")
+        for f in plot_files:
+            print(f"wrote {f}")
+    if check and bad:
+        import sys
+
+        print(f"airfoil: check failed: {', '.join(bad)}", file=sys.stderr)
+        raise typer.Exit(1)
+
+
 def register(app: typer.Typer) -> None:
     """Add this module's commands to app."""
-
-    @app.command("simulate")
-    def simulate_cmd(
-        vehicle: str = typer.Option("paper-sim", "--vehicle",
-                                    help="Preset name (paper-sim, config-1, config-2) or a vehicle .toml file."),
-        wing: Optional[Path] = typer.Option(None, "--wing", help="Wing table CSV/JSON (from `airfoil "
-                                            "planform`) replacing the vehicle's (r_m, chord_m, foil, "
-                                            "pitch_deg and/or alpha_deg)."),
-        polars: Optional[List[str]] = typer.Option(None, "--polars", help="Polar folder or file "
-                                                   "(repeatable); default: the bundled data/polars."),
-        aero: str = typer.Option("bemt", "--aero", help="Wing model: bemt (momentum + Prandtl loss, "
-                                 "pitch held) or paper (the paper's uniform-inflow model)."),
-        duration: float = typer.Option(10.0, "--duration", help="Simulated time, s."),
-        dt: float = typer.Option(1e-3, "--dt", help="RK4 time step, s."),
-        spin_rate: Optional[float] = typer.Option(None, "--spin-rate", help="Regulate the spin to "
-                                                  "this yaw rate, rad/s (needs independent yaw "
-                                                  "authority; default: yaw free)."),
-        max_spin_rate: Optional[float] = typer.Option(None, "--max-spin-rate", help="Spin-rate "
-                                                      "check limit, rad/s (default: the vehicle's, 10)."),
-        as_json: bool = typer.Option(False, "--json", help="Print the result as JSON."),
-        csv: Optional[Path] = typer.Option(None, "--csv", help="Write the time history (SI columns) "
-                                           "to this CSV file."),
-        plot: Optional[Path] = typer.Option(None, "--plot", help="Write figures (sim_*.png) into "
-                                            "this folder."),
-        check: bool = typer.Option(False, "--check", help="Exit 1 when a design check fails."),
-        force: bool = typer.Option(False, "--force", help="Overwrite existing output files."),
-    ) -> None:
-        """Simulate spinning hover: rigid body, canted motors, BEMT wings, altitude control, power budget."""
-        import dataclasses
-        import math
-
-        from airfoil_tool.cli.common import print_json, print_table, progress
-        from airfoil_tool.errors import collect_warnings
-        from airfoil_tool.fileio import atomic_path, check_writable
-
-        for name, val in (("--duration", duration), ("--dt", dt)):
-            if not (math.isfinite(val) and val > 0):
-                raise InputError(f"must be a positive number, not {val:g}", option=name)
-        if aero not in ("paper", "bemt"):
-            raise InputError(f"'{aero}' is not one of paper, bemt", option="--aero")
-        if spin_rate is not None and not (math.isfinite(spin_rate) and spin_rate > 0):
-            raise InputError("must be a positive number of rad/s", option="--spin-rate")
-        if csv is not None:
-            check_writable(csv, force)
-        plot_files = []
-        if plot is not None:
-            if plot.exists() and not plot.is_dir():
-                raise InputError("is a file, not a folder", option="--plot")
-            from airfoil_tool.plots.sim import FIGURES
-
-            plot_files = [plot / f for f in FIGURES]
-            for f in plot_files:
-                check_writable(f, force)
-
-        from airfoil_tool.sim import load_vehicle
-        from airfoil_tool.sim.checks import failed
-        from airfoil_tool.sim.run import simulate
-
-        with collect_warnings() as warns:
-            veh = load_vehicle(vehicle)
-            if max_spin_rate is not None:
-                veh = dataclasses.replace(
-                    veh, checks=dataclasses.replace(veh.checks, max_spin_rate_rad_s=max_spin_rate))
-            wing_df = None
-            if wing is not None:
-                from airfoil_tool.wingtable import read_wing_table
-
-                wing_df = read_wing_table(wing)
-                if veh.wings.count == 0:
-                    raise InputError(f"vehicle '{veh.name}' has no wings ([wings] count = 0)",
-                                     option="--wing")
-            from airfoil_tool.polars.formats import load_polar_set
-
-            ps = load_polar_set(polars) if veh.wings.count else None
-            n_steps = int(round(duration / dt))
-            bar = progress(total=n_steps, desc="simulate", disable=None if n_steps >= 1000 else True)
-            done = [0]
-
-            def tick(k):
-                bar.update(k - done[0])
-                done[0] = k
-
-            res = simulate(veh, wing_df, ps, aero=aero, duration_s=duration, dt_s=dt, progress=tick,
-                           spin_rate_rad_s=spin_rate)
-            bar.close()
-            if csv is not None:
-                with atomic_path(csv, force) as tmp:
-                    res.history.to_csv(tmp, index=False, float_format="%.6g")
-            if plot is not None:
-                from airfoil_tool.plots.sim import write_figures
-
-                write_figures(res, veh, plot, force=force)
-        all_warn = list(dict.fromkeys(list(warns) + res.warnings))
-        bad = failed(res.checks)
-        if as_json:
-            out = res.to_json()
-            out["warnings"] = all_warn
-            out["failed_checks"] = bad
-            print_json(out)
-        else:
-            import sys
-
-            for w in all_warn:
-                print(f"airfoil: warning: {w}", file=sys.stderr)
-            print(f"vehicle {res.vehicle} ({veh.mass_kg:g} kg), aero {res.aero}, "
-                  f"{res.duration_s:g} s simulated in {res.wall_s:.2f} s "
-                  f"(steady = mean of the last 15 %)")
-            print_table(_steady_rows(res), ["quantity", "steady", "unit"])
-            print()
-            print_table([(c["name"], "ok" if c["ok"] else "FAIL", c["value"], c["limit"])
-                         for c in res.checks], ["check", "result", "value", "limit"], title="checks")
-            if csv is not None:
-                print(f"wrote {csv}")
-            for f in plot_files:
-                print(f"wrote {f}")
-        if check and bad:
-            import sys
-
-            print(f"airfoil: check failed: {', '.join(bad)}", file=sys.stderr)
-            raise typer.Exit(1)
+    app.command("simulate")(simulate_cmd)

@@ -20,12 +20,11 @@ in-plane velocity are neglected, as in the paper.
     with the geometric pitch held, ``alpha_eff = pitch - phi``, polar lookup at (Re from the
     relative wind, alpha_eff).
 
-Post-stall model (both models, used only where a lookup falls outside the polar's converged alpha
-range at that Re, and always flagged by the checks): the coefficient is blended from the value at
-the edge of the converged range to the flat plate ``Cl = 2 sin a cos a``, ``Cd = 2 sin^2 a`` with
-a smoothstep weight over ``POST_STALL_BLEND_DEG`` (10 deg) beyond the edge (``Cd`` never below the
-edge value). Gaps inside the converged range are bridged linearly. Outside the Re range of a foil's
-polars the nearest polar is used (clamped) and flagged.
+The wings are a :class:`~airfoil_tool.rotor.Rotor` on blade elements (the midpoints of equal
+strips), the air an :class:`~airfoil_tool.rotor.Air`, and both models evaluate the polars through
+the one section evaluator :class:`~airfoil_tool.polars.section.SectionPolars` (its policy: gaps
+bridged, post-stall blend to the flat plate beyond the converged range, Re clamped at the ends of
+the polar coverage, each flagged; the checks report the flags).
 
 Speed: the simulator does not re-solve the aerodynamics at every RK stage. :class:`WingLoadTable`
 caches the converged (L, Q, v_i) on a regular (omega, v_axial) grid whose nodes are solved lazily
@@ -41,8 +40,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from airfoil_tool.errors import InputError
+from airfoil_tool.polars.section import SectionPolars
+from airfoil_tool.rotor import Air, Rotor
 
-POST_STALL_BLEND_DEG = 10.0
 OSWALD_E = 0.85
 PAPER_VI_SHAPE = 0.3      # v_i(r) = v_i (1 - 0.3 (r/R_tip)^2)
 PAPER_RELAX = 0.5
@@ -50,183 +50,10 @@ PAPER_TOL_M_S = 0.01      # the paper's tolerance per step; the table nodes are 
 MODELS = ("paper", "bemt")
 
 
-# ------------------------------------------------------------------------------ geometry
-
-@dataclass(frozen=True)
-class WingGeometry:
-    """Blade elements of one wing (all wings identical), SI.
-
-    ``r_m`` are the element midpoints of ``elements`` equal strips between ``r_root_m`` and
-    ``r_tip_m``; chord, alpha and pitch are interpolated linearly from the wing table; the foil of
-    an element is that of the nearest table row.
-    """
-    r_m: np.ndarray
-    dr_m: np.ndarray
-    chord_m: np.ndarray
-    foil: tuple[str, ...]
-    alpha_rad: np.ndarray | None     # design angle of attack (paper model)
-    pitch_rad: np.ndarray | None     # geometric pitch (bemt model)
-    n_wings: int
-    r_root_m: float
-    r_tip_m: float
-
-    @property
-    def area_m2(self) -> float:
-        """Planform area of all wings (m^2)."""
-        return float(self.n_wings * np.sum(self.chord_m * self.dr_m))
-
-
-def wing_geometry(table, n_wings: int, elements: int = 30, r_tip_m: float | None = None) -> WingGeometry:
-    """Resample a wing table (DataFrame with r_m, chord_m, foil, alpha_deg and/or pitch_deg)."""
-    r_tab = table["r_m"].to_numpy(dtype=float)
-    if len(r_tab) < 1:
-        raise InputError("wing table has no rows")
-    r_root = float(r_tab[0])
-    r_tip = float(r_tip_m) if r_tip_m else float(r_tab[-1])
-    if not r_tip > r_root:
-        raise InputError(f"wing tip radius {r_tip:g} m must exceed the root radius {r_root:g} m")
-    edges = np.linspace(r_root, r_tip, int(elements) + 1)
-    r = 0.5 * (edges[1:] + edges[:-1])
-    dr = np.diff(edges)
-
-    def interp(col):
-        if col not in table.columns:
-            return None
-        y = table[col].to_numpy(dtype=float)
-        if not np.all(np.isfinite(y)):
-            return None
-        return np.interp(r, r_tab, y)
-
-    chord = interp("chord_m")
-    alpha = interp("alpha_deg")
-    pitch = interp("pitch_deg")
-    foils = [str(f) for f in table["foil"]]
-    nearest = np.abs(r[:, None] - r_tab[None, :]).argmin(axis=1)
-    return WingGeometry(r_m=r, dr_m=dr, chord_m=chord, foil=tuple(foils[i] for i in nearest),
-                        alpha_rad=None if alpha is None else np.radians(alpha),
-                        pitch_rad=None if pitch is None else np.radians(pitch),
-                        n_wings=int(n_wings), r_root_m=r_root, r_tip_m=r_tip)
-
-
-# ------------------------------------------------------------------------- coefficients
-
-def _smoothstep(x):
-    x = np.clip(x, 0.0, 1.0)
-    return x * x * (3.0 - 2.0 * x)
-
-
-def resolve_wing_foil(polars, name: str) -> str:
-    """The PolarSet display name of a wing-table foil id (the foil-id rule); an InputError that
-    names the wing foil when the polars have no such foil."""
-    try:
-        return polars.resolve(name)
-    except InputError as err:
-        raise InputError(f"wing foil '{name}' has no polar: {err.message}") from None
-
-
-class CoeffTable:
-    """Fast (Re, alpha) -> (Cl, Cd) lookup per blade element, with the post-stall extension.
-
-    Built once from a PolarSet (anything with ``resolve(foil)`` and ``polars_for(foil)``): every
-    fixed-Re polar of each foil is resampled on a regular alpha grid over [-180, 180] deg (step
-    0.1 deg), inside its converged range by linear interpolation of the polar points and outside
-    by the post-stall blend. Lookups are then bilinear in (Re, alpha) on plain arrays.
-    """
-
-    STEP_DEG = 0.1
-
-    def __init__(self, polars, station_foils):
-        if polars is None:
-            raise InputError("the wings need polars (give --polars PATH)")
-        cache: dict[str, str] = {}
-        names = [cache.setdefault(f, resolve_wing_foil(polars, f)) if f not in cache else cache[f]
-                 for f in station_foils]
-        self.foils = sorted(set(names))
-        self.station_foil = tuple(names)
-        self.grid = np.arange(-180.0, 180.0 + 1e-9, self.STEP_DEG)
-        self._per = {}
-        for f in self.foils:
-            pols = polars.polars_for(f)
-            if not pols:
-                raise InputError(f"foil '{f}' has no fixed-Re polar with data")
-            re = np.array([p.re for p in pols], float)
-            cl = np.empty((len(pols), self.grid.size))
-            cd = np.empty_like(cl)
-            lo = np.empty(len(pols))
-            hi = np.empty(len(pols))
-            for j, p in enumerate(pols):
-                cl[j], cd[j], lo[j], hi[j] = self._extend(p)
-            idx = np.array([i for i, n in enumerate(names) if n == f], int)
-            self._per[f] = (idx, re, cl, cd, lo, hi)
-
-    def _extend(self, polar):
-        d = polar.data
-        a = d["alpha_deg"].to_numpy(float)
-        ok = np.isfinite(d["cl"].to_numpy(float)) & np.isfinite(d["cd"].to_numpy(float))
-        a, cl_p, cd_p = a[ok], d["cl"].to_numpy(float)[ok], d["cd"].to_numpy(float)[ok]
-        if a.size < 2:
-            raise InputError(f"polar of {polar.foil} at Re {polar.re:g} has fewer than 2 points")
-        g = self.grid
-        lo, hi = float(a[0]), float(a[-1])
-        cl = np.interp(g, a, cl_p)
-        cd = np.interp(g, a, cd_p)
-        gr = np.radians(g)
-        cl_fp = 2.0 * np.sin(gr) * np.cos(gr)
-        cd_fp = 2.0 * np.sin(gr) ** 2
-        above = g > hi
-        w = _smoothstep((g - hi) / POST_STALL_BLEND_DEG)
-        cl = np.where(above, (1 - w) * cl_p[-1] + w * cl_fp, cl)
-        cd = np.where(above, (1 - w) * cd_p[-1] + w * np.maximum(cd_fp, cd_p[-1]), cd)
-        below = g < lo
-        w = _smoothstep((lo - g) / POST_STALL_BLEND_DEG)
-        cl = np.where(below, (1 - w) * cl_p[0] + w * cl_fp, cl)
-        cd = np.where(below, (1 - w) * cd_p[0] + w * np.maximum(cd_fp, cd_p[0]), cd)
-        return cl, np.maximum(cd, 0.0), lo, hi
-
-    def _bracket(self, re_nodes, re):
-        n = re_nodes.size
-        if n == 1:
-            z = np.zeros(re.shape, int)
-            return z, z, np.zeros(re.shape)
-        rc = np.clip(re, re_nodes[0], re_nodes[-1])
-        j0 = np.clip(np.searchsorted(re_nodes, rc, side="right") - 1, 0, n - 2)
-        w = (rc - re_nodes[j0]) / (re_nodes[j0 + 1] - re_nodes[j0])
-        return j0, j0 + 1, w
-
-    def __call__(self, re, alpha_rad, flags: bool = False):
-        """Cl, Cd for arrays shaped (..., n_elements); with ``flags`` also (alpha_ok, re_ok)."""
-        re = np.asarray(re, float)
-        al = np.degrees(np.asarray(alpha_rad, float))
-        re, al = np.broadcast_arrays(re, al)
-        cl = np.empty(re.shape)
-        cd = np.empty(re.shape)
-        a_ok = np.empty(re.shape, bool)
-        r_ok = np.empty(re.shape, bool)
-        g0, st = self.grid[0], self.STEP_DEG
-        ng = self.grid.size
-        for f, (idx, R, CL, CD, LO, HI) in self._per.items():
-            rr = re[..., idx]
-            aa = al[..., idx]
-            j0, j1, w = self._bracket(R, rr)
-            x = (np.clip(aa, -180.0, 180.0) - g0) / st
-            i0 = np.clip(np.floor(x).astype(int), 0, ng - 2)
-            t = x - i0
-            for out, T in ((cl, CL), (cd, CD)):
-                v0 = T[j0, i0] * (1 - t) + T[j0, i0 + 1] * t
-                v1 = T[j1, i0] * (1 - t) + T[j1, i0 + 1] * t
-                out[..., idx] = (1 - w) * v0 + w * v1
-            if flags:
-                lo = (1 - w) * LO[j0] + w * LO[j1]
-                hi = (1 - w) * HI[j0] + w * HI[j1]
-                a_ok[..., idx] = (aa >= lo - 1e-9) & (aa <= hi + 1e-9)
-                r_ok[..., idx] = (rr >= R[0] * (1 - 1e-9)) & (rr <= R[-1] * (1 + 1e-9))
-        if flags:
-            return cl, cd, a_ok, r_ok
-        return cl, cd
-
-    def re_range(self, foil: str) -> tuple[float, float]:
-        R = self._per[foil][1]
-        return float(R[0]), float(R[-1])
+def wing_rotor(table, n_wings: int, elements: int = 30, r_tip_m: float | None = None) -> Rotor:
+    """The blade elements of a wing table: ``elements`` equal strips from its first row to the tip
+    (:meth:`Rotor.from_wing_table`)."""
+    return Rotor.from_wing_table(table, n_wings, elements=elements, r_tip_m=r_tip_m)
 
 
 # ------------------------------------------------------------------------------ models
@@ -256,32 +83,30 @@ class WingModel:
     (L, Q, v_i) arrays for many states (used to fill :class:`WingLoadTable`).
     """
 
-    def __init__(self, geom: WingGeometry, polars, model: str = "bemt", rho: float = 1.225,
-                 mu: float = 1.81e-5, coeffs: CoeffTable | None = None):
+    def __init__(self, rotor: Rotor, air: Air, section: SectionPolars, model: str = "bemt"):
         if model not in MODELS:
-            raise InputError(f"unknown aero model '{model}' (known: {', '.join(MODELS)})",
-                             option="--aero")
-        self.geom, self.model, self.rho, self.mu = geom, model, float(rho), float(mu)
-        self.coeffs = coeffs if coeffs is not None else CoeffTable(polars, geom.foil)
-        if model == "paper" and geom.alpha_rad is None:
-            raise InputError("the paper model needs an alpha_deg column in the wing table",
-                             option="--aero")
-        if model == "bemt" and geom.pitch_rad is None:
+            raise InputError(f"unknown aero model '{model}' (known: {', '.join(MODELS)})", field="aero")
+        self.rotor, self.air, self.section, self.model = rotor, air, section, model
+        if model == "paper" and rotor.alpha_design_rad is None:
+            raise InputError("the paper model needs an alpha_deg column in the wing table", field="aero")
+        if model == "bemt" and rotor.pitch_rad is None:
             raise InputError("the bemt model needs pitch_deg in the wing table (or alpha_deg to "
-                             "derive it)", option="--aero")
+                             "derive it)", field="aero")
 
     # -- paper model, vectorized over states ------------------------------------------------
     def _paper(self, omega, v_axial, tol=1e-6, v0=None, max_iter=500):
-        g = self.geom
+        g = self.rotor
+        rho = self.air.rho_kg_m3
         om = np.abs(np.asarray(omega, float))[..., None]
         va = np.asarray(v_axial, float)[..., None]
         r, c, dr = g.r_m, g.chord_m, g.dr_m
         V = om * r
-        re = self.rho * V * c / self.mu
-        alpha = np.broadcast_to(g.alpha_rad, re.shape)
-        cl, cd, a_ok, r_ok = self.coeffs(np.maximum(re, 1.0), alpha, flags=True)
+        re = self.air.reynolds(V, c)
+        alpha = np.broadcast_to(g.alpha_design_rad, re.shape)
+        co = self.section.evaluate(np.maximum(re, 1.0), alpha)
+        cl, cd, a_ok, r_ok = co.cl, co.cd, co.alpha_ok, co.re_ok
         cd_tot = cd + cl ** 2 / (math.pi * (2 * r / c) * OSWALD_E)
-        q = 0.5 * self.rho * V ** 2 * c
+        q = 0.5 * rho * V ** 2 * c
         shape = 1.0 - PAPER_VI_SHAPE * (r / g.r_tip_m) ** 2
         area = math.pi * g.r_tip_m ** 2
         B = g.n_wings
@@ -297,7 +122,7 @@ class WingModel:
 
         for _ in range(max_iter):
             _, _, _, L = loads(vi)
-            target = np.sqrt(np.maximum(L, 0.0) / (2 * self.rho * area))
+            target = np.sqrt(np.maximum(L, 0.0) / (2 * rho * area))
             step = PAPER_RELAX * (target - vi)
             vi = vi + step
             if np.all(np.abs(step) < tol):
@@ -310,22 +135,19 @@ class WingModel:
     def _bemt(self, omega, v_axial):
         from airfoil_tool.bem import solve_hover
 
-        g = self.geom
-        res = solve_hover(g.r_m, g.chord_m, abs(float(omega)), g.n_wings, g.r_root_m, g.r_tip_m,
-                          self.coeffs, pitch_rad=g.pitch_rad, v_axial_m_s=float(v_axial),
-                          rho=self.rho, mu=self.mu, tol=1e-8)
-        return res
+        return solve_hover(self.rotor, self.air, self.section, omega, v_axial_m_s=v_axial, tol=1e-8)
 
     def solve(self, omega: float, v_axial: float = 0.0) -> ElementLoads:
         """Direct solution at one state (loads of all wings; torque opposes the spin)."""
         if self.model == "paper":
             d = self._paper(np.array(float(omega)), np.array(float(v_axial)))
             return ElementLoads(lift_N=float(d["L"]), torque_Nm=float(d["Q"]), v_i_m_s=float(d["vi"]),
-                                r_m=self.geom.r_m, re=d["re"], alpha_rad=np.asarray(d["alpha"]),
+                                r_m=self.rotor.r_m, re=d["re"], alpha_rad=np.asarray(d["alpha"]),
                                 phi_rad=d["phi"], cl=d["cl"], cd=d["cd"], alpha_ok=d["a_ok"],
                                 re_ok=d["r_ok"], dT_dr_N_per_m=d["dT"], dQ_dr_Nm_per_m=d["dQ"])
-        res = self._bemt(omega, v_axial)
-        _, _, a_ok, r_ok = self.coeffs(res.re, res.alpha_rad, flags=True)
+        res = self._bemt(float(omega), float(v_axial))
+        co = self.section.evaluate(res.re, res.alpha_rad)
+        a_ok, r_ok = co.alpha_ok, co.re_ok
         return ElementLoads(lift_N=res.thrust_N, torque_Nm=res.torque_Nm, v_i_m_s=res.mean_v_i_m_s,
                             r_m=res.r_m, re=res.re, alpha_rad=res.alpha_rad, phi_rad=res.phi_rad,
                             cl=res.cl, cd=res.cd, alpha_ok=a_ok, re_ok=r_ok,
@@ -338,9 +160,9 @@ class WingModel:
         if self.model == "paper":
             d = self._paper(omegas, vs)
             return d["L"], d["Q"], d["vi"]
-        out = np.array([[r.thrust_N, r.torque_Nm, r.mean_v_i_m_s]
-                        for r in (self._bemt(o, v) for o, v in zip(omegas, vs))]).reshape(-1, 3)
-        return out[:, 0], out[:, 1], out[:, 2]
+        res = self._bemt(np.atleast_1d(omegas), np.atleast_1d(vs))
+        return (np.atleast_1d(res.thrust_N), np.atleast_1d(res.torque_Nm),
+                np.atleast_1d(res.mean_v_i_m_s))
 
 
 class WingLoadTable:
@@ -405,26 +227,19 @@ class WingLoadTable:
         return L, (-Q if omega >= 0.0 else Q), vi
 
 
-def derive_pitch(table, polars, n_wings: int, omega_rad_s: float, rho: float = 1.225,
-                 mu: float = 1.81e-5, r_tip_m: float | None = None):
-    """Geometric pitch (deg) per table row: alpha + phi from a hover BEM at ``omega_rad_s`` with
-    the angle of attack held (the planform rule; Re from omega r), solved on 60 elements and
-    interpolated back to the table rows; a row at the tip takes the inflow angle of the row inboard
-    of it (the tip-loss inflow there would twist the tip to 60+ deg). Returns a new DataFrame with
-    ``pitch_deg`` and ``phi_deg``."""
-    from airfoil_tool.bem import solve_hover
+def derive_pitch(table, polars, n_wings: int, omega_rad_s: float, air: Air,
+                 r_tip_m: float | None = None, twist_limit_F: float | None = None):
+    """Geometric pitch (deg) per table row for a table that gives only the design alpha: the
+    planform's rule (:func:`airfoil_tool.planform.pitch_for_alpha`: a hover BEM at ``omega_rad_s``
+    with alpha held, Re from omega r, phi from the one twist rule), on the table's rows as stations.
+    Returns a new DataFrame with ``pitch_deg`` and ``phi_deg``."""
+    from airfoil_tool.planform import TWIST_LIMIT_F, pitch_for_alpha
 
     df = table.copy()
-    r = df["r_m"].to_numpy(float)
-    geom = wing_geometry(df.assign(pitch_deg=0.0), n_wings, elements=60, r_tip_m=r_tip_m)
-    coeffs = CoeffTable(polars, geom.foil)
-    res = solve_hover(geom.r_m, geom.chord_m, omega_rad_s, n_wings, geom.r_root_m, geom.r_tip_m,
-                      coeffs, alpha_rad=geom.alpha_rad, rho=rho, mu=mu, re_speed="omega_r")
-    # back to the table rows. A row at the tip would take the tip-loss inflow (phi -> 60+ deg as
-    # F -> 0) and twist the tip absurdly; it takes the inflow angle of the row inboard of it instead.
-    phi = np.interp(r, geom.r_m, np.degrees(res.phi_rad))
-    if len(r) >= 2 and r[-1] >= geom.r_tip_m - 1e-9:
-        phi[-1] = phi[-2]
-    df["phi_deg"] = phi
-    df["pitch_deg"] = df["alpha_deg"].to_numpy(float) + phi
+    rotor = Rotor.from_wing_table(df, n_wings, elements=None, r_tip_m=r_tip_m)
+    section = SectionPolars(polars, rotor.foil)
+    built, bem, _ = pitch_for_alpha(rotor, air, section, omega_rad_s, rotor.alpha_design_rad,
+                                    twist_limit_F=TWIST_LIMIT_F if twist_limit_F is None else twist_limit_F)
+    df["phi_deg"] = np.degrees(built.pitch_rad - rotor.alpha_design_rad)
+    df["pitch_deg"] = np.degrees(built.pitch_rad)
     return df

@@ -20,7 +20,7 @@ import numpy as np
 import pandas as pd
 
 from airfoil_tool.errors import InputError, collect_warnings, warn
-from airfoil_tool.sim.aero import MODELS, WingLoadTable, WingModel, derive_pitch, wing_geometry
+from airfoil_tool.sim.aero import MODELS, WingLoadTable, WingModel, derive_pitch, wing_rotor
 from airfoil_tool.sim.checks import run_checks
 from airfoil_tool.sim.control import Controller
 from airfoil_tool.sim.dynamics import RigidBody, initial_state
@@ -58,33 +58,45 @@ class SimResult:
 
 
 def build_wing_model(vehicle, wing, polars, aero: str = "bemt") -> WingModel | None:
-    """The wing model of a vehicle (None when it has no wings). ``wing`` overrides its table."""
+    """The wing model of a vehicle (None when it has no wings). ``wing`` overrides its table.
+
+    The rotor has the vehicle's wing count, tip radius and blade elements (``[wings]``), the air is
+    the vehicle's (``[air]``); a table without ``pitch_deg`` gets the planform's pitch rule at the
+    vehicle's ``design_omega_rad_s``. A wing foil without polars is reported against the wing file.
+    """
+    from airfoil_tool.polars.section import SectionPolars
+
     if aero not in MODELS:
-        raise InputError(f"unknown aero model '{aero}' (known: {', '.join(MODELS)})", option="--aero")
+        raise InputError(f"unknown aero model '{aero}' (known: {', '.join(MODELS)})", field="aero")
     n = vehicle.wings.count
     if n == 0:
         return None
+    wing_file = getattr(wing, "attrs", {}).get("source") if wing is not None else vehicle.wings.table
     if wing is None:
         from airfoil_tool.wingtable import read_wing_table
 
         wing = read_wing_table(vehicle.wings.table)
     if polars is None:
-        raise InputError("the wings need polars: give --polars PATH (no bundled polars found)",
-                         option="--polars")
-    rho, mu = vehicle.density_kg_m3, vehicle.viscosity_Pa_s
+        raise InputError("the wings need polars (no bundled polars found)", field="polars")
     has = lambda c: c in wing.columns and np.all(np.isfinite(wing[c].to_numpy(float)))  # noqa: E731
-    if aero == "bemt" and not has("pitch_deg"):
-        if not has("alpha_deg"):
-            raise InputError("the wing table needs pitch_deg or alpha_deg", option="--wing")
-        warn(f"wing table has no pitch_deg: using alpha + phi of a hover BEM at "
-             f"{vehicle.wings.design_omega_rad_s:g} rad/s")
-        wing = derive_pitch(wing, polars, n, vehicle.wings.design_omega_rad_s, rho, mu,
-                            vehicle.wings.r_tip_m)
-    if aero == "paper" and not has("alpha_deg"):
-        raise InputError("the paper aero model needs an alpha_deg column in the wing table",
-                         option="--aero")
-    geom = wing_geometry(wing, n, vehicle.wings.elements, vehicle.wings.r_tip_m)
-    return WingModel(geom, polars, aero, rho=rho, mu=mu)
+    try:
+        if aero == "bemt" and not has("pitch_deg"):
+            if not has("alpha_deg"):
+                raise InputError("the wing table needs pitch_deg or alpha_deg", field="wing")
+            warn(f"wing table has no pitch_deg: using the planform's pitch rule (alpha + phi of a hover "
+                 f"BEM) at {vehicle.wings.design_omega_rad_s:g} rad/s")
+            wing = derive_pitch(wing, polars, n, vehicle.wings.design_omega_rad_s, vehicle.air,
+                                vehicle.wings.r_tip_m)
+        if aero == "paper" and not has("alpha_deg"):
+            raise InputError("the paper aero model needs an alpha_deg column in the wing table",
+                             field="wing")
+        rotor = wing_rotor(wing, n, vehicle.wings.elements, vehicle.wings.r_tip_m)
+        section = SectionPolars(polars, rotor.foil)
+    except InputError as e:
+        if wing_file and e.field in ("foil", "wing"):
+            raise e.renamed(path=wing_file, option=None) from None
+        raise
+    return WingModel(rotor, vehicle.air, section, aero)
 
 
 def simulate(vehicle, wing: pd.DataFrame | None = None, polars=None, aero: str = "bemt",
@@ -97,10 +109,15 @@ def simulate(vehicle, wing: pd.DataFrame | None = None, polars=None, aero: str =
     """
     import time
 
-    if not duration_s > 0:
-        raise InputError("must be > 0", option="--duration")
-    if not 0 < dt_s <= 0.05:
-        raise InputError("must be in (0, 0.05] s", option="--dt")
+    if not (math.isfinite(duration_s) and duration_s > 0):
+        raise InputError(f"{duration_s!r} s must be a finite duration > 0", field="duration_s")
+    if not (math.isfinite(dt_s) and 0 < dt_s <= 0.05):
+        raise InputError(f"{dt_s!r} s must be in (0, 0.05] s", field="dt_s")
+    if dt_s > duration_s:
+        raise InputError(f"the time step {dt_s:g} s is longer than the run ({duration_s:g} s)",
+                         field="dt_s")
+    if spin_rate_rad_s is not None and not (math.isfinite(spin_rate_rad_s) and spin_rate_rad_s > 0):
+        raise InputError(f"{spin_rate_rad_s!r} rad/s must be a finite spin rate > 0", field="spin_rate_rad_s")
     t_wall = time.perf_counter()
     with collect_warnings() as warns:
         model = wing_model if wing_model is not None else build_wing_model(vehicle, wing, polars, aero)
@@ -203,6 +220,8 @@ def _settling(t, y, y_ss, band):
 def _steady(vehicle, hist, model, duration_s):
     t = hist["t_s"].to_numpy()
     win = t >= (1.0 - STEADY_FRACTION) * duration_s - 1e-12
+    if not win.any():  # a run shorter than one record interval: its last record
+        win[-1] = True
     mean = lambda c: float(hist[c].to_numpy()[win].mean())  # noqa: E731
     omega = mean("yaw_rate_rad_s")
     z = mean("z_m")
@@ -217,7 +236,7 @@ def _steady(vehicle, hist, model, duration_s):
     z0 = vehicle.initial_altitude_m
     zs = hist["z_m"].to_numpy()
     z_settle = _settling(t, zs, z, SETTLE_BAND * max(abs(z - z0), 1e-9))
-    power = power_budget(T, tau_m, tau_w, omega, W, vehicle.prop_area_m2, vehicle.density_kg_m3,
+    power = power_budget(T, tau_m, tau_w, omega, W, vehicle.prop_area_m2, vehicle.air.rho_kg_m3,
                          vehicle.motor_efficiency)
     fs = [mean(f"f{i + 1}_N") for i in range(len(vehicle.motors))]
     steady = {
@@ -246,9 +265,9 @@ def _steady(vehicle, hist, model, duration_s):
     if model is not None:
         vz = mean("vz_m_s")
         e = model.solve(omega, vz)
-        g = model.geom
+        g = model.rotor
         elements = pd.DataFrame({
-            "r_m": g.r_m, "chord_m": g.chord_m, "foil": list(model.coeffs.station_foil),
+            "r_m": g.r_m, "chord_m": g.chord_m, "foil": list(model.section.station_foil),
             "V_m_s": abs(omega) * g.r_m, "Re": np.asarray(e.re, float).ravel(),
             "alpha_deg": np.degrees(np.asarray(e.alpha_rad, float).ravel()),
             "phi_deg": np.degrees(np.asarray(e.phi_rad, float).ravel()),

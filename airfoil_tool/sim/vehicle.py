@@ -38,8 +38,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from airfoil_tool.errors import InputError
+from airfoil_tool.errors import InputError, fields_named
 from airfoil_tool.paths import designs_dir, vehicles_dir
+from airfoil_tool.rotor import Air
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -140,8 +141,7 @@ class Vehicle:
     wings: WingSpec = WingSpec()
     control: Control = Control()
     checks: Checks = Checks()
-    density_kg_m3: float = 1.225
-    viscosity_Pa_s: float = 1.81e-5
+    air: Air = Air()
     gravity_m_s2: float = 9.80665
     motor_efficiency: float = 0.65
     initial_altitude_m: float = 0.05
@@ -149,6 +149,16 @@ class Vehicle:
     description: str = ""
     estimates: tuple[str, ...] = ()
     source: str = ""
+
+    @property
+    def density_kg_m3(self) -> float:
+        """Air density [kg/m^3] (of :attr:`air`)."""
+        return self.air.rho_kg_m3
+
+    @property
+    def viscosity_Pa_s(self) -> float:
+        """Air dynamic viscosity [Pa s] (of :attr:`air`)."""
+        return self.air.mu_Pa_s
 
     @property
     def weight_N(self) -> float:
@@ -299,8 +309,9 @@ def vehicle_from_dict(doc: dict, path: str | Path | None = None, base: Path | No
         raise InputError("[wings] elements: need at least 2", path=path)
     if not 0 < pw["motor_efficiency"] <= 1:
         raise InputError("[power] motor_efficiency: must be in (0, 1]", path=path)
-    if air["density_kg_m3"] <= 0 or air["viscosity_Pa_s"] <= 0:
-        raise InputError("[air]: density and viscosity must be positive", path=path)
+    with fields_named({"rho_kg_m3": "[air] density_kg_m3", "mu_Pa_s": "[air] viscosity_Pa_s"},
+                      as_keys=True, path=path):
+        air_v = Air(air["density_kg_m3"], air["viscosity_Pa_s"])
     return Vehicle(
         name=top.get("name", Path(path).stem if path else "vehicle"),
         description=top.get("description", ""),
@@ -309,7 +320,7 @@ def vehicle_from_dict(doc: dict, path: str | Path | None = None, base: Path | No
                        elements=wt["elements"], r_tip_m=wt["r_tip_m"],
                        design_omega_rad_s=wt["design_omega_rad_s"]),
         control=Control(**ctl), checks=Checks(**ck),
-        density_kg_m3=air["density_kg_m3"], viscosity_Pa_s=air["viscosity_Pa_s"],
+        air=air_v,
         gravity_m_s2=top.get("gravity_m_s2", 9.80665), motor_efficiency=pw["motor_efficiency"],
         initial_altitude_m=ini["altitude_m"], initial_yaw_rate_rad_s=ini["yaw_rate_rad_s"],
         estimates=tuple(top.get("estimates", ())), source=str(path) if path else "")

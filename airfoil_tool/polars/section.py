@@ -1,0 +1,197 @@
+"""The one section-polar evaluator of the rotor: ``(Re, alpha_rad) -> Cl, Cd`` per station.
+
+Every stage that turns polars into wing loads (the planform's BEM, the as-built solve, the pitch
+derivation, both aero models of the simulator) evaluates them through :class:`SectionPolars`,
+with one policy that never answers NaN and always says where it left the data:
+
+* **inside a polar's converged alpha range**: linear in alpha between converged points, exactly as
+  :meth:`airfoil_tool.polars.model.PolarSet.at` (XFLR5's rule); the polar is resampled once on a
+  regular 0.1 deg grid, which is exact for polars whose alphas are multiples of 0.1 deg (the bundled
+  ones, and every XFOIL sweep of this toolkit) and within the linear-interpolation error of that
+  grid otherwise;
+* **across a gap** (missing points wider than 1.5 alpha steps, where :class:`PolarSet` answers NaN):
+  bridged linearly and flagged (``in_gap``);
+* **beyond the converged range** (stall, negative stall): blended from the value at the edge of the
+  range to the flat plate, ``Cl = 2 sin a cos a``, ``Cd = 2 sin^2 a``, with a smoothstep weight over
+  :data:`POST_STALL_BLEND_DEG` beyond the edge, ``Cd`` never below the edge value; flagged
+  (``alpha_ok`` False);
+* **in Reynolds number**: linear between the two polars that bracket ``Re``
+  (:func:`re_bracket`, the rule of :class:`PolarSet`); outside the foil's Re range the nearest polar
+  is used and the point flagged (``re_ok`` False).
+
+Callers report the flags (the planform and the simulator's checks name the stations); the
+evaluator itself never warns, so the BEM may call it thousands of times.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from airfoil_tool.errors import InputError
+
+POST_STALL_BLEND_DEG = 10.0
+GRID_STEP_DEG = 0.1
+GAP_FACTOR = 1.5
+
+
+def re_bracket(re_nodes: np.ndarray, re) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Indices ``(j0, j1)`` and weights ``w`` with ``value = (1 - w) v[j0] + w v[j1]``.
+
+    ``re_nodes``: sorted Reynolds numbers of a foil's polars; ``re`` is clamped to their range
+    (the caller flags or warns about clamping). Linear in Re between the bracketing polars.
+    """
+    R = np.asarray(re_nodes, dtype=float)
+    re = np.asarray(re, dtype=float)
+    n = R.size
+    if n == 1 or re.size == 0:
+        z = np.zeros(re.shape, dtype=np.intp)
+        return z, z, np.zeros(re.shape)
+    rc = np.minimum(np.maximum(re, R[0]), R[-1])
+    j0 = np.minimum(np.searchsorted(R, rc, side="right") - 1, n - 2)
+    j1 = j0 + 1
+    w = (rc - R[j0]) / (R[j1] - R[j0])
+    return j0, j1, w
+
+
+def _smoothstep(x):
+    x = np.clip(x, 0.0, 1.0)
+    return x * x * (3.0 - 2.0 * x)
+
+
+@dataclass(frozen=True)
+class SectionCoeffs:
+    """Coefficients and flags of one evaluation; arrays shaped like the query."""
+
+    cl: np.ndarray
+    cd: np.ndarray
+    alpha_ok: np.ndarray   # inside the converged alpha range of the (Re-interpolated) polar
+    re_ok: np.ndarray      # inside the foil's Re range (not clamped)
+    in_gap: np.ndarray     # inside a bridged gap of missing points
+
+    @property
+    def ok(self) -> np.ndarray:
+        return self.alpha_ok & self.re_ok & ~self.in_gap
+
+
+def _resample(polar, grid: np.ndarray):
+    """(cl, cd, gap) of one polar on ``grid`` [deg] by the module's policy; (lo, hi) its range."""
+    d = polar.data
+    a = d["alpha_deg"].to_numpy(float)
+    cl_p = d["cl"].to_numpy(float)
+    cd_p = d["cd"].to_numpy(float)
+    ok = np.isfinite(a) & np.isfinite(cl_p) & np.isfinite(cd_p)
+    a, cl_p, cd_p = a[ok], cl_p[ok], cd_p[ok]
+    if a.size < 2:
+        raise InputError(f"the polar of {polar.foil} at Re {polar.re:g} has fewer than 2 points",
+                         field="polars")
+    lo, hi = float(a[0]), float(a[-1])
+    cl = np.interp(grid, a, cl_p)
+    cd = np.interp(grid, a, cd_p)
+    gr = np.radians(grid)
+    cl_fp = 2.0 * np.sin(gr) * np.cos(gr)
+    cd_fp = 2.0 * np.sin(gr) ** 2
+    above = grid > hi
+    w = _smoothstep((grid - hi) / POST_STALL_BLEND_DEG)
+    cl = np.where(above, (1 - w) * cl_p[-1] + w * cl_fp, cl)
+    cd = np.where(above, (1 - w) * cd_p[-1] + w * np.maximum(cd_fp, cd_p[-1]), cd)
+    below = grid < lo
+    w = _smoothstep((lo - grid) / POST_STALL_BLEND_DEG)
+    cl = np.where(below, (1 - w) * cl_p[0] + w * cl_fp, cl)
+    cd = np.where(below, (1 - w) * cd_p[0] + w * np.maximum(cd_fp, cd_p[0]), cd)
+    gap = np.zeros(grid.shape, dtype=bool)
+    d_a = np.diff(a)
+    wide = np.nonzero(d_a > GAP_FACTOR * np.median(d_a) * (1 + 1e-9))[0]
+    for k in wide:
+        gap |= (grid > a[k]) & (grid < a[k + 1])
+    return cl, np.maximum(cd, 0.0), gap, lo, hi
+
+
+class SectionPolars:
+    """Cl, Cd of each station's foil at (Re, alpha_rad) by the module's policy.
+
+    ``polars``: a :class:`~airfoil_tool.polars.model.PolarSet` (anything with ``resolve`` and
+    ``polars_for``); ``station_foils``: the foil id of each station, in station order (the foil-id
+    rule of :mod:`airfoil_tool.ids`). Queries are arrays whose last axis is the station axis
+    (any leading axes broadcast: states, scan points).
+    """
+
+    def __init__(self, polars, station_foils):
+        if polars is None:
+            raise InputError("the wings need polars", field="polars")
+        names: list[str] = []
+        resolved: dict[str, str] = {}
+        for f in station_foils:
+            if f not in resolved:
+                try:
+                    resolved[f] = polars.resolve(f)
+                except InputError as err:
+                    raise InputError(f"foil '{f}' has no polar ({err.message})", field="foil") from None
+            names.append(resolved[f])
+        self.station_foil = tuple(names)
+        self.foils = sorted(set(names))
+        self.grid_deg = np.arange(-180.0, 180.0 + 1e-9, GRID_STEP_DEG)
+        self._per = {}
+        for f in self.foils:
+            pols = polars.polars_for(f)
+            if not pols:
+                raise InputError(f"foil '{f}' has no fixed-Re polar with data", field="foil")
+            rows = [_resample(p, self.grid_deg) for p in pols]
+            idx = np.array([i for i, n in enumerate(names) if n == f], dtype=np.intp)
+            self._per[f] = (idx, np.array([p.re for p in pols], float),
+                            np.array([r[0] for r in rows]), np.array([r[1] for r in rows]),
+                            np.array([r[2] for r in rows]), np.array([r[3] for r in rows]),
+                            np.array([r[4] for r in rows]))
+
+    @property
+    def n_stations(self) -> int:
+        return len(self.station_foil)
+
+    def re_range(self, foil: str) -> tuple[float, float]:
+        """(lowest, highest) Re of the polars of ``foil`` (a resolved name)."""
+        R = self._per[foil][1]
+        return float(R[0]), float(R[-1])
+
+    def evaluate(self, re, alpha_rad) -> SectionCoeffs:
+        """Coefficients and flags at ``re`` and ``alpha_rad`` [rad], shaped (..., n_stations)."""
+        return self._evaluate(re, alpha_rad, True)
+
+    def _evaluate(self, re, alpha_rad, flags: bool):
+        re, al = np.broadcast_arrays(np.asarray(re, float), np.degrees(np.asarray(alpha_rad, float)))
+        if re.shape[-1:] != (self.n_stations,):
+            raise InputError(f"query for {re.shape[-1:] or 0} stations, the rotor has {self.n_stations}",
+                             field="stations_m")
+        cl = np.empty(re.shape)
+        cd = np.empty(re.shape)
+        if flags:
+            a_ok = np.empty(re.shape, bool)
+            r_ok = np.empty(re.shape, bool)
+            gap = np.empty(re.shape, bool)
+        g0, st, ng = self.grid_deg[0], GRID_STEP_DEG, self.grid_deg.size
+        for idx, R, CL, CD, GAP, LO, HI in self._per.values():
+            rr = re[..., idx]
+            aa = al[..., idx]
+            j0, j1, w = re_bracket(R, rr)
+            x = (np.clip(aa, -180.0, 180.0) - g0) / st
+            i0 = np.clip(np.floor(x).astype(np.intp), 0, ng - 2)
+            t = x - i0
+            for out, T in ((cl, CL), (cd, CD)):
+                v0 = T[j0, i0] * (1 - t) + T[j0, i0 + 1] * t
+                v1 = T[j1, i0] * (1 - t) + T[j1, i0 + 1] * t
+                out[..., idx] = (1 - w) * v0 + w * v1
+            if not flags:
+                continue
+            lo = (1 - w) * LO[j0] + w * LO[j1]
+            hi = (1 - w) * HI[j0] + w * HI[j1]
+            a_ok[..., idx] = (aa >= lo - 1e-9) & (aa <= hi + 1e-9)
+            r_ok[..., idx] = (rr >= R[0] * (1 - 1e-9)) & (rr <= R[-1] * (1 + 1e-9))
+            near = np.where(t < 0.5, i0, i0 + 1)
+            gap[..., idx] = (GAP[j0, near] & (w < 1.0)) | (GAP[j1, near] & (w > 0.0))
+        if not flags:
+            return cl, cd
+        return SectionCoeffs(cl, cd, a_ok, r_ok, gap)
+
+    def __call__(self, re, alpha_rad):
+        """``(cl, cd)`` at ``re`` and ``alpha_rad`` [rad] (the BEM's coefficient function)."""
+        return self._evaluate(re, alpha_rad, False)
