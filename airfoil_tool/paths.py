@@ -1,4 +1,12 @@
-"""Where the bundled data lives (``data/`` at the repository root, or ``$AIRFOIL_DATA``)."""
+"""Where the toolkit's folders live.
+
+* bundled data: ``data/`` at the repository root, or ``$AIRFOIL_DATA``;
+* the parse cache (a cache: safe to delete at any time): ``$AIRFOIL_CACHE``, else
+  ``$XDG_CACHE_HOME/airfoil``, else ``~/.cache/airfoil``;
+* the polar store (data: computed polars kept by identity, never trimmed automatically):
+  ``$AIRFOIL_POLAR_STORE``, else ``$XDG_DATA_HOME/airfoil/polars``, else
+  ``~/.local/share/airfoil/polars``.
+"""
 
 from __future__ import annotations
 
@@ -28,3 +36,22 @@ def designs_dir() -> Path:
 
 def vehicles_dir() -> Path:
     return data_dir() / "vehicles"
+
+
+def cache_dir() -> Path:
+    """The parse cache folder: ``$AIRFOIL_CACHE``, ``$XDG_CACHE_HOME/airfoil`` or ``~/.cache/airfoil``."""
+    env = os.environ.get("AIRFOIL_CACHE")
+    if env:
+        return Path(env)
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(base) / "airfoil"
+
+
+def polar_store_dir() -> Path:
+    """The default polar store: ``$AIRFOIL_POLAR_STORE``, ``$XDG_DATA_HOME/airfoil/polars``
+    or ``~/.local/share/airfoil/polars``."""
+    env = os.environ.get("AIRFOIL_POLAR_STORE")
+    if env:
+        return Path(env)
+    base = os.environ.get("XDG_DATA_HOME") or os.path.join(os.path.expanduser("~"), ".local", "share")
+    return Path(base) / "airfoil" / "polars"

@@ -9,7 +9,7 @@ import pytest
 
 from conftest import run_cli
 
-from airfoil_tool.errors import SolverError
+from airfoil_tool.errors import EnvironmentProblem
 from airfoil_tool.geometry import naca4
 from airfoil_tool.polars import neural as N
 
@@ -27,12 +27,12 @@ def test_invariant_cpmin_flag_on_lower_side_first_station():
     assert cp[0] == pytest.approx(1 - 1.6 ** 2) and not ok[0]
 
 
-def test_robust_missing_extra_gives_one_line_solver_error(monkeypatch):
+def test_robust_missing_extra_is_a_one_line_environment_problem(monkeypatch):
     monkeypatch.setitem(sys.modules, "neuralfoil", None)   # import now raises ImportError
     assert not N.neuralfoil_available()
-    with pytest.raises(SolverError, match="pip install") as e:
+    with pytest.raises(EnvironmentProblem, match="pip install") as e:
         N.run_neuralfoil_polar(naca4("0012"), 1e5, [0])
-    assert "\n" not in str(e.value)
+    assert "\n" not in str(e.value) and e.value.exit_code == 3
 
 
 def test_golden_neuralfoil_naca0012_matches_xfoil_value():

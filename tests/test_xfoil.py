@@ -13,7 +13,7 @@ import pytest
 
 from conftest import REPO, needs_xfoil, run_cli
 
-from airfoil_tool.errors import SolverError
+from airfoil_tool.errors import EnvironmentProblem
 from airfoil_tool.geometry import naca4, write_selig
 from airfoil_tool.polars import xfoil as X
 
@@ -149,9 +149,9 @@ def _cli_with_path(path_dirs: list[Path], *args):
                           capture_output=True, text=True, env=env, timeout=60)
 
 
-def test_robust_xfoil_missing_gives_one_line_and_exit_2(tmp_path):
+def test_robust_xfoil_missing_is_an_environment_failure_exit_3(tmp_path):
     r = _cli_with_path([tmp_path], "polar", "sd7037", "--re", "1e5", "-o", tmp_path / "o")
-    assert r.returncode == 2
+    assert r.returncode == 3
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and "xfoil is not installed" in lines[0]
     assert "apt-get install xfoil xvfb xauth" in lines[0]
@@ -159,17 +159,17 @@ def test_robust_xfoil_missing_gives_one_line_and_exit_2(tmp_path):
 
 
 @needs_xfoil
-def test_robust_xvfb_missing_gives_one_line_and_exit_2(tmp_path):
+def test_robust_xvfb_missing_is_an_environment_failure_exit_3(tmp_path):
     (tmp_path / "xfoil").symlink_to(shutil.which("xfoil"))
     r = _cli_with_path([tmp_path], "polar", "sd7037", "--re", "1e5", "-o", tmp_path / "o")
-    assert r.returncode == 2
+    assert r.returncode == 3
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and "Xvfb" in lines[0] and "apt-get install" in lines[0]
 
 
-def test_robust_library_raises_solver_error_without_xfoil(monkeypatch):
+def test_robust_library_raises_environment_problem_without_xfoil(monkeypatch):
     monkeypatch.setattr(shutil, "which", lambda name: None)
-    with pytest.raises(SolverError, match="apt-get install xfoil"):
+    with pytest.raises(EnvironmentProblem, match="apt-get install xfoil"):
         X.run_xfoil_polar(naca4("0012"), 1e5, [0])
 
 

@@ -1,10 +1,14 @@
 """CLI command of the polar stage: ``airfoil polar`` (compute polars with XFOIL or NeuralFoil).
 
-Only typer/pathlib/stdlib at top level; numpy/pandas and the backends are imported inside.
+The command parses its options, calls :func:`airfoil_tool.polars.store.write_polars` and prints
+one row per polar; the library checks the values and names the field it checked, which
+:func:`~airfoil_tool.errors.fields_named` maps to the option typed. Only typer/pathlib/stdlib at
+top level; numpy/pandas and the backends are imported inside.
 """
 
 from __future__ import annotations
 
+import sys
 import threading
 import time
 from pathlib import Path
@@ -13,7 +17,7 @@ from typing import List, Optional
 import typer
 
 from airfoil_tool.cli.common import parse_float, parse_number_list, print_table, progress
-from airfoil_tool.errors import InputError
+from airfoil_tool.errors import InputError, fields_named
 
 HELP_POLAR = """Compute polars of airfoils and write them as XFLR5 .txt files into DIR/<foil_id>/.
 
@@ -21,11 +25,26 @@ FOIL is a coordinate file (Selig or Lednicer) or a bundled foil id (sd7037, fran
 One polar per (foil, Re); alpha is swept from 0 up to the maximum, then (after INIT) from 0
 down to the minimum, one ALFA per point; non-converged points are left out and counted.
 
+Every polar gets a sidecar <stem>.polar.json with its identity: foil geometry hash, Re, Mach,
+Ncrit, forced transition, alpha grid, panels, iterations, backend and version, and the attempted
+and converged points. A polar on disk whose sidecar holds the same identity is skipped, one with
+other settings is recomputed, one without a sidecar (unknown settings) is kept unless --force.
+Computed polars also go into the polar store (--polar-store), and a polar found there with the
+same identity is copied instead of computed.
+
 Backends: xfoil (Debian's xfoil 6.99 run under a virtual X server Xvfb; install with
 'sudo apt-get install xfoil xvfb xauth') or neuralfoil (optional extra: pip install
-".[neural]"). Polars already on disk are skipped unless --force, so an interrupted run
-resumes. Exit status 1 when a polar failed as a whole (timeout, crash, nothing converged).
+".[neural]"). Exit status 1 when a polar failed as a whole (timeout, crash, nothing converged),
+3 when the backend is not installed.
 """
+
+#: library field -> option of `airfoil polar`
+POLAR_OPTIONS = {"alphas_deg": "--alpha", "ncrit": "--ncrit", "mach": "--mach",
+                 "xtr_forced": "--xtr", "panels": "--panels", "iterations": "--iter",
+                 "backend": "--backend", "model_size": "--model-size",
+                 "min_confidence": "--min-confidence", "re_values": "--re", "re": "--re",
+                 "timeout_s": "--timeout", "point_timeout_s": "--point-timeout",
+                 "workers": "--workers", "out_dir": "-o", "store": "--polar-store"}
 
 
 def _parse_panels(text: str) -> Optional[int]:
@@ -33,12 +52,18 @@ def _parse_panels(text: str) -> Optional[int]:
     if s == "raw":
         return None
     try:
-        n = int(s)
+        return int(s)
     except ValueError:
         raise InputError(f"'{text}' is neither a node count nor 'raw'", option="--panels") from None
-    if not 20 <= n <= 360:
-        raise InputError(f"{n} nodes is outside XFOIL's 20..360", option="--panels")
-    return n
+
+
+def _parse_xtr(text: str) -> tuple[float, float]:
+    vals = [parse_float(t, "--xtr") for t in str(text).split(",") if t.strip()]
+    if len(vals) == 1:
+        vals = vals * 2
+    if len(vals) != 2:
+        raise InputError(f"'{text}' is not TOP,BOTTOM", option="--xtr")
+    return vals[0], vals[1]
 
 
 def foil_id(foil) -> str:
@@ -50,151 +75,122 @@ def foil_id(foil) -> str:
     return foil_key(foil.name) or "foil"
 
 
-def register(app: typer.Typer) -> None:
-    """Add this module's commands to app."""
+def _status(o) -> str:
+    if o.status == "kept":
+        return "skipped (on disk, same settings)"
+    if o.status == "kept-unknown":
+        return "skipped (on disk, unknown settings; --force recomputes it)"
+    if o.status == "failed":
+        return "FAILED"
+    verb = {"copied": "copied from the polar store", "computed": "written"}[o.status]
+    if o.reason and o.reason != "forced":
+        verb = ("recomputed" if o.status == "computed" else "replaced, " + verb) + f" ({o.reason})"
+    run = o.run
+    if run is not None and "confidence" in getattr(run, "info", {}) and run.polar is not None:
+        import numpy as np
 
-    @app.command("polar", help=HELP_POLAR)
-    def polar_cmd(
-        foils: List[str] = typer.Argument(..., metavar="FOIL.dat|ID...",
-                                          help="Coordinate files or bundled foil ids."),
-        re: str = typer.Option(..., "--re", help="Reynolds numbers [-]: list '20000,40k' or START:STOP:STEP."),
-        alpha: str = typer.Option("-4:20:0.5", "--alpha",
-                                  help="Angles of attack [deg]: START:STOP:STEP or a list."),
-        ncrit: str = typer.Option("9", "--ncrit", help="e^N transition amplification Ncrit [-]."),
-        mach: str = typer.Option("0", "--mach", help="Free-stream Mach number [-]."),
-        backend: str = typer.Option("xfoil", "--backend", help="xfoil or neuralfoil."),
-        panels: str = typer.Option("160", "--panels",
-                                   help="XFOIL panel nodes (PPAR N + PANE), or 'raw' for the file's own nodes."),
-        iterations: int = typer.Option(100, "--iter", help="XFOIL viscous iterations per point [-]."),
-        timeout: str = typer.Option("300", "--timeout", help="XFOIL wall-time limit per polar [s]."),
-        point_timeout: str = typer.Option("5", "--point-timeout",
-                                          help="XFOIL: a point unfinished after this long is a hang; "
-                                               "it is skipped and the sweep goes on [s]."),
-        workers: Optional[int] = typer.Option(None, "--workers",
-                                              help="Parallel XFOIL processes [-] (default: one per core)."),
-        model_size: str = typer.Option("xlarge", "--model-size", help="NeuralFoil model size."),
-        min_confidence: str = typer.Option("0", "--min-confidence",
-                                           help="NeuralFoil: drop points with analysis_confidence below this [0..1]."),
-        out: Path = typer.Option(..., "-o", "--out", help="Output folder DIR (DIR/<foil_id>/*.txt)."),
-        force: bool = typer.Option(False, "--force", help="Recompute and overwrite polars already on disk."),
-    ) -> None:
-        res = parse_number_list(re, "--re")
-        if not res:
-            raise InputError("no Reynolds number given", option="--re")
-        for r in res:
-            if r <= 0:
-                raise InputError(f"Reynolds number {r:g} must be positive", option="--re")
-        alphas = parse_number_list(alpha, "--alpha")
-        if not alphas:
-            raise InputError("no angle of attack given", option="--alpha")
-        if max(abs(a) for a in alphas) > 90:
-            raise InputError("angles of attack must lie within -90..90 deg", option="--alpha")
-        nc = parse_float(ncrit, "--ncrit")
-        if nc <= 0:
-            raise InputError(f"Ncrit {nc:g} must be positive", option="--ncrit")
-        ma = parse_float(mach, "--mach")
-        if not 0 <= ma < 1:
-            raise InputError(f"Mach {ma:g} must be in [0, 1)", option="--mach")
-        npan = _parse_panels(panels)
-        if iterations < 1:
-            raise InputError("must be at least 1", option="--iter")
-        tmo = parse_float(timeout, "--timeout")
-        if tmo <= 0:
-            raise InputError("must be positive", option="--timeout")
-        ptmo = parse_float(point_timeout, "--point-timeout")
-        if ptmo <= 0:
-            raise InputError("must be positive", option="--point-timeout")
-        if workers is not None and workers < 1:
-            raise InputError("must be at least 1", option="--workers")
-        mconf = parse_float(min_confidence, "--min-confidence")
-        backend = backend.strip().lower()
+        verb += (f" (conf {np.mean(run.info['confidence']):.2f}, "
+                 f"{int(np.count_nonzero(~run.info['cpmin_reliable']))} Cpmin at 1st station)")
+    return verb
 
-        from airfoil_tool.errors import warn
-        from airfoil_tool.geometry import load_foil
-        from airfoil_tool.polars.backends import check_backend, compute_polars
-        from airfoil_tool.polars.model import Polar
-        from airfoil_tool.polars.formats import write_xflr5, xflr5_filename
-        from airfoil_tool.polars.xfoil import PolarJob
 
-        check_backend(backend)
-        if backend == "neuralfoil" and ma > 0:
-            warn("NeuralFoil is incompressible: --mach is recorded in the files but not modelled")
+def polar_cmd(
+    foils: List[str] = typer.Argument(..., metavar="FOIL.dat|ID...",
+                                      help="Coordinate files or bundled foil ids."),
+    re: str = typer.Option(..., "--re", help="Reynolds numbers [-]: list '20000,40k' or START:STOP:STEP."),
+    alpha: str = typer.Option("-4:20:0.5", "--alpha",
+                              help="Angles of attack [deg]: START:STOP:STEP or a list."),
+    ncrit: str = typer.Option("9", "--ncrit", help="e^N transition amplification Ncrit [-]."),
+    mach: str = typer.Option("0", "--mach", help="Free-stream Mach number [-]."),
+    xtr: str = typer.Option("1,1", "--xtr", help="Forced transition x/c TOP,BOTTOM [-] (1,1 = free)."),
+    backend: str = typer.Option("xfoil", "--backend", help="xfoil or neuralfoil."),
+    panels: str = typer.Option("160", "--panels",
+                               help="XFOIL panel nodes (PPAR N + PANE), or 'raw' for the file's own nodes."),
+    iterations: int = typer.Option(100, "--iter", help="XFOIL viscous iterations per point [-]."),
+    timeout: str = typer.Option("300", "--timeout", help="XFOIL wall-time limit per polar [s]."),
+    point_timeout: str = typer.Option("5", "--point-timeout",
+                                      help="XFOIL: a point unfinished after this long is a hang; "
+                                           "it is skipped and the sweep goes on [s]."),
+    workers: Optional[int] = typer.Option(None, "--workers",
+                                          help="Parallel XFOIL processes [-] (default: one per core)."),
+    model_size: str = typer.Option("xlarge", "--model-size", help="NeuralFoil model size."),
+    min_confidence: str = typer.Option("0", "--min-confidence",
+                                       help="NeuralFoil: drop points with analysis_confidence below this [0..1]."),
+    out: Path = typer.Option(..., "-o", "--out", help="Output folder DIR (DIR/<foil_id>/*.txt)."),
+    polar_store: Optional[Path] = typer.Option(
+        None, "--polar-store", help="Polar store folder (default: $AIRFOIL_POLAR_STORE, else "
+        "$XDG_DATA_HOME/airfoil/polars, else ~/.local/share/airfoil/polars)."),
+    force: bool = typer.Option(False, "--force", help="Recompute and overwrite polars already on disk "
+                                                      "(also those of unknown settings)."),
+) -> None:
+    from airfoil_tool.geometry import load_foil
+    from airfoil_tool.polars.identity import PolarSettings
+    from airfoil_tool.polars.store import PolarStore, write_polars
 
-        loaded = []
-        ids: dict[str, str] = {}
+    res = parse_number_list(re, "--re")
+    alphas = parse_number_list(alpha, "--alpha")
+    with fields_named(POLAR_OPTIONS):
+        settings = PolarSettings(alphas_deg=tuple(alphas), ncrit=parse_float(ncrit, "--ncrit"),
+                                 mach=parse_float(mach, "--mach"), xtr_forced=_parse_xtr(xtr),
+                                 panels=_parse_panels(panels), iterations=iterations,
+                                 backend=backend, model_size=model_size,
+                                 min_confidence=parse_float(min_confidence, "--min-confidence"))
+        loaded: dict[str, object] = {}
+        specs: dict[str, str] = {}
         for spec in foils:
             f = load_foil(spec)
             fid = foil_id(f)
-            if fid in ids and ids[fid] != spec:
-                raise InputError(f"'{spec}' and '{ids[fid]}' both map to folder '{fid}'")
-            if fid not in ids:
-                ids[fid] = spec
-                # the polar's foil name is the foil id, so polars, coordinates and wing tables
-                # meet by the foil-id rule (the name line may be "SD7037-092-88")
-                loaded.append((fid, f.with_name(fid)))
+            if fid in specs and specs[fid] != spec:
+                raise InputError(f"'{spec}' and '{specs[fid]}' both map to folder '{fid}'")
+            specs[fid] = spec
+            # the polar's foil name is the foil id, so polars, coordinates and wing tables
+            # meet by the foil-id rule (the name line may be "SD7037-092-88")
+            loaded[fid] = f.with_name(fid)
+        store = PolarStore(polar_store)
 
-        if out.exists() and not out.is_dir():
-            raise InputError("exists and is not a folder", option="-o")
-
-        jobs, skipped, targets = [], [], {}
-        for fid, f in loaded:
-            for r in res:
-                stub = Polar(foil=f.name, re=r, data=None, mach=ma, ncrit=nc)
-                path = out / fid / xflr5_filename(stub)
-                if path.exists() and not force:
-                    skipped.append((fid, r, path))
-                    continue
-                key = (fid, r)
-                targets[key] = path
-                jobs.append(PolarJob(f, r, tuple(alphas), tag=key))
-
-        rows: list[list] = []
-        failures: list[str] = []
         lock = threading.Lock()
-        bar = progress(total=len(jobs), desc=f"{backend} polars")
+        bar = progress(total=0, desc=f"{settings.backend} polars")
+
+        def plan(n: int) -> None:
+            bar.total = n
 
         def done(run) -> None:
-            fid, r = run.tag
-            if run.polar is not None:
-                path = targets[(fid, r)]
-                path.parent.mkdir(parents=True, exist_ok=True)
-                write_xflr5(run.polar, path, force=True)  # the skip rule decided already
-                status = "written"
-            else:
-                status = "FAILED"
             with lock:
-                extra = ""
-                if "confidence" in run.info and run.polar is not None:
-                    import numpy as np
-
-                    extra = f"conf {np.mean(run.info['confidence']):.2f}, " \
-                            f"{int(np.count_nonzero(~run.info['cpmin_reliable']))} Cpmin at 1st station"
-                rows.append([fid, r, f"{run.n_converged}/{run.n_attempted}", round(run.elapsed_s, 2),
-                             status if not extra else f"{status} ({extra})"])
-                if run.error:
-                    failures.append(f"{fid} Re {r:g}: {run.error}")
                 bar.update()
 
         t0 = time.monotonic()
-        if jobs:
-            out.mkdir(parents=True, exist_ok=True)
-            compute_polars(jobs, backend, ncrit=nc, mach=ma, panels=npan, iterations=iterations,
-                           timeout_s=tmo, point_timeout_s=ptmo, workers=workers,
-                           model_size=model_size,
-                           min_confidence=mconf, on_done=done)
-        bar.close()
-        wall = time.monotonic() - t0
-        for fid, r, _ in skipped:
-            rows.append([fid, r, "-", "-", "skipped (on disk; --force to redo)"])
-        order = {fid: i for i, (fid, _) in enumerate(loaded)}
-        rows.sort(key=lambda x: (order[x[0]], x[1]))
-        print_table(rows, ["foil", "Re", "converged/attempted", "time_s", "status"],
-                    title=f"{backend} polars in {out}  (alpha {min(alphas):g}..{max(alphas):g} deg, "
-                          f"Ncrit {nc:g}, Mach {ma:g}; wall {wall:.1f} s)")
-        if failures:
-            import sys
+        try:
+            outcomes = write_polars(loaded, res, settings, out, force=force, store=store,
+                                    workers=workers, timeout_s=parse_float(timeout, "--timeout"),
+                                    point_timeout_s=parse_float(point_timeout, "--point-timeout"),
+                                    on_plan=plan, on_done=done)
+        finally:
+            bar.close()
+    wall = time.monotonic() - t0
+    rows = []
+    for o in outcomes:
+        pts = "-" if o.converged is None else \
+            f"{o.converged}/{o.attempted if o.attempted is not None else '?'}"
+        el = round(o.run.elapsed_s, 2) if o.run is not None else "-"
+        rows.append([o.foil, o.re, pts, el, _status(o)])
+    a = settings.alphas_deg
+    print_table(rows, ["foil", "Re", "converged/attempted", "time_s", "status"],
+                title=f"{settings.backend} polars in {out}  (alpha {a[0]:g}..{a[-1]:g} deg, "
+                      f"Ncrit {settings.ncrit:g}, Mach {settings.mach:g}; wall {wall:.1f} s)")
+    unknown = sum(o.status == "kept-unknown" for o in outcomes)
+    if unknown:
+        print(f"airfoil: note: {unknown} polar(s) on disk have no identity record (settings "
+              "unknown) and were kept; --force recomputes them", file=sys.stderr)
+    if any(o.status in ("computed", "copied") for o in outcomes):
+        print(f"polar store: {store.root}")
+    failures = [o for o in outcomes if o.status == "failed"]
+    if failures:
+        print(f"{len(failures)} polar(s) failed:", file=sys.stderr)
+        for o in failures:
+            print(f"  {o.foil} Re {o.re:g}: {o.error}", file=sys.stderr)
+        raise typer.Exit(1)
 
-            print(f"{len(failures)} polar(s) failed:", file=sys.stderr)
-            for line in failures:
-                print(f"  {line}", file=sys.stderr)
-            raise typer.Exit(1)
+
+def register(app: typer.Typer) -> None:
+    """Add this module's commands to app."""
+    app.command("polar", help=HELP_POLAR)(polar_cmd)

@@ -3,6 +3,7 @@
 :func:`compute_polars` takes foils and Reynolds numbers and returns one
 :class:`~airfoil_tool.polars.xfoil.PolarRun` per (foil, Re) pair, whatever the backend, so
 callers (the ``airfoil polar`` command, the design loop) handle results in one way.
+:func:`backend_version` names the installed version that goes into a polar's identity.
 """
 
 from __future__ import annotations
@@ -18,7 +19,8 @@ BACKENDS = ("xfoil", "neuralfoil")
 
 
 def check_backend(backend: str) -> None:
-    """Raise a one-line error now if ``backend`` is unknown or its program/package is missing."""
+    """Raise a one-line error now if ``backend`` is unknown (InputError, field ``backend``) or its
+    program/package is missing (EnvironmentProblem)."""
     if backend == "xfoil":
         find_xfoil()
         find_xvfb()
@@ -28,7 +30,24 @@ def check_backend(backend: str) -> None:
         _import()
     else:
         raise InputError(f"unknown backend '{backend}'; choose {' or '.join(BACKENDS)}",
-                         option="--backend")
+                         field="backend")
+
+
+def backend_version(backend: str) -> str:
+    """The installed version of ``backend`` (``"6.99"`` for XFOIL, ``"0.3.3"`` for NeuralFoil).
+
+    EnvironmentProblem when the backend is not installed; InputError when it is unknown.
+    """
+    if backend == "xfoil":
+        from airfoil_tool.polars.xfoil import xfoil_version
+
+        return xfoil_version()
+    if backend == "neuralfoil":
+        from airfoil_tool.polars.neural import neuralfoil_version
+
+        return neuralfoil_version().split(" ", 1)[1]
+    check_backend(backend)
+    raise AssertionError("unreachable")  # pragma: no cover
 
 
 def compute_polars(jobs: Sequence[PolarJob], backend: str = "xfoil", *, ncrit: float = 9.0,
@@ -36,8 +55,11 @@ def compute_polars(jobs: Sequence[PolarJob], backend: str = "xfoil", *, ncrit: f
                    timeout_s: float = DEFAULT_TIMEOUT_S,
                    point_timeout_s: float = DEFAULT_POINT_TIMEOUT_S, workers: int | None = None,
                    model_size: str = "xlarge", min_confidence: float = 0.0,
-                   on_done: Callable[[PolarRun], None] | None = None) -> list[PolarRun]:
+                   on_done: Callable[[PolarRun], None] | None = None,
+                   xtr: tuple[float, float] = (1.0, 1.0)) -> list[PolarRun]:
     """Compute the polar of every job (foil, Re, alphas in degrees) with ``backend``.
+
+    Common options: ``ncrit``, ``mach``, ``xtr`` (forced transition x/c, top and bottom; 1 = free).
 
     XFOIL options: ``panels`` (None = the file's own nodes), ``iterations``, ``timeout_s``
     (per polar, seconds), ``point_timeout_s`` (hang detection per point, seconds), ``workers``
@@ -50,7 +72,7 @@ def compute_polars(jobs: Sequence[PolarJob], backend: str = "xfoil", *, ncrit: f
     if backend == "xfoil":
         return run_xfoil_batch(jobs, ncrit=ncrit, mach=mach, panels=panels, timeout_s=timeout_s,
                                point_timeout_s=point_timeout_s, iterations=iterations,
-                               workers=workers, on_done=on_done)
+                               workers=workers, on_done=on_done, xtr=xtr)
 
     from airfoil_tool.polars.neural import run_neuralfoil_polars
 
@@ -64,7 +86,7 @@ def compute_polars(jobs: Sequence[PolarJob], backend: str = "xfoil", *, ncrit: f
         t0 = time.monotonic()
         res = run_neuralfoil_polars(foil, [jobs[i].re for i in idx], alphas, ncrit=ncrit,
                                     model_size=model_size, min_confidence=min_confidence,
-                                    mach=mach)
+                                    mach=mach, xtr=xtr)
         dt = (time.monotonic() - t0) / len(idx)
         for i, npol in zip(idx, res):
             j = jobs[i]

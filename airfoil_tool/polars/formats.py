@@ -24,10 +24,15 @@ Every malformed file raises :class:`~airfoil_tool.errors.InputError` naming file
 
 Writer: :func:`write_xflr5` writes the XFLR5 v6.61 ``.txt`` layout (12 numbers per row);
 :func:`xflr5_filename` gives ``<foil>_T1_Re0.060_M0.00_N9.0.txt``.
+
+Folder loader: :func:`load_polars` reads every polar file under the given paths, attaches the
+identity of its sidecar (``<stem>.polar.json``, :mod:`airfoil_tool.polars.identity`) and keeps
+the parsed files in a cache keyed by the reader code (see :class:`_ParseCache`).
 """
 
 from __future__ import annotations
 
+import copy
 import math
 import os
 import re as _re
@@ -38,6 +43,9 @@ import pandas as pd
 
 from airfoil_tool.errors import InputError, warn
 from airfoil_tool.fileio import atomic_path
+from airfoil_tool.ids import foil_key
+from airfoil_tool.polars.identity import (PolarRecord, is_sidecar, read_record, sidecar_path,
+                                          text_sha256)
 from airfoil_tool.polars.model import Polar, PolarSet
 
 # header name (lowercased, spaces/underscores removed) -> data column
@@ -65,14 +73,17 @@ def _f(text: str) -> float:
     return float(text.replace("d", "e").replace("D", "E"))
 
 
-def _read_text(path: Path) -> tuple[list[str], bool]:
-    """(lines, ends_with_newline) of a text file; InputError on binary / empty / unreadable."""
+def _read_bytes(path: Path) -> bytes:
     try:
-        raw = path.read_bytes()
+        return path.read_bytes()
     except IsADirectoryError:
         raise InputError("is a folder, not a polar file", path=path) from None
     except OSError as e:
         raise InputError(f"cannot read: {e.strerror or e}", path=path) from None
+
+
+def _read_text(path: Path, raw: bytes) -> tuple[list[str], bool]:
+    """(lines, ends_with_newline) of a text file's bytes; InputError on binary / empty."""
     if b"\x00" in raw[:4096]:
         raise InputError("binary file, not a polar", path=path, line=1)
     try:
@@ -91,7 +102,11 @@ def read_polar(path: str | os.PathLike) -> Polar:
     and line on garbage, empty or truncated files.
     """
     p = Path(path)
-    lines, ends_nl = _read_text(p)
+    return _parse_polar(p, _read_bytes(p))
+
+
+def _parse_polar(p: Path, raw: bytes) -> Polar:
+    lines, ends_nl = _read_text(p, raw)
     head = lines[:40]
     if any("calculated polar for" in ln.lower() for ln in head):
         return _read_calculated(p, lines, ends_nl)
@@ -351,10 +366,63 @@ def _candidate_files(root: Path) -> list[Path]:
     for dirpath, dirnames, filenames in os.walk(root):
         dirnames[:] = sorted(d for d in dirnames if not d.startswith("."))
         for fn in sorted(filenames):
-            if fn.startswith(".") or Path(fn).suffix.lower() in _SKIP_SUFFIXES:
+            if fn.startswith(".") or Path(fn).suffix.lower() in _SKIP_SUFFIXES or is_sidecar(fn):
                 continue
             out.append(Path(dirpath) / fn)
     return out
+
+
+def _describes(rec: PolarRecord, polar: Polar, sha: str) -> bool:
+    """True when the record was written for this file (text hash) and agrees with its header."""
+    ident = rec.identity
+    return (rec.describes(sha) and foil_key(ident.foil) == polar.key
+            and math.isclose(ident.re, polar.re, rel_tol=1e-9)
+            and math.isclose(ident.ncrit, polar.ncrit, rel_tol=1e-9, abs_tol=1e-12)
+            and math.isclose(ident.mach, polar.mach, rel_tol=1e-9, abs_tol=1e-12))
+
+
+def with_record(polar: Polar, record: PolarRecord) -> Polar:
+    """``polar`` carrying ``record``'s identity, and its failed-point count (attempted - converged).
+
+    A shallow copy (the data frame is shared, not normalized again).
+    """
+    out = copy.copy(polar)
+    object.__setattr__(out, "identity", record.identity)
+    object.__setattr__(out, "n_failed", record.n_failed)
+    return out
+
+
+def _attach_identity(f: Path, polar: Polar, sha: str, cache: "_ParseCache") -> Polar:
+    sc = sidecar_path(f)
+    hit = cache.get(sc)
+    if hit is None:
+        if not sc.exists():
+            return polar
+        try:
+            hit = ("record", read_record(f))
+        except InputError as e:
+            hit = ("bad", str(e))
+        cache.put(sc, hit)
+    kind, value = hit
+    if kind == "bad":
+        warn(f"{value}; the identity of {f} is unknown")
+        return polar
+    if value is None:
+        return polar
+    if not _describes(value, polar, sha):
+        warn(f"{sc}: does not describe {f.name} (the file changed after it was written); "
+             "its identity is unknown")
+        return polar
+    return with_record(polar, value)
+
+
+def read_polar_file(path: str | os.PathLike) -> Polar:
+    """:func:`read_polar` plus the identity of the file's sidecar (None when it has none, or when
+    the sidecar does not describe the file: a warning says so). InputError as read_polar."""
+    p = Path(path)
+    raw = _read_bytes(p)
+    pol = _parse_polar(p, raw)
+    return _attach_identity(p, pol, text_sha256(raw), _ParseCache(None, {}))
 
 
 def load_polars(*paths: str | os.PathLike) -> tuple[PolarSet, list[tuple[str, str]]]:
@@ -362,9 +430,10 @@ def load_polars(*paths: str | os.PathLike) -> tuple[PolarSet, list[tuple[str, st
 
     Returns ``(PolarSet, failures)`` where failures is a list of ``(file, reason)`` for files
     that could not be read, and for empty polars (header but no rows: reason starts with
-    ``"empty polar"``). Empty polars are not put in the set. Hidden files and obvious
-    non-polar files (.md, .png, .json, ...) inside folders are skipped. A path that does not
-    exist raises InputError.
+    ``"empty polar"``). Empty polars are not put in the set. Hidden files, sidecars and obvious
+    non-polar files (.md, .png, .json, ...) inside folders are skipped. Every polar carries the
+    identity of its sidecar (``Polar.identity``, None when it has none; a sidecar that does not
+    describe its file is warned about and ignored). A path that does not exist raises InputError.
     """
     files: list[Path] = []
     for p in paths:
@@ -380,35 +449,73 @@ def load_polars(*paths: str | os.PathLike) -> tuple[PolarSet, list[tuple[str, st
     cache = _ParseCache.open()
     for f in files:
         hit = cache.get(f)
-        if hit is not None:
-            kind, value = hit
-        else:
+        if hit is None:
             try:
-                kind, value = "ok", read_polar(f)
+                raw = _read_bytes(f)
+                hit = ("ok", _parse_polar(f, raw), text_sha256(raw))
             except InputError as e:
-                kind, value = "fail", e.message if e.line is None else f"line {e.line}: {e.message}"
-            cache.put(f, (kind, value))
+                hit = ("fail", e.message if e.line is None else f"line {e.line}: {e.message}", "")
+            cache.put(f, hit)
+        kind, value, sha = hit
         if kind == "fail":
             failures.append((str(f), value))
         elif value.empty:
             failures.append((str(f), "empty polar: header but no data rows"))
         else:
-            polars.append(value)
+            polars.append(_attach_identity(f, value, sha, cache))
     cache.save()
     return PolarSet(polars), failures
 
 
-class _ParseCache:
-    """Parsed polar files, keyed by (absolute path, size, mtime_ns), in one pickle file.
+#: the modules whose code decides what a cached entry holds
+_READER_MODULES = ("airfoil_tool.polars.formats", "airfoil_tool.polars.model",
+                   "airfoil_tool.polars.identity")
 
-    Reading a folder of ~120 XFLR5 files costs ~0.2-0.4 s of text parsing; the cache makes a
+
+def _reader_source() -> bytes:
+    """The source text of the reader modules (the parse cache is keyed by its hash)."""
+    import importlib
+
+    parts = []
+    for name in _READER_MODULES:
+        mod = importlib.import_module(name)
+        try:
+            parts.append(Path(mod.__file__).read_bytes())
+        except (OSError, TypeError):  # pragma: no cover - no source: never reuse a cache
+            parts.append(os.urandom(16))
+    return b"\0".join(parts)
+
+
+def reader_code_hash() -> str:
+    """SHA-256 (hex) of the reader code and the versions that shape a cached entry.
+
+    Covers the source of :data:`_READER_MODULES` and the package, pandas, numpy and Python
+    versions, so an edited reader (or a new pandas) never answers from entries it did not write.
+    """
+    import hashlib
+    import sys
+
+    from airfoil_tool import __version__
+
+    h = hashlib.sha256(_reader_source())
+    h.update(f"|{__version__}|{pd.__version__}|{np.__version__}|{sys.version_info[:2]}".encode())
+    return h.hexdigest()
+
+
+class _ParseCache:
+    """Parsed polar files and sidecars, keyed by (absolute path, size, mtime_ns), in one pickle.
+
+    Reading a folder of ~120 XFLR5 files costs ~0.1-0.4 s of text parsing; the cache makes a
     repeated load ~10x faster, which every command that loads the bundled polars pays. It lives
-    in ``$AIRFOIL_CACHE`` or ``$XDG_CACHE_HOME/airfoil`` (default ``~/.cache/airfoil``), is
-    keyed by the package and pandas versions, rewritten atomically, and ignored when unreadable
-    or when ``AIRFOIL_NO_CACHE`` is set. A changed file (size or mtime) is parsed again.
+    in :func:`airfoil_tool.paths.cache_dir` (``$AIRFOIL_CACHE``, ``$XDG_CACHE_HOME/airfoil`` or
+    ``~/.cache/airfoil``) in ``polars-v2-<hash>.pkl``, where ``<hash>`` starts
+    :func:`reader_code_hash`: a changed reader, model or identity module, package, pandas, numpy
+    or Python version writes a new file and never reads the old one (which is removed when the
+    new one is saved). Rewritten atomically; ignored when unreadable or when ``AIRFOIL_NO_CACHE``
+    is set. A changed file (size or mtime) is parsed again.
     """
 
-    VERSION = 1
+    VERSION = 2
 
     def __init__(self, path: Path | None, entries: dict):
         self.path, self.entries, self.dirty = path, entries, False
@@ -417,11 +524,9 @@ class _ParseCache:
     def open(cls) -> "_ParseCache":
         if os.environ.get("AIRFOIL_NO_CACHE"):
             return cls(None, {})
-        root = os.environ.get("AIRFOIL_CACHE") or os.path.join(
-            os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache"), "airfoil")
-        from airfoil_tool import __version__
+        from airfoil_tool.paths import cache_dir
 
-        path = Path(root) / f"polars-v{cls.VERSION}-{__version__}-pd{pd.__version__}.pkl"
+        path = cache_dir() / f"polars-v{cls.VERSION}-{reader_code_hash()[:20]}.pkl"
         entries = {}
         try:
             import pickle
@@ -430,14 +535,15 @@ class _ParseCache:
                 entries = pickle.load(fh)
             if not isinstance(entries, dict):
                 entries = {}
-        except Exception:  # absent, unreadable or from another version: start afresh
+        except Exception:  # absent or unreadable: start afresh
             entries = {}
         return cls(path, entries)
 
     @staticmethod
     def _key(f: Path):
-        st = f.stat()
-        return (str(f.resolve()), st.st_size, st.st_mtime_ns)
+        name = os.path.abspath(f)
+        st = os.stat(name)
+        return (name, st.st_size, st.st_mtime_ns)
 
     def get(self, f: Path):
         if self.path is None:
@@ -469,6 +575,9 @@ class _ParseCache:
             with os.fdopen(fd, "wb") as fh:
                 pickle.dump(live, fh, protocol=pickle.HIGHEST_PROTOCOL)
             os.replace(tmp, self.path)
+            for old in self.path.parent.glob("polars-v*.pkl"):  # written by other reader code
+                if old != self.path:
+                    old.unlink(missing_ok=True)
         except Exception:  # a cache that cannot be written is no cache, not an error
             pass
 
@@ -575,11 +684,14 @@ def write_xflr5(polar: Polar, path: str | os.PathLike, force: bool = False) -> P
     return p
 
 
-def load_polar_set(paths=None, option: str = "--polars"):
+def load_polar_set(paths=None, option: str = "--polars", *, ncrit: float | None = None,
+                   mach: float | None = None):
     """The PolarSet of ``paths`` (folders or files; default the bundled ``data/polars``).
 
     Unreadable files are warned (``errors.warn``) and skipped; a path that does not exist, or
-    no readable polar at all, is an InputError naming ``option``.
+    no readable polar at all, is an InputError naming ``option``. ``ncrit`` / ``mach`` select
+    the polars used for interpolation (:meth:`PolarSet.select`); without them a foil whose
+    polars mix Ncrit or Mach values is refused when used.
     """
     from airfoil_tool.errors import warn
     from airfoil_tool.paths import polars_dir
@@ -593,4 +705,4 @@ def load_polar_set(paths=None, option: str = "--polars"):
         warn(f"skipped polar file {f}: {why}")
     if not ps.foils:
         raise InputError(f"no readable polar in {', '.join(str(p) for p in use)}", option=option)
-    return ps
+    return ps.select(ncrit=ncrit, mach=mach) if (ncrit is not None or mach is not None) else ps

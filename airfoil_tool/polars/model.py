@@ -1,7 +1,7 @@
 """Polar data model: one :class:`Polar` per (foil, Re, Mach, Ncrit, transition) and a
 :class:`PolarSet` that interpolates over many foils and Reynolds numbers.
 
-Interpolation rule (issue 3 item 1, XFLR5's rule):
+Interpolation rule (XFLR5's rule):
 
 * inside one polar: linear in angle of attack ``alpha_deg`` between neighbouring converged
   points; no extrapolation (NaN outside the converged alpha range);
@@ -12,6 +12,10 @@ Interpolation rule (issue 3 item 1, XFLR5's rule):
 * outside the Re range: clamped to the nearest polar, with one :func:`~airfoil_tool.errors.warn`
   per foil and side (below / above) per PolarSet, naming foil and Re.
 
+One foil's polars are interpolated only when they share one Ncrit and one Mach: a foil with
+polars at several values is refused (InputError naming the foil and the values) unless the set
+is told which to take (``PolarSet(polars, ncrit=9.0)`` or ``ps.select(ncrit=9.0, mach=0.0)``).
+
 Units: ``alpha_deg`` in degrees (as in every polar file), ``re`` dimensionless, all
 coefficients dimensionless.
 """
@@ -19,13 +23,16 @@ coefficients dimensionless.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import Callable, Iterable, Sequence
+from typing import TYPE_CHECKING, Callable, Iterable, Sequence
 
 import numpy as np
 import pandas as pd
 
 from airfoil_tool.errors import InputError, warn
 from airfoil_tool.ids import foil_key, resolve_foil
+
+if TYPE_CHECKING:  # pragma: no cover
+    from airfoil_tool.polars.identity import PolarIdentity
 
 COLUMNS = ["alpha_deg", "cl", "cd", "cdp", "cm", "xtr_top", "xtr_bot", "cpmin"]
 #: extra columns kept when a source has them (written back by the XFLR5 writer)
@@ -88,6 +95,8 @@ class Polar:
     ``xtr_bot`` [x/c], ``cpmin`` (NaN where the source has none), sorted by ``alpha_deg``,
     converged points only. Type-4 polars (alpha fixed, Re swept) carry an extra ``re``
     column and are sorted by it. Sources that have them keep ``chinge`` and ``xcp`` too.
+    ``identity``: the :class:`~airfoil_tool.polars.identity.PolarIdentity` read from the
+    polar file's sidecar, None when unknown (no sidecar, or one that does not describe the file).
     """
 
     foil: str
@@ -101,6 +110,7 @@ class Polar:
     alpha_deg_fixed: float | None = None
     n_failed: int = 0
     xtr_forced: tuple[float, float] = (1.0, 1.0)   # forced transition x/c (top, bottom)
+    identity: "PolarIdentity | None" = None
 
     def __post_init__(self):
         object.__setattr__(self, "foil", str(self.foil).strip())
@@ -226,11 +236,19 @@ class PolarSet:
     uses only non-empty type-1/2 polars. When two such polars of one foil share a Re,
     the one with more points is used and a warning is emitted.
 
+    Ncrit and Mach are never mixed within one foil: ``ncrit`` / ``mach`` select the polars at
+    that value (see :meth:`select`); without a selection a foil whose polars carry several
+    values is refused when it is first used (InputError naming the foil and the values,
+    field ``ncrit`` or ``mach``).
+
     Clamping warnings are emitted once per foil and side for the lifetime of the set.
     """
 
-    def __init__(self, polars: Iterable[Polar]):
+    def __init__(self, polars: Iterable[Polar], *, ncrit: float | None = None,
+                 mach: float | None = None):
         self.polars: list[Polar] = list(polars)
+        self.ncrit = None if ncrit is None else float(ncrit)
+        self.mach = None if mach is None else float(mach)
         names: dict[str, str] = {}
         for p in self.polars:
             names.setdefault(p.key, p.foil)
@@ -249,6 +267,29 @@ class PolarSet:
     def __repr__(self) -> str:
         return f"PolarSet({len(self.polars)} polars, foils={self.foils})"
 
+    def select(self, *, ncrit: float | None = None, mach: float | None = None) -> "PolarSet":
+        """The same polars with interpolation restricted to ``ncrit`` and/or ``mach``
+        (an argument left None keeps this set's selection)."""
+        return PolarSet(self.polars, ncrit=self.ncrit if ncrit is None else ncrit,
+                        mach=self.mach if mach is None else mach)
+
+    def _one_setting(self, name: str, cand: list[Polar]) -> list[Polar]:
+        """``cand`` restricted to the selected Ncrit and Mach; InputError when they mix."""
+        for attr, label in (("ncrit", "Ncrit"), ("mach", "Mach")):
+            found = sorted({round(getattr(p, attr), 9) for p in cand})
+            want = getattr(self, attr)
+            if want is not None:
+                keep = [p for p in cand if np.isclose(getattr(p, attr), want, rtol=1e-9, atol=1e-12)]
+                if cand and not keep:
+                    raise InputError(f"foil {name} has no polar at {label} {want:g} (its polars are "
+                                     f"at {label} {', '.join(f'{v:g}' for v in found)})", field=attr)
+                cand = keep
+            elif len(found) > 1:
+                raise InputError(f"foil {name} has polars at {label} "
+                                 f"{', '.join(f'{v:g}' for v in found)}; they are not mixed: "
+                                 f"choose one ({attr}=...)", field=attr)
+        return cand
+
     # -- identification -----------------------------------------------------------------
     def resolve(self, foil: str, option: str | None = None) -> str:
         """The display name of ``foil`` by the foil-id rule; InputError listing known foils."""
@@ -262,6 +303,7 @@ class PolarSet:
         name = self.resolve(foil)
         cand = [p for p in self.polars
                 if p.key == key and p.polar_type in (1, 2) and not p.empty]
+        cand = self._one_setting(name, cand)
         cand.sort(key=lambda p: (p.re, -len(p.data)))
         chosen: list[Polar] = []
         for p in cand:

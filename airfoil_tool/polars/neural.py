@@ -23,8 +23,8 @@ from typing import Iterable, Sequence
 
 import numpy as np
 
-from airfoil_tool.polars.xfoil import foil_coordinates
-from airfoil_tool.errors import InputError, SolverError
+from airfoil_tool.errors import EnvironmentProblem, InputError
+from airfoil_tool.polars.identity import analysis_coordinates
 
 INSTALL_HINT = 'pip install "airfoil-tool[neural]" (or: pip install neuralfoil)'
 MODEL_SIZES = ("xxsmall", "xsmall", "small", "medium", "large", "xlarge", "xxlarge", "xxxlarge")
@@ -35,7 +35,7 @@ def _import():
     try:
         import neuralfoil  # noqa: F401
     except ImportError:
-        raise SolverError(f"the NeuralFoil backend is not installed ({INSTALL_HINT})") from None
+        raise EnvironmentProblem(f"the NeuralFoil backend is not installed ({INSTALL_HINT})") from None
     return neuralfoil
 
 
@@ -43,12 +43,13 @@ def neuralfoil_available() -> bool:
     """True when the ``neuralfoil`` package can be imported."""
     try:
         _import()
-    except SolverError:
+    except EnvironmentProblem:
         return False
     return True
 
 
 def neuralfoil_version() -> str:
+    """``"neuralfoil 0.3.3"``: the package and its version (EnvironmentProblem when absent)."""
     nf = _import()
     return f"neuralfoil {getattr(nf, '__version__', '?')}"
 
@@ -95,14 +96,17 @@ def cpmin_from_edge_velocity(ue_upper: np.ndarray, ue_lower: np.ndarray) -> tupl
 
 def run_neuralfoil_polars(foil, res: Iterable[float], alphas_deg: Sequence[float],
                           ncrit: float = 9.0, model_size: str = "xlarge",
-                          min_confidence: float = 0.0, mach: float = 0.0) -> list[NeuralPolar]:
+                          min_confidence: float = 0.0, mach: float = 0.0,
+                          xtr: tuple[float, float] = (1.0, 1.0)) -> list[NeuralPolar]:
     """NeuralFoil polars of ``foil`` at every Reynolds number in ``res`` over ``alphas_deg`` [deg].
 
     One vectorized NeuralFoil call for all (Re, alpha) pairs. ``ncrit``: e^N amplification;
     ``model_size``: one of :data:`MODEL_SIZES`; points whose ``analysis_confidence`` is below
     ``min_confidence`` are left out and counted in ``Polar.n_failed``. NeuralFoil is an
-    incompressible model: ``mach`` is only recorded (a warning is up to the caller).
-    Raises :class:`SolverError` when the extra is not installed.
+    incompressible model: ``mach`` is only recorded (a warning is up to the caller). ``xtr``:
+    forced transition x/c (top, bottom; 1 = free). The nodes analysed are
+    :func:`~airfoil_tool.polars.identity.analysis_coordinates`.
+    Raises :class:`EnvironmentProblem` when the extra is not installed.
     """
     nf = _import()
     import pandas as pd
@@ -111,17 +115,19 @@ def run_neuralfoil_polars(foil, res: Iterable[float], alphas_deg: Sequence[float
 
     if model_size not in MODEL_SIZES:
         raise InputError(f"unknown NeuralFoil model size '{model_size}'; known: {', '.join(MODEL_SIZES)}",
-                         option="--model-size")
-    name, xy = foil_coordinates(foil)
+                         field="model_size")
+    name, xy = analysis_coordinates(foil)
     res = [float(r) for r in res]
     if not res or any(not (r > 0) for r in res):
-        raise InputError("Reynolds numbers must be positive", option="--re")
+        raise InputError("Reynolds numbers must be positive", field="re")
     alphas = np.array(sorted({round(float(a), 6) for a in alphas_deg}), dtype=float)
     if not len(alphas):
-        raise InputError("no angle of attack given", option="--alpha")
+        raise InputError("no angle of attack given", field="alphas_deg")
     A, R = np.meshgrid(alphas, np.array(res), indexing="xy")     # (n_re, n_alpha)
+    trip = {} if tuple(xtr) == (1.0, 1.0) else {"xtr_upper": float(xtr[0]),
+                                                 "xtr_lower": float(xtr[1])}
     out = nf.get_aero_from_coordinates(coordinates=xy, alpha=A.ravel(), Re=R.ravel(),
-                                       n_crit=float(ncrit), model_size=model_size)
+                                       n_crit=float(ncrit), model_size=model_size, **trip)
 
     def arr(key):
         return np.broadcast_to(np.asarray(out[key], dtype=float), A.size).reshape(A.shape)
@@ -142,7 +148,8 @@ def run_neuralfoil_polars(foil, res: Iterable[float], alphas_deg: Sequence[float
                            "cdp": np.nan, "cm": cm[i][keep], "xtr_top": xt[i][keep],
                            "xtr_bot": xb[i][keep], "cpmin": cpmin[i][keep]})[COLUMNS]
         pol = Polar(foil=name, re=re, data=df, mach=float(mach), ncrit=float(ncrit), polar_type=1,
-                    source=src, panels=None, n_failed=int(np.count_nonzero(~keep)))
+                    source=src, panels=None, n_failed=int(np.count_nonzero(~keep)),
+                    xtr_forced=(float(xtr[0]), float(xtr[1])))
         result.append(NeuralPolar(pol, conf[i][keep].copy(), reliable[i][keep].copy()))
     return result
 

@@ -1,6 +1,6 @@
 """XFOIL backend: run Debian's ``xfoil`` (6.99) as a subprocess and return :class:`Polar` objects.
 
-How one polar is computed (issue 3, item 3, facts a-e measured on Debian xfoil 6.99):
+How one polar is computed (facts a-e, measured on Debian xfoil 6.99):
 
 * a. The Debian build aborts at the first OPER solve without an X display while graphics
   are on, and dies with SIGFPE with graphics off (it traps floating-point exceptions). So
@@ -44,7 +44,8 @@ from typing import Callable, Iterable, Sequence
 
 import numpy as np
 
-from airfoil_tool.errors import InputError, SolverError
+from airfoil_tool.errors import EnvironmentProblem, InputError, SolverError
+from airfoil_tool.polars.identity import analysis_coordinates, coordinate_lines
 
 INSTALL_HINT = "sudo apt-get install xfoil xvfb xauth"
 DEFAULT_TIMEOUT_S = 300.0
@@ -67,22 +68,46 @@ _VERSION = _re.compile(r"XFOIL\s+Version\s+([0-9.]+)")
 
 
 def find_xfoil() -> str:
-    """Path of the ``xfoil`` program, or a one-line :class:`SolverError` saying how to install it."""
+    """Path of the ``xfoil`` program, or a one-line :class:`EnvironmentProblem` saying how to install it."""
     exe = shutil.which("xfoil")
     if exe is None:
-        raise SolverError(f"xfoil is not installed (on Debian/Ubuntu: {INSTALL_HINT})")
+        raise EnvironmentProblem(f"xfoil is not installed (on Debian/Ubuntu: {INSTALL_HINT})")
     return exe
 
 
+_VERSIONS: dict[str, str] = {}
+
+
+def xfoil_version() -> str:
+    """The version of the installed ``xfoil`` (``"6.99"``), read from its start-up banner.
+
+    XFOIL prints the banner before it needs a display, so ``QUIT`` on stdin is enough; the answer
+    is kept per program path for the life of the process. ``"unknown"`` when no banner is found.
+    """
+    exe = find_xfoil()
+    hit = _VERSIONS.get(exe)
+    if hit is not None:
+        return hit
+    try:
+        r = subprocess.run([exe], input=b"QUIT\n", capture_output=True, timeout=20,
+                           start_new_session=True)
+        m = _VERSION.search(r.stdout.decode(errors="replace"))
+        v = m.group(1) if m else "unknown"
+    except (OSError, subprocess.TimeoutExpired):
+        v = "unknown"
+    _VERSIONS[exe] = v
+    return v
+
+
 def find_xvfb() -> tuple[str, str]:
-    """``("Xvfb", path)`` or ``("xvfb-run", path)``; SolverError with the install line if neither."""
+    """``("Xvfb", path)`` or ``("xvfb-run", path)``; EnvironmentProblem with the install line if neither."""
     exe = shutil.which("Xvfb")
     if exe:
         return "Xvfb", exe
     exe = shutil.which("xvfb-run")
     if exe and shutil.which("xauth"):
         return "xvfb-run", exe
-    raise SolverError("XFOIL needs a virtual X server but Xvfb is not installed "
+    raise EnvironmentProblem("XFOIL needs a virtual X server but Xvfb is not installed "
                       f"(on Debian/Ubuntu: {INSTALL_HINT})")
 
 
@@ -129,7 +154,7 @@ class XServer:
         num = buf.strip().decode(errors="replace")
         if not num.isdigit():
             self.close()
-            raise SolverError(f"could not start Xvfb for XFOIL (is it installed? {INSTALL_HINT})")
+            raise EnvironmentProblem(f"could not start Xvfb for XFOIL (is it installed? {INSTALL_HINT})")
         self.display = f":{num}"
         return self
 
@@ -192,7 +217,7 @@ def sweep_order(alphas_deg: Sequence[float]) -> tuple[list[float], list[float]]:
     """
     a = sorted({round(float(x), 6) for x in alphas_deg})
     if not a:
-        raise InputError("no angle of attack given", option="--alpha")
+        raise InputError("no angle of attack given", field="alphas_deg")
     pivot = min(a, key=lambda x: (abs(x), -x))
     up = [x for x in a if x >= pivot]
     below = [x for x in a if x < pivot]
@@ -214,17 +239,20 @@ def sweep_plan(alphas_deg: Sequence[float]) -> list:
 
 
 def build_script(name_file: str, polar_file: str, re: float, plan: Sequence, ncrit: float,
-                 mach: float, panels: int | None, iterations: int) -> str:
+                 mach: float, panels: int | None, iterations: int,
+                 xtr: tuple[float, float] = (1.0, 1.0)) -> str:
     """The XFOIL command script of one run (graphics stay on; see fact a).
 
     ``plan`` items are alphas in degrees (each becomes ``ALFA a`` + ``CPMN``) or :data:`INIT`
-    (re-initialise the boundary layers before the next point).
+    (re-initialise the boundary layers before the next point). ``xtr``: forced transition x/c
+    (top, bottom); anything but (1, 1) adds ``XTR top bot`` to the ``VPAR`` menu.
     """
     lines = [f"LOAD {name_file}"]
     if panels is not None:
         lines += ["PPAR", f"N {int(panels)}", "", "", "PANE"]
-    lines += ["OPER", f"VISC {_fmt(re)}", f"MACH {_fmt(mach)}", "VPAR", f"N {_fmt(ncrit)}", "",
-              f"ITER {int(iterations)}", "PACC", polar_file, ""]
+    trip = [] if tuple(xtr) == (1.0, 1.0) else [f"XTR {_fmt(xtr[0])} {_fmt(xtr[1])}"]
+    lines += ["OPER", f"VISC {_fmt(re)}", f"MACH {_fmt(mach)}", "VPAR", f"N {_fmt(ncrit)}",
+              *trip, "", f"ITER {int(iterations)}", "PACC", polar_file, ""]
     for item in plan:
         if isinstance(item, str):
             lines.append(item)
@@ -287,23 +315,17 @@ def _xfoil_version(log: str) -> str:
     return f"xfoil {m.group(1)}" if m else "xfoil"
 
 
-def foil_coordinates(foil) -> tuple[str, np.ndarray]:
-    name = " ".join(str(getattr(foil, "name", "") or "").split()) or "foil"
-    xy = np.asarray(foil.coords, dtype=float)
-    if xy.ndim != 2 or xy.shape[1] != 2 or len(xy) < 5 or not np.all(np.isfinite(xy)):
-        raise InputError(f"airfoil '{name}' has no usable coordinates (need N x 2, N >= 5)")
-    return name, xy
-
-
 def _write_dat(path: Path, name: str, xy: np.ndarray) -> None:
-    # XFOIL reads a labeled (Selig) file; the name must not look like numbers.
+    # XFOIL reads a labeled (Selig) file; the name must not look like numbers. The lines are
+    # those the geometry hash of the polar's identity is taken of.
     label = name if not _re.match(r"^\s*[-+.\d]", name) else "foil " + name
-    body = "\n".join(f"{x: .7f} {y: .7f}" for x, y in xy)
+    body = "\n".join(coordinate_lines(xy))
     path.write_text(f"{label}\n{body}\n")
 
 
 def make_polar(name: str, re: float, rows: np.ndarray, cpmin: Sequence[float], *, mach: float,
-               ncrit: float, panels: int | None, source: str, n_failed: int):
+               ncrit: float, panels: int | None, source: str, n_failed: int,
+               xtr: tuple[float, float] = (1.0, 1.0)):
     """Build a :class:`~airfoil_tool.polars.model.Polar` (type 1) from parsed XFOIL rows."""
     import pandas as pd
 
@@ -315,7 +337,8 @@ def make_polar(name: str, re: float, rows: np.ndarray, cpmin: Sequence[float], *
         "cpmin": np.asarray(cpmin, dtype=float),
     })[COLUMNS].sort_values("alpha_deg", kind="stable").reset_index(drop=True)
     return Polar(foil=name, re=float(re), data=df, mach=float(mach), ncrit=float(ncrit),
-                 polar_type=1, source=source, panels=panels, n_failed=int(n_failed))
+                 polar_type=1, source=source, panels=panels, n_failed=int(n_failed),
+                 xtr_forced=(float(xtr[0]), float(xtr[1])))
 
 
 def _kill_group(proc: subprocess.Popen) -> None:
@@ -344,7 +367,7 @@ _CONV_FAIL_B = _CONV_FAIL.encode()
 def _run_segment(exe: str, xserver: XServer, name: str, xy: np.ndarray, re: float,
                  plan: Sequence, ncrit: float, mach: float, panels: int | None,
                  iterations: int, timeout_s: float, point_timeout_s: float,
-                 restart_after: int = 0) -> _Segment:
+                 restart_after: int = 0, xtr: tuple[float, float] = (1.0, 1.0)) -> _Segment:
     """One XFOIL process in a fresh temporary directory (fact d).
 
     XFOIL's console output is made unbuffered (``GFORTRAN_UNBUFFERED_PRECONNECTED``) and read
@@ -354,7 +377,7 @@ def _run_segment(exe: str, xserver: XServer, name: str, xy: np.ndarray, re: floa
     the process is also stopped after k consecutive non-converged points (``fresh_start``):
     their garbage boundary layers would spoil the rest of the sweep.
     """
-    script = build_script("f.dat", "p.txt", re, plan, ncrit, mach, panels, iterations)
+    script = build_script("f.dat", "p.txt", re, plan, ncrit, mach, panels, iterations, xtr)
     tmp = Path(tempfile.mkdtemp(prefix="afx"))
     t0 = time.monotonic()
     err, timed_out, hung, fresh = None, False, False, False
@@ -457,7 +480,8 @@ def run_xfoil_polar(foil, re: float, alphas_deg: Iterable[float], ncrit: float =
                     xserver: XServer | None = None, tag: object = None,
                     retry: bool = False,
                     point_timeout_s: float = DEFAULT_POINT_TIMEOUT_S,
-                    restart_after_failures: int | None = None) -> PolarRun:
+                    restart_after_failures: int | None = None,
+                    xtr: tuple[float, float] = (1.0, 1.0)) -> PolarRun:
     """Run one XFOIL polar of ``foil`` at Reynolds number ``re`` over ``alphas_deg`` (degrees).
 
     ``foil`` is an :class:`~airfoil_tool.geometry.Airfoil` (anything with ``name`` and an
@@ -465,7 +489,9 @@ def run_xfoil_polar(foil, re: float, alphas_deg: Iterable[float], ncrit: float =
     or None to analyse the given nodes as they are (XFLR5's way). ``ncrit`` is the e^N
     transition amplification, ``mach`` the free-stream Mach number (Karman-Tsien in XFOIL),
     ``iterations`` the viscous Newton iteration limit per point, ``timeout_s`` the wall limit
-    of the whole polar (seconds). Without ``xserver`` a private one is started for this call.
+    of the whole polar (seconds), ``xtr`` the forced transition x/c (top, bottom; 1 = free).
+    The nodes handed to XFOIL are :func:`~airfoil_tool.polars.identity.analysis_coordinates`.
+    Without ``xserver`` a private one is started for this call.
 
     The Debian build traps floating-point exceptions, so XFOIL sometimes dies (SIGFPE) in the
     middle of a sweep; on a diverged solution it can also loop forever (caught when no point
@@ -486,7 +512,7 @@ def run_xfoil_polar(foil, re: float, alphas_deg: Iterable[float], ncrit: float =
 
     Returns a :class:`PolarRun`: its ``polar`` holds only converged points (non-converged
     ones are counted in ``polar.n_failed``); on timeout or when nothing converged ``polar`` is
-    None and ``error`` says why. Raises :class:`SolverError` if xfoil/Xvfb is missing.
+    None and ``error`` says why. Raises :class:`EnvironmentProblem` if xfoil/Xvfb is missing.
     """
     exe = find_xfoil()
     if xserver is None:
@@ -494,13 +520,13 @@ def run_xfoil_polar(foil, re: float, alphas_deg: Iterable[float], ncrit: float =
             return run_xfoil_polar(foil, re, alphas_deg, ncrit, mach, panels, timeout_s,
                                    iterations, xserver=xs, tag=tag, retry=retry,
                                    point_timeout_s=point_timeout_s,
-                                   restart_after_failures=restart_after_failures)
+                                   restart_after_failures=restart_after_failures, xtr=xtr)
     if restart_after_failures is not None:
         return _run_once(exe, foil, re, alphas_deg, ncrit, mach, panels, timeout_s, iterations,
-                         xserver, tag, retry, point_timeout_s, restart_after_failures)
+                         xserver, tag, retry, point_timeout_s, restart_after_failures, xtr)
     t0 = time.monotonic()
     first = _run_once(exe, foil, re, alphas_deg, ncrit, mach, panels, timeout_s, iterations,
-                      xserver, tag, retry, point_timeout_s, 0)
+                      xserver, tag, retry, point_timeout_s, 0, xtr)
     lost = first.n_attempted - first.n_converged
     if first.error is not None and first.error.startswith("timed out"):
         return first
@@ -508,7 +534,7 @@ def run_xfoil_polar(foil, re: float, alphas_deg: Iterable[float], ncrit: float =
         return first
     second = _run_once(exe, foil, re, alphas_deg, ncrit, mach, panels,
                        timeout_s - (time.monotonic() - t0), iterations, xserver, tag, retry,
-                       point_timeout_s, RESTART_AFTER_FAILURES)
+                       point_timeout_s, RESTART_AFTER_FAILURES, xtr)
     best = second if second.n_converged > first.n_converged else first
     best.elapsed_s = first.elapsed_s + second.elapsed_s
     best.info = dict(best.info, passes=2)
@@ -516,13 +542,13 @@ def run_xfoil_polar(foil, re: float, alphas_deg: Iterable[float], ncrit: float =
 
 
 def _run_once(exe, foil, re, alphas_deg, ncrit, mach, panels, timeout_s, iterations, xserver,
-              tag, retry, point_timeout_s, restart_after_failures) -> PolarRun:
-    name, xy = foil_coordinates(foil)
+              tag, retry, point_timeout_s, restart_after_failures, xtr=(1.0, 1.0)) -> PolarRun:
+    name, xy = analysis_coordinates(foil)
     if not (re > 0 and math.isfinite(re)):
-        raise InputError(f"Reynolds number must be positive, got {re}", option="--re")
+        raise InputError(f"Reynolds number must be positive, got {re}", field="re")
     if panels is None and len(xy) > MAX_RAW_NODES:
         raise InputError(f"'{name}' has {len(xy)} nodes; XFOIL takes at most {MAX_RAW_NODES} "
-                         "(use --panels N)", option="--panels")
+                         "(give a panel count)", field="panels")
     plan = sweep_plan(list(alphas_deg))
     requested = sorted({x for x in plan if not isinstance(x, str)})
     n_attempted = len(requested)
@@ -535,7 +561,7 @@ def _run_once(exe, foil, re, alphas_deg, ncrit, mach, panels, timeout_s, iterati
     while plan:
         seg = _run_segment(exe, xserver, name, xy, re, plan, ncrit, mach, panels,
                            iterations, timeout_s - elapsed, point_timeout_s,
-                           restart_after_failures)
+                           restart_after_failures, xtr)
         elapsed += seg.elapsed_s
         logs.append(seg.log)
         if source == "xfoil":
@@ -587,7 +613,7 @@ def _run_once(exe, foil, re, alphas_deg, ncrit, mach, panels, timeout_s, iterati
     cps = [got[k][1] for k in keys]
     pol = make_polar(name, re, arr, cps, mach=mach, ncrit=ncrit,
                      panels=(int(panels) if panels is not None else len(xy)),
-                     source=source, n_failed=n_attempted - len(keys))
+                     source=source, n_failed=n_attempted - len(keys), xtr=xtr)
     return PolarRun(name, re, pol, n_attempted, elapsed, None, log, tag,
                     {"restarts": crashes, "hangs": hangs, "fresh_starts": fresh_starts})
 
@@ -621,7 +647,8 @@ def run_xfoil_batch(jobs: Sequence[PolarJob], *, ncrit: float = 9.0, mach: float
                     panels: int | None = 160, timeout_s: float = DEFAULT_TIMEOUT_S,
                     iterations: int = 100, workers: int | None = None, retry: bool = False,
                     point_timeout_s: float = DEFAULT_POINT_TIMEOUT_S,
-                    on_done: Callable[[PolarRun], None] | None = None) -> list[PolarRun]:
+                    on_done: Callable[[PolarRun], None] | None = None,
+                    xtr: tuple[float, float] = (1.0, 1.0)) -> list[PolarRun]:
     """Run many polars, ``workers`` XFOIL processes at a time (default: one per core), sharing one Xvfb.
 
     Returns one :class:`PolarRun` per job, in job order. A failed run (timeout, crash, nothing
@@ -639,7 +666,7 @@ def run_xfoil_batch(jobs: Sequence[PolarJob], *, ncrit: float = 9.0, mach: float
                 tmo = timeout_s if job.timeout_s is None else job.timeout_s
                 r = run_xfoil_polar(job.foil, job.re, job.alphas_deg, ncrit, mach, panels,
                                     tmo, iterations, xserver=xs, tag=job.tag,
-                                    retry=retry, point_timeout_s=point_timeout_s)
+                                    retry=retry, point_timeout_s=point_timeout_s, xtr=xtr)
             except InputError as e:
                 r = PolarRun(getattr(job.foil, "name", "?"), job.re, None,
                              len(set(job.alphas_deg)), 0.0, str(e), "", job.tag)

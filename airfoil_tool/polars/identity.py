@@ -1,0 +1,385 @@
+"""What a polar is: its identity, the record kept beside its file, and the settings that make it.
+
+A polar's numbers are decided by the foil's geometry as analysed, the flow (Re, Mach, Ncrit,
+forced transition), the alpha grid, the solver settings (panels, iterations) and the solver
+itself (backend and its version). :class:`PolarIdentity` holds exactly these; two polars with
+equal identities are the same computation, and :attr:`PolarIdentity.key` (a SHA-256 of the
+fields) names it in the polar store.
+
+Geometry as analysed. Both backends are handed :func:`analysis_coordinates`: the foil's nodes
+written with :data:`COORD_DECIMALS` decimals, the text XFOIL reads from its ``f.dat`` (XFOIL then
+repanels them itself with ``PPAR N`` + ``PANE``, a deterministic function of these nodes and the
+``panels`` count, both part of the identity; ``panels = None`` analyses the nodes as they are).
+No other normalizing is applied before the analysis. :func:`geometry_hash` is the SHA-256 of
+those coordinate lines, so a foil written to a ``.dat`` file with 7 or more decimals and read
+back has the same hash, and the foil's name does not enter it.
+
+The record (:class:`PolarRecord`) is the identity plus what is known about the run but is not
+part of the key: attempted and converged point counts, the date of the computation, and the
+SHA-256 of the polar file's text (line endings normalized) so a record that does not describe
+the file beside it is recognized. It is stored as JSON in a *sidecar* next to the polar file:
+``<stem>.polar.json`` for ``<stem>.txt`` (:func:`sidecar_path`). The XFLR5 file itself cannot
+carry these fields.
+
+:class:`PolarSettings` is the request of a batch (alpha grid, Ncrit, Mach, forced transition,
+panels, iterations, backend); :meth:`PolarSettings.identity` turns it into the identity of one
+(foil, Re) polar.
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import hashlib
+import json
+import math
+import os
+import re as _re
+from dataclasses import dataclass, fields
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from airfoil_tool.errors import InputError
+
+#: decimals of the coordinates handed to a backend (and hashed)
+COORD_DECIMALS = 7
+#: the sidecar of ``<stem>.txt`` is ``<stem>`` + this
+SIDECAR_SUFFIX = ".polar.json"
+#: the ``format`` line of a sidecar
+RECORD_FORMAT = "airfoil polar identity 1"
+#: polar-file suffixes replaced by the sidecar suffix (other names get it appended)
+_POLAR_SUFFIXES = (".txt", ".csv", ".dat", ".pol", ".polar")
+#: decimals of the requested angles of attack [deg] (the XFOIL sweep rounds the same way)
+ALPHA_DECIMALS = 6
+
+
+def _canon(x: float) -> float:
+    """A float rounded to 12 significant digits, so that values that went through text compare equal."""
+    return float(f"{float(x):.12g}")
+
+
+# --------------------------------------------------------------------------- geometry
+
+
+def coordinate_lines(xy: np.ndarray) -> list[str]:
+    """The ``x y`` lines of ``xy`` with :data:`COORD_DECIMALS` decimals (``-0`` written as ``0``)."""
+    d = COORD_DECIMALS
+    neg0 = "-0." + "0" * d
+    out = []
+    for x, y in np.asarray(xy, dtype=float):
+        sx, sy = f"{x:.{d}f}", f"{y:.{d}f}"
+        out.append(f"{sx if sx != neg0 else sx[1:]} {sy if sy != neg0 else sy[1:]}")
+    return out
+
+
+def analysis_coordinates(foil) -> tuple[str, np.ndarray]:
+    """``(name, xy)``: the one-line name and the (N, 2) nodes a backend analyses.
+
+    ``foil`` is anything with ``name`` and an (N, 2) ``coords`` array in Selig order. The nodes
+    are those of :func:`coordinate_lines` read back, i.e. rounded to :data:`COORD_DECIMALS`
+    decimals, exactly what XFOIL reads from its input file. InputError (field ``coords``) when
+    they are not N x 2, N >= 5, finite.
+    """
+    name = " ".join(str(getattr(foil, "name", "") or "").split()) or "foil"
+    xy = np.asarray(getattr(foil, "coords", None), dtype=float)
+    if xy.ndim != 2 or xy.shape[1] != 2 or len(xy) < 5 or not np.all(np.isfinite(xy)):
+        raise InputError(f"airfoil '{name}' has no usable coordinates (need N x 2, N >= 5)",
+                         field="coords")
+    lines = coordinate_lines(xy)
+    return name, np.array([[float(t) for t in ln.split()] for ln in lines], dtype=float)
+
+
+def geometry_hash(foil) -> str:
+    """SHA-256 (hex) of the coordinates as analysed (:func:`analysis_coordinates`), name excluded."""
+    _, xy = analysis_coordinates(foil)
+    text = "\n".join(coordinate_lines(xy)) + "\n"
+    return hashlib.sha256(text.encode("ascii")).hexdigest()
+
+
+def text_sha256(data: bytes) -> str:
+    """SHA-256 (hex) of a polar file's bytes with ``\\r\\n`` / ``\\r`` line ends read as ``\\n``."""
+    return hashlib.sha256(data.replace(b"\r\n", b"\n").replace(b"\r", b"\n")).hexdigest()
+
+
+# --------------------------------------------------------------------------- identity
+
+
+@dataclass(frozen=True)
+class PolarIdentity:
+    """Every input that decides a polar's numbers (see module docstring).
+
+    ``foil``: the foil id (the polar file's foil name); ``geometry_sha256``: :func:`geometry_hash`;
+    ``re``: chord Reynolds number [-]; ``mach`` [-]; ``ncrit``: e^N amplification [-];
+    ``xtr_forced``: forced transition x/c (top, bottom), 1 = free; ``alphas_deg``: the requested
+    angles of attack [deg] (sorted, distinct); ``panels``: XFOIL panel nodes (None = the foil's
+    own nodes); ``iterations``: viscous iteration limit per point; ``backend``, ``backend_version``
+    (``"xfoil"``, ``"6.99"``); ``options``: further backend settings that change the numbers
+    (NeuralFoil's model size and confidence threshold), as sorted (name, value) text pairs.
+    Floats are rounded to 12 significant digits and alphas to 6 decimals on construction.
+    """
+
+    foil: str
+    geometry_sha256: str
+    re: float
+    mach: float
+    ncrit: float
+    xtr_forced: tuple[float, float]
+    alphas_deg: tuple[float, ...]
+    panels: int | None
+    iterations: int
+    backend: str
+    backend_version: str
+    options: tuple[tuple[str, str], ...] = ()
+
+    def __post_init__(self):
+        s = object.__setattr__
+        s(self, "foil", " ".join(str(self.foil).split()))
+        for k in ("re", "mach", "ncrit"):
+            s(self, k, _canon(getattr(self, k)))
+        s(self, "xtr_forced", tuple(_canon(v) for v in self.xtr_forced))
+        s(self, "alphas_deg", tuple(sorted({round(float(a), ALPHA_DECIMALS) + 0.0
+                                            for a in self.alphas_deg})))
+        s(self, "panels", None if self.panels is None else int(self.panels))
+        s(self, "iterations", int(self.iterations))
+        s(self, "options", tuple(sorted((str(k), str(v)) for k, v in dict(self.options).items())))
+        if len(self.xtr_forced) != 2:
+            raise InputError("forced transition needs two values (top, bottom)", field="xtr_forced")
+
+    def to_dict(self) -> dict[str, Any]:
+        """Plain JSON-ready fields (tuples as lists, options as an object)."""
+        return {"foil": self.foil, "geometry_sha256": self.geometry_sha256, "re": self.re,
+                "mach": self.mach, "ncrit": self.ncrit, "xtr_forced": list(self.xtr_forced),
+                "alphas_deg": list(self.alphas_deg), "panels": self.panels,
+                "iterations": self.iterations, "backend": self.backend,
+                "backend_version": self.backend_version, "options": dict(self.options)}
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> "PolarIdentity":
+        """The inverse of :meth:`to_dict`; KeyError/TypeError/ValueError on a malformed mapping."""
+        names = [f.name for f in fields(cls)]
+        missing = [n for n in names if n not in d and n != "options"]
+        if missing:
+            raise KeyError(", ".join(missing))
+        return cls(foil=str(d["foil"]), geometry_sha256=str(d["geometry_sha256"]),
+                   re=float(d["re"]), mach=float(d["mach"]), ncrit=float(d["ncrit"]),
+                   xtr_forced=tuple(float(v) for v in d["xtr_forced"]),
+                   alphas_deg=tuple(float(a) for a in d["alphas_deg"]),
+                   panels=None if d["panels"] is None else int(d["panels"]),
+                   iterations=int(d["iterations"]), backend=str(d["backend"]),
+                   backend_version=str(d["backend_version"]),
+                   options=tuple(dict(d.get("options") or {}).items()))
+
+    @property
+    def key(self) -> str:
+        """SHA-256 (hex) of the identity fields (canonical JSON): the polar store's name for it."""
+        text = json.dumps(self.to_dict(), sort_keys=True, separators=(",", ":"))
+        return hashlib.sha256(text.encode("utf-8")).hexdigest()
+
+    def differences(self, other: "PolarIdentity") -> list[str]:
+        """Names of the fields in which ``other`` differs from this identity."""
+        return [f.name for f in fields(self) if getattr(self, f.name) != getattr(other, f.name)]
+
+    def matches(self, other: "PolarIdentity | None", *, any_version: bool = False) -> bool:
+        """True when ``other`` is this identity (with ``any_version``: up to the backend version)."""
+        if other is None:
+            return False
+        diff = self.differences(other)
+        return not diff or (any_version and diff == ["backend_version"])
+
+    def summary(self) -> str:
+        """One line: ``sd7037 Re 60000 Ncrit 9 Mach 0, alpha -4..20 (49), xfoil 6.99, 160 panels``."""
+        a = self.alphas_deg
+        rng = f"{a[0]:g}..{a[-1]:g} ({len(a)})" if a else "none"
+        pan = "own nodes" if self.panels is None else f"{self.panels} panels"
+        xtr = "" if self.xtr_forced == (1.0, 1.0) else \
+            f", trip {self.xtr_forced[0]:g}/{self.xtr_forced[1]:g}"
+        return (f"{self.foil} Re {self.re:g} Ncrit {self.ncrit:g} Mach {self.mach:g}{xtr}, "
+                f"alpha {rng}, {self.backend} {self.backend_version}, {pan}")
+
+
+def today() -> str:
+    """Today's date (UTC) as ``YYYY-MM-DD``."""
+    return _dt.datetime.now(_dt.timezone.utc).date().isoformat()
+
+
+@dataclass(frozen=True)
+class PolarRecord:
+    """The sidecar of one polar file: its identity and what is known about the run.
+
+    ``attempted``: requested points; ``converged``: points in the file; ``date``: day of the
+    computation (``YYYY-MM-DD``); ``polar_sha256``: :func:`text_sha256` of the polar file
+    ("" = not recorded).
+    """
+
+    identity: PolarIdentity
+    attempted: int
+    converged: int
+    date: str
+    polar_sha256: str = ""
+
+    @property
+    def n_failed(self) -> int:
+        """Requested points that did not converge."""
+        return max(0, int(self.attempted) - int(self.converged))
+
+    def to_json(self) -> str:
+        doc = {"format": RECORD_FORMAT, "key": self.identity.key,
+               "identity": self.identity.to_dict(), "attempted": int(self.attempted),
+               "converged": int(self.converged), "date": self.date,
+               "polar_sha256": self.polar_sha256}
+        text = json.dumps(doc, indent=2)
+        # lists of numbers on one line each
+        text = _re.sub(r"\[\s+([^\[\]{}\"]*?)\s+\]",
+                       lambda m: "[" + ", ".join(t.strip() for t in m.group(1).split(",")) + "]",
+                       text)
+        return text + "\n"
+
+    @classmethod
+    def from_json(cls, text: str, path: str | Path | None = None) -> "PolarRecord":
+        """Parse a sidecar; InputError naming ``path`` when it is not one."""
+        try:
+            doc = json.loads(text)
+            if not isinstance(doc, dict) or doc.get("format") != RECORD_FORMAT:
+                raise ValueError(f"not a '{RECORD_FORMAT}' record")
+            ident = PolarIdentity.from_dict(doc["identity"])
+            rec = cls(ident, int(doc["attempted"]), int(doc["converged"]), str(doc["date"]),
+                      str(doc.get("polar_sha256") or ""))
+        except (ValueError, KeyError, TypeError, AttributeError) as e:
+            raise InputError(f"not a polar identity record ({type(e).__name__}: {e})",
+                             path=path) from None
+        return rec
+
+    def describes(self, polar_text_sha256: str) -> bool:
+        """True when this record was written for the file whose text has that SHA-256."""
+        return not self.polar_sha256 or self.polar_sha256 == polar_text_sha256
+
+
+def sidecar_path(polar_path: str | os.PathLike) -> Path:
+    """The sidecar of a polar file: ``a/b_T1_Re0.060_M0.00_N9.0.txt`` -> ``a/b_T1_Re0.060_M0.00_N9.0.polar.json``."""
+    p = Path(polar_path)
+    name = p.name
+    for suf in _POLAR_SUFFIXES:
+        if name.lower().endswith(suf) and len(name) > len(suf):
+            name = name[: -len(suf)]
+            break
+    return p.with_name(name + SIDECAR_SUFFIX)
+
+
+def is_sidecar(path: str | os.PathLike) -> bool:
+    return Path(path).name.lower().endswith(SIDECAR_SUFFIX)
+
+
+def read_record(polar_path: str | os.PathLike) -> PolarRecord | None:
+    """The record beside ``polar_path``; None when it has no sidecar; InputError when malformed."""
+    sc = sidecar_path(polar_path)
+    try:
+        text = sc.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        return None
+    except (OSError, UnicodeDecodeError) as e:
+        raise InputError(f"cannot read: {getattr(e, 'strerror', None) or e}", path=sc) from None
+    return PolarRecord.from_json(text, sc)
+
+
+def write_record(record: PolarRecord, polar_path: str | os.PathLike) -> Path:
+    """Write the sidecar of ``polar_path`` atomically (replacing an older one); returns its path."""
+    from airfoil_tool.fileio import write_text
+
+    return write_text(sidecar_path(polar_path), record.to_json(), force=True)
+
+
+# --------------------------------------------------------------------------- settings
+
+
+@dataclass(frozen=True)
+class PolarSettings:
+    """The request of a batch of polars, validated once here.
+
+    ``alphas_deg``: angles of attack [deg] (within -90..90); ``ncrit`` > 0; ``mach`` in [0, 1);
+    ``xtr_forced``: forced transition x/c (top, bottom) in (0, 1], 1 = free; ``panels``: XFOIL
+    panel nodes 20..360 or None (the foil's own nodes); ``iterations`` >= 1; ``backend``:
+    ``"xfoil"`` or ``"neuralfoil"``; NeuralFoil's ``model_size`` and ``min_confidence`` (0..1).
+    Errors name the field.
+    """
+
+    alphas_deg: tuple[float, ...]
+    ncrit: float = 9.0
+    mach: float = 0.0
+    xtr_forced: tuple[float, float] = (1.0, 1.0)
+    panels: int | None = 160
+    iterations: int = 100
+    backend: str = "xfoil"
+    model_size: str = "xlarge"
+    min_confidence: float = 0.0
+
+    def __post_init__(self):
+        from airfoil_tool.polars.backends import BACKENDS
+
+        s = object.__setattr__
+        alphas = tuple(sorted({round(float(a), ALPHA_DECIMALS) + 0.0 for a in self.alphas_deg}))
+        if not alphas:
+            raise InputError("no angle of attack given", field="alphas_deg")
+        if not all(math.isfinite(a) and abs(a) <= 90 for a in alphas):
+            raise InputError("angles of attack must lie within -90..90 deg", field="alphas_deg")
+        s(self, "alphas_deg", alphas)
+        nc, ma = float(self.ncrit), float(self.mach)
+        if not (math.isfinite(nc) and nc > 0):
+            raise InputError(f"Ncrit {nc:g} must be positive", field="ncrit")
+        if not (math.isfinite(ma) and 0 <= ma < 1):
+            raise InputError(f"Mach {ma:g} must be in [0, 1)", field="mach")
+        s(self, "ncrit", nc)
+        s(self, "mach", ma)
+        xtr = tuple(float(v) for v in self.xtr_forced)
+        if len(xtr) != 2 or not all(math.isfinite(v) and 0 < v <= 1 for v in xtr):
+            raise InputError(f"forced transition {xtr} must be two x/c values in (0, 1]",
+                             field="xtr_forced")
+        s(self, "xtr_forced", xtr)
+        if self.panels is not None:
+            n = int(self.panels)
+            if not 20 <= n <= 360:
+                raise InputError(f"{n} nodes is outside XFOIL's 20..360", field="panels")
+            s(self, "panels", n)
+        if int(self.iterations) < 1:
+            raise InputError("must be at least 1", field="iterations")
+        s(self, "iterations", int(self.iterations))
+        b = str(self.backend).strip().lower()
+        if b not in BACKENDS:
+            raise InputError(f"unknown backend '{self.backend}'; choose {' or '.join(BACKENDS)}",
+                             field="backend")
+        s(self, "backend", b)
+        mc = float(self.min_confidence)
+        if not 0 <= mc <= 1:
+            raise InputError(f"{mc:g} is outside 0..1", field="min_confidence")
+        s(self, "min_confidence", mc)
+
+    def options(self) -> tuple[tuple[str, str], ...]:
+        """The backend settings beyond the common ones that change the numbers."""
+        if self.backend == "neuralfoil":
+            return (("min_confidence", f"{self.min_confidence:g}"), ("model_size", self.model_size))
+        return ()
+
+    def identity(self, foil_id: str, foil, re: float, backend_version: str, *,
+                 geometry_sha256: str | None = None) -> PolarIdentity:
+        """The identity of the polar of ``foil`` (an Airfoil, named ``foil_id``) at ``re``.
+
+        ``geometry_sha256``: :func:`geometry_hash` of ``foil`` when the caller has it already.
+        NeuralFoil has no panels or iterations: they are recorded as None and 0.
+        """
+        neural = self.backend == "neuralfoil"
+        geo = geometry_sha256 or geometry_hash(foil)
+        return PolarIdentity(foil=foil_id, geometry_sha256=geo, re=float(re),
+                             mach=self.mach, ncrit=self.ncrit, xtr_forced=self.xtr_forced,
+                             alphas_deg=self.alphas_deg,
+                             panels=None if neural else self.panels,
+                             iterations=0 if neural else self.iterations,
+                             backend=self.backend, backend_version=backend_version,
+                             options=self.options())
+
+
+def alpha_grid(start_deg: float, stop_deg: float, step_deg: float) -> tuple[float, ...]:
+    """``start, start + step, ... <= stop`` [deg], rounded to :data:`ALPHA_DECIMALS` decimals."""
+    if not step_deg > 0:
+        raise InputError("alpha step must be positive", field="alphas_deg")
+    n = int(math.floor((stop_deg - start_deg) / step_deg + 1e-9)) + 1
+    return tuple(round(start_deg + i * step_deg, ALPHA_DECIMALS) + 0.0 for i in range(max(n, 0)))
