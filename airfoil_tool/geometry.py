@@ -849,7 +849,7 @@ def check_blend_args(ratio, method: str = "arc", points: int | None = None) -> t
     except (TypeError, ValueError):
         raise InputError(f"blend ratio '{ratio}' is not a number", field="ratio") from None
     if not (0.0 <= F <= 1.0) or not math.isfinite(F):
-        raise InputError(f"blend ratio {ratio} is outside [0, 1] (weight of the first foil)",
+        raise InputError(f"blend ratio {F:g} is outside [0, 1] (weight of the first foil)",
                          field="ratio")
     m = str(method).strip().lower()
     m = "camber-thickness" if m in ("camber_thickness", "ct") else m
