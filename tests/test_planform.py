@@ -8,6 +8,7 @@ import numpy as np
 import pandas as pd
 import pytest
 from conftest import run_cli
+from inproc import invoke
 
 from airfoil_tool import scoring
 from airfoil_tool.errors import InputError, collect_warnings
@@ -175,8 +176,8 @@ def test_e2e_planform_exports_a_table_simulate_can_read(tmp_path, polar_dir):
 
 
 def test_e2e_json_output_and_rotor_mesh(tmp_path, polar_dir):
-    r = run_cli("planform", "--omega", "8", "--polars", polar_dir, "--n-stations", "11", "--json",
-                "--export", "obj", "--rotor", "--units", "m", "--out", tmp_path / "rot")
+    r = invoke("planform", "--omega", "8", "--polars", polar_dir, "--n-stations", "11", "--json",
+               "--export", "obj", "--rotor", "--units", "M", "--out", tmp_path / "rot")
     assert r.returncode == 0, r.stderr
     doc = json.loads(r.stdout)
     assert len(doc["table"]) == 11 and doc["mesh"]["units"] == "m"
@@ -191,10 +192,13 @@ def test_e2e_json_output_and_rotor_mesh(tmp_path, polar_dir):
     (["--omega", "9", "--foil", "nosuch"], "nosuch"),
     (["--omega", "9", "--export", "xyz"], "--export"),
     (["--omega", "9", "--winglet", "0.05"], "mesh export"),
+    (["--omega", "9", "--wings", "0"], "--wings"),
+    (["--omega", "9", "--rho", "0"], "--rho"),
+    (["--omega", "9", "--stations", "0.5,0.5"], "--stations"),
 ])
 def test_robust_cli_bad_input_exit_2_one_line_no_file(tmp_path, polar_dir, args, needle):
-    r = run_cli("planform", *args, "--polars", polar_dir, "--out", tmp_path / "x",
-                *([] if "--export" in args else ["--export", "csv"]))
+    r = invoke("planform", *args, "--polars", polar_dir, "--out", tmp_path / "x",
+               *([] if "--export" in args else ["--export", "csv"]))
     assert r.returncode == 2
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and needle in lines[0] and "Traceback" not in r.stderr
@@ -221,12 +225,8 @@ def test_invariant_twist_limit_holds_the_inflow_of_the_nearest_healthy_station(p
 
 
 def test_e2e_twist_limit_option_switches_the_limit():
-    import json
-
-    from conftest import run_cli
-
-    on = json.loads(run_cli("planform", "--omega", "9.27", "--json").stdout)["table"]
-    off = json.loads(run_cli("planform", "--omega", "9.27", "--json", "--twist-limit", "0").stdout)["table"]
+    on = json.loads(invoke("planform", "--omega", "9.27", "--json").stdout)["table"]
+    off = json.loads(invoke("planform", "--omega", "9.27", "--json", "--twist-limit", "0").stdout)["table"]
     assert any(r["twist_limited"] for r in on) and not any(r["twist_limited"] for r in off)
     for r in off:  # no limit: pitch = alpha* + phi at every station
         assert r["pitch_deg"] == pytest.approx(r["alpha_deg"] + r["phi_deg"], abs=1e-9)

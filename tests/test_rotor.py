@@ -156,7 +156,7 @@ def test_invariant_simulator_pitch_derivation_is_the_planform_rule(ps):
     geo = Rotor.from_chord_law(4, 0.40, 0.65, ChordLaw.default(), n_stations=11)
     pf = design_planform(ps, 9.27, geo, foils=["foilA"])
     tab = pf.table[["r_m", "chord_m", "foil", "alpha_deg"]]
-    derived = derive_pitch(tab, ps, 4, 9.27, Air())
+    derived = derive_pitch(tab, ps, 4, 9.27, Air(), elements=None)
     np.testing.assert_allclose(derived["pitch_deg"], pf.table["pitch_deg"], atol=1e-9)
     assert pf.table["twist_limited"].any()          # the rule was exercised at the ends
 
@@ -178,3 +178,15 @@ def test_invariant_as_built_wing_meets_its_design_alpha_where_not_twist_limited(
     # no limit: the built wing is the design, totals equal
     raw = design_planform(ps, 9.27, geo, foils=["foilA"], twist_limit_F=None)
     assert raw.totals["as_built"]["thrust_N"] == pytest.approx(raw.totals["thrust_N"], rel=1e-12)
+
+
+def test_golden_pitch_rule_reproduces_the_bundled_paper_wing_interior_rows():
+    from airfoil_tool.paths import designs_dir
+    from airfoil_tool.polars.formats import load_polar_set
+    from airfoil_tool.sim.aero import derive_pitch
+    from airfoil_tool.wingtable import read_wing_table
+
+    tab = read_wing_table(designs_dir() / "paper-wing.csv")
+    got = derive_pitch(tab[["r_m", "chord_m", "foil", "alpha_deg"]], load_polar_set(None), 4, 9.27, Air())
+    np.testing.assert_allclose(got["phi_deg"][1:5], tab["phi_deg"][1:5], atol=2e-3)
+    np.testing.assert_allclose(got["phi_deg"].iloc[[0, -1]], [19.0, 29.4], atol=0.05)

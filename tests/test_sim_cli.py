@@ -7,6 +7,7 @@ import math
 
 import pytest
 from conftest import run_cli
+from inproc import invoke
 
 from airfoil_tool.errors import InputError
 from airfoil_tool.polars.formats import write_xflr5, xflr5_filename
@@ -73,22 +74,22 @@ def test_robust_bad_vehicle_file_names_the_key(tmp_path, text, key):
     p.write_text(text)
     with pytest.raises(InputError, match=key):
         load_vehicle(str(p))
-    r = run_cli("simulate", "--vehicle", str(p))
+    r = invoke("simulate", "--vehicle", str(p))
     assert r.returncode == 2
     assert key in r.stderr and len(r.stderr.strip().splitlines()) == 1 and "Traceback" not in r.stderr
 
 
 def test_robust_missing_vehicle_file_and_unknown_preset():
-    r = run_cli("simulate", "--vehicle", "no/such/file.toml")
+    r = invoke("simulate", "--vehicle", "no/such/file.toml")
     assert r.returncode == 2 and "not found" in r.stderr
-    r = run_cli("simulate", "--vehicle", "paper-simm")
+    r = invoke("simulate", "--vehicle", "paper-simm")
     assert r.returncode == 2 and "paper-sim" in r.stderr and len(r.stderr.strip().splitlines()) == 1
 
 
 def test_e2e_json_layout_csv_and_check(tmp_path, polar_dir):
     csv = tmp_path / "h.csv"
-    r = run_cli("simulate", "--vehicle", "paper-sim", "--polars", str(polar_dir), "--aero", "paper",
-                "--duration", "2", "--json", "--csv", str(csv), "--check")
+    r = invoke("simulate", "--vehicle", "paper-sim", "--polars", str(polar_dir), "--aero", "paper",
+               "--duration", "2", "--json", "--csv", str(csv), "--check")
     assert r.returncode == 1, r.stderr          # 2 s is too short to reach the altitude
     out = json.loads(r.stdout)
     assert {"vehicle", "aero", "duration_s", "steady", "checks"} <= set(out)
@@ -103,13 +104,13 @@ def test_e2e_json_layout_csv_and_check(tmp_path, polar_dir):
     assert h["t_s"].iloc[-1] == pytest.approx(2.0) and "wing_lift_N" in h.columns
     # no overwrite without --force, and nothing changed
     before = csv.read_bytes()
-    r2 = run_cli("simulate", "--polars", str(polar_dir), "--duration", "0.1", "--csv", str(csv))
+    r2 = invoke("simulate", "--polars", str(polar_dir), "--duration", "0.1", "--csv", str(csv))
     assert r2.returncode == 2 and "--force" in r2.stderr and csv.read_bytes() == before
 
 
 def test_e2e_plot_writes_four_figures(tmp_path, polar_dir):
-    r = run_cli("simulate", "--polars", str(polar_dir), "--aero", "bemt", "--duration", "1",
-                "--plot", str(tmp_path / "figs"))
+    r = invoke("simulate", "--polars", str(polar_dir), "--aero", "bemt", "--duration", "1",
+               "--plot", str(tmp_path / "figs"))
     assert r.returncode == 0, r.stderr
     names = sorted(p.name for p in (tmp_path / "figs").iterdir())
     assert names == sorted(["sim_torque.png", "sim_lift.png", "sim_convergence.png", "sim_power.png"])
@@ -119,7 +120,7 @@ def test_e2e_plot_writes_four_figures(tmp_path, polar_dir):
 def test_robust_bad_options_exit_2(polar_dir):
     for args in (["--aero", "cfd"], ["--duration", "-1"], ["--dt", "0"],
                  ["--vehicle", "paper-sim", "--spin-rate", "8"]):
-        r = run_cli("simulate", "--polars", str(polar_dir), *args)
+        r = invoke("simulate", "--polars", str(polar_dir), *args)
         assert r.returncode == 2, args
         assert len(r.stderr.strip().splitlines()) == 1 and "Traceback" not in r.stderr
 
@@ -150,3 +151,36 @@ def test_golden_paper_model_reproduces_the_papers_spin_equilibrium():
     assert s["wing_drag_torque_Nm"] == pytest.approx(1.043, rel=0.04)
     assert s["power"]["total_W"] == pytest.approx(52.3, rel=0.04)
     assert s["power"]["reduction"] == pytest.approx(0.571, abs=0.02)
+
+
+def test_e2e_a_run_shorter_than_one_record_returns():
+    # used to hang: a foreign warning (mean of an empty window) looped in the warning collector
+    r = run_cli("simulate", "--duration", "0.005", "--json", timeout=60)
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    assert out["duration_s"] == 0.005 and out["steady"]["altitude_m"] == pytest.approx(0.05, abs=1e-3)
+
+
+def test_robust_unknown_wing_foil_names_the_wing_file(tmp_path, polar_dir):
+    w = tmp_path / "w.csv"
+    w.write_text("r_m,chord_m,foil,pitch_deg\n0.4,0.1,nofoil,20\n0.65,0.2,nofoil,20\n")
+    r = invoke("simulate", "--wing", str(w), "--polars", str(polar_dir), "--duration", "0.1")
+    assert r.returncode == 2
+    assert r.stderr.startswith(f"airfoil: error: {w}:") and "nofoil" in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1
+
+
+def test_invariant_vehicle_air_reaches_the_wing_loads(tmp_path, polar_dir):
+    from airfoil_tool.polars.formats import load_polar_set
+    from airfoil_tool.sim.run import build_wing_model
+
+    v = load_vehicle("paper-sim")
+    text = open(v.source).read().replace("density_kg_m3 = 1.225", "density_kg_m3 = 0.6125")
+    thin = tmp_path / "thin.toml"
+    thin.write_text(text)
+    ps = load_polar_set([polar_dir])
+    m1 = build_wing_model(v, None, ps, "paper")
+    m2 = build_wing_model(load_vehicle(str(thin)), None, ps, "paper")
+    assert m2.air.rho_kg_m3 == 0.6125 and m1.air.rho_kg_m3 == 1.225
+    # half the density: about half the lift at the same spin (Re changes a little)
+    assert m2.solve(9.27).lift_N == pytest.approx(0.5 * m1.solve(9.27).lift_N, rel=0.08)

@@ -228,18 +228,26 @@ class WingLoadTable:
 
 
 def derive_pitch(table, polars, n_wings: int, omega_rad_s: float, air: Air,
-                 r_tip_m: float | None = None, twist_limit_F: float | None = None):
+                 r_tip_m: float | None = None, elements: int | None = 60,
+                 twist_limit_F: float | None = None):
     """Geometric pitch (deg) per table row for a table that gives only the design alpha: the
     planform's rule (:func:`airfoil_tool.planform.pitch_for_alpha`: a hover BEM at ``omega_rad_s``
-    with alpha held, Re from omega r, phi from the one twist rule), on the table's rows as stations.
-    Returns a new DataFrame with ``pitch_deg`` and ``phi_deg``."""
+    with alpha held, Re from omega r, phi from the one twist rule).
+
+    ``elements=N`` (default 60) solves on N equal blade elements (alpha linear between rows, the
+    foil of the nearest row, as the simulator flies the table) and takes the inflow angle back to
+    the rows by linear interpolation (held at the end elements' values outside them); ``None``
+    solves on the rows themselves, exactly as the planform does on its stations. Returns a new
+    DataFrame with ``pitch_deg`` and ``phi_deg``.
+    """
     from airfoil_tool.planform import TWIST_LIMIT_F, pitch_for_alpha
 
     df = table.copy()
-    rotor = Rotor.from_wing_table(df, n_wings, elements=None, r_tip_m=r_tip_m)
+    rotor = Rotor.from_wing_table(df, n_wings, elements=elements, r_tip_m=r_tip_m)
     section = SectionPolars(polars, rotor.foil)
-    built, bem, _ = pitch_for_alpha(rotor, air, section, omega_rad_s, rotor.alpha_design_rad,
-                                    twist_limit_F=TWIST_LIMIT_F if twist_limit_F is None else twist_limit_F)
-    df["phi_deg"] = np.degrees(built.pitch_rad - rotor.alpha_design_rad)
-    df["pitch_deg"] = np.degrees(built.pitch_rad)
+    built, _, _ = pitch_for_alpha(rotor, air, section, omega_rad_s, rotor.alpha_design_rad,
+                                  twist_limit_F=TWIST_LIMIT_F if twist_limit_F is None else twist_limit_F)
+    phi = np.degrees(built.pitch_rad - rotor.alpha_design_rad)
+    df["phi_deg"] = np.interp(df["r_m"].to_numpy(float), rotor.r_m, phi)
+    df["pitch_deg"] = df["alpha_deg"].to_numpy(float) + df["phi_deg"].to_numpy(float)
     return df
