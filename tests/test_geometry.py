@@ -23,11 +23,18 @@ def _dense(foil: Airfoil, n: int = 20001) -> np.ndarray:
 
 def _dist_to_outline(pts: np.ndarray, foil: Airfoil) -> np.ndarray:
     """Distance of each point to the (densely sampled) outline spline polyline."""
+    from scipy.spatial import cKDTree
+
     d = _dense(foil)
-    a, ab = d[:-1], np.diff(d, axis=0)
-    ap = pts[:, None, :] - a[None, :, :]
-    t = np.clip(np.sum(ap * ab, axis=2) / np.sum(ab * ab, axis=1), 0.0, 1.0)
-    return np.min(np.hypot(*(ap - t[..., None] * ab).transpose(2, 0, 1)), axis=1)
+    near = cKDTree(d).query(pts)[1]                      # nearest polyline vertex of each point
+    best = np.full(len(pts), np.inf)
+    for k in (-1, 0):                                    # the two segments that share that vertex
+        i = np.clip(near + k, 0, len(d) - 2)
+        a, ab = d[i], d[i + 1] - d[i]
+        ap = pts - a
+        t = np.clip(np.sum(ap * ab, axis=1) / np.sum(ab * ab, axis=1), 0.0, 1.0)
+        best = np.minimum(best, np.hypot(*(ap - t[:, None] * ab).T))
+    return best
 
 
 # ---------------------------------------------------------------- NACA: analytic expectations

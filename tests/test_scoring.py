@@ -193,7 +193,8 @@ def test_robust_re_outside_every_polar_is_clamped_flagged_and_warned():
     assert r.warnings, "clamping must be reported in the result"
     assert list(r.points["cl"]) == pytest.approx([.2, .5, .8])  # the 40k polar
     assert "re-clamped" in r.best["flags"].iloc[0]
-    hi = score_at_re(ps, 500e3)
+    with pytest.warns(AirfoilWarning, match="500000"):
+        hi = score_at_re(ps, 500e3)
     assert list(hi.points["cl"]) == pytest.approx([.3, .7, 1.0])
     assert "re-clamped" in hi.best["flags"].iloc[0]
     assert any("clamp" in m.lower() or "range" in m for m in hi.warnings)
