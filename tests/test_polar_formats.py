@@ -251,3 +251,31 @@ def test_invariant_parse_cache_gives_the_same_polars_and_sees_changed_files(tmp_
     monkeypatch.setenv("AIRFOIL_NO_CACHE", "1")
     fourth, _ = load_polars(d)
     assert list(fourth.polars[0].data.cl) == [0.5, 0.6]
+
+
+def test_invariant_parse_cache_written_under_one_reader_code_is_not_used_under_another(tmp_path, monkeypatch):
+    import pickle
+
+    from airfoil_tool.polars import formats
+    from airfoil_tool.polars.model import Polar
+
+    monkeypatch.setenv("AIRFOIL_CACHE", str(tmp_path / "cache"))
+    monkeypatch.delenv("AIRFOIL_NO_CACHE", raising=False)
+    d = tmp_path / "p"
+    d.mkdir()
+    p = Polar(foil="f1", re=6e4, data=pd.DataFrame({"alpha_deg": [0.0, 1.0], "cl": [0.3, 0.4],
+                                                    "cd": [0.02, 0.021]}))
+    write_xflr5(p, d)
+    load_polars(d)
+    [cache_file] = list((tmp_path / "cache").iterdir())
+    # poison the entry: a reader that used it would answer cl 9
+    entries = pickle.loads(cache_file.read_bytes())
+    [(key, (kind, pol, sha))] = entries.items()
+    entries[key] = (kind, pol.with_data(pol.data.assign(cl=[9.0, 9.0])), sha)
+    cache_file.write_bytes(pickle.dumps(entries))
+    assert list(load_polars(d)[0].polars[0].data.cl) == [9.0, 9.0]      # same reader: cache used
+    real = formats._reader_source
+    monkeypatch.setattr(formats, "_reader_source", lambda: real() + b"# an edited reader")
+    assert list(load_polars(d)[0].polars[0].data.cl) == [0.3, 0.4]      # edited reader: parsed again
+    assert [f.name for f in (tmp_path / "cache").iterdir()] != [cache_file.name]
+    assert not cache_file.exists()                                       # the stale file is gone

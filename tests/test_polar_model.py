@@ -215,3 +215,43 @@ def test_invariant_re_blend_is_between_the_bracketing_polars(y1, y2, wr, wa):
     # at the nodes the polar's own values come back exactly
     k = int(round(al))
     assert ps.at("f", 1e4, float(k)) == y1[k]
+
+
+# ---- one Ncrit and one Mach per foil ----------------------------------------------------------
+
+def test_robust_polarset_refuses_to_mix_ncrit_within_one_foil():
+    ps = PolarSet([lin_polar("f", 5e4, 0.1, ncrit=9.0), lin_polar("f", 1e5, 0.2, ncrit=5.0),
+                   lin_polar("g", 5e4, 0.3, ncrit=5.0)])
+    with pytest.raises(InputError) as e:
+        ps.at("f", 7e4, 2.0)
+    assert e.value.field == "ncrit" and "foil f" in str(e.value) and "5, 9" in str(e.value)
+    assert ps.at("g", 5e4, 2.0) == pytest.approx(0.6)        # another foil at another Ncrit is fine
+    # told which to take, the set uses only those polars (here: clamped to the one Ncrit-9 polar)
+    with collect_warnings():
+        assert PolarSet(ps.polars, ncrit=9.0).at("f", 1e5, 2.0) == pytest.approx(0.2)
+        assert ps.select(ncrit=5).at("f", 5e4, 2.0) == pytest.approx(0.4)
+    with pytest.raises(InputError, match="no polar at Ncrit 7") as e:
+        ps.select(ncrit=7).at("f", 5e4, 2.0)
+    assert e.value.field == "ncrit"
+
+
+def test_robust_polarset_refuses_to_mix_mach_within_one_foil():
+    ps = PolarSet([lin_polar("f", 5e4, 0.1, mach=0.0), lin_polar("f", 1e5, 0.2, mach=0.3)])
+    with pytest.raises(InputError) as e:
+        ps.polars_for("f")
+    assert e.value.field == "mach" and "0, 0.3" in str(e.value)
+    with collect_warnings():
+        assert ps.select(mach=0.3).at("f", 1e5, 1.0) == pytest.approx(0.2)
+        assert ps.select(mach=0.0).select(ncrit=9).at("f", 5e4, 1.0) == pytest.approx(0.1)
+
+
+def test_invariant_bundled_polars_are_one_setting_per_foil_for_every_caller():
+    from airfoil_tool.polars.formats import load_polar_set
+
+    ps = load_polar_set()
+    assert len(ps.foils) == 10
+    for f in ps.foils:
+        assert len(ps.polars_for(f)) == 12
+    assert load_polar_set(ncrit=9.0).at("sd7037", 6e4, 4.0) == ps.at("sd7037", 6e4, 4.0)
+    with pytest.raises(InputError, match="no polar at Ncrit 5"):
+        load_polar_set(ncrit=5.0).at("sd7037", 6e4, 4.0)
