@@ -40,11 +40,6 @@ SCREEN_OPTIONS = {"re_range": "--re", "alpha_range_deg": "--alpha", "min_cl": "-
                   "k": "--keep", "n_re": "--n-re", "foils": "--foils", "ps": "--polars",
                   "paths": "--polars"}
 
-def _parse_weights(text: str) -> tuple[float, float, float]:
-    """``--weights`` of another command (kept for callers not yet on :func:`parse_weights`)."""
-    return parse_weights(text, "--weights")
-
-
 HEAD = ["foil", "alpha*_deg", "Cl", "Cd", "Cl/Cd", "Cpmin", "J*", "flags"]
 
 
