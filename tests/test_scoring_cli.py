@@ -233,3 +233,13 @@ def test_e2e_plot_re_between_the_scored_re_is_computed_for_the_figure(polar_dir,
     assert r.returncode == 0, r.stderr
     assert comp.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert "Re = 60000" not in r.stdout        # the table holds only the Re asked for
+
+
+@pytest.mark.parametrize("command", [["score", "--re", "50k"], ["screen", "--re", "40k:80k"]])
+def test_robust_warnings_before_an_error_are_still_shown(polar_dir, command):
+    (polar_dir / "broken.txt").write_text("not a polar\n")
+    r = invoke(*command, "--polars", polar_dir, "--foils", "nosuch")
+    assert r.returncode == 2
+    lines = r.stderr.strip().splitlines()
+    assert any(ln.startswith("airfoil: warning:") and "broken.txt" in ln for ln in lines), r.stderr
+    assert [ln for ln in lines if "error" in ln.split(":")[1]] == [lines[-1]] and "nosuch" in lines[-1]

@@ -133,10 +133,17 @@ def score_cmd(
             check_writable(csv, force)
         with collect_warnings() as load_warnings:
             ps = load_polar_set(polars)
-        with collect_warnings() as run_warnings:  # shown once each, not once per Re
-            study = scoring.score_study(ps, res_list, foil_ids, opts, screen_k=screen_k, min_cl=min_cl)
-    for m in load_warnings + [m for m in run_warnings if m not in load_warnings]:
-        warn(m)
+        for m in load_warnings:
+            warn(m)
+        run_warnings: list[str] = []
+        try:
+            with collect_warnings() as run_warnings:  # shown once each, not once per Re
+                study = scoring.score_study(ps, res_list, foil_ids, opts, screen_k=screen_k,
+                                            min_cl=min_cl)
+        finally:  # also when the run stops on an error
+            for m in run_warnings:
+                if m not in load_warnings:
+                    warn(m)
     results = list(study.results)
 
     if study.screening is not None:
@@ -204,11 +211,14 @@ def screen_cmd(
     with fields_named(SCREEN_OPTIONS):
         if csv is not None:
             check_writable(csv, force)
-        with collect_warnings() as caught:
-            ps = load_polar_set(polars)
-            df = scoring.screen(ps, (lo, hi), win, min_cl=min_cl, k=keep, foils=foil_ids, n_re=n_re)
-    for m in caught:
-        warn(m)
+        caught: list[str] = []
+        try:
+            with collect_warnings() as caught:
+                ps = load_polar_set(polars)
+                df = scoring.screen(ps, (lo, hi), win, min_cl=min_cl, k=keep, foils=foil_ids, n_re=n_re)
+        finally:  # also when the run stops on an error
+            for m in caught:
+                warn(m)
     if as_json:
         print_json({"re_range": [lo, hi], "alpha_range_deg": list(win) if win else None, "min_cl": min_cl,
                     "keep": keep, "results": df.to_dict(orient="records"), "warnings": list(caught)})
