@@ -124,9 +124,7 @@ def score_cmd(
         with fields_named({"res": "--plot-re"}):
             pre = scoring.check_res(vals)[0]
 
-    with fields_named(SCORE_OPTIONS):
-        opts.validate()
-        scoring.check_res(res_list)
+    with fields_named(SCORE_OPTIONS):  # score_study checks the values before it computes
         if plot is not None:
             check_figure_path(plot, force)
         if csv is not None:
