@@ -1,64 +1,133 @@
-"""The paper's whole design chain in one call (``airfoil design``).
+"""The paper's whole design chain (``airfoil design``): check, compute, write.
 
-    DESIGN.toml --load_design--> DesignConfig
+    DESIGN.toml --load_design--> DesignConfig                         (designcfg: form of the file)
+      check                    -> vehicle, wing count, air, rotor geometry, score and polar settings
       blend parents            -> franky, franky-2 (geometry.blend)              [Sec. Custom Airfoil Generation]
-      polars for every foil    -> bundled data/polars, missing (foil, Re) computed [Sec. Candidate Airfoils]
+      polars for every foil    -> reused by identity (bundled, store), the rest computed [Sec. Candidate Airfoils]
       screen by Cl/Cd          -> shortlist (scoring.screen)
       J-score per Re           -> alpha*, winner per Re (scoring.score)          [Sec. Re-Specific Optimization]
-      planform at omega        -> wing table, pitch from induced inflow, STL     [Sec. Wing Planform Design]
-      simulate                 -> paper-sim vehicle, both aero models            [Sec. MuJoCo Simulation]
-      report                   -> report.md, report.html (+ every step's files)
+      planform at omega        -> wing table, pitch from induced inflow, loft    [Sec. Wing Planform Design]
+      simulate                 -> the vehicle, both aero models                  [Sec. MuJoCo Simulation]
+    --> DesignResult --write_design--> report.md, report.html and every step's files
 
-:func:`run_design` is a pure orchestration of the library functions of each stage; every
-intermediate result is returned in :class:`DesignResult` and written as a file in ``out_dir``.
+:func:`compute_design` runs the chain and returns a :class:`DesignResult`; it writes no file
+(polars it computes are kept in the polar store, :mod:`airfoil_tool.polars.store`).
+:func:`write_design` writes that result into a folder: it first works out every output path and
+refuses (before writing anything) if one exists and ``force`` is false; the files are written into
+a scratch folder inside the output folder and moved into place at the end, so a failure leaves the
+folder as it was. :func:`run_design` is the two in a row.
+
+The rotor comes from the vehicle: the wing count is the vehicle's ``[wings] count`` (a design that
+sets ``[planform] wings`` to another value is refused), the air is the vehicle's ``[air]``, and a
+vehicle that states its wing tip (``[wings] r_tip_m``) must agree with ``[planform] r_tip_m``.
+
+Errors of a library stage name the field it checked; each stage runs inside
+:func:`~airfoil_tool.errors.fields_named` with the map of :data:`KEYS`, so the message names the
+design file and the key the value came from.
 """
 
 from __future__ import annotations
 
+import os
+import shutil
+import tempfile
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
+from typing import TYPE_CHECKING, Callable, Mapping, Sequence
 
 import numpy as np
 
 from airfoil_tool.designcfg import DesignConfig
-from airfoil_tool.errors import InputError, warn
+from airfoil_tool.errors import InputError, fields_named, warn
 from airfoil_tool.ids import foil_key
 
-# The paper's reported numbers (Sec. "MuJoCo Simulation", Table "wing_radial_sections",
-# Table "hover_performance"), for the side-by-side table of the report.
-PAPER_SIM = {
-    "yaw_rate_rad_s": 9.27, "altitude_m": 1.473, "wing_lift_N": 5.27, "wing_lift_fraction": 0.672,
-    "motor_thrust_vertical_N": 2.58, "motor_yaw_torque_Nm": 1.033, "wing_drag_torque_Nm": 1.043,
-    "wing_W": 9.7, "motor_induced_velocity_m_s": 6.82, "thrust_W": 37.6, "yaw_W": 14.7, "total_W": 52.3,
-    "baseline_W": 122.0, "reduction": 0.571,
+if TYPE_CHECKING:  # pragma: no cover
+    import pandas as pd
+
+    from airfoil_tool.geometry import Airfoil
+    from airfoil_tool.loft import WingMesh
+    from airfoil_tool.planform import Planform
+    from airfoil_tool.polars.model import PolarSet
+    from airfoil_tool.polars.store import PolarProvenance
+    from airfoil_tool.scoring import ScoreOptions, ScoreResult
+    from airfoil_tool.sim.run import SimResult
+    from airfoil_tool.sim.vehicle import Vehicle
+
+Progress = Callable[[str, int, int], None]
+Log = Callable[[str], None]
+
+#: library field -> design-file key, per stage (what an error of that stage is renamed to)
+KEYS: dict[str, dict[str, str]] = {
+    "blend": {"ratio": "[blend] ratios", "method": "[blend] method", "name": "[blend] names"},
+    "polars": {"re": "[polars] re", "alpha_deg": "[polars] alpha_deg", "ncrit": "[polars] ncrit",
+               "backend": "[polars] backend", "workers": "[polars] workers",
+               "paths": "[polars] paths"},
+    "screen": {"re_range": "[screen] re_min, re_max", "alpha_range_deg": "[screen] alpha_min_deg, alpha_max_deg",
+               "min_cl": "[screen] min_cl", "k": "[screen] keep", "foils": "[candidates] foils",
+               "always_keep": "[screen] always_keep"},
+    "score": {"weights": "[score] weights", "norm": "[score] norm", "cpmin": "[score] cpmin",
+              "re": "[score] re_start, re_stop, re_step", "res": "[score] re_start, re_stop, re_step",
+              "foils": "[screen] always_keep"},
+    "planform": {"omega_rad_s": "[planform] omega_rad_s", "chord_law": "[planform] chord_r_m, chord_m",
+                 "chord_m": "[planform] chord_m", "r_root_m": "[planform] r_root_m",
+                 "r_tip_m": "[planform] r_tip_m", "n_stations": "[planform] n_stations",
+                 "stations_m": "[planform] n_stations", "n_wings": "[planform] wings",
+                 "twist_limit_F": "[planform] twist_limit_F", "foils": "[screen] always_keep",
+                 "weights": "[score] weights", "norm": "[score] norm", "cpmin": "[score] cpmin"},
+    "loft": {"units": "[planform] units", "winglet_m": "[planform] winglet_height_m"},
+    "simulate": {"duration_s": "[simulate] duration_s", "dt_s": "[simulate] dt_s",
+                 "aero": "[simulate] aero", "vehicle": "[simulate] vehicle"},
 }
-PAPER_FRANKY = {"franky": (0.099, 0.24, 0.045, 0.45), "franky-2": (0.108, None, 0.064, None)}
 
 
-@dataclass
+@dataclass(frozen=True)
 class DesignResult:
-    """Everything ``airfoil design`` produced. Paths are inside ``out_dir``."""
+    """Everything :func:`compute_design` produced (no file written yet).
 
-    out_dir: Path
+    foils: display id -> Airfoil of every foil of the study (candidates and blends);
+    parents, blends: the two parent foils and the blends built from them;
+    polarset: the PolarSet every stage used; polar_runs: the backend runs of this computation;
+    polar_provenance: where each (foil, Re) polar came from (bundled, user, store, computed...;
+    the computed ones are copied under ``polars/`` by :func:`write_design`);
+    screen: the DataFrame of :func:`airfoil_tool.scoring.screen`; shortlist: the foils scored;
+    scores / scores_other: ScoreResult per Re under the configured Cp,min sense and the other;
+    n_wings: the wing count (the vehicle's); rho_kg_m3, mu_Pa_s: the vehicle's air;
+    planform: the designed wing; mesh: its loft; sims: run label -> SimResult;
+    spin_history: (design omega, flown omega) [rad/s] per match-spin pass;
+    timings_s: wall time per stage [s].
+    """
+
     config: DesignConfig
-    foils: dict                      # display id -> Airfoil (candidates and blends)
-    polarset: object                 # the PolarSet every stage used
-    polar_runs: list                 # PolarRun of the polars computed in this run (empty when all bundled)
-    screen: object                   # DataFrame of scoring.screen
-    shortlist: list[str]
-    scores: list                     # list[ScoreResult] under the configured Cp,min sense
-    scores_other: list               # the same under the other sense (for the report)
-    planform: object                 # planform.Planform
-    sims: dict                       # label -> SimResult
-    files: dict[str, Path] = field(default_factory=dict)
-    warnings: list[str] = field(default_factory=list)
+    vehicle: "Vehicle"
+    n_wings: int
+    rho_kg_m3: float
+    mu_Pa_s: float
+    parents: tuple["Airfoil", "Airfoil"]
+    blends: dict[str, "Airfoil"]
+    foils: dict[str, "Airfoil"]
+    polarset: "PolarSet"
+    polar_runs: tuple
+    polar_provenance: tuple["PolarProvenance", ...]
+    screen: "pd.DataFrame"
+    shortlist: tuple[str, ...]
+    score_options: "ScoreOptions"
+    scores: tuple["ScoreResult", ...]
+    scores_other: tuple["ScoreResult", ...]
+    planform: "Planform"
+    mesh: "WingMesh"
+    sims: dict[str, "SimResult"]
+    spin_history: tuple[tuple[float, float], ...] = ()
     timings_s: dict[str, float] = field(default_factory=dict)
-    spin_history: list = field(default_factory=list)   # (design omega, simulated omega) per match-spin pass
+
+    @property
+    def computed_polars(self) -> list["PolarProvenance"]:
+        """The provenance of the polars computed by this run."""
+        return [p for p in self.polar_provenance if p.origin == "computed"]
 
     @property
     def failed_checks(self) -> list[str]:
+        """``"<run>: <check>"`` of every failed check of the design wing's runs."""
         out = []
         for label, r in self.sims.items():
             if label.startswith("design"):
@@ -66,120 +135,197 @@ class DesignResult:
         return out
 
 
+# --------------------------------------------------------------------------------- check
+
+def design_vehicle(cfg: DesignConfig) -> "Vehicle":
+    """The vehicle of ``[simulate] vehicle`` (a preset name, or a TOML file beside the design)."""
+    from airfoil_tool.sim.vehicle import load_vehicle
+
+    name = cfg["simulate"]["vehicle"]
+    p = cfg.base_dir / name
+    try:
+        return load_vehicle(str(p) if p.suffix == ".toml" and p.is_file() else name)
+    except InputError as e:
+        if e.path is not None:   # an error inside the vehicle file names that file and its key
+            raise
+        raise InputError(f"[simulate] vehicle: {e.message}", path=cfg.source) from None
+
+
+def _wing_count(cfg: DesignConfig, vehicle: "Vehicle") -> int:
+    """The vehicle's ``[wings] count``; refused when the design file sets another value."""
+    own = cfg["planform"]["wings"]
+    n = vehicle.wings.count
+    who = f"vehicle '{cfg['simulate']['vehicle']}' ([wings] count = {n})"
+    if own is not None and own != n:
+        raise InputError(f"[planform] wings = {own} does not match {who}; leave [planform] wings out "
+                         "to take the vehicle's count", path=cfg.source)
+    if n < 1:
+        raise InputError(f"[simulate] vehicle: {who} has no wings to design", path=cfg.source)
+    return n
+
+
+def _rotor(cfg: DesignConfig, n_wings: int):
+    """The rotor geometry of ``[planform]`` (radii, stations, chord law) with ``n_wings`` wings."""
+    from airfoil_tool.rotor import ChordLaw, Rotor
+
+    p = cfg["planform"]
+    with fields_named(KEYS["planform"], as_keys=True, path=cfg.source):
+        law = ChordLaw(tuple(p["chord_r_m"]), tuple(p["chord_m"]))
+        return Rotor.from_chord_law(n_wings, p["r_root_m"], p["r_tip_m"], law, n_stations=p["n_stations"])
+
+
+def _air(vehicle: "Vehicle"):
+    from airfoil_tool.rotor import Air
+
+    return Air(vehicle.density_kg_m3, vehicle.viscosity_Pa_s)
+
+
+def _check(cfg: DesignConfig, vehicle: "Vehicle") -> int:
+    """Everything that can be checked before any computation; returns the wing count."""
+    n_wings = _wing_count(cfg, vehicle)
+    p = cfg["planform"]
+    tip = vehicle.wings.r_tip_m
+    if tip is not None and abs(tip - p["r_tip_m"]) > 1e-9:
+        raise InputError(f"[planform] r_tip_m = {p['r_tip_m']:g} m does not match vehicle "
+                         f"'{cfg['simulate']['vehicle']}' ([wings] r_tip_m = {tip:g} m)", path=cfg.source)
+    from airfoil_tool.geometry import check_blend_args
+
+    b = cfg["blend"]
+    with fields_named(KEYS["blend"], as_keys=True, path=cfg.source):
+        for r in b["ratios"]:
+            check_blend_args(r, b["method"])
+    _rotor(cfg, n_wings)
+    _air(vehicle)
+    _score_options(cfg)
+    _polar_settings(cfg)
+    return n_wings
+
+
+def _score_options(cfg: DesignConfig) -> "ScoreOptions":
+    from airfoil_tool.scoring import ScoreOptions
+
+    s = cfg["score"]
+    with fields_named(KEYS["score"], as_keys=True, path=cfg.source):
+        return ScoreOptions(weights=tuple(s["weights"]), norm=s["norm"], cpmin=s["cpmin"]).validate()
+
+
+# ------------------------------------------------------------------------------- stages
+
 def _foils(cfg: DesignConfig):
-    """Candidate foils by id, with the configured blends built from their parents."""
+    """Parents, blends and every foil of the study by id (blends built from their parents)."""
     from airfoil_tool.geometry import blend, load_foil
 
     b = cfg["blend"]
-    a, bb = load_foil(b["parent_a"]), load_foil(b["parent_b"])
-    blends = {n: blend(a, bb, r, method=b["method"], name=n) for n, r in zip(b["names"], b["ratios"])}
+
+    def load(fid: str, key: str):
+        try:
+            return load_foil(fid)
+        except InputError as e:
+            if e.path is not None:
+                raise
+            raise e.renamed(key=key, path=cfg.source) from None
+
+    a, bb = load(b["parent_a"], "[blend] parent_a"), load(b["parent_b"], "[blend] parent_b")
+    with fields_named(KEYS["blend"], as_keys=True, path=cfg.source):
+        blends = {n: blend(a, bb, r, method=b["method"], name=n) for n, r in zip(b["names"], b["ratios"])}
     foils = {}
     for fid in cfg["candidates"]["foils"]:
         hit = [n for n in blends if foil_key(n) == foil_key(fid)]
-        foils[fid] = blends[hit[0]] if hit else load_foil(fid)
+        foils[fid] = blends[hit[0]] if hit else load(fid, "[candidates] foils")
     for n, f in blends.items():  # blends are part of the study even when not listed
         if not any(foil_key(n) == foil_key(k) for k in foils):
             foils[n] = f
-    return a, bb, blends, foils
+    return (a, bb), blends, foils
 
 
-def _bundled_matches(fid: str, foil) -> bool:
-    """True when the bundled coordinates of ``fid`` are this foil (so its bundled polars apply)."""
-    from airfoil_tool.geometry import bundled_foils, read_airfoil
-
-    files = {foil_key(k): v for k, v in bundled_foils().items()}
-    p = files.get(foil_key(fid))
-    if p is None:
-        return False
-    ref = read_airfoil(p)
-    return ref.coords.shape == foil.coords.shape and bool(np.allclose(ref.coords, foil.coords, atol=2e-6))
-
-
-def _polar_set(cfg: DesignConfig, foils: dict, out_dir: Path, progress: Callable | None):
-    """Bundled (and configured) polars, plus computed ones for every missing (foil, Re)."""
-    from airfoil_tool.paths import polars_dir
-    from airfoil_tool.polars.formats import load_polars, write_xflr5, xflr5_filename
-    from airfoil_tool.polars.model import PolarSet
+def _polar_settings(cfg: DesignConfig):
+    """The polar request of ``[polars]``: alpha grid, Ncrit, backend."""
+    from airfoil_tool.polars.identity import PolarSettings
 
     pc = cfg["polars"]
-    srcs = [polars_dir()] + [cfg.base_dir / p for p in pc["paths"]]
-    srcs = [s for s in srcs if Path(s).exists()]
-    computed_dir = out_dir / "polars"
-    if computed_dir.is_dir():
-        srcs.append(computed_dir)  # resume: polars computed by an earlier run of this design
-    base, failures = load_polars(*srcs) if srcs else (PolarSet([]), [])
-    for f, why in failures:
-        warn(f"skipped polar file {f}: {why}")
-    # a blend whose geometry differs from the bundled file of the same name must not use its polars
-    stale = {foil_key(fid) for fid, f in foils.items()
-             if not _bundled_matches(fid, f) and foil_key(fid) in {foil_key(x) for x in base.foils}}
-    polars = [p for p in base.polars
-              if p.key not in stale or (computed_dir in Path(p.source).parents if p.source else False)]
     a0, a1, da = pc["alpha_deg"]
+    if not da > 0:
+        raise InputError(f"[polars] alpha_deg: the step {da:g} must be > 0", path=cfg.source)
     alphas = tuple(float(x) for x in np.round(np.arange(a0, a1 + 1e-9, da), 6))
-    have: dict[str, list[float]] = {}
-    for p in polars:
-        if p.polar_type in (1, 2) and not p.empty:
-            have.setdefault(p.key, []).append(p.re)
-    from airfoil_tool.polars.xfoil import PolarJob
-
-    jobs = []
-    for fid, f in foils.items():
-        got = np.array(have.get(foil_key(fid), []))
-        for re in pc["re"]:
-            if got.size == 0 or np.min(np.abs(got - re) / re) > 5e-3:
-                jobs.append(PolarJob(f, float(re), alphas, tag=fid))
-    runs = []
-    if jobs:
-        from airfoil_tool.polars.backends import compute_polars
-
-        warn(f"computing {len(jobs)} missing polars with {pc['backend']} "
-             f"({', '.join(sorted({j.tag for j in jobs}))})")
-        done = []
-
-        def on_done(run):
-            done.append(run)
-            if progress is not None:
-                progress(len(done), len(jobs))
-
-        runs = compute_polars(jobs, pc["backend"], ncrit=pc["ncrit"],
-                              workers=pc["workers"] or None, on_done=on_done)
-        for job, run in zip(jobs, runs):
-            if run.polar is None:
-                warn(f"polar of {job.tag} at Re {job.re:g} failed: {run.error}")
-                continue
-            pol = run.polar
-            if foil_key(pol.foil) != foil_key(job.tag):
-                from dataclasses import replace
-
-                pol = replace(pol, foil=job.tag)
-            d = computed_dir / foil_key(job.tag)
-            d.mkdir(parents=True, exist_ok=True)
-            write_xflr5(pol, d / xflr5_filename(pol), force=True)
-            polars.append(pol)
-    return PolarSet(polars), runs
+    with fields_named(KEYS["polars"], as_keys=True, path=cfg.source):
+        return PolarSettings(alphas_deg=alphas, ncrit=pc["ncrit"], backend=pc["backend"])
 
 
-def _match_spin(build, pf, omega0, vehicle, ps, sim, say, relax=0.5, tol_rad_s=0.01, max_iter=8):
-    """Redesign the wing at the spin rate it reaches until the two agree.
+def _polar_set(cfg: DesignConfig, foils: dict, progress: Callable[[int, int], None] | None):
+    """One polar per (foil, Re of ``[polars] re``) at the design's settings.
 
-    The wing is designed at omega_k; the vehicle flies it (``bemt`` model: the built pitch) and
-    settles at the spin rate where motor yaw torque balances the wing drag torque, omega_sim. The
-    next design rate is omega_k + relax*(omega_sim - omega_k) (relaxed: the foil choice per
-    station changes in steps, which makes the plain iteration oscillate). Stops when
-    |omega_sim - omega_k| <= tol_rad_s or after ``max_iter`` passes (with a warning).
-    Returns the last planform and the (omega_k, omega_sim) history.
+    A polar is reused only when its identity (foil geometry, Re, Ncrit, alpha grid, backend...)
+    equals the request: from the bundled polars, the folders of ``[polars] paths`` (whose polars
+    without a sidecar are also taken when their foil, Re, Ncrit and Mach agree), or the polar
+    store; the rest is computed and kept in the store
+    (:func:`airfoil_tool.polars.store.gather_polars`). Returns (PolarSet, runs, provenance per
+    (foil, Re)). Nothing is written in the design's output folder.
     """
+    from airfoil_tool.polars.store import PolarSource, bundled_source, gather_polars
+
+    pc = cfg["polars"]
+    settings = _polar_settings(cfg)
+    sources = [bundled_source()] if bundled_source().path.exists() else []
+    for extra in pc["paths"]:
+        sources.append(PolarSource(cfg.base_dir / extra, "user", trust_unknown=True))
+    done = []
+
+    def on_done(run):
+        done.append(run)
+        if progress is not None:
+            progress(len(done), 0)
+
+    with fields_named(KEYS["polars"], as_keys=True, path=cfg.source):
+        g = gather_polars(foils, pc["re"], settings, sources=sources, workers=pc["workers"] or None,
+                          on_done=on_done)
+    if done and progress is not None:
+        progress(len(done), len(done))
+    made = g.computed
+    if made:
+        warn(f"computed {len(made)} missing polars with {settings.backend} "
+             f"({', '.join(sorted({p.foil for p in made}))})")
+    for p in g.failed:
+        warn(f"polar of {p.foil} at Re {p.re:g} failed: {p.error}")
+    return g.polars, g.runs, g.provenance
+
+
+def _build_planform(cfg: DesignConfig, ps, vehicle: "Vehicle", omega_rad_s: float, foils,
+                    score_options, n_wings: int) -> "Planform":
+    """The wing of ``cfg`` at ``omega_rad_s`` on ``vehicle`` (its wing count and air); the one
+    call of :func:`airfoil_tool.planform.design_planform`."""
+    from airfoil_tool.planform import design_planform
+
+    rotor = _rotor(cfg, n_wings)
+    with fields_named(KEYS["planform"], as_keys=True, path=cfg.source):
+        return design_planform(ps, omega_rad_s, rotor, air=_air(vehicle), foils=list(foils),
+                               score_options=score_options,
+                               twist_limit_F=cfg["planform"]["twist_limit_F"] or None)
+
+
+def _simulate(cfg: DesignConfig, vehicle, wing, ps, aero: str, progress=None):
     from airfoil_tool.sim.run import simulate
 
-    aero = "bemt" if "bemt" in sim["aero"] else sim["aero"][0]
+    sim = cfg["simulate"]
+    with fields_named(KEYS["simulate"], as_keys=True, path=cfg.source):
+        return simulate(vehicle, wing=wing, polars=ps, aero=aero, duration_s=sim["duration_s"],
+                        dt_s=sim["dt_s"], progress=progress)
+
+
+def _match_spin(build, pf, omega0, fly, say, relax=0.5, tol_rad_s=0.01, max_iter=8):
+    """Redesign the wing at the spin rate it reaches until the two agree.
+
+    The wing is designed at omega_k; the vehicle flies it (``fly(table)``, the ``bemt`` model: the
+    built pitch) and settles at the spin rate where motor yaw torque balances the wing drag
+    torque, omega_sim. The next design rate is omega_k + relax*(omega_sim - omega_k) (relaxed: the
+    foil choice per station changes in steps, which makes the plain iteration oscillate). Stops
+    when |omega_sim - omega_k| <= tol_rad_s or after ``max_iter`` passes (with a warning).
+    Returns the last planform and the (omega_k, omega_sim) history [rad/s].
+    """
     om, hist = float(omega0), []
     for _ in range(max_iter):
-        r = simulate(vehicle, wing=pf.table, polars=ps, aero=aero, duration_s=sim["duration_s"],
-                     dt_s=sim["dt_s"])
-        w = float(r.steady["yaw_rate_rad_s"])
+        w = float(fly(pf.table).steady["yaw_rate_rad_s"])
         hist.append((om, w))
-        say(f"match spin: designed at {om:.3f} rad/s, flies at {w:.3f} rad/s ({aero})")
+        say(f"match spin: designed at {om:.3f} rad/s, flies at {w:.3f} rad/s")
         if abs(w - om) <= tol_rad_s:
             return pf, hist
         om = om + relax * (w - om)
@@ -195,41 +341,38 @@ def _other_sense(opts):
     return replace(opts, cpmin="penalize" if opts.cpmin == "reward" else "reward")
 
 
-def run_design(cfg: DesignConfig, out_dir: str | Path, *, force: bool = False,
-               progress: Callable[[str, int, int], None] | None = None,
-               log: Callable[[str], None] | None = None) -> DesignResult:
-    """Run the design chain of ``cfg`` and write every step's output into ``out_dir``.
+def sim_runs(cfg: DesignConfig) -> list[tuple[str, str, bool]]:
+    """The simulation runs of a design: (label, aero model, flies the design wing)."""
+    runs = [(f"design wing, {a} aero", a, True) for a in cfg["simulate"]["aero"]]
+    runs.append(("paper wing, paper aero", "paper", False))   # the paper's own table: the reproduction
+    return runs
 
-    ``progress(stage, done, total)`` reports long steps (polar generation, simulation);
-    ``log(line)`` receives one line per finished stage.
+
+def _tag(label: str) -> str:
+    return label.replace(",", "").replace(" ", "_")
+
+
+# ------------------------------------------------------------------------------ compute
+
+def compute_design(cfg: DesignConfig, vehicle: "Vehicle | None" = None, *,
+                   progress: Progress | None = None, log: Log | None = None) -> DesignResult:
+    """Run the design chain of ``cfg`` and return every result; no file is written.
+
+    ``vehicle`` defaults to the one of ``[simulate] vehicle``. Checks come first (the vehicle,
+    the wing count against it, the rotor geometry, the score options), so a bad value fails before
+    any polar is computed. ``progress(stage, done, total)`` reports long steps (polar generation,
+    simulation; ``total`` is 0 while unknown); ``log(line)`` receives one line per finished
+    stage. No file is written in any output folder; polars it has to compute are kept in the
+    polar store (:mod:`airfoil_tool.polars.store`), so a later design does not compute them again.
     """
-
     from airfoil_tool import scoring
-    from airfoil_tool.fileio import write_text
-    from airfoil_tool.cli.common import dumps_json
-    from airfoil_tool.geometry import write_selig
-    from airfoil_tool.planform import design_planform
-    from airfoil_tool.plots.geometry import plot_outlines
-    from airfoil_tool.plots.scoring import plot_comparison, plot_sweep
-    from airfoil_tool.wingtable import write_wing_table
+    from airfoil_tool.ids import resolve_foil
 
-    from airfoil_tool.sim.vehicle import load_vehicle
-
-    sim = cfg["simulate"]
-    veh_path = cfg.base_dir / sim["vehicle"]
-    try:  # bad vehicle input fails before anything is written
-        vehicle = load_vehicle(str(veh_path) if veh_path.suffix == ".toml" and veh_path.is_file()
-                               else sim["vehicle"])
-    except InputError as e:
-        raise InputError(f"[simulate] vehicle: {e}", path=cfg.source) from None
-    out = Path(out_dir)
-    if out.exists() and not out.is_dir():
-        raise InputError("exists and is not a folder", path=out)
-    if out.is_dir() and (out / "report.md").exists() and not force:
-        raise InputError("already holds a design report; use --force to overwrite it", path=out)
-    out.mkdir(parents=True, exist_ok=True)
+    if vehicle is None:
+        vehicle = design_vehicle(cfg)
+    n_wings = _check(cfg, vehicle)
+    opts = _score_options(cfg)
     say = log or (lambda s: None)
-    files: dict[str, Path] = {}
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
 
@@ -239,125 +382,289 @@ def run_design(cfg: DesignConfig, out_dir: str | Path, *, force: bool = False,
         timings[name] = t - t0
         t0 = t
 
-    # 1. blends ------------------------------------------------------------------------------
-    pa, pb, blends, foils = _foils(cfg)
-    (out / "foils").mkdir(exist_ok=True)
-    for n, f in blends.items():
-        files[f"foil_{n}"] = write_selig(f, out / "foils" / f"{n}.dat", force=True)
-    files["blend_shapes"] = plot_outlines([pa, pb, *blends.values()], out / "blend_shapes.png",
-                                          labels=[cfg["blend"]["parent_a"], cfg["blend"]["parent_b"], *blends],
-                                          title="Parents and blends")
+    # 1. blends
+    parents, blends, foils = _foils(cfg)
     lap("blend")
-    say(f"blend: {', '.join(f'{n} ({100 * f.max_thickness[0]:.1f}% thick, {100 * f.max_camber[0]:.1f}% camber)' for n, f in blends.items())}")
+    say("blend: " + ", ".join(f"{n} ({100 * f.max_thickness[0]:.1f}% thick, {100 * f.max_camber[0]:.1f}% camber)"
+                              for n, f in blends.items()))
 
-    # 2. polars ------------------------------------------------------------------------------
-    ps, runs = _polar_set(cfg, foils, out, (lambda d, n: progress("polars", d, n)) if progress else None)
-    study = [ps.resolve(fid, option="[candidates] foils") for fid in foils]
+    # 2. polars
+    ps, runs, provenance = _polar_set(cfg, foils, (lambda d, n: progress("polars", d, n)) if progress else None)
+    with fields_named(KEYS["screen"], as_keys=True, path=cfg.source):
+        study = [resolve_foil(fid, ps.foils, field="foils") for fid in foils]
     lap("polars")
-    say(f"polars: {len(ps.polars)} polars for {len(study)} foils ({len(runs)} computed now)")
+    say(f"polars: {len(ps.polars)} polars for {len(study)} foils "
+        f"({sum(p.origin == 'computed' for p in provenance)} computed now)")
 
-    # 3. screening ---------------------------------------------------------------------------
+    # 3. screening
     sc = cfg["screen"]
-    scr = scoring.screen(ps, (sc["re_min"], sc["re_max"]), (sc["alpha_min_deg"], sc["alpha_max_deg"]),
-                         min_cl=sc["min_cl"] or None, k=sc["keep"], foils=study)
-    kept = list(scr.loc[scr["kept"], "foil"])
-    for extra in sc["always_keep"]:
-        name = ps.resolve(extra, option="[screen] always_keep")
-        if name not in kept:
-            kept.append(name)
-    shortlist = kept
-    files["screen"] = write_text(out / "screen.csv", scr.to_csv(index=False), force=True)
+    with fields_named(KEYS["screen"], as_keys=True, path=cfg.source):
+        scr = scoring.screen(ps, (sc["re_min"], sc["re_max"]), (sc["alpha_min_deg"], sc["alpha_max_deg"]),
+                             min_cl=sc["min_cl"] or None, k=sc["keep"], foils=study)
+        shortlist = list(scr.loc[scr["kept"], "foil"])
+        for extra in sc["always_keep"]:
+            name = resolve_foil(extra, ps.foils, field="always_keep")
+            if name not in shortlist:
+                shortlist.append(name)
     lap("screen")
     say(f"screen: kept {', '.join(shortlist)}")
 
-    # 4. J-score per Re ------------------------------------------------------------------------
+    # 4. J-score per Re
     s = cfg["score"]
-    opts = scoring.ScoreOptions(weights=tuple(s["weights"]), norm=s["norm"], cpmin=s["cpmin"]).validate()
     res_list = list(np.round(np.arange(s["re_start"], s["re_stop"] + 0.5 * s["re_step"], s["re_step"]), 6))
-    scores = scoring.score(ps, res_list, foils=shortlist, options=opts)
-    scores_other = scoring.score(ps, res_list, foils=shortlist, options=_other_sense(opts))
-    files["score_json"] = write_text(out / "score.json", dumps_json([r.to_dict() for r in scores]) + "\n", force=True)
-    files["score_csv"] = write_text(out / "score.csv", scoring.sweep_table(scores).to_csv(index=False), force=True)
-    files["score_plot"] = plot_sweep(scores, out / "score_vs_re.png", force=True,
-                                     title=f"J* vs Re ({opts.header()})")
-    files["score_plot_other"] = plot_sweep(scores_other, out / "score_vs_re_other.png", force=True,
-                                           title=f"J* vs Re ({_other_sense(opts).header()})")
-    mid = min(scores, key=lambda r: abs(r.re - 60000.0))
-    files["polar_comparison"] = plot_comparison(ps, mid, out / "polar_comparison.png", force=True)
+    with fields_named(KEYS["score"], as_keys=True, path=cfg.source):
+        scores = scoring.score(ps, res_list, foils=shortlist, options=opts)
+        scores_other = scoring.score(ps, res_list, foils=shortlist, options=_other_sense(opts))
     lap("score")
     say("score: " + ", ".join(f"{r.re / 1e3:g}k {r.winner}" for r in scores))
 
-    # 5. planform and loft -----------------------------------------------------------------------
+    # 5. planform and loft
     p = cfg["planform"]
 
     def build(omega):
-        return design_planform(ps, omega, r_root_m=p["r_root_m"], r_tip_m=p["r_tip_m"],
-                               n_stations=p["n_stations"], chord_law=list(zip(p["chord_r_m"], p["chord_m"])),
-                               foils=shortlist, n_wings=p["wings"], score_options=opts,
-                               twist_limit_F=p["twist_limit_F"] or None)
+        return _build_planform(cfg, ps, vehicle, omega, shortlist, opts, n_wings)
+
+    def fly(table):
+        aero = "bemt" if "bemt" in cfg["simulate"]["aero"] else cfg["simulate"]["aero"][0]
+        return _simulate(cfg, vehicle, table, ps, aero)
 
     pf = build(p["omega_rad_s"])
     spin_history: list[tuple[float, float]] = []
     if p["match_spin"]:
-        pf, spin_history = _match_spin(build, pf, p["omega_rad_s"], vehicle, ps, sim, say)
-    files["wing_csv"] = write_wing_table(pf.table, out / "wing.csv", force=True)
-    files["wing_json"] = write_text(out / "wing.json", dumps_json(pf.to_dict()) + "\n", force=True)
-    from airfoil_tool.loft import loft_table, write_mesh
-    from airfoil_tool.plots.planform import plot_planform
-
-    files["wing_png"] = plot_planform(pf, out / "wing.png", force=True)
-    by_key = {foil_key(k): np.asarray(f.coords) for k, f in foils.items()}  # the design's own blends
-
-    def coords(fid: str):
-        hit = by_key.get(foil_key(fid))
-        if hit is not None:
-            return hit
-        from airfoil_tool.loft import default_foil_coords
-
-        return default_foil_coords(fid)
-
-    mesh = loft_table(pf.table, units=p["units"], winglet_m=p["winglet_height_m"] or None, foil_coords=coords)
-    files["wing_stl"] = write_mesh(mesh, out / "wing.stl", force=True)
-    try:
-        from airfoil_tool.plots.planform import render_mesh
-
-        files["wing_render"] = render_mesh(mesh, out / "wing_render.png", force=True)
-    except ImportError:  # pragma: no cover - renderer not available
-        pass
+        pf, spin_history = _match_spin(build, pf, p["omega_rad_s"], fly, say)
+    mesh = _loft(cfg, pf, foils)
     lap("planform")
-    say(f"planform: {pf.totals['thrust_N']:.2f} N from {p['wings']} wings at {pf.totals['omega_rad_s']:.4g} rad/s")
+    say(f"planform: {pf.totals['thrust_N']:.2f} N from {n_wings} wings at {pf.totals['omega_rad_s']:.4g} rad/s")
 
-    # 6. simulation --------------------------------------------------------------------------
-    from airfoil_tool.plots.sim import write_figures
-    from airfoil_tool.sim.run import simulate
-
+    # 6. simulation
     sims = {}
-    plan = [(f"design wing, {a} aero", pf.table, a) for a in sim["aero"]]
-    plan.append(("paper wing, paper aero", None, "paper"))   # the paper's own table: the reproduction
-    for label, wing, aero in plan:
-        tag = label.replace(",", "").replace(" ", "_")
-        n_steps = int(round(sim["duration_s"] / sim["dt_s"]))
+    sim = cfg["simulate"]
+    n_steps = int(round(sim["duration_s"] / sim["dt_s"]))
+    for label, aero, design_wing in sim_runs(cfg):
         cb = (lambda k, _l=label: progress(f"simulate ({_l})", k, n_steps)) if progress else None
-        r = simulate(vehicle, wing=wing, polars=ps, aero=aero, duration_s=sim["duration_s"],
-                     dt_s=sim["dt_s"], progress=cb)
+        r = _simulate(cfg, vehicle, pf.table if design_wing else None, ps, aero, cb)
         sims[label] = r
-        files[f"sim_{tag}_json"] = write_text(out / f"sim_{tag}.json", dumps_json(r.to_json()) + "\n", force=True)
-        files[f"sim_{tag}_csv"] = write_text(out / f"sim_{tag}.csv", r.history.to_csv(index=False), force=True)
-        figs = write_figures(r, vehicle, out / f"sim_{tag}", force=True)
-        for fpath in figs:
-            files[f"sim_{tag}_{Path(fpath).stem}"] = Path(fpath)
         st = r.steady
         say(f"simulate ({label}): {st['yaw_rate_rad_s']:.2f} rad/s, wing lift {st['wing_lift_N']:.2f} N "
             f"({100 * st['wing_lift_fraction']:.1f}%), power {st['power']['total_W']:.1f} W")
     lap("simulate")
 
-    result = DesignResult(out, cfg, foils, ps, runs, scr, shortlist, scores, scores_other, pf, sims, files,
-                          timings_s=timings, spin_history=spin_history)
+    return DesignResult(config=cfg, vehicle=vehicle, n_wings=n_wings, rho_kg_m3=vehicle.density_kg_m3,
+                        mu_Pa_s=vehicle.viscosity_Pa_s, parents=parents, blends=blends, foils=foils,
+                        polarset=ps, polar_runs=tuple(runs), polar_provenance=tuple(provenance), screen=scr,
+                        shortlist=tuple(shortlist), score_options=opts, scores=tuple(scores),
+                        scores_other=tuple(scores_other), planform=pf, mesh=mesh, sims=sims,
+                        spin_history=tuple(spin_history), timings_s=timings)
+
+
+def _loft(cfg: DesignConfig, pf, foils: dict):
+    """The loft of the wing table, with the design's own blends as sections."""
+    from airfoil_tool.loft import default_foil_coords, loft_table
+
+    p = cfg["planform"]
+    by_key = {foil_key(k): np.asarray(f.coords) for k, f in foils.items()}
+
+    def coords(fid: str):
+        hit = by_key.get(foil_key(fid))
+        return hit if hit is not None else default_foil_coords(fid)
+
+    with fields_named(KEYS["loft"], as_keys=True, path=cfg.source):
+        return loft_table(pf.table, units=p["units"], winglet_m=p["winglet_height_m"] or None,
+                          foil_coords=coords)
+
+
+# -------------------------------------------------------------------------------- write
+
+def design_outputs(cfg: DesignConfig, computed_polars: Sequence["PolarProvenance"] = ()) -> dict[str, Path]:
+    """Every file :func:`write_design` writes for ``cfg``: key -> path relative to the output
+    folder. ``computed_polars``: the provenance of the polars computed in the run; each is copied
+    with its sidecar to ``polars/<foil>/`` (keys ``polar_<foil>_<Re>`` and ``..._sidecar``)."""
+    from airfoil_tool.plots.sim import FIGURES
+    from airfoil_tool.polars.identity import sidecar_path
+    from airfoil_tool.polars.store import polar_filename
+
+    out: dict[str, Path] = {}
+    for n in cfg["blend"]["names"]:
+        out[f"foil_{n}"] = Path("foils") / f"{n}.dat"
+    for prov in computed_polars:
+        key = f"polar_{foil_key(prov.foil)}_{prov.re:g}"
+        out[key] = Path("polars") / foil_key(prov.foil) / polar_filename(prov.identity)
+        out[key + "_sidecar"] = sidecar_path(out[key])
+    out.update({
+        "blend_shapes": Path("blend_shapes.png"), "screen": Path("screen.csv"),
+        "score_json": Path("score.json"), "score_csv": Path("score.csv"),
+        "score_plot": Path("score_vs_re.png"), "score_plot_other": Path("score_vs_re_other.png"),
+        "polar_comparison": Path("polar_comparison.png"),
+        "wing_csv": Path("wing.csv"), "wing_json": Path("wing.json"), "wing_png": Path("wing.png"),
+        "wing_stl": Path("wing.stl"), "wing_render": Path("wing_render.png"),
+    })
+    for label, _, _ in sim_runs(cfg):
+        tag = _tag(label)
+        out[f"sim_{tag}_json"] = Path(f"sim_{tag}.json")
+        out[f"sim_{tag}_csv"] = Path(f"sim_{tag}.csv")
+        for fig in FIGURES:
+            out[f"sim_{tag}_{Path(fig).stem}"] = Path(f"sim_{tag}") / fig
+    out["report_md"] = Path("report.md")
+    out["report_html"] = Path("report.html")
+    return out
+
+
+def check_outputs(out_dir: str | Path, outputs: Mapping[str, Path], force: bool = False) -> Path:
+    """Refuse ``out_dir`` when it is not a folder, or when one of ``outputs`` (relative paths)
+    exists in it and ``force`` is false (or is a folder). Returns ``out_dir`` as a Path."""
+    out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise InputError("exists and is not a folder", path=out)
+    if not out.is_dir():
+        return out
+    there = [rel for rel in outputs.values() if (out / rel).exists()]
+    dirs = [rel for rel in there if (out / rel).is_dir()]
+    if dirs:
+        raise InputError(f"{dirs[0].as_posix()} is a folder where the design writes a file", path=out)
+    if there and not force:
+        more = f" and {len(there) - 1} more" if len(there) > 1 else ""
+        raise InputError(f"already holds {there[0].as_posix()}{more} of this design's output files; "
+                         "use --force to overwrite them", path=out)
+    return out
+
+
+def write_design(result: DesignResult, out_dir: str | Path, *, force: bool = False) -> dict[str, Path]:
+    """Write every file of ``result`` and the report into ``out_dir``; return key -> path.
+
+    Every output path is checked first (:func:`check_outputs`): an existing one is refused unless
+    ``force``, and then nothing is written. The files are written into a scratch folder inside
+    ``out_dir`` and moved into place at the end; if anything fails, the files of this run are
+    removed and files it replaced are put back (a folder this call created is removed).
+    """
+    plan = design_outputs(result.config, result.computed_polars)
+    out = check_outputs(out_dir, plan, force)
+    made = None   # the outermost folder this call creates
+    if not out.exists():
+        made = out
+        while not made.parent.exists():
+            made = made.parent
+    out.mkdir(parents=True, exist_ok=True)
+    scratch = Path(tempfile.mkdtemp(prefix=".design-", dir=out))
+    try:
+        staged = _write_files(result, scratch, plan)
+        files = _move_into_place(scratch, out, staged)
+    except BaseException:
+        shutil.rmtree(scratch, ignore_errors=True)
+        if made is not None:
+            shutil.rmtree(made, ignore_errors=True)
+        raise
+    shutil.rmtree(scratch, ignore_errors=True)
+    return files
+
+
+def _write_files(res: DesignResult, root: Path, plan: dict[str, Path]) -> dict[str, Path]:
+    """Write every planned file under ``root``; returns key -> relative path of the files written."""
+    from airfoil_tool import scoring
     from airfoil_tool.design_report import build_sections
-
+    from airfoil_tool.fileio import write_bytes, write_text
+    from airfoil_tool.geometry import write_selig
+    from airfoil_tool.jsonio import dumps_json
+    from airfoil_tool.loft import write_mesh
+    from airfoil_tool.plots.geometry import plot_outlines
+    from airfoil_tool.plots.planform import plot_planform
+    from airfoil_tool.plots.scoring import plot_comparison, plot_sweep
+    from airfoil_tool.plots.sim import FIGURES, write_figures
+    from airfoil_tool.polars.identity import sidecar_path
     from airfoil_tool.report import write_report
+    from airfoil_tool.wingtable import write_wing_table
 
-    md, ht = write_report(out, f"airfoil design: {cfg['design']['name']}", build_sections(result), force=True)
-    files["report_md"], files["report_html"] = md, ht
-    lap("report")
-    return result
+    cfg = res.config
+    P = {k: root / rel for k, rel in plan.items()}
+    for k in plan:
+        P[k].parent.mkdir(parents=True, exist_ok=True)
+
+    for n, f in res.blends.items():
+        write_selig(f, P[f"foil_{n}"])
+    for prov in res.computed_polars:   # the store's files as they are (the sidecar names the text)
+        key = f"polar_{foil_key(prov.foil)}_{prov.re:g}"
+        write_bytes(P[key + "_sidecar"], sidecar_path(prov.source).read_bytes())
+        write_bytes(P[key], Path(prov.source).read_bytes())
+    b = cfg["blend"]
+    plot_outlines([*res.parents, *res.blends.values()], P["blend_shapes"],
+                  labels=[b["parent_a"], b["parent_b"], *res.blends], title="Parents and blends")
+    write_text(P["screen"], res.screen.to_csv(index=False))
+    write_text(P["score_json"], dumps_json([r.to_dict() for r in res.scores]) + "\n")
+    write_text(P["score_csv"], scoring.sweep_table(list(res.scores)).to_csv(index=False))
+    opts = res.score_options
+    plot_sweep(list(res.scores), P["score_plot"], title=f"J* vs Re ({opts.header()})")
+    plot_sweep(list(res.scores_other), P["score_plot_other"], title=f"J* vs Re ({_other_sense(opts).header()})")
+    mid = min(res.scores, key=lambda r: abs(r.re - 60000.0))
+    plot_comparison(res.polarset, mid, P["polar_comparison"])
+    pf = res.planform
+    write_wing_table(pf.table, P["wing_csv"])
+    write_text(P["wing_json"], dumps_json(pf.to_dict()) + "\n")
+    plot_planform(pf, P["wing_png"])
+    write_mesh(res.mesh, P["wing_stl"])
+    written = set(plan)
+    try:
+        from airfoil_tool.plots.planform import render_mesh
+
+        render_mesh(res.mesh, P["wing_render"])
+    except ImportError:  # pragma: no cover - renderer not available
+        written.discard("wing_render")
+    for label, r in res.sims.items():
+        tag = _tag(label)
+        write_text(P[f"sim_{tag}_json"], dumps_json(r.to_json()) + "\n")
+        write_text(P[f"sim_{tag}_csv"], r.history.to_csv(index=False))
+        write_figures(r, res.vehicle, root / f"sim_{tag}")
+    rel = {k: plan[k] for k in plan if k in written}
+    figures = {label: {Path(f).stem: P[f"sim_{_tag(label)}_{Path(f).stem}"] for f in FIGURES}
+               for label in res.sims}
+    sections = build_sections(res, {k: root / v for k, v in rel.items()}, figures)
+    write_report(root, f"airfoil design: {cfg['design']['name']}", sections, force=False)
+    missing = [v.as_posix() for v in rel.values() if not (root / v).is_file()]
+    if missing:  # pragma: no cover - a writer that did not write its planned file is a bug
+        raise AssertionError(f"planned output files not written: {', '.join(missing)}")
+    return rel
+
+
+def _move_into_place(scratch: Path, out: Path, staged: dict[str, Path]) -> dict[str, Path]:
+    """Move the staged files (relative paths) from ``scratch`` to ``out``, all or none."""
+    moved: list[tuple[Path, Path | None]] = []
+    made: list[Path] = []
+    backup = scratch / ".replaced"
+    try:
+        for rel in staged.values():
+            dst = out / rel
+            for d in reversed(dst.parents):
+                if d != out and out in d.parents and not d.exists():
+                    d.mkdir()
+                    made.append(d)
+            old = None
+            if dst.exists():
+                old = backup / rel
+                old.parent.mkdir(parents=True, exist_ok=True)
+                os.replace(dst, old)
+            os.replace(scratch / rel, dst)
+            moved.append((dst, old))
+    except BaseException:
+        for dst, old in reversed(moved):
+            dst.unlink(missing_ok=True)
+            if old is not None:
+                os.replace(old, dst)
+        for d in reversed(made):
+            try:
+                d.rmdir()
+            except OSError:
+                pass
+        raise
+    return {k: out / rel for k, rel in staged.items()}
+
+
+def run_design(cfg: DesignConfig, out_dir: str | Path, *, force: bool = False,
+               progress: Progress | None = None, log: Log | None = None) -> tuple[DesignResult, dict[str, Path]]:
+    """Check, compute and write the design of ``cfg`` into ``out_dir``; returns the result and
+    key -> path of every file written.
+
+    The output files known from ``cfg`` alone are checked before the computation starts, so an
+    existing one is refused at once.
+    """
+    vehicle = design_vehicle(cfg)
+    check_outputs(out_dir, design_outputs(cfg), force)
+    result = compute_design(cfg, vehicle, progress=progress, log=log)
+    return result, write_design(result, out_dir, force=force)

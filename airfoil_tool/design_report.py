@@ -3,11 +3,15 @@
 Candidates -> blend shapes -> polars -> screening -> J* vs Re -> planform table and drawing ->
 STL render -> simulation (convergence, lift, power) -> design checks -> this run vs the paper.
 Numbers are taken from the result objects, so they are the same as the individual commands print.
+Figures are the files of ``files`` (written beside the report); every path shown is relative.
 """
 
 from __future__ import annotations
 
 import math
+
+from pathlib import Path
+from typing import Mapping
 
 from airfoil_tool.report import Section, Table
 
@@ -27,13 +31,25 @@ def _rel(a, b):
         return "-"
 
 
-def build_sections(res) -> list[Section]:
-    from airfoil_tool.design import PAPER_FRANKY, PAPER_SIM
+def _count(items) -> dict:
+    out: dict = {}
+    for x in items:
+        out[x] = out.get(x, 0) + 1
+    return out
+
+
+def build_sections(res, files: Mapping[str, Path],
+                   sim_figures: Mapping[str, Mapping[str, Path]]) -> list[Section]:
+    """The report of ``res`` (a :class:`airfoil_tool.design.DesignResult`).
+
+    ``files`` maps the output keys of :func:`airfoil_tool.design.design_outputs` to the written
+    files; ``sim_figures`` maps a simulation run's label to its figures (file stem -> path).
+    """
+    from airfoil_tool import paper
     from airfoil_tool.ids import foil_key
 
     cfg = res.config
     out: list[Section] = []
-    files = res.files
 
     # 1. candidates
     rows = []
@@ -42,7 +58,7 @@ def build_sections(res) -> list[Section]:
         c, xc = f.max_camber
         rows.append([fid, f.name, f.n_points, 100 * t, 100 * xt, 100 * c, 100 * xc, 100 * f.te_gap])
     out.append(Section("1. Candidate airfoils", [
-        f"Design file: `{cfg.source}`. The paper's eight candidates (Sec. \"Candidate Airfoils and "
+        f"Design file: `{cfg.label}`. The paper's eight candidates (Sec. \"Candidate Airfoils and "
         "Screening Procedure\") and the blends of this design."],
         [Table(["foil", "name line", "points", "max t/c %", "at x/c %", "max camber %", "at x/c %",
                 "TE gap %c"], rows)]))
@@ -54,36 +70,46 @@ def build_sections(res) -> list[Section]:
         f = res.foils.get(n) or next(v for k, v in res.foils.items() if foil_key(k) == foil_key(n))
         t, xt = f.max_thickness
         c, xc = f.max_camber
-        ref = PAPER_FRANKY.get(n, (None,) * 4)
         brow.append([n, f"{100 * r:g}% {b['parent_a']} + {100 * (1 - r):g}% {b['parent_b']}",
-                     100 * t, 100 * xt, 100 * c, 100 * xc,
-                     "-" if ref[0] is None else f"{100 * ref[0]:.1f}% / {100 * ref[2]:.1f}%"])
+                     100 * t, 100 * xt, 100 * c, 100 * xc])
     out.append(Section("2. Blended sections", [
         f"Method `{b['method']}` (XFOIL INTE / XFLR5 \"Interpolate foils\": the blend ratio is the weight "
         "of the first parent). Coordinates are in `foils/`."],
-        [Table(["blend", "recipe", "max t/c %", "at x/c %", "max camber %", "at x/c %",
-                "issue's expectation t/c / camber"], brow)],
+        [Table(["blend", "recipe", "max t/c %", "at x/c %", "max camber %", "at x/c %"], brow)],
         [(files["blend_shapes"], "Parents and blends at equal axis scale; dashed: camber lines")]))
 
     # 3. polars
     from airfoil_tool.ids import foil_key as _k
 
+    pc = cfg["polars"]
     cov = []
     for fid in res.foils:
-        pols = [q for q in res.polarset.polars if q.key == _k(fid) and q.polar_type in (1, 2) and not q.empty]
-        if not pols:
-            cov.append([fid, 0, "-", "-", "-", "-"])
+        prov = [q for q in res.polar_provenance if _k(q.foil) == _k(fid)]
+        got = [q for q in prov if q.origin != "failed"]
+        if not got:
+            cov.append([fid, 0, "-", "-", "-", "-", "-"])
             continue
-        n_ok = sum(len(q.data) for q in pols)
-        n_bad = sum(q.n_failed for q in pols)
-        cov.append([fid, len(pols), f"{min(q.re for q in pols):g}..{max(q.re for q in pols):g}", n_ok, n_bad,
-                    f"{100 * n_ok / max(1, n_ok + n_bad):.1f}%"])
+        n_ok = sum(q.converged for q in got)
+        known = [q for q in got if q.attempted is not None]
+        tried = sum(q.attempted for q in known) if len(known) == len(got) else None
+        origins = ", ".join(f"{o} {n}" for o, n in _count(q.origin for q in prov).items())
+        cov.append([fid, len(got), f"{min(q.re for q in got):g}..{max(q.re for q in got):g}", origins, n_ok,
+                    "-" if tried is None else tried,
+                    "-" if tried is None else f"{100 * n_ok / max(1, tried):.1f}%"])
+    backends = sorted({f"{q.identity.backend} {q.identity.backend_version}".strip()
+                       for q in res.polar_provenance if q.identity is not None and q.origin != "failed"})
+    counts = _count(q.origin for q in res.polar_provenance)
+    words = {"bundled": "bundled (`data/polars/`)", "user": "from `[polars] paths`",
+             "user-unknown": "from `[polars] paths` without a record of their settings",
+             "store": "from the polar store", "computed": "computed in this run (copied into `polars/`)",
+             "failed": "failed"}
     out.append(Section("3. Polars", [
-        "Polars: bundled `data/polars/` (XFOIL 6.99, Ncrit 9, XFLR5 format)"
-        + (f"; {len(res.polar_runs)} polars computed in this run into `polars/`." if res.polar_runs
-           else "; every (foil, Re) of the envelope was already present, none computed."),
+        f"One polar per (foil, Re) at Ncrit {pc['ncrit']:g}, alpha {pc['alpha_deg'][0]:g} to "
+        f"{pc['alpha_deg'][1]:g} deg in {pc['alpha_deg'][2]:g} deg steps, backend "
+        f"{', '.join(backends) or pc['backend']}; a polar is reused only when all its settings and the foil's "
+        "geometry equal these: " + "; ".join(f"{n} {words.get(o, o)}" for o, n in counts.items()) + ".",
         "The four-panel comparison below is at the Re group nearest 60 000, with each foil's alpha* marked."],
-        [Table(["foil", "polars", "Re range", "converged points", "non-converged", "converged"], cov)],
+        [Table(["foil", "polars", "Re range", "from", "converged points", "attempted points", "converged"], cov)],
         [(files["polar_comparison"], "Cl-alpha, Cl/Cd-alpha, Cpmin-alpha and Cl-Cd with alpha* marked")]))
 
     # 4. screening
@@ -127,11 +153,12 @@ def build_sections(res) -> list[Section]:
         sel = pd.concat([sel, t.iloc[[-1]]])
     tt = pf.totals
     out.append(Section("6. Wing planform", [
-        f"omega = {tt['omega_rad_s']:.4g} rad/s, {p['wings']} wings, r = {p['r_root_m']:g} to {p['r_tip_m']:g} m, "
+        f"omega = {tt['omega_rad_s']:.4g} rad/s, {res.n_wings} wings (the vehicle's), r = {p['r_root_m']:g} to "
+        f"{p['r_tip_m']:g} m, air {res.rho_kg_m3:g} kg/m^3 and {res.mu_Pa_s:g} Pa s (the vehicle's), "
         f"{len(t)} stations (one in {step} shown; all in `wing.csv`). Foil and alpha* per station from the "
         "J-score at the station's Re; pitch = alpha* + phi from the blade-element momentum balance with "
         "Prandtl tip and root loss.",
-        f"Totals: BEM thrust {tt['thrust_N']:.3f} N for {p['wings']} wings "
+        f"Totals: BEM thrust {tt['thrust_N']:.3f} N for {res.n_wings} wings "
         f"(paper's formula 0.5 rho V^2 c Cl without inflow: {tt['lift_paper_N']:.3f} N), drag torque "
         f"{tt['drag_torque_Nm']:.3f} N m, aerodynamic power {tt['power_W']:.2f} W, mean v_i "
         f"{tt['mean_v_i_m_s']:.3f} m/s."
@@ -158,15 +185,14 @@ def build_sections(res) -> list[Section]:
                      pw["total_W"], pw["baseline_W"], 100 * pw["reduction"]])
     figs = []
     for label in res.sims:
-        tag = label.replace(",", "").replace(" ", "_")
+        mine = sim_figures.get(label, {})
         for stem, cap in (("sim_convergence", "yaw rate and altitude"), ("sim_torque", "torque balance"),
                           ("sim_lift", "vertical forces"), ("sim_power", "power budget")):
-            k = f"sim_{tag}_{stem}"
-            if k in files:
-                figs.append((files[k], f"{label}: {cap}"))
+            if stem in mine:
+                figs.append((mine[stem], f"{label}: {cap}"))
     sim = cfg["simulate"]
     out.append(Section("7. Spinning-hover simulation", [
-        f"Vehicle `{sim['vehicle']}`, {sim['duration_s']:g} s at dt {sim['dt_s']:g} s; steady state = mean of "
+        f"Vehicle `{res.vehicle.name}` ({res.n_wings} wings), {sim['duration_s']:g} s at dt {sim['dt_s']:g} s; steady state = mean of "
         "the last 15% of the run. `paper` aero holds each element at the table's alpha (the paper's model); "
         "`bemt` solves the inflow per element and flies the built pitch. The last row flies the paper's own "
         "wing table with the paper's model (the reproduction)."],
@@ -188,22 +214,28 @@ def build_sections(res) -> list[Section]:
     ref = res.sims.get("paper wing, paper aero")
     des = next((r for k, r in res.sims.items() if k.startswith("design") and "bemt" in k), None)
     rows = []
-    for key, val in PAPER_SIM.items():
-        def get(r):
-            if r is None:
-                return None
-            s = r.steady
-            return s["power"].get(key) if key in s["power"] else s.get(key)
-        a, d = get(ref), get(des)
-        rows.append([key, val, _f(a, 3), _rel(a, val), _f(d, 3), _rel(d, val)])
-    rows.append(["wing lift, planform BEM (N)", 5.27, "-", "-", _f(pf.totals["thrust_N"], 3),
-                 _rel(pf.totals["thrust_N"], 5.27)])
+
+    def get(r, key):
+        if r is None:
+            return None
+        s = r.steady
+        return s["power"].get(key) if key in s["power"] else s.get(key)
+
+    for q in paper.SIMULATION:
+        a, d = get(ref, q.key), get(des, q.key)
+        rows.append([q.what, q.unit, q.part, q.value, _f(a, 3), _rel(a, q.value), _f(d, 3), _rel(d, q.value)])
+    lift = paper.simulation("wing_lift_N")
+    rows.append([f"wing lift, planform BEM ({res.n_wings} wings)", lift.unit, lift.part, lift.value, "-", "-",
+                 _f(pf.totals["thrust_N"], 3), _rel(pf.totals["thrust_N"], lift.value)])
     out.append(Section("9. This run against the paper", [
-        "Paper: Sec. \"MuJoCo Simulation\" (paper-sim vehicle, 44 deg cant, XFLR5 polars). Differences come from "
+        f"Paper: {paper.SIMULATION[0].section} (the paper-sim vehicle: 4 wings, 44 deg cant, XFLR5 polars). "
+        "Differences come from "
         "the polars (ours: repaneled XFOIL 6.99, Ncrit 9; the paper's: XFLR5 exports), the paper's power formula "
-        "(its 6.82 m/s follows from the total thrust magnitude, not the vertical thrust it names), and, for the "
+        f"(its {paper.simulation('motor_induced_velocity_m_s').value:g} m/s follows from the total thrust "
+        "magnitude, not the vertical thrust it names), and, for the "
         "design wing, from pitch built from the induced inflow. See docs/validation.md."],
-        [Table(["quantity", "paper", "paper wing + paper aero", "diff", "design wing + bemt", "diff"], rows)]))
+        [Table(["quantity", "unit", "paper section", "paper", "paper wing + paper aero", "diff",
+                "design wing + bemt", "diff"], rows)]))
 
     tm = res.timings_s
     out.append(Section("Run", [", ".join(f"{k} {v:.2f} s" for k, v in tm.items())

@@ -4,16 +4,26 @@ Every key is known in advance; an unknown key or a value of the wrong type is an
 :class:`~airfoil_tool.errors.InputError` that names the file and the key
 (``design.toml: [planform] omega_rad_s: expected a number, got 'fast'``).
 Units are SI and named in the key, as everywhere in the toolkit; angles in degrees at this edge.
+
+The loader checks the file's form (known sections and keys, types, choices, list lengths) and the
+rules that belong to the design file itself (one blend ratio per blend name, ...). What a library
+stage checks on its own inputs (radii, chord law, station count, wing count) is checked by that
+stage, and :mod:`airfoil_tool.design` names the key of the value it came from.
+
+A key whose default is ``None`` takes its value from elsewhere: ``[planform] wings`` is the
+vehicle's ``[wings] count`` unless the design sets it (and then the two must agree).
 """
 
 from __future__ import annotations
 
+import math
 import sys
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 from airfoil_tool.errors import InputError
+from airfoil_tool.paper import SPIN_RATE_RAD_S
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -69,13 +79,13 @@ SCHEMA: dict[str, dict[str, tuple[Any, Any]]] = {
         "cpmin": (_STR, "reward"),
     },
     "planform": {
-        "omega_rad_s": (_NUM, 9.27),
+        "omega_rad_s": (_NUM, SPIN_RATE_RAD_S),
         "r_root_m": (_NUM, 0.40),
         "r_tip_m": (_NUM, 0.65),
         "n_stations": (_INT, 30),
         "chord_r_m": (("list", _NUM), [0.40, 0.45, 0.50, 0.65]),
         "chord_m": (("list", _NUM), [0.10, 0.19, 0.285, 0.24]),
-        "wings": (_INT, 4),
+        "wings": (_INT, None),               # None: the vehicle's [wings] count
         "winglet_height_m": (_NUM, 0.0),
         "twist_limit_F": (_NUM, 0.5),
         "match_spin": (_BOOL, False),
@@ -98,9 +108,13 @@ _CHOICES = {
 }
 
 
-@dataclass
+@dataclass(frozen=True)
 class DesignConfig:
-    """A validated design: ``sections[section][key]`` with every default filled in."""
+    """A validated design: ``cfg[section][key]`` with every default filled in.
+
+    ``source`` is the design file as the user named it (``"<defaults>"`` for none); relative
+    paths inside it (``[polars] paths``, a ``[simulate] vehicle`` file) are taken from ``base_dir``.
+    """
 
     sections: dict[str, dict[str, Any]]
     source: str = "<defaults>"
@@ -109,36 +123,69 @@ class DesignConfig:
     def __getitem__(self, section: str) -> dict[str, Any]:
         return self.sections[section]
 
+    @property
+    def label(self) -> str:
+        """The design file as a report may show it: ``data/designs/<name>`` for a bundled design,
+        otherwise the file name (never an absolute path)."""
+        from airfoil_tool.paths import designs_dir
 
-def _check(kind, value, where: str):
+        p = Path(self.source)
+        if self.source == "<defaults>":
+            return self.source
+        try:
+            if p.resolve().parent == designs_dir().resolve():
+                return f"data/designs/{p.name}"
+        except OSError:  # pragma: no cover - unreadable folder
+            pass
+        return p.name
+
+    def with_values(self, values: dict[str, dict[str, Any]]) -> "DesignConfig":
+        """A copy with ``values[section][key]`` set (e.g. from a command-line option), checked
+        like the file's own values."""
+        raw = {sec: dict(keys) for sec, keys in self.sections.items()}
+        for sec, keys in values.items():
+            raw.setdefault(sec, {}).update(keys)
+        raw = {sec: {k: v for k, v in keys.items() if v is not None} for sec, keys in raw.items()}
+        return replace(self, sections=validate(raw, self.source))
+
+
+def _check(kind, value, where: str, path: str):
+    def bad(msg: str):
+        raise InputError(f"{where}: {msg}", path=path)
+
     if isinstance(kind, tuple):
         _, inner, *length = kind
         if not isinstance(value, list):
-            raise InputError(f"{where}: expected a list, got {value!r}")
+            bad(f"expected a list, got {value!r}")
         if length and len(value) != length[0]:
-            raise InputError(f"{where}: expected {length[0]} values, got {len(value)}")
-        return [_check(inner, v, f"{where}[{i}]") for i, v in enumerate(value)]
+            bad(f"expected {length[0]} values, got {len(value)}")
+        return [_check(inner, v, f"{where}[{i}]", path) for i, v in enumerate(value)]
     if kind == _NUM:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise InputError(f"{where}: expected a number, got {value!r}")
+            bad(f"expected a number, got {value!r}")
+        if not math.isfinite(value):
+            bad(f"expected a finite number, got {value!r}")
         return float(value)
     if kind == _INT:
         if isinstance(value, bool) or not isinstance(value, int):
-            raise InputError(f"{where}: expected a whole number, got {value!r}")
+            bad(f"expected a whole number, got {value!r}")
         return int(value)
     if kind == _STR:
         if not isinstance(value, str):
-            raise InputError(f"{where}: expected a string, got {value!r}")
+            bad(f"expected a string, got {value!r}")
         return value
     if kind == _BOOL:
         if not isinstance(value, bool):
-            raise InputError(f"{where}: expected true or false, got {value!r}")
+            bad(f"expected true or false, got {value!r}")
         return value
     raise AssertionError(kind)  # pragma: no cover
 
 
 def validate(raw: dict[str, Any], source: str = "<defaults>") -> dict[str, dict[str, Any]]:
-    """Check ``raw`` (parsed TOML) against :data:`SCHEMA`; return sections with defaults filled."""
+    """Check ``raw`` (parsed TOML) against :data:`SCHEMA`; return sections with defaults filled.
+
+    Every error names ``source`` and the key (``[planform] omega_rad_s: expected a number``).
+    """
     out: dict[str, dict[str, Any]] = {}
     for sec, val in raw.items():
         if sec not in SCHEMA:
@@ -154,7 +201,7 @@ def validate(raw: dict[str, Any], source: str = "<defaults>") -> dict[str, dict[
         out[sec] = {}
         for key, (kind, default) in keys.items():
             if key in given:
-                v = _check(kind, given[key], f"[{sec}] {key}")
+                v = _check(kind, given[key], f"[{sec}] {key}", source)
                 choices = _CHOICES.get((sec, key))
                 if choices and v not in choices:
                     raise InputError(f"[{sec}] {key}: '{v}' is not one of {', '.join(choices)}",
@@ -167,35 +214,22 @@ def validate(raw: dict[str, Any], source: str = "<defaults>") -> dict[str, dict[
 
 
 def _semantic_checks(s: dict[str, dict[str, Any]], source: str) -> None:
+    """Rules of the design file itself, and early checks of values a late stage would otherwise
+    find only after the polars are computed (spin rate, twist limit, Re sweep, simulation)."""
     def bad(msg: str):
         raise InputError(msg, path=source)
 
     b = s["blend"]
     if len(b["names"]) != len(b["ratios"]):
         bad(f"[blend] names has {len(b['names'])} entries but ratios has {len(b['ratios'])}")
-    for r in b["ratios"]:
-        if not 0.0 <= r <= 1.0:
-            bad(f"[blend] ratios: {r} is outside [0, 1]")
     p = s["planform"]
     if p["omega_rad_s"] <= 0:
         bad("[planform] omega_rad_s must be > 0")
-    if p["r_tip_m"] <= p["r_root_m"]:
-        bad("[planform] r_tip_m must be greater than r_root_m")
-    if len(p["chord_r_m"]) != len(p["chord_m"]) or len(p["chord_m"]) < 2:
-        bad("[planform] chord_r_m and chord_m must have the same length (>= 2)")
-    if any(c <= 0 for c in p["chord_m"]):
-        bad("[planform] chord_m values must be > 0")
-    if p["n_stations"] < 2:
-        bad("[planform] n_stations must be >= 2")
     if not 0.0 <= p["twist_limit_F"] < 1.0:
         bad("[planform] twist_limit_F must be in [0, 1) (0 = off)")
-    if p["wings"] < 1:
-        bad("[planform] wings must be >= 1")
     sc = s["score"]
     if sc["re_stop"] < sc["re_start"] or sc["re_step"] <= 0:
         bad("[score] need re_start <= re_stop and re_step > 0")
-    if sum(sc["weights"]) <= 0:
-        bad("[score] weights must sum to a positive number")
     sim = s["simulate"]
     for a in sim["aero"]:
         if a not in ("paper", "bemt"):

@@ -116,7 +116,7 @@ def to_html(title: str, sections: list[Section]) -> str:
     return "\n".join(out)
 
 
-def write_report(out_dir: Path, title: str, sections: list[Section], force: bool = True) -> tuple[Path, Path]:
+def write_report(out_dir: Path, title: str, sections: list[Section], force: bool = False) -> tuple[Path, Path]:
     """Write ``report.md`` and ``report.html`` into ``out_dir`` (atomically); return both paths."""
     from airfoil_tool.fileio import write_text
 
