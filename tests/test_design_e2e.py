@@ -1,4 +1,8 @@
-"""End to end: ``airfoil design`` on the bundled data, and its numbers against the individual commands."""
+"""End to end: ``airfoil design`` on the bundled data, and its numbers against the individual commands.
+
+The whole default design through the real CLI takes several seconds, so this module is in the
+``slow`` tier; tests/test_design.py covers check, compute and write in process.
+"""
 
 from __future__ import annotations
 
@@ -7,7 +11,9 @@ import re
 
 import pytest
 
-from conftest import run_cli
+from conftest import needs_xfoil, run_cli
+
+pytestmark = pytest.mark.slow
 
 
 @pytest.fixture(scope="module")
@@ -34,6 +40,8 @@ def test_e2e_design_writes_report_and_every_step_file(design):
                   "simulation", "Design checks", "against the paper"):
         assert title in md, title
     assert doc["failed_checks"] == []
+    assert doc["n_wings"] == 4     # paper-sim's [wings] count; the design file leaves it to the vehicle
+    assert "Design file: `data/designs/paper.toml`" in md
 
 
 def test_e2e_design_numbers_match_the_individual_commands(design):
@@ -60,17 +68,19 @@ def test_e2e_design_numbers_match_the_individual_commands(design):
     assert firsts == [w["foil"] for w in doc["winners"]]
 
 
-def test_robust_design_refuses_to_overwrite_a_report(design):
-    out, _ = design
-    before = (out / "report.md").read_bytes()
+def test_robust_design_refuses_to_overwrite_its_outputs(design):
+    out, doc = design
+    before = {p: p.read_bytes() for p in out.rglob("*") if p.is_file()}
     r = run_cli("design", "--out", out)
     assert r.returncode == 2 and "--force" in r.stderr and len(r.stderr.strip().splitlines()) == 1
-    assert (out / "report.md").read_bytes() == before
+    assert {p: p.read_bytes() for p in out.rglob("*") if p.is_file()} == before
+    assert sorted(doc["files"]) and all(str(out.name) in v for v in doc["files"].values())
 
 
-@pytest.mark.skipif(not __import__("conftest").xfoil_available(), reason="xfoil or Xvfb is not installed")
+@needs_xfoil
 def test_e2e_design_computes_only_the_missing_polars(tmp_path):
-    # a new blend has no bundled polars: the design computes them (and only them) with XFOIL
+    # a new blend has no bundled polars: the design computes them (and only them) with XFOIL; the
+    # other foils' bundled polars have the design's settings (the default alpha grid) and are reused
     (tmp_path / "d.toml").write_text("""
 [blend]
 names = ["franky-40"]
@@ -79,7 +89,6 @@ ratios = [0.40]
 foils = ["sd7037", "franky", "franky-40"]
 [polars]
 re = [60000, 90000]
-alpha_deg = [0.0, 8.0, 2.0]
 [screen]
 keep = 3
 always_keep = ["franky-40"]
@@ -96,9 +105,10 @@ duration_s = 1.0
     r = run_cli("design", tmp_path / "d.toml", "--out", tmp_path / "out", "--json", timeout=600)
     assert r.returncode in (0, 1), r.stderr[-3000:]
     doc = json.loads(r.stdout)
-    made = sorted(p.name for p in (tmp_path / "out" / "polars").rglob("*.txt"))
-    assert made == ["franky-40_T1_Re0.060_M0.00_N9.0.txt", "franky-40_T1_Re0.090_M0.00_N9.0.txt"]
-    assert any("computing 2 missing polars" in w for w in doc["warnings"])
+    made = sorted(p.name for p in (tmp_path / "out" / "polars").rglob("*") if p.is_file())
+    assert made == ["franky-40_T1_Re0.060_M0.00_N9.0.polar.json", "franky-40_T1_Re0.060_M0.00_N9.0.txt",
+                    "franky-40_T1_Re0.090_M0.00_N9.0.polar.json", "franky-40_T1_Re0.090_M0.00_N9.0.txt"]
+    assert any("computed 2 missing polars" in w for w in doc["warnings"])
     assert "franky-40" in doc["shortlist"]
 
 

@@ -28,13 +28,13 @@ def test_invariant_bundled_paper_design_equals_schema_defaults():
     ({"planform": {"wings": 4.5}}, "[planform] wings: expected a whole number"),
     ({"score": {"weights": [0.5, 0.5]}}, "[score] weights: expected 3 values"),
     ({"score": {"cpmin": "maybe"}}, "'maybe' is not one of reward, penalize"),
-    ({"blend": {"ratios": [1.5, 0.2]}}, "outside [0, 1]"),
-    ({"planform": {"r_tip_m": 0.3}}, "r_tip_m must be greater"),
+    ({"planform": {"omega_rad_s": float("inf")}}, "[planform] omega_rad_s: expected a finite number"),
     ({"simulate": {"aero": ["cfd"]}}, "'cfd' is not one of paper, bemt"),
 ])
-def test_robust_bad_design_values_name_the_key(raw, needle):
+def test_robust_bad_design_values_name_the_file_and_key(raw, needle):
     with pytest.raises(InputError) as e:
         validate(raw, "d.toml")
+    assert str(e.value).startswith("d.toml: ")
     assert needle in str(e.value)
     assert "\n" not in str(e.value)
 
@@ -45,3 +45,33 @@ def test_robust_unparsable_toml_names_file(tmp_path):
     with pytest.raises(InputError) as e:
         load_design(p)
     assert str(p) in str(e.value) and "not valid TOML" in str(e.value)
+
+
+def test_robust_wrong_type_in_a_design_file_names_that_file(tmp_path):
+    p = tmp_path / "d.toml"
+    p.write_text('[planform]\nomega_rad_s = "fast"\n')
+    with pytest.raises(InputError) as e:
+        load_design(p)
+    assert str(e.value) == f"{p}: [planform] omega_rad_s: expected a number, got 'fast'"
+
+
+def test_invariant_wing_count_is_left_to_the_vehicle_by_default():
+    # the schema has no wing count of its own, and the paper's design file does not set one
+    assert SCHEMA["planform"]["wings"][1] is None
+    assert load_design(None)["planform"]["wings"] is None
+    assert validate({"planform": {"wings": 2}})["planform"]["wings"] == 2
+
+
+def test_invariant_with_values_checks_the_new_value_and_keeps_the_original():
+    cfg = load_design(None)
+    on = cfg.with_values({"planform": {"match_spin": True}})
+    assert on["planform"]["match_spin"] is True and cfg["planform"]["match_spin"] is False
+    with pytest.raises(InputError, match=r"\[planform\] match_spin: expected true or false"):
+        cfg.with_values({"planform": {"match_spin": "yes"}})
+
+
+def test_invariant_report_label_is_never_an_absolute_path(tmp_path):
+    assert load_design(None).label == "data/designs/paper.toml"
+    p = tmp_path / "mine.toml"
+    p.write_text("")
+    assert load_design(p).label == "mine.toml"

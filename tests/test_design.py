@@ -1,0 +1,449 @@
+"""``airfoil design`` in process: check, compute, write.
+
+The compute step runs on a reduced design (6 stations, a 0.1 s simulation) so these tests stay in
+the fast tier; the whole default design through the real CLI is in test_design_e2e.py.
+"""
+
+from __future__ import annotations
+
+import ast
+import base64
+import sys
+from pathlib import Path
+
+import pytest
+
+from conftest import needs_xfoil
+
+from airfoil_tool import design as D
+from airfoil_tool.designcfg import load_design
+from airfoil_tool.errors import InputError
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+REPO = Path(__file__).resolve().parents[1]
+VEHICLES = REPO / "data" / "vehicles"
+PNG = base64.b64decode(
+    "iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAYAAAAfFcSJAAAADUlEQVR42mNk+M9QDwADhgGAWjR9awAAAABJRU5ErkJggg==")
+
+SMALL = """
+[planform]
+{planform}
+[simulate]
+vehicle = "{vehicle}"
+aero = ["paper"]
+duration_s = 0.1
+"""
+
+
+def small_design(tmp_path: Path, vehicle: str = "config-1", planform: str = "", name: str = "d.toml"):
+    p = tmp_path / name
+    if "n_stations" not in planform:
+        planform = "n_stations = 6\n" + planform
+    p.write_text(SMALL.format(vehicle=vehicle, planform=planform))
+    return load_design(p)
+
+
+def listing(folder: Path) -> dict[str, bytes]:
+    return {p.relative_to(folder).as_posix(): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+@pytest.fixture(scope="module")
+def computed(tmp_path_factory):
+    """One reduced design on config-1 (2 wings), computed in an empty working folder."""
+    import os
+
+    d = tmp_path_factory.mktemp("compute")
+    cfg = small_design(d)
+    here = os.getcwd()
+    os.chdir(d)
+    try:
+        res = D.compute_design(cfg)
+    finally:
+        os.chdir(here)
+    return d, cfg, res
+
+
+@pytest.fixture
+def quick_figures(monkeypatch):
+    """Replace the figure writers by ones that write a 1x1 PNG (the write step's bookkeeping is
+    under test, not the drawings)."""
+    from airfoil_tool.plots.sim import FIGURES
+
+    def one(path, *a, **k):
+        Path(path).write_bytes(PNG)
+        return Path(path)
+
+    def figs(res, vehicle, folder, force=False):
+        Path(folder).mkdir(parents=True, exist_ok=True)
+        return [one(Path(folder) / f) for f in FIGURES]
+
+    monkeypatch.setattr("airfoil_tool.plots.geometry.plot_outlines", lambda foils, path, **k: one(path))
+    monkeypatch.setattr("airfoil_tool.plots.scoring.plot_sweep", lambda r, path, **k: one(path))
+    monkeypatch.setattr("airfoil_tool.plots.scoring.plot_comparison", lambda ps, r, path, **k: one(path))
+    monkeypatch.setattr("airfoil_tool.plots.planform.plot_planform", lambda pf, path, **k: one(path))
+    monkeypatch.setattr("airfoil_tool.plots.planform.render_mesh", lambda m, path, **k: one(path))
+    monkeypatch.setattr("airfoil_tool.plots.sim.write_figures", figs)
+
+
+# ------------------------------------------------------------------------ rotor from vehicle
+
+def test_e2e_compute_design_on_config1_designs_two_wings_and_writes_nothing(computed):
+    folder, cfg, res = computed
+    count = tomllib.loads((VEHICLES / "config-1.toml").read_text())["wings"]["count"]
+    assert count == 2 and cfg["planform"]["wings"] is None
+    assert res.n_wings == 2
+    tot = res.planform.totals
+    assert tot["n_wings"] == 2
+    assert tot["thrust_N"] == pytest.approx(2 * tot["thrust_N_per_wing"], rel=1e-12)
+    assert set(res.sims) == {"design wing, paper aero", "paper wing, paper aero"}
+    assert list(folder.iterdir()) == [folder / "d.toml"]     # the compute step wrote no file
+
+
+def test_golden_planform_uses_the_vehicle_air(tmp_path):
+    # a vehicle in thinner air: the station Re must be rho*omega*r*c/mu with the vehicle's rho, mu
+    text = (VEHICLES / "config-1.toml").read_text()
+    text = text.replace("density_kg_m3 = 1.225", "density_kg_m3 = 1.0")
+    text = text.replace("viscosity_Pa_s = 1.81e-5", "viscosity_Pa_s = 1.70e-5")
+    assert "density_kg_m3 = 1.0\n" in text and "viscosity_Pa_s = 1.70e-5" in text
+    (tmp_path / "thin.toml").write_text(text)
+    cfg = small_design(tmp_path, vehicle="thin.toml")
+    vehicle = D.design_vehicle(cfg)
+    ps = D._polar_set(cfg, D._foils(cfg)[2], None)[0]
+    pf = D._build_planform(cfg, ps, vehicle, 9.27, ["sd7037", "franky"], D._score_options(cfg), 2)
+    t = pf.table
+    expect = 1.0 * 9.27 * t["r_m"] * t["chord_m"] / 1.70e-5
+    assert list(t["Re"]) == pytest.approx(list(expect), rel=1e-9)
+
+
+def test_robust_wing_count_differing_from_the_vehicle_is_refused_naming_both(tmp_path):
+    cfg = small_design(tmp_path, planform="wings = 4")
+    out = tmp_path / "out"
+    with pytest.raises(InputError) as e:
+        D.run_design(cfg, out)
+    msg = str(e.value)
+    assert msg.startswith(f"{cfg.source}: ")
+    assert "[planform] wings = 4" in msg and "config-1" in msg and "[wings] count = 2" in msg
+    assert "\n" not in msg and not out.exists()
+
+
+def test_invariant_wing_count_equal_to_the_vehicle_is_accepted(tmp_path):
+    assert D._wing_count(small_design(tmp_path, planform="wings = 2"), D.design_vehicle(small_design(tmp_path))) == 2
+    paper = load_design(None)
+    assert D._wing_count(paper, D.design_vehicle(paper)) == 4     # paper-sim has 4
+
+
+def test_robust_tip_radius_differing_from_the_vehicle_is_refused(tmp_path):
+    cfg = small_design(tmp_path, planform="r_tip_m = 0.60\nchord_r_m = [0.40, 0.45, 0.50, 0.60]")
+    with pytest.raises(InputError) as e:
+        D.compute_design(cfg)
+    assert "[planform] r_tip_m = 0.6 m" in str(e.value) and "[wings] r_tip_m = 0.65 m" in str(e.value)
+
+
+# ------------------------------------------------------------------- errors name the key
+
+@pytest.mark.parametrize("planform, key", [
+    ("chord_r_m = [0.40, 0.45, 0.50, 0.60]", "[planform] chord_r_m, chord_m"),  # tip outside the law
+    ("chord_r_m = [0.40, 0.50, 0.45, 0.65]", "[planform] chord_r_m, chord_m"),  # not increasing
+    ("chord_m = [0.10, 0.19, 0.285]", "[planform] chord_r_m, chord_m"),         # 4 radii, 3 chords
+    ("chord_m = [0.10, -0.19, 0.285, 0.24]", "[planform] chord_r_m, chord_m"),
+    ("r_root_m = 0.70\nr_tip_m = 0.65", "[planform] r_tip_m"),
+    ("n_stations = 0", "[planform] n_stations"),
+])
+def test_robust_bad_planform_value_names_design_file_and_key_and_writes_nothing(tmp_path, planform, key):
+    cfg = small_design(tmp_path, planform=planform)
+    out = tmp_path / "out"
+    with pytest.raises(InputError) as e:
+        D.run_design(cfg, out)
+    msg = str(e.value)
+    assert msg.startswith(f"{cfg.source}: {key}: "), msg
+    assert "option" not in msg and "--" not in msg and "\n" not in msg
+    assert not out.exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["d.toml"]
+
+
+@pytest.mark.parametrize("text, key, needle", [
+    ("[blend]\nratios = [1.5, 0.2]\n", "[blend] ratios", "outside [0, 1]"),
+    ("[blend]\nmethod = \"arc\"\nratios = [0.26, -0.1]\n", "[blend] ratios", "outside [0, 1]"),
+    ("[score]\nweights = [0.5, -0.5, 0.0]\n", "[score] weights", "sum to 0"),
+])
+def test_robust_values_checked_by_a_stage_name_the_key(tmp_path, text, key, needle):
+    p = tmp_path / "d.toml"
+    p.write_text(text)
+    cfg = load_design(p)
+    with pytest.raises(InputError) as e:
+        D.run_design(cfg, tmp_path / "out")
+    assert str(e.value).startswith(f"{p}: {key}: ") and needle in str(e.value)
+    assert not (tmp_path / "out").exists()
+
+
+def test_robust_unknown_vehicle_names_the_design_key_not_an_option(tmp_path):
+    cfg = small_design(tmp_path, vehicle="no-such-vehicle")
+    with pytest.raises(InputError) as e:
+        D.run_design(cfg, tmp_path / "out")
+    assert str(e.value).startswith(f"{cfg.source}: [simulate] vehicle: unknown vehicle 'no-such-vehicle'")
+    assert "option" not in str(e.value)
+
+
+# ------------------------------------------------------------------------ write: all or none
+
+def test_invariant_every_planned_output_is_written_and_nothing_else(computed, tmp_path, quick_figures):
+    _, cfg, res = computed
+    files = D.write_design(res, tmp_path / "out")
+    plan = D.design_outputs(cfg, res.computed_polars)
+    assert set(files) == set(plan)
+    assert sorted(listing(tmp_path / "out")) == sorted(p.as_posix() for p in plan.values())
+    assert all(files[k] == tmp_path / "out" / plan[k] for k in plan)
+
+
+@pytest.mark.parametrize("existing", ["wing.csv", "foils/franky.dat", "sim_paper_wing_paper_aero/sim_lift.png",
+                                      "report.md"])
+def test_robust_design_refuses_any_existing_output_and_writes_nothing(computed, tmp_path, existing):
+    _, cfg, res = computed
+    out = tmp_path / "out"
+    (out / existing).parent.mkdir(parents=True, exist_ok=True)
+    (out / existing).write_text("mine")
+    (out / "notes.txt").write_text("not an output")
+    before = listing(out)
+    with pytest.raises(InputError) as e:
+        D.write_design(res, out)
+    assert existing in str(e.value) and "--force" in str(e.value) and "\n" not in str(e.value)
+    assert listing(out) == before
+
+
+def test_robust_run_design_refuses_an_existing_output_before_computing(tmp_path, monkeypatch):
+    cfg = small_design(tmp_path)
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "wing.csv").write_text("mine")
+    monkeypatch.setattr(D, "compute_design", lambda *a, **k: pytest.fail("computed before refusing"))
+    with pytest.raises(InputError, match="wing.csv"):
+        D.run_design(cfg, out)
+    assert listing(out) == {"wing.csv": b"mine"}
+
+
+def test_invariant_force_replaces_outputs_and_keeps_other_files(computed, tmp_path, quick_figures):
+    _, cfg, res = computed
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "wing.csv").write_text("old")
+    (out / "notes.txt").write_text("mine")
+    D.write_design(res, out, force=True)
+    assert (out / "notes.txt").read_text() == "mine"
+    assert (out / "wing.csv").read_text().startswith("r_m,")
+    assert not [p for p in out.iterdir() if p.name.startswith(".")]    # no scratch folder left
+
+
+def test_robust_a_writer_failing_half_way_leaves_nothing_behind(computed, tmp_path, quick_figures, monkeypatch):
+    _, cfg, res = computed
+
+    def boom(*a, **k):
+        raise OSError("disk full")
+
+    monkeypatch.setattr("airfoil_tool.loft.write_mesh", boom)   # after the foils, tables and figures
+    out = tmp_path / "new" / "out"
+    with pytest.raises(OSError, match="disk full"):
+        D.write_design(res, out)
+    assert not (tmp_path / "new").exists()
+    # into a folder that holds an older run: with force the old files stay as they were
+    old = tmp_path / "old"
+    old.mkdir()
+    (old / "wing.csv").write_text("old run")
+    (old / "report.md").write_text("old report")
+    before = listing(old)
+    with pytest.raises(OSError, match="disk full"):
+        D.write_design(res, old, force=True)
+    assert listing(old) == before and [p.name for p in old.iterdir()] != []
+
+
+def test_robust_a_move_failing_half_way_restores_the_folder(computed, tmp_path, quick_figures, monkeypatch):
+    _, cfg, res = computed
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "wing.csv").write_text("old run")
+    before = listing(out)
+    real = D.os.replace
+    moves = []   # moves out of the scratch folder into place (the atomic writers use os.replace too)
+
+    def flaky(a, b):
+        if ".design-" in str(a) and ".design-" not in str(b):
+            moves.append(Path(b).name)
+            if len(moves) == 12:
+                raise OSError("device gone")
+        return real(a, b)
+
+    monkeypatch.setattr(D.os, "replace", flaky)
+    with pytest.raises(OSError, match="device gone"):
+        D.write_design(res, out, force=True)
+    assert "wing.csv" in moves[:11]     # the old wing.csv had been replaced when the move failed
+    assert listing(out) == before
+    assert [p.name for p in out.iterdir()] == ["wing.csv"]
+
+
+def test_robust_a_failing_stage_leaves_nothing_behind(tmp_path, monkeypatch):
+    cfg = small_design(tmp_path)
+
+    def fail(*a, **k):
+        raise InputError("must be > 0", field="duration_s")
+
+    monkeypatch.setattr("airfoil_tool.sim.run.simulate", fail)
+    out = tmp_path / "out"
+    with pytest.raises(InputError) as e:
+        D.run_design(cfg, out)
+    assert str(e.value) == f"{cfg.source}: [simulate] duration_s: must be > 0"
+    assert not out.exists() and sorted(p.name for p in tmp_path.iterdir()) == ["d.toml"]
+
+
+# --------------------------------------------------------------------------------- polars
+
+@needs_xfoil
+def test_e2e_design_at_ncrit_5_computes_ncrit_5_polars(tmp_path, monkeypatch, quick_figures):
+    # the bundled polars are Ncrit 9: none may stand in for the Ncrit-5 polars this design asks for
+    monkeypatch.setenv("AIRFOIL_POLAR_STORE", str(tmp_path / "store"))
+    p = tmp_path / "n5.toml"
+    p.write_text("""
+[blend]
+names = ["franky"]
+ratios = [0.26]
+[candidates]
+foils = ["sd7037", "franky"]
+[polars]
+re = [60000]
+alpha_deg = [0.0, 8.0, 2.0]
+ncrit = 5.0
+[screen]
+keep = 2
+always_keep = ["franky"]
+[score]
+re_start = 60000
+re_stop = 60000
+[planform]
+n_stations = 3
+[simulate]
+aero = ["paper"]
+duration_s = 0.1
+""")
+    cfg = load_design(p)
+    res, files = D.run_design(cfg, tmp_path / "out")
+    assert sorted((q.foil, q.origin, q.identity.ncrit) for q in res.polar_provenance) == [
+        ("franky", "computed", 5.0), ("sd7037", "computed", 5.0)]
+    assert {pol.ncrit for pol in res.polarset.polars} == {5.0}
+    names = sorted(f.name for f in (tmp_path / "out" / "polars").rglob("*.txt"))
+    assert names == ["franky_T1_Re0.060_M0.00_N5.0.txt", "sd7037_T1_Re0.060_M0.00_N5.0.txt"]
+    md = files["report_md"].read_text()
+    assert "One polar per (foil, Re) at Ncrit 5," in md and "2 computed in this run" in md
+
+
+def test_invariant_report_counts_the_bundled_polars_points(computed, tmp_path, quick_figures):
+    # the convergence table shows the recorded attempted/converged counts of the bundled polars
+    from airfoil_tool.polars.identity import read_record
+
+    _, cfg, res = computed
+    md = D.write_design(res, tmp_path / "out")["report_md"].read_text()
+    row = next(ln for ln in md.split("## 3. Polars")[1].splitlines() if ln.startswith("| sd7037 |"))
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    recs = [read_record(f) for f in sorted((REPO / "data" / "polars" / "sd7037").glob("*.txt"))]
+    assert cells[1] == str(len(recs)) and cells[3] == f"bundled {len(recs)}"
+    assert int(cells[4]) == sum(r.converged for r in recs) and int(cells[5]) == sum(r.attempted for r in recs)
+
+
+# --------------------------------------------------------------------------------- report
+
+def test_invariant_report_has_relative_paths_and_speaks_of_the_product(computed, tmp_path, quick_figures):
+    _, cfg, res = computed
+    out = tmp_path / "out"
+    files = D.write_design(res, out)
+    md = files["report_md"].read_text()
+    html = files["report_html"].read_text()
+    assert str(tmp_path) not in md and str(tmp_path) not in html and str(REPO) not in md
+    assert "Design file: `d.toml`" in md
+    for word in ("issue", "ticket", "expectation"):
+        assert word not in md.lower(), word
+    assert "2 wings (the vehicle's)" in md
+    # figure links are relative to the report and point at files that exist
+    import re
+
+    links = re.findall(r"!\[[^]]*\]\(([^)]+)\)", md)
+    assert links and all(not Path(x).is_absolute() and (out / x).is_file() for x in links)
+
+
+def test_golden_report_compares_with_the_paper_numbers(computed, tmp_path, quick_figures):
+    from airfoil_tool import paper
+
+    _, cfg, res = computed
+    md = D.write_design(res, tmp_path / "out")["report_md"].read_text()
+    table = md.split("## 9. This run against the paper")[1]
+    ref = res.sims["paper wing, paper aero"].steady
+    row = next(ln for ln in table.splitlines() if ln.startswith("| steady spin rate"))
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    assert float(cells[3]) == 9.27
+    assert float(cells[4]) == pytest.approx(ref["yaw_rate_rad_s"], abs=5e-4)
+    assert cells[5] == f"{100 * (ref['yaw_rate_rad_s'] - 9.27) / 9.27:+.1f}%"
+    assert len([ln for ln in table.splitlines() if ln.startswith("| ")]) == len(paper.SIMULATION) + 2
+
+
+# ------------------------------------------------------------------------------ structure
+
+def _imports(path: Path) -> set[str]:
+    tree = ast.parse(path.read_text())
+    out = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.ImportFrom) and node.module:
+            out.add(node.module)
+        elif isinstance(node, ast.Import):
+            out.update(a.name for a in node.names)
+    return out
+
+
+def test_invariant_design_modules_do_not_import_each_other_in_a_loop_or_the_cli():
+    pkg = REPO / "airfoil_tool"
+    rep = _imports(pkg / "design_report.py")
+    assert "airfoil_tool.design" not in rep
+    for mod in ("design.py", "design_report.py", "designcfg.py", "report.py", "paper.py", "jsonio.py"):
+        assert not any(m.startswith("airfoil_tool.cli") for m in _imports(pkg / mod)), mod
+
+
+def test_invariant_paper_numbers_live_only_in_paper_py():
+    pkg = REPO / "airfoil_tool"
+    for mod in ("design.py", "design_report.py", "designcfg.py"):
+        text = (pkg / mod).read_text()
+        for number in ("9.27", "5.27", "0.571", "1.473", "52.3", "1.033", "1.043", "6.82"):
+            assert number not in text, (mod, number)
+
+
+def test_golden_paper_numbers_are_the_papers(shared_dir):
+    from airfoil_tool import paper
+
+    text = (shared_dir / "seed" / "000_0f2a9a88047fe21a.txt").read_text()
+    for r in paper.SIMULATION:
+        shown = f"{100 * r.value:.1f}\\%" if r.unit == "-" else f"{r.value:g}"
+        if r.key == "baseline_W":
+            shown = "122.0"
+        assert shown in text, (r.key, shown)
+        assert r.part.split(" (")[0] in text, r.part
+
+
+# ------------------------------------------------------------------------------------ CLI
+
+def test_robust_cli_design_mismatch_is_one_line_exit_2(tmp_path, capsys):
+    from airfoil_tool.cli import main
+
+    cfg = small_design(tmp_path, planform="wings = 4")
+    with pytest.raises(SystemExit) as e:
+        main(["design", cfg.source, "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err.strip()
+    assert e.value.code == 2 and len(err.splitlines()) == 1
+    assert err.startswith("airfoil: error: ") and "[planform] wings = 4" in err and "[wings] count = 2" in err
+    assert not (tmp_path / "out").exists()
+
+
+def test_invariant_cli_design_command_is_a_module_level_function():
+    from airfoil_tool.cli import design_cmds
+
+    tree = ast.parse(Path(design_cmds.__file__).read_text())
+    reg = next(n for n in tree.body if isinstance(n, ast.FunctionDef) and n.name == "register")
+    assert not [n for n in ast.walk(reg) if isinstance(n, ast.FunctionDef) and n is not reg]
+    assert callable(design_cmds.design_cmd)
