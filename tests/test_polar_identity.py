@@ -237,7 +237,9 @@ def test_golden_bundled_counts_match_the_readme_table():
     text = (DATA / "polars" / "README.md").read_text()
     head = next(ln for ln in text.splitlines() if ln.startswith("| foil | name |"))
     res = [float(c.strip()[:-1]) * 1e3 for c in head.strip("|").split("|")[2:-1]]
-    rows = [ln for ln in text.splitlines() if re.match(r"\| [a-z0-9-]+ \| ", ln) and ln != head]
+    width = head.count("|")
+    rows = [ln for ln in text.splitlines()
+            if re.match(r"\| [a-z0-9-]+ \| ", ln) and ln != head and ln.count("|") == width]
     ps, _ = load_polars(DATA / "polars")
     got = {(p.identity.foil, p.identity.re): p for p in ps.polars}
     n = 0
