@@ -230,7 +230,8 @@ def build_sections(res, files: Mapping[str, Path],
     out.append(Section("9. This run against the paper", [
         f"Paper: {paper.SIMULATION[0].section} (the paper-sim vehicle: 4 wings, 44 deg cant, XFLR5 polars). "
         "Differences come from "
-        "the polars (ours: repaneled XFOIL 6.99, Ncrit 9; the paper's: XFLR5 exports), the paper's power formula "
+        f"the polars (ours: section 3, Ncrit {cfg['polars']['ncrit']:g}; the paper's: XFLR5 exports), the paper's "
+        "power formula "
         f"(its {paper.simulation('motor_induced_velocity_m_s').value:g} m/s follows from the total thrust "
         "magnitude, not the vertical thrust it names), and, for the "
         "design wing, from pitch built from the induced inflow. See docs/validation.md."],
