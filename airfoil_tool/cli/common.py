@@ -5,12 +5,12 @@ Kept light at import time (no numpy/pandas at top level).
 
 from __future__ import annotations
 
-import json
 import math
 import sys
 from typing import Any, Iterable, Sequence
 
 from airfoil_tool.errors import InputError
+from airfoil_tool.jsonio import dumps_json  # noqa: F401  (the one JSON writer; re-exported for the commands)
 
 
 def parse_float(text: str, option: str) -> float:
@@ -86,33 +86,8 @@ def parse_id_list(text: str | None, option: str) -> list[str] | None:
     return ids
 
 
-def _jsonable(o: Any) -> Any:
-    try:
-        import numpy as np  # only loaded when we are emitting numbers anyway
-
-        if isinstance(o, np.generic):
-            o = o.item()
-        elif isinstance(o, np.ndarray):
-            return [_jsonable(x) for x in o.tolist()]
-    except ImportError:  # pragma: no cover
-        pass
-    if isinstance(o, float):
-        return o if math.isfinite(o) else None
-    if isinstance(o, dict):
-        return {str(k): _jsonable(v) for k, v in o.items()}
-    if isinstance(o, (list, tuple)):
-        return [_jsonable(v) for v in o]
-    if hasattr(o, "__fspath__"):
-        return str(o)
-    return o
-
-
-def dumps_json(obj: Any) -> str:
-    """JSON text with NaN/inf as null and numpy scalars as Python numbers."""
-    return json.dumps(_jsonable(obj), indent=2, allow_nan=False)
-
-
 def print_json(obj: Any) -> None:
+    """Print ``obj`` as JSON (:func:`airfoil_tool.jsonio.dumps_json`) on stdout."""
     sys.stdout.write(dumps_json(obj) + "\n")
 
 
