@@ -238,3 +238,21 @@ def test_robust_hung_and_crashed_points_are_skipped_and_the_sweep_goes_on(tmp_pa
     assert run.info == {"restarts": 2, "hangs": 1, "fresh_starts": 1}
     assert run.polar.data.cpmin.tolist() == pytest.approx([-0.8, -1.0, -1.1, -1.4, -1.7])
     assert run.polar.data.cl.tolist() == pytest.approx([-0.2, 0.0, 0.1, 0.4, 0.7])
+
+
+def test_golden_forced_transition_goes_into_the_vpar_menu_only_when_set():
+    free = X.build_script("f.dat", "p.txt", 6e4, [0.0], 9, 0, 160, 100)
+    assert "XTR" not in free
+    lines = X.build_script("f.dat", "p.txt", 6e4, [0.0], 9, 0, 160, 100, xtr=(0.1, 0.25)).splitlines()
+    i = lines.index("VPAR")
+    assert lines[i + 1:i + 4] == ["N 9", "XTR 0.1 0.25", ""]
+
+
+@needs_xfoil
+def test_invariant_forced_transition_caps_the_transition_point():
+    free = X.run_xfoil_polar(naca4("0012"), 2e5, [0.0])
+    trip = X.run_xfoil_polar(naca4("0012"), 2e5, [0.0], xtr=(0.05, 0.05))
+    assert free.polar.data.xtr_top[0] > 0.3                 # laminar well past 5 % chord when free
+    assert trip.polar.data.xtr_top[0] <= 0.05 + 1e-3 and trip.polar.data.xtr_bot[0] <= 0.05 + 1e-3
+    assert trip.polar.data.cd[0] > free.polar.data.cd[0]    # more turbulent skin friction
+    assert trip.polar.xtr_forced == (0.05, 0.05)

@@ -90,7 +90,7 @@ def xfoil_version() -> str:
         return hit
     try:
         r = subprocess.run([exe], input=b"QUIT\n", capture_output=True, timeout=20,
-                           start_new_session=True)
+                           start_new_session=True, cwd=tempfile.gettempdir())
         m = _VERSION.search(r.stdout.decode(errors="replace"))
         v = m.group(1) if m else "unknown"
     except (OSError, subprocess.TimeoutExpired):
