@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Whole-process time of `airfoil planform` + STL for 30 stations (issue 5 goal: < 1 s).
+"""Whole-process time of `airfoil planform` + STL for 30 stations (goal: < 1 s).
 
     python bench/bench_planform.py                 # the bundled data/polars
     python bench/bench_planform.py --synthetic     # 10 foils x 12 Re x 41 alpha in a temp folder

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Whole-process time of `airfoil score` for 12 Re x 10 foils (issue 4 goal: < 1 s).
+"""Whole-process time of `airfoil score` for 12 Re x 10 foils (goal: < 1 s).
 
     python bench/bench_scoring.py                 # the bundled data/polars
     python bench/bench_scoring.py --synthetic     # 10 foils x 12 Re x 41 alpha, written to a temp folder

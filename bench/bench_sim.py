@@ -1,6 +1,6 @@
 """Speed of `simulate`: wall time for 30 s of simulated flight (RK4, 1 ms) per aero model.
 
-Goal (issue 6): under 2.5 s of wall time for 30 s simulated; the reference (MuJoCo + Python BEMT
+Goal: under 2.5 s of wall time for 30 s simulated; the reference (MuJoCo + Python BEMT
 each step) needs about 0.8 s of wall time per simulated second (24 s for 30 s).
 Usage: python bench/bench_sim.py [--duration 30] [--polars PATH]
 Uses the bundled polars when present, else a smooth hand-made polar set (printed).

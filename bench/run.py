@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""One table of every performance figure the issues name, each the median of several runs.
+"""One table of the performance figures of the toolkit, each the median of several runs.
 
 Every figure is a whole process (``python -m airfoil_tool ...``), timed by wall clock, with its
 peak resident memory read from the child's own rusage (``os.wait4``). Run on demand:
@@ -7,7 +7,7 @@ peak resident memory read from the child's own rusage (``os.wait4``). Run on dem
     python bench/run.py            # all
     python bench/run.py --quick    # fewer repeats, skips the slow ones (polars with 2 workers, design)
 
-Goals (from the issues): CLI start-up < 0.3 s; scoring 12 Re x 10 foils < 1 s; planform + STL for 30
+Goals: CLI start-up < 0.3 s; scoring 12 Re x 10 foils < 1 s; planform + STL for 30
 stations < 1 s; simulation >= 12 simulated s per wall s (30 s in < 2.5 s); whole design < 60 s.
 Figures are printed, never asserted.
 """

@@ -7,7 +7,7 @@ from typing import List, Optional
 
 import typer
 
-from airfoil_tool.cli.common import dumps_json, parse_number_list, parse_range, print_table
+from airfoil_tool.cli.common import dumps_json, parse_number_list, parse_range, parse_weights, print_table
 from airfoil_tool.errors import InputError
 
 EXPORTS = ("csv", "json", "stl", "obj", "ply", "glb", "png", "svg")
@@ -155,7 +155,7 @@ def planform_cmd(
             wings, r_root, r_tip, ChordLaw.parse(chord) if chord is not None else None,
             stations_m=parse_number_list(stations, "--stations") if stations is not None else None,
             n_stations=n_stations)
-        opts = scoring.ScoreOptions(weights=tuple(parse_number_list(weights, "--weights")),
+        opts = scoring.ScoreOptions(weights=parse_weights(weights, "--weights"),
                                     norm=norm.strip().lower(), cpmin=cpmin.strip().lower(),
                                     alpha_range_deg=parse_range(alpha, "--alpha") if alpha is not None
                                     else None).validate()

@@ -1,4 +1,4 @@
-"""Design checks of a simulated spinning hover (issue "simulate", item 6; paper Sec. "Constraints").
+"""Design checks of a simulated spinning hover (paper Sec. "Constraints").
 
 Each check is ``{"name", "ok", "value", "limit"}``; limits come from the vehicle's ``[checks]``:
 

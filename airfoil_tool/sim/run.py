@@ -38,7 +38,7 @@ class SimResult:
     roll_deg, pitch_deg, yaw_rate_rad_s, p_rad_s, q_rad_s, wing_lift_N, wing_drag_torque_Nm,
     wing_induced_velocity_m_s, motor_thrust_total_N, motor_thrust_vertical_N, motor_yaw_torque_Nm,
     motor_yaw_canted_Nm, motor_yaw_reaction_Nm, residual_torque_Nm, f1_N .. fn_N.
-    ``steady``: the issue's --json ``steady`` block plus extra keys. ``checks``: list of
+    ``steady``: the summary of the settled state (the ``steady`` block of ``--json``). ``checks``: list of
     {name, ok, value, limit}. ``elements``: per-element table at the steady state.
     """
     history: pd.DataFrame
