@@ -327,3 +327,12 @@ def test_e2e_gather_with_xfoil_computes_ncrit_5_once_and_then_reads_the_store(tm
     again = S.gather_polars(foils, [60000], s5, store=store)
     assert [p.origin for p in again.provenance] == ["store", "store"]
     assert again.polars.at("ag14", 60000, 4.0) == pytest.approx(g.polars.at("ag14", 60000, 4.0), abs=1e-4)
+
+
+def test_invariant_gather_announces_how_many_it_will_compute(fake, tmp_path):
+    plans, done = [], []
+    S.gather_polars(two_foils(), [60000, 70000], PolarSettings(alphas_deg=(0, 1), ncrit=3),
+                    store=tmp_path / "st", on_plan=plans.append, on_done=done.append)
+    S.gather_polars(two_foils(), [60000, 80000], PolarSettings(alphas_deg=(0, 1), ncrit=3),
+                    store=tmp_path / "st", on_plan=plans.append, on_done=done.append)
+    assert plans == [4, 2] and len(done) == 6

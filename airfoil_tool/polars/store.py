@@ -354,8 +354,8 @@ def gather_polars(foils: Mapping[str, object], re_values: Sequence[float], setti
                   *, sources: Sequence[PolarSource | str | os.PathLike] | None = None,
                   store: PolarStore | str | os.PathLike | None = None,
                   workers: int | None = None, on_done: Callable | None = None,
-                  timeout_s: float | None = None,
-                  point_timeout_s: float | None = None) -> GatheredPolars:
+                  timeout_s: float | None = None, point_timeout_s: float | None = None,
+                  on_plan: Callable[[int], None] | None = None) -> GatheredPolars:
     """One polar per (foil, Re) at ``settings``, reused where its identity matches, else computed.
 
     ``foils`` maps foil ids to Airfoils (the polar's foil name is the id). For every (foil, Re)
@@ -365,8 +365,8 @@ def gather_polars(foils: Mapping[str, object], re_values: Sequence[float], setti
     polar store); then among the unknown-identity polars of sources with ``trust_unknown`` whose
     file says the same foil, Re, Ncrit and Mach. What is still missing is computed with the
     settings' backend (``workers``, ``timeout_s``, ``point_timeout_s`` as in
-    :func:`~airfoil_tool.polars.backends.compute_polars`; ``on_done(run)`` per finished run) and
-    put in the store. When the backend is not installed, polars of any version of it are reused
+    :func:`~airfoil_tool.polars.backends.compute_polars`; ``on_plan(n)`` first with the number
+    to compute, then ``on_done(run)`` per finished run, from worker threads) and put in the store. When the backend is not installed, polars of any version of it are reused
     and computing raises EnvironmentProblem. A failed computation is reported in the provenance
     (origin ``failed``), not raised.
     """
@@ -420,6 +420,8 @@ def gather_polars(foils: Mapping[str, object], re_values: Sequence[float], setti
             missing.append(i)
 
     runs: list = []
+    if on_plan is not None:
+        on_plan(len(missing))
     if missing:
         from airfoil_tool.polars import backends
 
