@@ -416,15 +416,6 @@ def _attach_identity(f: Path, polar: Polar, sha: str, cache: "_ParseCache") -> P
     return with_record(polar, value)
 
 
-def read_polar_file(path: str | os.PathLike) -> Polar:
-    """:func:`read_polar` plus the identity of the file's sidecar (None when it has none, or when
-    the sidecar does not describe the file: a warning says so). InputError as read_polar."""
-    p = Path(path)
-    raw = _read_bytes(p)
-    pol = _parse_polar(p, raw)
-    return _attach_identity(p, pol, text_sha256(raw), _ParseCache(None, {}))
-
-
 def load_polars(*paths: str | os.PathLike) -> tuple[PolarSet, list[tuple[str, str]]]:
     """Read every polar in the given files and folders (recursively).
 
