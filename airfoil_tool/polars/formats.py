@@ -675,7 +675,7 @@ def write_xflr5(polar: Polar, path: str | os.PathLike, force: bool = False) -> P
     return p
 
 
-def load_polar_set(paths=None, option: str = "--polars", *, ncrit: float | None = None,
+def load_polar_set(paths=None, option: str | None = None, *, ncrit: float | None = None,
                    mach: float | None = None):
     """The PolarSet of ``paths`` (folders or files; default the bundled ``data/polars``).
 
@@ -690,10 +690,11 @@ def load_polar_set(paths=None, option: str = "--polars", *, ncrit: float | None 
     use = [Path(p) for p in paths] if paths else [polars_dir()]
     for p in use:
         if not p.exists():
-            raise InputError(f"{p} does not exist", option=option)
+            raise InputError(f"{p} does not exist", option=option, field="paths")
     ps, failures = load_polars(*use)
     for f, why in failures:
         warn(f"skipped polar file {f}: {why}")
     if not ps.foils:
-        raise InputError(f"no readable polar in {', '.join(str(p) for p in use)}", option=option)
+        raise InputError(f"no readable polar in {', '.join(str(p) for p in use)}", option=option,
+                         field="paths")
     return ps.select(ncrit=ncrit, mach=mach) if (ncrit is not None or mach is not None) else ps

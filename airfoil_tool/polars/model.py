@@ -30,6 +30,7 @@ import pandas as pd
 
 from airfoil_tool.errors import InputError, warn
 from airfoil_tool.ids import foil_key, resolve_foil
+from airfoil_tool.polars.section import re_bracket
 
 if TYPE_CHECKING:  # pragma: no cover
     from airfoil_tool.polars.identity import PolarIdentity
@@ -291,9 +292,10 @@ class PolarSet:
         return cand
 
     # -- identification -----------------------------------------------------------------
-    def resolve(self, foil: str, option: str | None = None) -> str:
-        """The display name of ``foil`` by the foil-id rule; InputError listing known foils."""
-        return resolve_foil(foil, self.foils, option=option)
+    def resolve(self, foil: str, option: str | None = None, field: str | None = None) -> str:
+        """The display name of ``foil`` by the foil-id rule; InputError listing known foils
+        (naming ``field``, or ``option`` where a caller still passes one)."""
+        return resolve_foil(foil, self.foils, option=option, field=field)
 
     def _grid(self, foil: str) -> _FoilGrid:
         key = foil_key(foil)
@@ -362,14 +364,7 @@ class PolarSet:
             self._clamp_warn(g, "below", float(rmin))
         if rmax > R[-1]:
             self._clamp_warn(g, "above", float(rmax))
-        if n == 1:
-            z = np.zeros(re.shape, dtype=np.intp)
-            return z, z, np.zeros(re.shape)
-        rc = np.minimum(np.maximum(re, R[0]), R[-1])
-        j0 = np.minimum(np.searchsorted(R, rc, side="right") - 1, n - 2)
-        j1 = j0 + 1
-        w = (rc - R[j0]) / (R[j1] - R[j0])
-        return j0, j1, w
+        return re_bracket(R, re)
 
     # -- point queries ------------------------------------------------------------------
     def lookup(self, foil: str, column: str | Sequence[str] = "cl") -> Callable:

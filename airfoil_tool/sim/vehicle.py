@@ -335,7 +335,7 @@ def load_vehicle(name_or_path: str) -> Vehicle:
         if not cand.is_file():
             known = sorted(x.stem for x in vehicles_dir().glob("*.toml")) or list(PRESETS)
             raise InputError(f"unknown vehicle '{text}' (presets: {', '.join(known)}; or give a "
-                             f".toml file)", option="--vehicle")
+                             f".toml file)", field="vehicle")
         p = cand
     if not p.is_file():
         raise InputError("vehicle file not found", path=p)
