@@ -70,6 +70,42 @@ def test_golden_hardware_presets_layout():
     ("mass_kg = 0.8\ninertia_kg_m2 = [1, 1, 1]\n[[motors]]\nposition_m=[1,0,0]\nthrust_max_N=1\nprop_diameter_m=0.1\n[control]\nkp = 1\n", "kp"),
 ])
 def test_robust_bad_vehicle_file_names_the_key(tmp_path, text, key):
+    _bad_vehicle(tmp_path, text, key)
+
+
+M1 = "[[motors]]\nposition_m=[1,0,0]\nthrust_max_N=1\nprop_diameter_m=0.1\n"
+
+
+@pytest.mark.parametrize("text, key", [
+    ("gravity_m_s2 = 0\nmass_kg = 0.8\ninertia_kg_m2 = [1, 1, 1]\n" + M1, "gravity_m_s2"),
+    ("gravity_m_s2 = -9.8\nmass_kg = 0.8\ninertia_kg_m2 = [1, 1, 1]\n" + M1, "gravity_m_s2"),
+    ("mass_kg = 0.8\ninertia_kg_m2 = [[1, 1, 0], [1, 1, 0], [0, 0, 1]]\n" + M1, "positive definite"),
+    ("mass_kg = 0.8\ninertia_kg_m2 = [1, 1, 5]\n" + M1, "triangle"),
+    ("mass_kg = 0.8\ninertia_kg_m2 = [1, 1, 1]\n[[motors]]\nposition_m=[0,0,0.1]\nthrust_max_N=1\n"
+     "prop_diameter_m=0.1\n", "position_m"),
+    ("mass_kg = 0.8\ninertia_kg_m2 = [1, 1, 1]\n" + M1 + "cant_deg = 95\n", "cant_deg"),
+    ("mass_kg = 0.8\ninertia_kg_m2 = [1, 1, 1]\n[control]\naltitude_kp_N_m = -5\n" + M1, "altitude_kp_N_m"),
+    ("mass_kg = 0.8\ninertia_kg_m2 = [1, 1, 1]\n[initial]\naltitude_m = -5\n" + M1, "altitude_m"),
+    ("mass_kg = 0.8\ninertia_kg_m2 = [1, 1, 1]\n[wings]\nelements = 10000000\n" + M1, "elements"),
+    ("mass_kg = 0.8\ninertia_kg_m2 = [1, 1, 1]\n[checks]\nmax_spin_rate_rad_s = -1\n" + M1, "max_spin_rate"),
+])
+def test_robust_nonsense_vehicle_values_are_refused_naming_the_key(tmp_path, text, key):
+    _bad_vehicle(tmp_path, text, key)
+
+
+def test_robust_unbounded_work_is_capped_with_the_way_to_lift_it():
+    from airfoil_tool.sim.run import simulate
+
+    with pytest.raises(InputError) as e:
+        simulate(load_vehicle("paper-sim"), duration_s=1e9)
+    assert e.value.field == "duration_s" and "cap" in str(e.value) and "max_steps" in str(e.value)
+    r = invoke("simulate", "--duration", "1", "--dt", "1e-9")
+    assert r.returncode == 2 and "--duration" in r.stderr and "cap" in r.stderr
+    r = invoke("simulate", "--max-spin-rate", "nan")
+    assert r.returncode == 2 and "--max-spin-rate" in r.stderr
+
+
+def _bad_vehicle(tmp_path, text, key):
     p = tmp_path / "v.toml"
     p.write_text(text)
     with pytest.raises(InputError, match=key):

@@ -28,6 +28,8 @@ from airfoil_tool.sim.power import power_budget
 
 STEADY_FRACTION = 0.15
 SETTLE_BAND = 0.02
+#: the most time steps one run may take unless the caller raises ``max_steps``
+MAX_STEPS = 2_000_000
 
 
 @dataclass
@@ -102,7 +104,7 @@ def build_wing_model(vehicle, wing, polars, aero: str = "bemt") -> WingModel | N
 def simulate(vehicle, wing: pd.DataFrame | None = None, polars=None, aero: str = "bemt",
              duration_s: float = 10.0, dt_s: float = 1e-3, progress: Callable | None = None,
              spin_rate_rad_s: float | None = None, record_dt_s: float = 0.01,
-             wing_model: WingModel | None = None) -> SimResult:
+             wing_model: WingModel | None = None, max_steps: int = MAX_STEPS) -> SimResult:
     """Simulate spinning hover of ``vehicle`` (see the module docstring).
 
     ``progress(k)`` is called with the number of steps done every 1000 steps.
@@ -116,6 +118,10 @@ def simulate(vehicle, wing: pd.DataFrame | None = None, polars=None, aero: str =
     if dt_s > duration_s:
         raise InputError(f"the time step {dt_s:g} s is longer than the run ({duration_s:g} s)",
                          field="dt_s")
+    n_steps = duration_s / dt_s
+    if n_steps > max_steps:
+        raise InputError(f"{duration_s:g} s at {dt_s:g} s per step is {n_steps:.3g} steps, more than the "
+                         f"cap of {max_steps:,} (raise max_steps to run it)", field="duration_s")
     if spin_rate_rad_s is not None and not (math.isfinite(spin_rate_rad_s) and spin_rate_rad_s > 0):
         raise InputError(f"{spin_rate_rad_s!r} rad/s must be a finite spin rate > 0", field="spin_rate_rad_s")
     t_wall = time.perf_counter()

@@ -48,6 +48,8 @@ else:  # pragma: no cover
     import tomli as tomllib
 
 PRESETS = ("paper-sim", "config-1", "config-2")
+#: the most blade elements a wing may be split into
+MAX_ELEMENTS = 2000
 
 _NUM, _INT, _STR = "number", "integer", "string"
 
@@ -129,6 +131,12 @@ class Checks:
     thrust_margin: float = 0.10
     max_mass_kg: float = 1.0
     max_arm_m: float = 0.65
+
+    def __post_init__(self):
+        for f in ("max_spin_rate_rad_s", "max_altitude_error_m", "max_mass_kg", "max_arm_m"):
+            v = getattr(self, f)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and v > 0):
+                raise InputError(f"{v!r} must be a finite number > 0", field=f)
 
 
 @dataclass(frozen=True)
@@ -235,6 +243,16 @@ def _inertia(v, path):
         raise InputError("inertia_kg_m2: the matrix is not symmetric", path=path)
     if min(I[0][0], I[1][1], I[2][2]) <= 0:
         raise InputError("inertia_kg_m2: diagonal entries must be positive", path=path)
+    import numpy as np
+
+    ev = np.linalg.eigvalsh(np.array(I, dtype=float))
+    if not ev[0] > 1e-12 * max(1.0, ev[-1]):
+        raise InputError(f"inertia_kg_m2: the matrix is not positive definite (principal moments "
+                         f"{', '.join(f'{x:.3g}' for x in ev)} kg m^2)", path=path)
+    a, b, c = sorted(ev)
+    if c > a + b + 1e-9 * c:
+        raise InputError(f"inertia_kg_m2: principal moments {a:.3g}, {b:.3g}, {c:.3g} kg m^2 break the "
+                         "triangle inequality (no rigid body has them)", path=path)
     return I
 
 
@@ -262,6 +280,8 @@ def vehicle_from_dict(doc: dict, path: str | Path | None = None, base: Path | No
             top[k] = _check("", k, kind, doc[k], path)
     if top["mass_kg"] <= 0:
         raise InputError("mass_kg: must be positive", path=path)
+    if "gravity_m_s2" in top and not 0 < top["gravity_m_s2"] <= 100:
+        raise InputError(f"gravity_m_s2: {top['gravity_m_s2']:g} m/s^2 must be in (0, 100]", path=path)
     inertia = _inertia(doc["inertia_kg_m2"], path)
     mots = doc["motors"]
     if not isinstance(mots, list) or not mots or not all(isinstance(m, dict) for m in mots):
@@ -286,6 +306,13 @@ def vehicle_from_dict(doc: dict, path: str | Path | None = None, base: Path | No
         if vals["prop_diameter_m"] <= 0:
             raise InputError(f"{where}prop_diameter_m: must be positive", path=path)
         vals["position_m"] = tuple(float(x) for x in vals["position_m"])
+        if math.hypot(vals["position_m"][0], vals["position_m"][1]) < 1e-6:
+            raise InputError(f"{where}position_m: a motor on the spin axis (radius 0) has no tangential "
+                             "direction to cant toward; give it a radius > 0", path=path)
+        if not 0.0 <= vals["cant_deg"] < 90.0:
+            raise InputError(f"{where}cant_deg: {vals['cant_deg']:g} deg is outside [0, 90)", path=path)
+        if not vals["reaction_torque_m"] >= 0:
+            raise InputError(f"{where}reaction_torque_m: must be >= 0 (the sign is spin_dir)", path=path)
         motors.append(Motor(**vals))
     air = _table(doc, "air", path)
     wt = _table(doc, "wings", path)
@@ -305,8 +332,21 @@ def vehicle_from_dict(doc: dict, path: str | Path | None = None, base: Path | No
         az = [360.0 * k / wt["count"] for k in range(wt["count"])] if wt["count"] else []
     if len(az) != wt["count"]:
         raise InputError(f"[wings] azimuth_deg: {len(az)} values for count = {wt['count']}", path=path)
-    if wt["elements"] < 2:
-        raise InputError("[wings] elements: need at least 2", path=path)
+    if not 2 <= wt["elements"] <= MAX_ELEMENTS:
+        raise InputError(f"[wings] elements: {wt['elements']} is outside 2..{MAX_ELEMENTS}", path=path)
+    for k in ("altitude_kp_N_m", "altitude_kd_N_s_m", "altitude_ki_N_m_s", "gain_ramp_s",
+              "attitude_kp_Nm_rad", "attitude_kd_Nm_s_rad", "spin_kp_Nm_s_rad"):
+        if ctl[k] is not None and ctl[k] < 0:
+            raise InputError(f"[control] {k}: {ctl[k]:g} must be >= 0 (a negative gain destabilizes "
+                             "the loop)", path=path)
+    if ini["altitude_m"] < 0:
+        raise InputError(f"[initial] altitude_m: {ini['altitude_m']:g} m is below the ground (z = 0)",
+                         path=path)
+    for k in ("max_spin_rate_rad_s", "max_mass_kg", "max_arm_m"):
+        if not ck[k] > 0:
+            raise InputError(f"[checks] {k}: must be > 0", path=path)
+    if not (ck["max_altitude_error_m"] > 0 and 0 <= ck["thrust_margin"] < 1):
+        raise InputError("[checks] max_altitude_error_m must be > 0 and thrust_margin in [0, 1)", path=path)
     if not 0 < pw["motor_efficiency"] <= 1:
         raise InputError("[power] motor_efficiency: must be in (0, 1]", path=path)
     with fields_named({"rho_kg_m3": "[air] density_kg_m3", "mu_Pa_s": "[air] viscosity_Pa_s"},
