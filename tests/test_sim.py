@@ -241,7 +241,7 @@ def test_invariant_coupled_run_balances_torque_and_weight():
     assert 0.3 < s["wing_lift_fraction"] < 0.9
     assert s["yaw_rate_rad_s"] > 5
     names = [c["name"] for c in r.checks]
-    assert names == ["steady_spin", "spin_rate", "altitude_error", "thrust_limits", "alpha_in_range",
+    assert names == ["steady_spin", "steady_altitude", "spin_rate", "altitude_error", "thrust_limits", "alpha_in_range",
                      "re_in_range", "mass", "arm"]
 
 

@@ -220,3 +220,19 @@ def test_invariant_vehicle_air_reaches_the_wing_loads(tmp_path, polar_dir):
     assert m2.air.rho_kg_m3 == 0.6125 and m1.air.rho_kg_m3 == 1.225
     # half the density: about half the lift at the same spin (Re changes a little)
     assert m2.solve(9.27).lift_N == pytest.approx(0.5 * m1.solve(9.27).lift_N, rel=0.08)
+
+
+def test_invariant_default_run_settles_and_a_short_one_says_it_did_not():
+    from airfoil_tool.polars.formats import load_polar_set
+    from airfoil_tool.sim.run import DEFAULT_DURATION_S, simulate
+
+    ps = load_polar_set(None)
+    v = load_vehicle("paper-sim")
+    r = simulate(v, None, ps, aero="paper")
+    assert r.duration_s == DEFAULT_DURATION_S
+    ok = {c["name"]: c["ok"] for c in r.checks}
+    assert ok["steady_spin"] and ok["steady_altitude"] and ok["altitude_error"] and r.steady["settled"]
+    short = simulate(v, None, ps, aero="paper", duration_s=10.0)
+    ok = {c["name"]: c["ok"] for c in short.checks}
+    assert not short.steady["settled"] and not ok["steady_altitude"]
+    assert any("has not settled" in w for w in short.warnings)

@@ -5,6 +5,8 @@ Each check is ``{"name", "ok", "value", "limit"}``; limits come from the vehicle
 =================  ==========================================================================
 steady_spin        the spin settled: within 2 % of its steady value before the steady window
                    (last 15 %), and the relative spin drift across that window (value) <= 1 %
+steady_altitude    the altitude settled: within 2 % of its travel from the start before the steady
+                   window, and its drift across that window (value, m) <= max_altitude_error_m / 2
 spin_rate          steady yaw rate (rad/s) in (0, max_spin_rate_rad_s] (the controllable band)
 altitude_error     |steady altitude - target| (m) <= max_altitude_error_m
 thrust_limits      largest steady motor thrust / thrust_max (value) <= 1 - thrust_margin, and
@@ -44,6 +46,11 @@ def run_checks(vehicle, hist, steady, elements, duration_s) -> list[dict]:
     else:
         drift, ok = float("nan"), False
     out.append(_c("steady_spin", ok, drift, STEADY_DRIFT))
+    z = hist["z_m"].to_numpy()
+    z_drift = float(abs(z[win][-1] - z[win][0]))
+    z_settle = steady.get("altitude_settling_time_s", float("nan"))
+    z_ok = z_drift <= 0.5 * ck.max_altitude_error_m and math.isfinite(z_settle) and z_settle <= t_win
+    out.append(_c("steady_altitude", z_ok, z_drift, 0.5 * ck.max_altitude_error_m))
     out.append(_c("spin_rate", 0 < w_ss <= ck.max_spin_rate_rad_s, w_ss, ck.max_spin_rate_rad_s))
     err = abs(steady["altitude_error_m"])
     out.append(_c("altitude_error", err <= ck.max_altitude_error_m, err, ck.max_altitude_error_m))

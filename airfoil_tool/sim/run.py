@@ -28,6 +28,8 @@ from airfoil_tool.sim.power import power_budget
 
 STEADY_FRACTION = 0.15
 SETTLE_BAND = 0.02
+#: long enough for paper-sim's altitude loop (KP 5, KD 20) to settle (about 16 s)
+DEFAULT_DURATION_S = 30.0
 #: the most time steps one run may take unless the caller raises ``max_steps``
 MAX_STEPS = 2_000_000
 
@@ -102,7 +104,7 @@ def build_wing_model(vehicle, wing, polars, aero: str = "bemt") -> WingModel | N
 
 
 def simulate(vehicle, wing: pd.DataFrame | None = None, polars=None, aero: str = "bemt",
-             duration_s: float = 10.0, dt_s: float = 1e-3, progress: Callable | None = None,
+             duration_s: float = DEFAULT_DURATION_S, dt_s: float = 1e-3, progress: Callable | None = None,
              spin_rate_rad_s: float | None = None, record_dt_s: float = 0.01,
              wing_model: WingModel | None = None, max_steps: int = MAX_STEPS) -> SimResult:
     """Simulate spinning hover of ``vehicle`` (see the module docstring).
@@ -138,6 +140,12 @@ def simulate(vehicle, wing: pd.DataFrame | None = None, polars=None, aero: str =
             warn("the vehicle spun backwards (omega < 0): wing loads use |omega| there")
         steady, elements = _steady(vehicle, hist, model, duration_s)
         checks = run_checks(vehicle, hist, steady, elements, duration_s)
+        settled = {c["name"]: c["ok"] for c in checks}
+        steady["settled"] = bool(settled.get("steady_spin") and settled.get("steady_altitude"))
+        if not steady["settled"]:
+            warn(f"the run has not settled in {duration_s:g} s (spin or altitude still moving in the last "
+                 f"{100 * STEADY_FRACTION:.0f} %): its 'steady' values are the mean of that window, not a "
+                 "steady state; simulate longer")
     return SimResult(history=hist, steady=steady, checks=checks, warnings=list(warns),
                      vehicle=vehicle.name, aero=aero if model is not None else "none",
                      duration_s=float(duration_s), elements=elements,
