@@ -63,6 +63,7 @@ import pandas as pd
 
 from airfoil_tool.errors import InputError, collect_warnings, warn
 from airfoil_tool.ids import resolve_foil
+from airfoil_tool.numfmt import format_re, format_span
 
 POINT_COLUMNS = ["foil", "alpha_deg", "cl", "cd", "cl_cd", "cpmin", "n_cl_cd", "n_cl", "n_cpmin", "J"]
 BEST_COLUMNS = ["foil", "alpha_deg", "cl", "cd", "cl_cd", "cpmin", "J", "flags"]
@@ -183,7 +184,7 @@ def normalize_term(x: np.ndarray, norm: str, what: str, re: float) -> np.ndarray
         return _minmax(x)
     ref = np.nanmax(x)
     if not ref > 0:
-        warn(f"Re {re:g}: max {what} of the group is {ref:.4g} <= 0; {what} normalized min-max instead")
+        warn(f"Re {format_re(re)}: max {what} of the group is {ref:.4g} <= 0; {what} normalized min-max instead")
         return _minmax(x)
     return x / ref
 
@@ -200,7 +201,7 @@ def normalize_cpmin(cp: np.ndarray, norm: str, sense: str, re: float) -> np.ndar
             ref = np.nanmax(cp)
             if ref < 0:
                 return ref / cp
-        warn(f"Re {re:g}: Cp,min reference {ref:.4g} is not negative; Cp,min ({sense}) "
+        warn(f"Re {format_re(re)}: Cp,min reference {ref:.4g} is not negative; Cp,min ({sense}) "
              "normalized min-max instead")
     if not np.nanmax(cp) > np.nanmin(cp):
         return np.ones_like(cp)  # constant over the group: every point is the best
@@ -279,8 +280,8 @@ def _foil_points(ps, foil: str, re: float, options: ScoreOptions):
             if "polar range" not in m:
                 warn(m)
         to = lo if re < lo else hi
-        warn(f"{foil}: Re {re:g} is outside its polar range {lo:g}..{hi:g}; "
-             f"clamped to the Re {to:g} polar")
+        warn(f"{foil}: Re {format_re(re)} is outside its polar range {format_span(lo, hi, re=True)}; "
+             f"clamped to the Re {format_re(to)} polar")
     else:
         d = polar_arrays(ps, foil, re)
     alpha, cl, cd, cp = d["alpha_deg"], d["cl"], d["cd"], d["cpmin"]
@@ -296,7 +297,7 @@ def _foil_points(ps, foil: str, re: float, options: ScoreOptions):
     if has_cp:
         miss = ~np.isfinite(cp)
         if miss.any():
-            warn(f"{foil} at Re {re:g}: {int(miss.sum())} point(s) without Cp,min left out")
+            warn(f"{foil} at Re {format_re(re)}: {int(miss.sum())} point(s) without Cp,min left out")
             alpha, cl, cd, cp = alpha[~miss], cl[~miss], cd[~miss], cp[~miss]
     else:
         flags.append("no-cpmin")
@@ -338,7 +339,7 @@ def score_at_re(ps, re: float, foils: list[str] | None = None,
     options = options.validate()
     re = float(re)
     if not (np.isfinite(re) and re > 0):
-        raise InputError(f"Reynolds number {re:g} must be positive", field="re")
+        raise InputError(f"Reynolds number {format_re(re)} must be positive", field="re")
     names = _select_foils(ps, foils)
     w = np.asarray(options.weights, dtype=float)
     with collect_warnings() as caught:
@@ -346,7 +347,7 @@ def score_at_re(ps, re: float, foils: list[str] | None = None,
         for name in names:
             d, full_alpha, has_cp, flags = _foil_points(ps, name, re, options)
             if d["alpha_deg"].size == 0:
-                warn(f"{name} at Re {re:g}: no converged point"
+                warn(f"{name} at Re {format_re(re)}: no converged point"
                      + (" in the alpha window" if options.alpha_range_deg else "") + "; left out")
                 continue
             if not has_cp:
@@ -359,7 +360,7 @@ def score_at_re(ps, re: float, foils: list[str] | None = None,
             info.append((name, full_alpha, flags))
         if not parts:
             win = options.alpha_range_deg
-            raise InputError(f"no converged polar point at Re {re:g}"
+            raise InputError(f"no converged polar point at Re {format_re(re)}"
                              + (f" for alpha {win[0]:g}..{win[1]:g} deg" if win else ""),
                              field="alpha_range_deg" if win else "re")
         col = {c: np.concatenate([d[c] for d in parts]) for c in ("alpha_deg", "cl", "cd", "cl_cd", "cpmin")}
@@ -412,7 +413,7 @@ def check_res(res: Iterable[float]) -> list[float]:
         raise InputError("no Reynolds number given", field="res")
     for r in out:
         if not (np.isfinite(r) and r > 0):
-            raise InputError(f"Reynolds number {r:g} must be positive", field="res")
+            raise InputError(f"Reynolds number {format_re(r)} must be positive", field="res")
     return out
 
 
@@ -435,11 +436,39 @@ class ScoreStudy:
     screening: the :func:`screen` table (``None`` when the run did not screen).
     results: the scored groups in the order of the Reynolds numbers asked for.
     foils: the foils that were scored (the screened ones; ``None`` = every foil of the set).
+    options: how J was built (weights, normalization, Cp,min sense, alpha window).
+    screen_k, min_cl: the screening step's "keep the best K" and minimum Cl (``None`` = unset).
     """
 
     screening: pd.DataFrame | None
     results: tuple[ScoreResult, ...]
     foils: tuple[str, ...] | None = None
+    options: ScoreOptions = ScoreOptions()
+    screen_k: int | None = None
+    min_cl: float | None = None
+
+    def to_dict(self, warnings: Sequence[str] = ()) -> dict:
+        """The study as one JSON-ready document, the same shape for one Re or many (the
+        ``airfoil score --json`` document, ``docs/schemas/score.schema.json``).
+
+        Keys: ``weights``, ``norm``, ``cpmin``, ``alpha_range_deg`` (``[MIN, MAX]`` deg or null),
+        ``re`` (the Reynolds numbers scored, in order), ``foils`` (those scored, or null for all),
+        ``screening`` (null, or ``{"keep", "min_cl", "rows": [...SCREEN_COLUMNS...]}``),
+        ``by_re`` (one :meth:`ScoreResult.to_dict` per Re, in order) and ``warnings``: those
+        given (e.g. raised while loading the polars) and every group's, each once.
+        """
+        o = self.options
+        groups = [r.to_dict() for r in self.results]
+        screening = None
+        if self.screening is not None:
+            screening = {"keep": self.screen_k, "min_cl": self.min_cl,
+                         "rows": self.screening.to_dict(orient="records")}
+        return {"weights": [float(w) for w in o.weights], "norm": o.norm, "cpmin": o.cpmin,
+                "alpha_range_deg": None if o.alpha_range_deg is None else [float(x) for x in o.alpha_range_deg],
+                "re": [g["re"] for g in groups],
+                "foils": None if self.foils is None else list(self.foils),
+                "screening": screening, "by_re": groups,
+                "warnings": list(dict.fromkeys([*warnings, *(w for g in groups for w in g["warnings"])]))}
 
 
 def score_study(ps, res: Iterable[float], foils: list[str] | None = None,
@@ -460,7 +489,8 @@ def score_study(ps, res: Iterable[float], foils: list[str] | None = None,
                        foils=foils)
         foils = [str(f) for f in table.loc[table["kept"], "foil"]]
     results = tuple(score(ps, res, foils, options))
-    return ScoreStudy(table, results, None if foils is None else tuple(foils))
+    return ScoreStudy(table, results, None if foils is None else tuple(foils), options,
+                      screen_k, min_cl)
 
 
 RESULT_COLUMNS = ["re", "rank", *BEST_COLUMNS, "weights", "norm", "cpmin_sense"]
@@ -509,7 +539,8 @@ def screen(ps, re_range: tuple[float, float], alpha_range_deg: tuple[float, floa
     """
     lo, hi = (float(re_range[0]), float(re_range[1]))
     if not (np.isfinite(hi) and lo > 0 and hi >= lo):
-        raise InputError(f"bad Reynolds range {lo:g}..{hi:g} (need 0 < LO <= HI)", field="re_range")
+        raise InputError(f"bad Reynolds window {format_span(lo, hi, re=True)} (need 0 < MIN <= MAX)",
+                         field="re_range")
     if alpha_range_deg is not None:
         a0, a1 = (float(x) for x in alpha_range_deg)
         if not (np.isfinite(a0) and np.isfinite(a1) and a1 >= a0):
@@ -549,7 +580,8 @@ def screen(ps, re_range: tuple[float, float], alpha_range_deg: tuple[float, floa
                      "cl_cd_peak": peak[0] if ok.any() else np.nan, "alpha_peak_deg": peak[1],
                      "re_peak": peak[2], "n_re_ok": int(ok.sum()), "n_re": int(grid.size)})
         if not ok.all():
-            warn(f"screen: {name} has no point in the envelope at {int((~ok).sum())} of {grid.size} Re")
+            warn(f"screen: {name} has no point in the envelope at {int((~ok).sum())} of {grid.size} Re "
+                 f"({', '.join(format_re(x) for x in grid[~ok])})")
     df = pd.DataFrame(rows)
     df = df.sort_values("cl_cd_mean", ascending=False, kind="stable").reset_index(drop=True)
     df.insert(0, "rank", np.arange(1, len(df) + 1))

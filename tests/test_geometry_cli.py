@@ -61,7 +61,7 @@ def test_robust_blend_bad_options_and_bad_files_leave_no_output(tmp_path):
         (["s1223", "sd7037", "--ratio", "abc", "-o", out], ["--ratio"]),
         (["s1223", "sd7037", "--ratio", "0.3", "--points", "4", "-o", out], ["option --points"]),
         (["s1223", "sd7037", "--ratio", "0.3", "--method", "spline", "-o", out], ["option --method"]),
-        (["s1223", "sd7037", "--ratio", "0.3"], ["--output"]),
+        (["s1223", "sd7037", "--ratio", "0.3"], ["option -o/--out", "required"]),
         ([bad, "sd7037", "--ratio", "0.3", "-o", out], [f"{bad}:3"]),
         (["s1223", "nosuchfoil", "--ratio", "0.3", "-o", out], ["nosuchfoil", "sd7037"]),
     ]
@@ -104,5 +104,5 @@ def test_e2e_plot_writes_png_and_svg_and_checks_the_extension(tmp_path):
     _one_line_error(invoke("plot", "franky", "-o", png), "--force")
     r = invoke("plot", "franky", "-o", svg, "--no-camber")
     assert r.returncode == 0 and b"<svg" in svg.read_bytes()[:2000]
-    _one_line_error(invoke("plot", "franky", "-o", tmp_path / "shapes.jpgx"), "option --output", "shapes.jpgx")
+    _one_line_error(invoke("plot", "franky", "-o", tmp_path / "shapes.jpgx"), "option --out", "shapes.jpgx")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["shapes.png", "shapes.svg"]

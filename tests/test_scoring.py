@@ -193,7 +193,8 @@ def test_robust_re_outside_every_polar_is_clamped_flagged_and_warned():
     assert r.warnings, "clamping must be reported in the result"
     assert list(r.points["cl"]) == pytest.approx([.2, .5, .8])  # the 40k polar
     assert "re-clamped" in r.best["flags"].iloc[0]
-    with pytest.warns(AirfoilWarning, match="500000"):
+    with pytest.warns(AirfoilWarning, match=r"Re 500k is outside its polar range 40k\.\.80k; "
+                                            r"clamped to the Re 80k polar"):
         hi = score_at_re(ps, 500e3)
     assert list(hi.points["cl"]) == pytest.approx([.3, .7, 1.0])
     assert "re-clamped" in hi.best["flags"].iloc[0]

@@ -46,9 +46,11 @@ def one_line_error(r):
 def test_e2e_json_one_re_matches_hand_values(polar_dir):
     r = run_cli("score", "--re", "50k", "--polars", polar_dir, "--foils", "A,b", "--json")
     assert r.returncode == 0, r.stderr
-    obj = json.loads(r.stdout)
+    doc = json.loads(r.stdout)
+    assert doc["re"] == [50000] and doc["weights"] == [.5, .3, .2] and doc["screening"] is None
+    assert doc["norm"] == "max" and doc["cpmin"] == "reward" and isinstance(doc["warnings"], list)
+    (obj,) = doc["by_re"]
     assert obj["re"] == 50000 and obj["weights"] == [.5, .3, .2]
-    assert obj["norm"] == "max" and obj["cpmin"] == "reward" and isinstance(obj["warnings"], list)
     res = obj["results"]
     assert [x["foil"] for x in res] == ["A", "B"]
     # A at 4 deg: .5*25/25 + .3*1/1.2 + .2*(-3)/(-4) = .9 ; B at 4 deg: .5*15/25 + .3 + .2 = .8
@@ -57,7 +59,7 @@ def test_e2e_json_one_re_matches_hand_values(polar_dir):
     assert res[0]["cl_cd"] == pytest.approx(25, rel=1e-4) and "alpha-edge" in res[0]["flags"]
     rp = invoke("score", "--re", "50000", "--polars", polar_dir, "--foils", "A,B", "--json",
                  "--cpmin", "penalize", "--norm", "minmax")
-    objp = json.loads(rp.stdout)
+    objp = json.loads(rp.stdout)["by_re"][0]
     # minmax/penalize: B at 2 deg = .5 + .3*.6 + .2*3/3.5
     assert objp["results"][0]["foil"] == "B" and objp["results"][0]["alpha_deg"] == 2
     assert objp["results"][0]["J"] == pytest.approx(.5 + .18 + .2 * 3 / 3.5, abs=1e-6)
@@ -68,14 +70,15 @@ def test_e2e_table_header_states_weights_norm_and_sense(polar_dir):
     assert r.returncode == 0, r.stderr
     head = r.stdout.splitlines()[0]
     assert "0.6,0.3,0.1" in head and "norm=max" in head and "penalize" in head
-    assert "Re = 50000" in r.stdout and "Re = 60000" in r.stdout and "Winner per Re" in r.stdout
+    assert "Re = 50k" in r.stdout and "Re = 60k" in r.stdout and "Winner per Re" in r.stdout
 
 
-def test_e2e_several_re_give_a_list_and_franky_2_is_not_franky(polar_dir):
+def test_e2e_several_re_give_one_group_each_and_franky_2_is_not_franky(polar_dir):
     r = invoke("score", "--re", "40k:80k:20k", "--polars", polar_dir, "--foils", "franky 2", "--json")
     assert r.returncode == 0, r.stderr
-    objs = json.loads(r.stdout)
-    assert [o["re"] for o in objs] == [40000, 60000, 80000]
+    doc = json.loads(r.stdout)
+    objs = doc["by_re"]
+    assert doc["re"] == [o["re"] for o in objs] == [40000, 60000, 80000]
     assert all([x["foil"] for x in o["results"]] == ["Franky-2"] for o in objs)
     # interpolated at 60k (w = .5): Cl = .9 * (.3 .65 .95), Cd = .025 .025 .045, Cl/Cd max 23.4 at 2 deg;
     # J(4) = .5*19/23.4 + .3 + .2*1.8/1.8 = .906 > J(2) = .5 + .3*.585/.855 + .2*1.1/1.8 = .8275
@@ -83,7 +86,7 @@ def test_e2e_several_re_give_a_list_and_franky_2_is_not_franky(polar_dir):
     assert b60["alpha_deg"] == 4 and b60["cl"] == pytest.approx(.9 * .95, abs=1e-4)
     assert b60["J"] == pytest.approx(.5 * (.855 / .045) / 23.4 + .3 + .2, abs=1e-4)
     r2 = invoke("score", "--re", "60k", "--polars", polar_dir, "--foils", "franky", "--json")
-    assert [x["foil"] for x in json.loads(r2.stdout)["results"]] == ["Franky"]
+    assert [x["foil"] for x in json.loads(r2.stdout)["by_re"][0]["results"]] == ["Franky"]
 
 
 def test_robust_unknown_foil_is_one_line_listing_known(polar_dir):
@@ -94,9 +97,11 @@ def test_robust_unknown_foil_is_one_line_listing_known(polar_dir):
 def test_robust_re_outside_every_polar_is_clamped_and_warned(polar_dir):
     r = invoke("score", "--re", "500k", "--polars", polar_dir, "--foils", "franky", "--json")
     assert r.returncode == 0, r.stderr
-    assert "warning" in r.stderr and "500000" in r.stderr
-    obj = json.loads(r.stdout)
-    assert obj["warnings"] and "re-clamped" in obj["results"][0]["flags"]
+    assert "warning" in r.stderr and "Re 500k is outside" in r.stderr
+    doc = json.loads(r.stdout)
+    obj = doc["by_re"][0]
+    assert doc["warnings"] == obj["warnings"] and "re-clamped" in obj["results"][0]["flags"]
+    assert any("Re 500k" in w and "40k..80k" in w for w in doc["warnings"])
     assert obj["results"][0]["cl"] == pytest.approx(1.0, abs=1e-4)  # the 80k polar, at 4 deg
 
 
@@ -152,7 +157,7 @@ def test_e2e_screen_command_and_score_screen_k(polar_dir):
     r2 = invoke("score", "--re", "60k", "--polars", polar_dir, "--screen", "2", "--alpha", "0:4")
     assert r2.returncode == 0, r2.stderr
     assert "Screening" in r2.stdout
-    scored = r2.stdout.split("Re = 60000")[1]
+    scored = r2.stdout.split("Re = 60k")[1]
     for f in kept:
         assert f in scored
     assert len([ln for ln in scored.splitlines() if ln.strip() and ln.split()[0] in {"A", "B", "Franky", "Franky-2"}]) == 2
@@ -162,7 +167,7 @@ def test_e2e_real_xflr5_exports_type4_and_empty_left_out(shared_dir):
     r = invoke("score", "--re", "60k", "--polars", shared_dir / "polars" / "xflr5", "--json")
     assert r.returncode == 0, r.stderr
     obj = json.loads(r.stdout)
-    got = {x["foil"]: x for x in obj["results"]}
+    got = {x["foil"]: x for x in obj["by_re"][0]["results"]}
     assert set(got) == {"AG14", "RG-15 8.9%"}  # SD7032: only a type-4 and an empty polar
     assert "re-clamped" in got["RG-15 8.9%"]["flags"] and "re-clamped" not in got["AG14"]["flags"]
     a = got["AG14"]  # the values of its row in the AG14 file
@@ -185,7 +190,7 @@ def test_e2e_bundled_polars_are_named_by_foil_id():
         assert p.key == foil_key(Path(p.source).parent.name), p.source
     r = invoke("score", "--re", "60k", "--foils", "RG14,Franky_2,franky", "--json")
     assert r.returncode == 0, r.stderr
-    assert sorted(x["foil"] for x in json.loads(r.stdout)["results"]) == ["franky", "franky-2", "rg14"]
+    assert sorted(x["foil"] for x in json.loads(r.stdout)["by_re"][0]["results"]) == ["franky", "franky-2", "rg14"]
 
 
 @pytest.mark.parametrize("args,flag", [
@@ -232,7 +237,7 @@ def test_e2e_plot_re_between_the_scored_re_is_computed_for_the_figure(polar_dir,
                "--plot", comp, "--plot-re", "60k")
     assert r.returncode == 0, r.stderr
     assert comp.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    assert "Re = 60000" not in r.stdout        # the table holds only the Re asked for
+    assert "Re = 60k" not in r.stdout        # the table holds only the Re asked for
 
 
 @pytest.mark.parametrize("command", [["score", "--re", "50k"], ["screen", "--re", "40k:80k"]])

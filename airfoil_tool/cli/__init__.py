@@ -7,10 +7,16 @@ library names the field it checked; each command maps fields to its options with
 pathlib); numpy, scipy, pandas, matplotlib and trimesh are imported inside the command
 functions, so ``airfoil --help`` is fast.
 
-Errors (:func:`main`): an :class:`~airfoil_tool.errors.AirfoilError` is printed as one line
-``airfoil: error: ...`` on stderr and exits with its ``exit_code`` (2 bad input, 3
-:class:`~airfoil_tool.errors.EnvironmentProblem`); a click usage error exits 2; any other
-exception is a bug: one line ``airfoil: internal error: ...`` and exit 70 (``AIRFOIL_DEBUG=1``
+Every command follows the conventions of ``docs/cli.md`` (option names, metavars, units, one
+number style, one ``--json`` shape per command) and is laid out by
+:class:`airfoil_tool.cli.common.Command`.
+
+Exit status (:data:`airfoil_tool.errors.EXIT_CODES`, the table of ``docs/cli.md``): 0 success;
+1 the run completed but a check failed (the command says which); 2 bad input: an
+:class:`~airfoil_tool.errors.AirfoilError` printed as one line ``airfoil: error: ...`` on
+stderr, or a click usage error; 3 the environment
+(:class:`~airfoil_tool.errors.EnvironmentProblem`: a missing program, a read-only or full disk);
+70 any other exception, a bug: one line ``airfoil: internal error: ...`` (``AIRFOIL_DEBUG=1``
 re-raises it with its traceback). Never a traceback otherwise.
 """
 
@@ -61,6 +67,14 @@ from airfoil_tool.cli import (  # noqa: E402  (registration order = help order)
 
 for _mod in (geometry_cmds, polar_cmds, polardb_cmds, score_cmds, planform_cmds, simulate_cmds, design_cmds):
     _mod.register(app)
+
+from typer.core import TyperCommand  # noqa: E402
+
+from airfoil_tool.cli.common import Command  # noqa: E402
+
+for _info in app.registered_commands:  # one help layout for every command
+    if _info.cls is None or _info.cls is TyperCommand:
+        _info.cls = Command
 
 
 def _show_warning(message, category, filename, lineno, file=None, line=None):

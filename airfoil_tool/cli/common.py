@@ -1,16 +1,24 @@
-"""Helpers shared by the command modules: option parsing and output.
+"""Helpers shared by the command modules: option parsing, the help layout, output, progress.
 
-Kept light at import time (no numpy/pandas at top level).
+The conventions they implement are those of ``docs/cli.md``: numbers parsed as numbers (with
+``30k`` = 30000), ``START:STOP:STEP`` grids and ``MIN:MAX`` windows, one number style in every
+table (:mod:`airfoil_tool.numfmt`), deprecated spellings that still work and say so, progress
+that shows on a terminal and in a log. Kept light at import time (no numpy/pandas at top level).
 """
 
 from __future__ import annotations
 
 import math
 import sys
-from typing import Any, Iterable, Sequence
+import time
+from typing import Any, Callable, Iterable, Sequence
 
-from airfoil_tool.errors import InputError
+import typer
+from typer.core import TyperCommand
+
+from airfoil_tool.errors import InputError, warn
 from airfoil_tool.jsonio import dumps_json  # noqa: F401  (the one JSON writer; re-exported for the commands)
+from airfoil_tool.numfmt import ZERO_TOL, format_number, format_re, format_span  # noqa: F401  (re-exported)
 
 
 def parse_float(text: str, option: str) -> float:
@@ -24,8 +32,17 @@ def parse_float(text: str, option: str) -> float:
     return v
 
 
+def _number(text: str, option: str) -> float:
+    """One number, thousands allowed as ``k`` (``30k`` = 30000)."""
+    t = str(text).strip()
+    mult = 1.0
+    if t.lower().endswith("k"):
+        t, mult = t[:-1], 1e3
+    return parse_float(t, option) * mult
+
+
 def parse_number_list(text: str, option: str) -> list[float]:
-    """Parse ``"V"``, ``"A,B,C"`` or ``"START:STOP:STEP"`` (STOP included) into floats.
+    """Parse ``"V"``, ``"A,B,C"`` or the grid ``"START:STOP:STEP"`` (STOP included) into floats.
 
     Thousands may be written with a ``k`` suffix (``30k`` = 30000).
     """
@@ -33,18 +50,11 @@ def parse_number_list(text: str, option: str) -> list[float]:
     if not s:
         raise InputError("is empty", option=option)
 
-    def num(t: str) -> float:
-        t = t.strip()
-        mult = 1.0
-        if t.lower().endswith("k"):
-            t, mult = t[:-1], 1e3
-        return parse_float(t, option) * mult
-
     if ":" in s:
         parts = s.split(":")
         if len(parts) != 3:
-            raise InputError(f"'{text}' is not START:STOP:STEP", option=option)
-        a, b, step = (num(p) for p in parts)
+            raise InputError(f"'{text}' is not a grid START:STOP:STEP", option=option)
+        a, b, step = (_number(p, option) for p in parts)
         if step <= 0:
             raise InputError(f"step in '{text}' must be positive", option=option)
         if b < a:
@@ -53,15 +63,15 @@ def parse_number_list(text: str, option: str) -> list[float]:
         if n > 100000:
             raise InputError(f"'{text}' gives {n} values; too many", option=option)
         return [round(a + i * step, 10) for i in range(n)]
-    return [num(p) for p in s.split(",") if p.strip()]
+    return [_number(p, option) for p in s.split(",") if p.strip()]
 
 
 def parse_range(text: str, option: str) -> tuple[float, float]:
-    """Parse ``"MIN:MAX"`` into a (min, max) pair."""
+    """Parse the window ``"MIN:MAX"`` into a (min, max) pair (``k`` suffix allowed: ``30k:100k``)."""
     parts = str(text).split(":")
-    if len(parts) != 2:
-        raise InputError(f"'{text}' is not MIN:MAX", option=option)
-    lo, hi = parse_float(parts[0], option), parse_float(parts[1], option)
+    if len(parts) != 2 or not all(p.strip() for p in parts):
+        raise InputError(f"'{text}' is not a window MIN:MAX", option=option)
+    lo, hi = (_number(p, option) for p in parts)
     if hi < lo:
         raise InputError(f"MAX < MIN in '{text}'", option=option)
     return lo, hi
@@ -86,33 +96,137 @@ def parse_id_list(text: str | None, option: str) -> list[str] | None:
     return ids
 
 
+
+# ----------------------------------------------------------------------------------------------
+# typer parsers: the value is a number (or numbers) by the time the command runs
+# ----------------------------------------------------------------------------------------------
+
+class Numbers(tuple):
+    """The floats of a ``V``, ``A,B,C`` or ``START:STOP:STEP`` option (a tuple)."""
+
+
+def numbers(option: str) -> Callable[[str], Numbers]:
+    """A typer ``parser`` for a list or grid of numbers (:func:`parse_number_list`); a bad value
+    is an :class:`InputError` naming ``option``."""
+    def parse(text: str) -> Numbers:
+        if isinstance(text, Numbers):
+            return text
+        vals = parse_number_list(text, option)
+        if not vals:
+            raise InputError("is empty", option=option)
+        return Numbers(vals)
+
+    return parse
+
+
+def number(option: str) -> Callable[[str], float]:
+    """A typer ``parser`` for one number, thousands allowed as ``k`` (``60k``); a bad value is an
+    :class:`InputError` naming ``option``."""
+    def parse(text: str) -> float:
+        if isinstance(text, float):
+            return text
+        return _number(text, option)
+
+    return parse
+
+
+def deprecated_alias(value: Any, old_value: Any, *, new: str, old: str) -> Any:
+    """The value of option ``new``, or of its hidden deprecated spelling ``old`` (with a warning).
+
+    Both given is an error; neither gives ``value`` (its default).
+    """
+    if old_value is None:
+        return value
+    if value is not None:
+        raise InputError(f"is the deprecated spelling of {new}; give only {new}", option=old)
+    warn(f"{old} is deprecated and will be removed; use {new}")
+    return old_value
+
+
+def required(value: Any, option: str) -> Any:
+    """``value``, or an :class:`InputError` saying the option is missing (for an option that is
+    required but has a deprecated alias, so typer cannot require it)."""
+    if value is None:
+        raise InputError("is required", option=option)
+    return value
+
+
+# ----------------------------------------------------------------------------------------------
+# help layout
+# ----------------------------------------------------------------------------------------------
+
+class Command(TyperCommand):
+    """The help layout of every ``airfoil`` command: arguments shown by their metavar alone
+    (``FOIL...``, not ``FOIL... <list[str]>``), usage ``FOIL...`` / ``[DESIGN]`` instead of
+    ``{FOIL...}...``; options as typer shows them (their metavar, or a ``<type>`` the
+    conventions test refuses)."""
+
+    @staticmethod
+    def _arg_name(param) -> str:
+        name = param.metavar or param.name.upper()
+        if param.nargs != 1 and not name.endswith("..."):
+            name += "..."
+        return name
+
+    def collect_usage_pieces(self, ctx) -> list[str]:
+        pieces = [self.options_metavar] if self.options_metavar else []
+        for p in self.get_params(ctx):
+            if p.param_type_name != "argument" or getattr(p, "hidden", False):
+                continue
+            name = self._arg_name(p)
+            pieces.append(name if p.required or name.startswith("[") else f"[{name}]")
+        return pieces
+
+    def format_options(self, ctx, formatter) -> None:
+        args, opts = [], []
+        for p in self.get_params(ctx):
+            if p.param_type_name == "argument":
+                if getattr(p, "hidden", False):
+                    continue
+                extra = []
+                default = p.get_default(ctx, call=False)
+                if default not in (None, (), []) and getattr(p, "show_default", True):
+                    extra.append(f"default: {default}")
+                if p.required:
+                    extra.append("required")
+                help_ = (p.help or "") + (f"  [{'; '.join(extra)}]" if extra else "")
+                args.append((self._arg_name(p), help_.strip()))
+            elif p.param_type_name == "option":
+                rv = p.get_help_record(ctx)
+                if rv is not None:
+                    opts.append(rv)
+        if args:
+            with formatter.section("Arguments"):
+                formatter.write_dl(args)
+        if opts:
+            with formatter.section("Options"):
+                formatter.write_dl(opts)
+
+
+# ----------------------------------------------------------------------------------------------
+# output
+# ----------------------------------------------------------------------------------------------
+
 def print_json(obj: Any) -> None:
     """Print ``obj`` as JSON (:func:`airfoil_tool.jsonio.dumps_json`) on stdout."""
     sys.stdout.write(dumps_json(obj) + "\n")
 
 
-def fmt(v: Any, digits: int = 4) -> str:
-    """Format a cell: floats to ``digits`` significant figures, NaN as '-'."""
-    if v is None:
-        return "-"
-    if isinstance(v, bool):
-        return "yes" if v else "no"
-    try:
-        f = float(v)
-    except (TypeError, ValueError):
-        return str(v)
-    if isinstance(v, int) or (f.is_integer() and abs(f) >= 1000):
-        return f"{int(f)}"
-    if not math.isfinite(f):
-        return "-"
-    return f"{f:.{digits}g}"
+#: a table cell in the toolkit's number style (:func:`airfoil_tool.numfmt.format_number`)
+fmt = format_number
 
 
 def print_table(rows: Iterable[Sequence[Any]], headers: Sequence[str], title: str | None = None,
                 digits: int = 4, file=None) -> None:
-    """Print a plain aligned text table (no colours; safe to pipe)."""
+    """Print a plain aligned text table (no colours; safe to pipe).
+
+    Cells go through :func:`~airfoil_tool.numfmt.format_number` (``digits`` significant figures,
+    round-off below :data:`~airfoil_tool.numfmt.ZERO_TOL` as 0, missing as ``-``); strings pass
+    unchanged, so a Reynolds-number column is given as :func:`format_re` strings. Headers carry
+    no spaces (``name_unit``), so every line splits on whitespace into its cells.
+    """
     out = file or sys.stdout
-    cells = [[fmt(c, digits) for c in r] for r in rows]
+    cells = [[format_number(c, digits) for c in r] for r in rows]
     widths = [len(h) for h in headers]
     for r in cells:
         for i, c in enumerate(r):
@@ -125,18 +239,48 @@ def print_table(rows: Iterable[Sequence[Any]], headers: Sequence[str], title: st
         out.write("  ".join(c.rjust(w) for c, w in zip(r, widths)) + "\n")
 
 
-def progress(iterable=None, total: int | None = None, desc: str = "", disable: bool | None = None):
-    """A small stderr progress bar (no dependency). Disabled when stderr is not a TTY."""
-    return _Progress(iterable, total, desc, disable)
+def print_warnings(messages: Iterable[str]) -> None:
+    """Print collected warnings on stderr, one ``airfoil: warning: ...`` line each."""
+    for m in messages:
+        typer.echo(f"airfoil: warning: {m}", err=True)
+
+
+# ----------------------------------------------------------------------------------------------
+# progress
+# ----------------------------------------------------------------------------------------------
+
+#: in a log (stderr not a terminal), at most one progress line per this many seconds
+LOG_INTERVAL_S = 5.0
+
+
+def progress(iterable=None, total: int | None = None, desc: str = "", disable: bool | None = None,
+             *, unit: str = "", interval_s: float = LOG_INTERVAL_S, stream=None):
+    """Progress of ``total`` units of work on stderr (no dependency).
+
+    On a terminal: one bar redrawn in place. In a log or CI (stderr not a TTY): a line
+    ``DESC: N/TOTAL UNIT (P %), T s`` when a unit completes and at least ``interval_s`` have
+    passed since the start or the last line (a line per unit when units are slower than that,
+    one every ``interval_s`` when they are faster), and a last line at :meth:`close` when any
+    line was printed, so a short run stays silent. ``disable=True`` prints nothing; ``total``
+    may be set later (``bar.total = n``).
+    """
+    return _Progress(iterable, total, desc, disable, unit, interval_s, stream)
 
 
 class _Progress:
-    def __init__(self, iterable, total, desc, disable):
+    def __init__(self, iterable, total, desc, disable, unit, interval_s, stream):
         self.iterable = iterable
         self.total = total if total is not None else (len(iterable) if hasattr(iterable, "__len__") else None)
         self.desc = desc
+        self.unit = unit
         self.n = 0
-        self.disable = (not sys.stderr.isatty()) if disable is None else disable
+        self.stream = stream if stream is not None else sys.stderr
+        self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
+        self.disable = bool(disable)
+        self.interval_s = float(interval_s)
+        self.t0 = self.last = time.monotonic()
+        self.lines = 0
+        self.closed = False
 
     def __iter__(self):
         for x in self.iterable:
@@ -150,20 +294,40 @@ class _Progress:
     def __exit__(self, *exc):
         self.close()
 
+    def _text(self) -> str:
+        unit = f" {self.unit}" if self.unit else ""
+        if self.total:
+            return f"{self.desc}: {self.n}/{self.total}{unit} ({100.0 * min(1.0, self.n / self.total):.0f} %)"
+        return f"{self.desc}: {self.n}{unit} done"
+
     def update(self, k: int = 1) -> None:
         self.n += k
-        if self.disable:
+        if self.disable or self.closed or k <= 0:
             return
-        if self.total:
-            frac = min(1.0, self.n / self.total)
-            bar = "#" * int(30 * frac)
-            sys.stderr.write(f"\r{self.desc} [{bar:<30}] {self.n}/{self.total}")
-        else:
-            sys.stderr.write(f"\r{self.desc} {self.n}")
-        sys.stderr.flush()
+        if self.tty:
+            if self.total:
+                bar = "#" * int(30 * min(1.0, self.n / self.total))
+                self.stream.write(f"\r{self.desc} [{bar:<30}] {self.n}/{self.total}")
+            else:
+                self.stream.write(f"\r{self.desc} {self.n}")
+            self.stream.flush()
+            self.lines = 1
+            return
+        now = time.monotonic()
+        if now - self.last >= self.interval_s:
+            self.last = now
+            self.lines += 1
+            self.stream.write(f"{self._text()}, {now - self.t0:.0f} s\n")
+            self.stream.flush()
 
     def close(self) -> None:
-        if not self.disable and self.n:
-            sys.stderr.write("\n")
-            sys.stderr.flush()
-        self.disable = True
+        if self.closed:
+            return
+        self.closed = True
+        if self.disable or not self.lines:
+            return
+        if self.tty:
+            self.stream.write("\n")
+        else:
+            self.stream.write(f"{self._text()}, {time.monotonic() - self.t0:.0f} s in all\n")
+        self.stream.flush()

@@ -20,9 +20,11 @@ _INFO_HEADERS = ["foil", "name", "points", "t_max_%c", "x_t_max_%c", "camber_max
                  "x_camber_max_%c", "te_gap_%c", "le_radius_%c", "area_c2"]
 
 #: library field -> option of `airfoil blend`
-BLEND_OPTIONS = {"ratio": "--ratio", "method": "--method", "points": "--points", "path": "--output"}
+BLEND_OPTIONS = {"ratio": "--ratio", "method": "--method", "points": "--points", "path": "--out"}
 #: library field -> option of `airfoil plot`
-PLOT_OPTIONS = {"path": "--output"}
+PLOT_OPTIONS = {"path": "--out"}
+
+_OLD_OUTPUT = "Deprecated spelling of -o/--out."
 
 
 def _table_row(d: dict) -> list:
@@ -40,23 +42,28 @@ def blend_cmd(
     foil_a: str = typer.Argument(..., metavar="A", help="First foil: a .dat file or a bundled id "
                                  "(its weight is --ratio)."),
     foil_b: str = typer.Argument(..., metavar="B", help="Second foil: a .dat file or a bundled id."),
-    ratio: float = typer.Option(..., "--ratio", "-r", help="Weight F of the FIRST foil, 0..1 "
-                                "(paper: Franky = 0.26 S1223 + 0.74 SD7037) [-]."),
-    output: Path = typer.Option(..., "--output", "-o", help="Output Selig .dat file."),
-    method: str = typer.Option("arc", "--method", "-m", help="arc (XFOIL INTE / XFLR5: blend points "
-                               "at equal normalized arc length from the LE) or camber-thickness."),
-    points: Optional[int] = typer.Option(None, "--points", "-n", help="Repanel the result to N "
-                                         "points (cosine clustered); default: keep A's nodes."),
-    name: Optional[str] = typer.Option(None, "--name", help="Name put in front of the name line, "
-                                       "e.g. franky -> 'franky: 26% S1223 + 74% SD7037 (arc)'."),
+    ratio: float = typer.Option(..., "--ratio", "-r", metavar="F", help="Weight F of the FIRST foil, "
+                                "0..1 (paper: Franky = 0.26 S1223 + 0.74 SD7037) [-]."),
+    out: Optional[Path] = typer.Option(None, "--out", "-o", metavar="FILE",
+                                       help="Output Selig .dat file (required)."),
+    method: str = typer.Option("arc", "--method", "-m", metavar="arc|camber-thickness",
+                               help="arc (XFOIL INTE / XFLR5: blend points at equal normalized arc "
+                                    "length from the LE) or camber-thickness."),
+    points: Optional[int] = typer.Option(None, "--points", "-n", metavar="N", help="Repanel the "
+                                         "result to N points (cosine clustered); default: keep A's nodes."),
+    name: Optional[str] = typer.Option(None, "--name", metavar="NAME", help="Name put in front of the "
+                                       "name line, e.g. franky -> 'franky: 26% S1223 + 74% SD7037 (arc)'."),
     force: bool = typer.Option(False, "--force", "-f", help="Overwrite an existing output file."),
+    output: Optional[Path] = typer.Option(None, "--output", hidden=True, help=_OLD_OUTPUT),
 ) -> None:
     """Blend two airfoils: F * A + (1 - F) * B, written as a Selig .dat file.
 
     Example: airfoil blend s1223 sd7037 --ratio 0.26 --name franky -o franky.dat
     """
+    from airfoil_tool.cli.common import deprecated_alias, required
     from airfoil_tool.geometry import blend_file
 
+    output = required(deprecated_alias(out, output, new="--out", old="--output"), "-o/--out")
     with fields_named(BLEND_OPTIONS):
         out = blend_file(foil_a, foil_b, ratio, output, method=method, points=points, name=name,
                          force=force)
@@ -99,16 +106,19 @@ def info_cmd(
 
 def plot_cmd(
     foils: List[str] = typer.Argument(..., metavar="FOIL...", help="Foil .dat files or bundled ids."),
-    output: Path = typer.Option(..., "--output", "-o", help="Figure file; format by extension: "
-                                ".png, .svg or .pdf."),
+    out: Optional[Path] = typer.Option(None, "--out", "-o", metavar="FILE", help="Figure file "
+                                       "(required); format by extension: .png, .svg or .pdf."),
     camber: bool = typer.Option(True, "--camber/--no-camber", help="Draw the camber lines (dashed)."),
-    title: Optional[str] = typer.Option(None, "--title", help="Figure title."),
+    title: Optional[str] = typer.Option(None, "--title", metavar="TEXT", help="Figure title."),
     force: bool = typer.Option(False, "--force", "-f", help="Overwrite an existing output file."),
+    output: Optional[Path] = typer.Option(None, "--output", hidden=True, help=_OLD_OUTPUT),
 ) -> None:
     """Overlay airfoil outlines at equal axis scale, with their camber lines."""
+    from airfoil_tool.cli.common import deprecated_alias, required
     from airfoil_tool.geometry import load_foil
     from airfoil_tool.plots.geometry import plot_outlines
 
+    output = required(deprecated_alias(out, output, new="--out", old="--output"), "-o/--out")
     with fields_named(PLOT_OPTIONS):
         loaded = [load_foil(f) for f in foils]
         labels = [f"{_label(arg)}: {f.name}" if _label(arg).lower() not in f.name.lower() else f.name

@@ -7,7 +7,8 @@ from typing import List, Optional
 
 import typer
 
-from airfoil_tool.cli.common import dumps_json, parse_number_list, parse_range, parse_weights, print_table
+from airfoil_tool.cli.common import (dumps_json, format_number, format_re, format_span, parse_number_list,
+                                     parse_range, parse_weights, print_table, print_warnings)
 from airfoil_tool.errors import InputError
 
 EXPORTS = ("csv", "json", "stl", "obj", "ply", "glb", "png", "svg")
@@ -20,11 +21,11 @@ that maximize the J-score at that Re, Cl and Cd there, the section lift and drag
 and root loss) with alpha held at alpha*, and the pitch = alpha* + phi. Totals: lift per wing
 and of all wings, drag torque, aerodynamic power = torque*omega, mean induced velocity.
 
-Exports (--export may repeat): PREFIX.csv (the wing table `airfoil simulate --wing` reads),
+Exports (--export may repeat), named by -o/--out PREFIX: PREFIX.csv (the wing table `airfoil simulate --wing` reads),
 PREFIX.json (table, totals, inputs, warnings), PREFIX.stl/.obj/.ply/.glb (the lofted wing,
 --units, --winglet, --rotor), PREFIX.png/.svg (dimensioned top view and pitch/alpha vs r).
 
-Example: airfoil planform --omega 9.27 --export csv --export stl --out wing
+Example: airfoil planform --omega 9.27 --export csv,stl,png -o wing
 """
 
 
@@ -46,12 +47,12 @@ def _print_planform(pf, file=None) -> None:
     t = pf.table
     rows = []
     for rec in t.itertuples(index=False):
-        rows.append([rec.r_m, rec.V_m_s, rec.Re, rec.foil, rec.alpha_deg, rec.phi_deg, rec.pitch_deg,
+        rows.append([rec.r_m, rec.V_m_s, format_re(rec.Re), rec.foil, rec.alpha_deg, rec.phi_deg, rec.pitch_deg,
                      rec.chord_m, rec.cl, rec.cd, rec.cl_cd, rec.lift_N_per_m, rec.drag_N_per_m,
                      rec.F, rec.v_i_m_s])
     inp = pf.inputs
-    title = (f"Wing sections at omega = {inp['omega_rad_s']:g} rad/s, {inp['n_wings']} wings, "
-             f"r = {inp['r_root_m']:g}..{inp['r_tip_m']:g} m (V = omega*r, Re = rho*V*c/mu)")
+    title = (f"Wing sections at omega = {format_number(inp['omega_rad_s'])} rad/s, {inp['n_wings']} wings, "
+             f"r = {format_span(inp['r_root_m'], inp['r_tip_m'])} m (V = omega*r, Re = rho*V*c/mu)")
     print_table(rows, ["r_m", "V_m_s", "Re", "foil", "alpha_deg", "phi_deg", "pitch_deg", "chord_m",
                        "cl", "cd", "cl_cd", "lift_N_per_m", "drag_N_per_m", "F", "v_i_m_s"], title=title,
                 file=file)
@@ -59,18 +60,19 @@ def _print_planform(pf, file=None) -> None:
     import sys
 
     out = file or sys.stdout
+    n = format_number
     out.write(
-        f"lift (0.5 rho V^2 c Cl, no inflow): {tot['lift_paper_N_per_wing']:.4g} N per wing, "
-        f"{tot['lift_paper_N']:.4g} N for {tot['n_wings']} wings\n"
-        f"BEM thrust (with inflow, tip/root loss): {tot['thrust_N_per_wing']:.4g} N per wing, "
-        f"{tot['thrust_N']:.4g} N for {tot['n_wings']} wings\n"
-        f"drag torque {tot['drag_torque_Nm']:.4g} N m, aerodynamic power {tot['power_W']:.4g} W, "
-        f"mean induced velocity {tot['mean_v_i_m_s']:.4g} m/s, wing area {tot['wing_area_m2']:.4g} m^2\n")
+        f"lift (0.5 rho V^2 c Cl, no inflow): {n(tot['lift_paper_N_per_wing'])} N per wing, "
+        f"{n(tot['lift_paper_N'])} N for {tot['n_wings']} wings\n"
+        f"BEM thrust (with inflow, tip/root loss): {n(tot['thrust_N_per_wing'])} N per wing, "
+        f"{n(tot['thrust_N'])} N for {tot['n_wings']} wings\n"
+        f"drag torque {n(tot['drag_torque_Nm'])} N m, aerodynamic power {n(tot['power_W'])} W, "
+        f"mean induced velocity {n(tot['mean_v_i_m_s'])} m/s, wing area {n(tot['wing_area_m2'])} m^2\n")
     built = tot.get("as_built")
     if built and any(pf.table["twist_limited"]):
         out.write(f"as built (pitch held; twist-limited stations fly below alpha*): thrust "
-                  f"{built['thrust_N']:.4g} N, drag torque {built['drag_torque_Nm']:.4g} N m, "
-                  f"power {built['power_W']:.4g} W\n")
+                  f"{n(built['thrust_N'])} N, drag torque {n(built['drag_torque_Nm'])} N m, "
+                  f"power {n(built['power_W'])} W\n")
 
 
 #: library fields -> the options of this command (error messages name what the user typed)
@@ -84,30 +86,32 @@ FIELDS = {"omega_rad_s": "--omega", "r_root_m": "--r-root", "r_tip_m": "--r-tip"
 
 
 def planform_cmd(
-    omega: float = typer.Option(..., "--omega", metavar="RAD_S", help="Spin rate omega [rad/s] (> 0)."),
+    omega: float = typer.Option(..., "--omega", metavar="RAD_S", help="Design spin rate omega [rad/s] (> 0)."),
     r_root: float = typer.Option(0.40, "--r-root", metavar="M", help="Wing root radius [m]."),
     r_tip: float = typer.Option(0.65, "--r-tip", metavar="M", help="Wing tip radius [m]."),
-    stations: Optional[str] = typer.Option(None, "--stations", metavar="R,R,...",
-                                           help="Station radii [m] (or START:STOP:STEP); default "
-                                                "every 0.05 m from root to tip."),
+    stations: Optional[str] = typer.Option(None, "--stations", metavar="M,M,...",
+                                           help="Station radii [m]: a list M,M,... or a grid "
+                                                "START:STOP:STEP; default every 0.05 m from root to tip."),
     n_stations: Optional[int] = typer.Option(None, "--n-stations", metavar="N",
                                              help="N evenly spaced stations, root and tip included."),
     chord: Optional[str] = typer.Option(None, "--chord", metavar="R:C,...",
-                                        help="Chord law, radius [m] : chord [m] pairs, linear between "
+                                        help="Chord law, radius R [m] : chord C [m] pairs, linear between "
                                              "(default the paper's 0.40:0.10,0.45:0.19,0.50:0.285,0.65:0.24)."),
     foils: Optional[str] = typer.Option(None, "--foils", metavar="ID,ID,...",
                                         help="Candidate foils (default every foil with polars)."),
     foil: Optional[str] = typer.Option(None, "--foil", metavar="ID",
                                        help="One fixed foil at every station (alpha* still from J)."),
     polars: Optional[List[Path]] = typer.Option(None, "--polars", metavar="PATH",
-                                                help="Polar folder(s)/file(s) (default the bundled data/polars)."),
-    wings: int = typer.Option(4, "--wings", metavar="B", help="Number of wings B [-]."),
+                                                help="Polar folder or file (repeatable); default: the "
+                                                     "bundled data/polars."),
+    wings: int = typer.Option(4, "--wings", metavar="N", help="Number of wings B [-]."),
     weights: str = typer.Option("0.5,0.3,0.2", "--weights", metavar="W1,W2,W3",
                                 help="J weights of Cl/Cd, Cl, Cp,min [-]."),
     cpmin: str = typer.Option("reward", "--cpmin", metavar="reward|penalize", help="Sense of the Cp,min term."),
     norm: str = typer.Option("max", "--norm", metavar="max|minmax", help="Per-Re normalization."),
     alpha: Optional[str] = typer.Option(None, "--alpha", metavar="MIN:MAX",
-                                        help="Alpha window [deg] for alpha*."),
+                                        help="Angle-of-attack window MIN:MAX [deg] for alpha*; default "
+                                             "the whole polar."),
     rho: float = typer.Option(1.225, "--rho", metavar="KG_M3", help="Air density [kg/m^3]."),
     mu: float = typer.Option(1.81e-5, "--mu", metavar="PA_S", help="Dynamic viscosity [Pa s]."),
     twist_limit: float = typer.Option(0.5, "--twist-limit", metavar="F",
@@ -116,15 +120,17 @@ def planform_cmd(
     export: Optional[List[str]] = typer.Option(None, "--export", metavar="FMT",
                                                help="Write PREFIX.FMT; FMT: " + ", ".join(EXPORTS)
                                                     + " (repeat or comma-separate)."),
-    out: str = typer.Option("wing", "--out", metavar="PREFIX", help="Output file prefix (path allowed)."),
+    out: str = typer.Option("wing", "--out", "-o", metavar="PREFIX",
+                            help="Output prefix of the --export files, PREFIX.FMT (a path allowed)."),
     units: str = typer.Option("mm", "--units", metavar="mm|m", help="Length unit of the 3-D mesh."),
     winglet: Optional[float] = typer.Option(None, "--winglet", metavar="M",
                                             help="Winglet height above the chord plane at the tip [m]."),
     rotor: bool = typer.Option(False, "--rotor", help="Mesh: all --wings wings around the hub axis in one file."),
     render: Optional[Path] = typer.Option(None, "--render", metavar="FILE",
-                                          help="Also render the lofted mesh to a shaded .png/.svg picture."),
+                                          help="Also render the lofted mesh to one shaded .png/.svg picture."),
     force: bool = typer.Option(False, "--force", "-f", help="Overwrite existing output files."),
-    as_json: bool = typer.Option(False, "--json", help="Print table, totals, inputs and warnings as JSON."),
+    as_json: bool = typer.Option(False, "--json", help="Print one JSON object: table, totals, inputs, mesh "
+                                 "(or null), files, warnings; see docs/schemas/planform.schema.json."),
 ) -> None:
     from airfoil_tool.errors import collect_warnings, fields_named
     from airfoil_tool.fileio import check_writable
@@ -170,6 +176,7 @@ def planform_cmd(
             mesh = loft_table(pf.table, units=units_v, winglet_m=winglet, rotor=rotor, n_wings=wings)
     doc = pf.to_dict()
     doc["warnings"] = list(warns)
+    doc["mesh"] = None
     if mesh is not None:
         doc["mesh"] = {"units": units_v, "winglet_m": winglet, "rotor": rotor, "faces": int(len(mesh.faces)),
                        "volume": mesh.volume(), "volume_unit": f"{units_v}^3"}
@@ -181,8 +188,7 @@ def planform_cmd(
         sys.stdout.write(dumps_json(doc) + "\n")
     else:
         _print_planform(pf)
-        for w in warns:
-            typer.echo(f"airfoil: warning: {w}", err=True)
+        print_warnings(warns)
         for p in written:
             typer.echo(f"wrote {p}")
 
@@ -207,7 +213,7 @@ def _write_outputs(pf, doc, mesh, paths, force, omega, units_v) -> list[Path]:
             elif f == "render":
                 from airfoil_tool.plots.planform import render_mesh
 
-                render_mesh(mesh, p, force=force, title=f"Wing loft at omega = {omega:g} rad/s "
+                render_mesh(mesh, p, force=force, title=f"Wing loft at omega = {format_number(omega)} rad/s "
                             f"({', '.join(pf.totals['foils_used'])}; {units_v})")
             else:
                 from airfoil_tool.loft import write_mesh

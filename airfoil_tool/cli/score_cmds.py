@@ -14,7 +14,8 @@ from typing import List, Optional
 
 import typer
 
-from airfoil_tool.cli.common import (parse_id_list, parse_number_list, parse_range, parse_weights,
+from airfoil_tool.cli.common import (Numbers, format_number, format_re, format_span, number, numbers,
+                                     parse_id_list, parse_number_list, parse_range, parse_weights,
                                      print_json, print_table)
 from airfoil_tool.errors import InputError, fields_named
 
@@ -41,20 +42,19 @@ SCREEN_OPTIONS = {"re_range": "--re", "alpha_range_deg": "--alpha", "min_cl": "-
                   "paths": "--polars"}
 
 HEAD = ["foil", "alpha*_deg", "Cl", "Cd", "Cl/Cd", "Cpmin", "J*", "flags"]
+SCREEN_HEAD = ["rank", "foil", "mean_max_Cl/Cd", "min_max_Cl/Cd", "peak_Cl/Cd", "alpha_peak_deg",
+               "Re_peak", "Re_ok", "kept"]
 
 
-def _parse_re_span(text: str, option: str = "--re") -> tuple[float, float]:
-    """'LO:HI' (k suffix allowed), or any number list (its min and max)."""
+def _parse_re_window(text: str, option: str = "--re") -> tuple[float, float]:
+    """The window 'MIN:MAX' (k suffix allowed), or one Reynolds number (a window of one)."""
     s = str(text).strip()
-    if s.count(":") == 1:
-        a, b = s.split(":")
-        if not (a.strip() and b.strip()):
-            raise InputError(f"'{text}' is not LO:HI", option=option)
-        return parse_number_list(a, option)[0], parse_number_list(b, option)[0]
+    if ":" in s:
+        return parse_range(s, option)
     vals = parse_number_list(s, option)
-    if not vals:
-        raise InputError("is empty", option=option)
-    return min(vals), max(vals)
+    if len(vals) != 1:
+        raise InputError(f"'{text}' is not a window MIN:MAX", option=option)
+    return vals[0], vals[0]
 
 
 def _rows(best):
@@ -63,22 +63,25 @@ def _rows(best):
 
 
 def _print_screen(df, header: str, file=None) -> None:
-    rows = [[r.rank, r.foil, r.cl_cd_mean, r.cl_cd_min, r.cl_cd_peak, r.alpha_peak_deg, r.re_peak,
-             f"{r.n_re_ok}/{r.n_re}", "yes" if r.kept else "no"] for r in df.itertuples(index=False)]
-    print_table(rows, ["rank", "foil", "mean max Cl/Cd", "min max Cl/Cd", "peak Cl/Cd", "alpha_peak_deg",
-                       "Re_peak", "Re ok", "kept"], title=header, file=file)
+    rows = [[r.rank, r.foil, r.cl_cd_mean, r.cl_cd_min, r.cl_cd_peak, r.alpha_peak_deg,
+             format_re(r.re_peak), f"{r.n_re_ok}/{r.n_re}", bool(r.kept)]
+            for r in df.itertuples(index=False)]
+    print_table(rows, SCREEN_HEAD, title=header, file=file)
 
 
 def _envelope(lo: float, hi: float, win, min_cl) -> str:
-    return (f"Re {lo:g}..{hi:g}" + (f", alpha {win[0]:g}..{win[1]:g} deg" if win else "")
-            + (f", Cl >= {min_cl:g}" if min_cl is not None else ""))
+    return (f"Re {format_span(lo, hi, re=True)}"
+            + (f", alpha {format_span(*win)} deg" if win else "")
+            + (f", Cl >= {format_number(min_cl)}" if min_cl is not None else ""))
 
 
 def score_cmd(
-    re: str = typer.Option(..., "--re", metavar="RE",
-                           help="Reynolds number(s) [-]: V, A,B,C or START:STOP:STEP (30k = 30000)."),
+    re: Numbers = typer.Option(..., "--re", metavar="RE", parser=numbers("--re"),
+                               help="Reynolds number(s) [-]: one RE, a list RE,RE,... or a grid "
+                                    "START:STOP:STEP (STOP included); 30k = 30000."),
     polars: Optional[List[Path]] = typer.Option(None, "--polars", metavar="PATH",
-                                                help="Polar folder or file (repeatable); default: bundled data/polars."),
+                                                help="Polar folder or file (repeatable); default: the "
+                                                     "bundled data/polars."),
     foils: Optional[str] = typer.Option(None, "--foils", metavar="ID,ID,...",
                                         help="Foils to score (default all); 'franky 2' = Franky-2."),
     weights: str = typer.Option("0.5,0.3,0.2", "--weights", metavar="W1,W2,W3",
@@ -88,28 +91,30 @@ def score_cmd(
                                    "penalize: mildest Cp,min scores 1 (paper's text)."),
     norm: str = typer.Option("max", "--norm", metavar="max|minmax", help="Per-Re normalization."),
     alpha: Optional[str] = typer.Option(None, "--alpha", metavar="MIN:MAX",
-                                        help="Angle-of-attack window [deg]; default the whole polar."),
+                                        help="Angle-of-attack window MIN:MAX [deg]; default the whole "
+                                             "polar."),
     screen_k: Optional[int] = typer.Option(None, "--screen", metavar="K",
                                            help="First screen by Cl/Cd over the Re span and --alpha window; "
                                                 "score only the best K."),
-    min_cl: Optional[float] = typer.Option(None, "--min-cl", metavar="CL", help="Screening: minimum Cl [-] of a point."),
-    as_json: bool = typer.Option(False, "--json", help="Print JSON (one object per Re; a list when several)."),
+    min_cl: Optional[float] = typer.Option(None, "--min-cl", metavar="CL",
+                                           help="Screening: minimum Cl [-] of a point."),
+    as_json: bool = typer.Option(False, "--json", help="Print one JSON object (the same shape for one "
+                                 "Re or many): options, screening, one group per Re under by_re, "
+                                 "warnings; see docs/schemas/score.schema.json."),
     csv: Optional[Path] = typer.Option(None, "--csv", metavar="FILE", help="Also write the rows as CSV."),
     plot: Optional[Path] = typer.Option(None, "--plot", metavar="FILE",
-                                        help="Write a figure (.png/.svg/.pdf); see above."),
-    plot_re: Optional[str] = typer.Option(None, "--plot-re", metavar="RE",
-                                          help="Make --plot the four-panel comparison at this Re [-]."),
-    force: bool = typer.Option(False, "--force", help="Overwrite existing output files."),
+                                        help="Write one figure (.png/.svg/.pdf); see above."),
+    plot_re: Optional[float] = typer.Option(None, "--plot-re", metavar="RE", parser=number("--plot-re"),
+                                            help="Make --plot the four-panel comparison at this Re [-]."),
+    force: bool = typer.Option(False, "--force", "-f", help="Overwrite existing output files."),
 ) -> None:
-    import sys
-
     from airfoil_tool import scoring
     from airfoil_tool.errors import collect_warnings, warn
     from airfoil_tool.fileio import check_writable
     from airfoil_tool.plots.figures import check_figure_path
     from airfoil_tool.polars.formats import load_polar_set
 
-    res_list = parse_number_list(re, "--re")
+    res_list = list(re)
     win = parse_range(alpha, "--alpha") if alpha is not None else None
     opts = scoring.ScoreOptions(weights=parse_weights(weights, "--weights"), norm=norm.strip().lower(),
                                 cpmin=cpmin.strip().lower(), alpha_range_deg=win)
@@ -118,11 +123,8 @@ def score_cmd(
     if plot_re is not None:
         if plot is None:
             raise InputError("needs --plot FILE", option="--plot-re")
-        vals = parse_number_list(plot_re, "--plot-re")
-        if len(vals) != 1:
-            raise InputError(f"'{plot_re}' must be one Reynolds number", option="--plot-re")
         with fields_named({"res": "--plot-re"}):
-            pre = scoring.check_res(vals)[0]
+            pre = scoring.check_res([plot_re])[0]
 
     with fields_named(SCORE_OPTIONS):  # score_study checks the values before it computes
         if plot is not None:
@@ -144,24 +146,19 @@ def score_cmd(
                     warn(m)
     results = list(study.results)
 
-    if study.screening is not None:
-        out = sys.stderr if as_json else sys.stdout
-        _print_screen(study.screening, f"Screening by max Cl/Cd over "
-                      f"{_envelope(min(res_list), max(res_list), win, min_cl)}: keep best {screen_k}", file=out)
-        out.write("\n")
     if as_json:
-        objs = []
-        for r in results:
-            d = r.to_dict()
-            d["warnings"] = [m for m in load_warnings if m not in d["warnings"]] + d["warnings"]
-            objs.append(d)
-        print_json(objs[0] if len(objs) == 1 else objs)
+        print_json(study.to_dict(warnings=[*load_warnings, *run_warnings]))
     else:
+        if study.screening is not None:
+            _print_screen(study.screening, f"Screening by max Cl/Cd over "
+                          f"{_envelope(min(res_list), max(res_list), win, min_cl)}: keep best {screen_k}")
+            print()
         print(opts.header())
         for r in results:
-            print_table(_rows(r.best), HEAD, title=f"\nRe = {r.re:g}")
+            print_table(_rows(r.best), HEAD, title=f"\nRe = {format_re(r.re)}")
         if len(results) > 1:
-            rows = [[r.re, r.winner, r.best["alpha_deg"].iloc[0], r.best["J"].iloc[0]] for r in results]
+            rows = [[format_re(r.re), r.winner, r.best["alpha_deg"].iloc[0], r.best["J"].iloc[0]]
+                    for r in results]
             print_table(rows, ["Re", "winner", "alpha*_deg", "J*"], title="\nWinner per Re")
 
     if csv is not None:
@@ -184,26 +181,30 @@ def score_cmd(
 
 
 def screen_cmd(
-    re: str = typer.Option(..., "--re", metavar="LO:HI",
-                           help="Reynolds range [-]: LO:HI or a list (its min and max); 30k = 30000."),
+    re: str = typer.Option(..., "--re", metavar="MIN:MAX",
+                           help="Reynolds window MIN:MAX [-] (or one RE); 30k = 30000."),
     alpha: Optional[str] = typer.Option(None, "--alpha", metavar="MIN:MAX",
-                                        help="Angle-of-attack window [deg]; default the whole polar."),
-    min_cl: Optional[float] = typer.Option(None, "--min-cl", metavar="CL", help="Minimum Cl [-] of a qualifying point."),
+                                        help="Angle-of-attack window MIN:MAX [deg]; default the whole "
+                                             "polar."),
+    min_cl: Optional[float] = typer.Option(None, "--min-cl", metavar="CL",
+                                           help="Minimum Cl [-] of a qualifying point."),
     keep: Optional[int] = typer.Option(None, "--keep", "-k", metavar="K", help="Keep the best K (default all)."),
-    n_re: int = typer.Option(5, "--n-re", metavar="N", help="Number of Re samples spread over the range."),
+    n_re: int = typer.Option(5, "--n-re", metavar="N", help="Number of Re samples spread over the window."),
     polars: Optional[List[Path]] = typer.Option(None, "--polars", metavar="PATH",
-                                                help="Polar folder or file (repeatable); default: bundled data/polars."),
+                                                help="Polar folder or file (repeatable); default: the "
+                                                     "bundled data/polars."),
     foils: Optional[str] = typer.Option(None, "--foils", metavar="ID,ID,...", help="Candidate foils (default all)."),
-    as_json: bool = typer.Option(False, "--json", help="Print the table as JSON rows."),
+    as_json: bool = typer.Option(False, "--json", help="Print one JSON object: the envelope, the table "
+                                 "rows under results, warnings; see docs/schemas/screen.schema.json."),
     csv: Optional[Path] = typer.Option(None, "--csv", metavar="FILE", help="Also write the table as CSV."),
-    force: bool = typer.Option(False, "--force", help="Overwrite existing output files."),
+    force: bool = typer.Option(False, "--force", "-f", help="Overwrite existing output files."),
 ) -> None:
     from airfoil_tool import scoring
     from airfoil_tool.errors import collect_warnings, warn
     from airfoil_tool.fileio import check_writable
     from airfoil_tool.polars.formats import load_polar_set
 
-    lo, hi = _parse_re_span(re)
+    lo, hi = _parse_re_window(re)
     win = parse_range(alpha, "--alpha") if alpha is not None else None
     foil_ids = parse_id_list(foils, "--foils")
     with fields_named(SCREEN_OPTIONS):
@@ -219,7 +220,8 @@ def screen_cmd(
                 warn(m)
     if as_json:
         print_json({"re_range": [lo, hi], "alpha_range_deg": list(win) if win else None, "min_cl": min_cl,
-                    "keep": keep, "results": df.to_dict(orient="records"), "warnings": list(caught)})
+                    "keep": keep, "n_re": int(df["n_re"].iloc[0]) if len(df) else n_re,
+                    "results": df.to_dict(orient="records"), "warnings": list(caught)})
     else:
         _print_screen(df, f"Screening by max Cl/Cd over {_envelope(lo, hi, win, min_cl)} "
                       f"({df['n_re'].iloc[0]} samples)" + (f": keep best {keep}" if keep else ""))

@@ -51,7 +51,9 @@ def simulate_cmd(
     aero: str = typer.Option("bemt", "--aero", metavar="bemt|paper",
                              help="Wing model: bemt (momentum + Prandtl loss, pitch held) or paper (the "
                                   "paper's uniform-inflow model)."),
-    duration: float = typer.Option(10.0, "--duration", metavar="S", help="Simulated time [s]."),
+    duration: Optional[float] = typer.Option(None, "--duration", metavar="S",
+                                             help="Simulated time [s]; default 30 s, long enough for "
+                                                  "paper-sim's altitude loop to settle."),
     dt: float = typer.Option(1e-3, "--dt", metavar="S", help="RK4 time step [s]."),
     spin_rate: Optional[float] = typer.Option(None, "--spin-rate", metavar="RAD_S",
                                               help="Regulate the spin to this yaw rate [rad/s] (needs "
@@ -59,27 +61,32 @@ def simulate_cmd(
     max_spin_rate: Optional[float] = typer.Option(None, "--max-spin-rate", metavar="RAD_S",
                                                   help="Spin-rate check limit [rad/s] (default: the "
                                                        "vehicle's, 10)."),
-    as_json: bool = typer.Option(False, "--json", help="Print the result as JSON."),
+    as_json: bool = typer.Option(False, "--json", help="Print one JSON object: steady state, checks, "
+                                 "failed_checks, warnings; see docs/schemas/simulate.schema.json."),
     csv: Optional[Path] = typer.Option(None, "--csv", metavar="FILE",
                                        help="Write the time history (SI columns) to this CSV file."),
-    plot: Optional[Path] = typer.Option(None, "--plot", metavar="DIR",
-                                        help="Write figures (sim_*.png) into this folder."),
+    plots: Optional[Path] = typer.Option(None, "--plots", metavar="DIR",
+                                         help="Write the figures (sim_*.png) into this folder."),
     check: bool = typer.Option(False, "--check", help="Exit 1 when a design check fails."),
     force: bool = typer.Option(False, "--force", "-f", help="Overwrite existing output files."),
+    plot_old: Optional[Path] = typer.Option(None, "--plot", hidden=True,
+                                            help="Deprecated spelling of --plots."),
 ) -> None:
     """Simulate spinning hover: rigid body, canted motors, BEMT wings, altitude control, power budget."""
     import dataclasses
 
-    from airfoil_tool.cli.common import print_json, print_table, progress
+    from airfoil_tool.cli.common import (deprecated_alias, format_number, print_json, print_table,
+                                         print_warnings, progress)
     from airfoil_tool.errors import collect_warnings, fields_named
     from airfoil_tool.fileio import atomic_path, check_writable
 
+    plot = deprecated_alias(plots, plot_old, new="--plots", old="--plot")
     if csv is not None:
         check_writable(csv, force)
     plot_files = []
     if plot is not None:
         if plot.exists() and not plot.is_dir():
-            raise InputError("is a file, not a folder", option="--plot")
+            raise InputError("is a file, not a folder", option="--plots")
         from airfoil_tool.plots.sim import FIGURES
 
         plot_files = [plot / f for f in FIGURES]
@@ -88,7 +95,7 @@ def simulate_cmd(
 
     from airfoil_tool.sim import load_vehicle
     from airfoil_tool.sim.checks import failed
-    from airfoil_tool.sim.run import simulate
+    from airfoil_tool.sim.run import DEFAULT_DURATION_S, simulate
 
     with fields_named(FIELDS), collect_warnings() as warns:
         veh = load_vehicle(vehicle)
@@ -105,8 +112,10 @@ def simulate_cmd(
         from airfoil_tool.polars.formats import load_polar_set
 
         ps = load_polar_set(polars) if veh.wings.count else None
+        if duration is None:
+            duration = DEFAULT_DURATION_S
         n_steps = int(round(duration / dt)) if dt > 0 else 0
-        bar = progress(total=n_steps, desc="simulate", disable=None if n_steps >= 1000 else True)
+        bar = progress(total=n_steps, desc="simulate", unit="steps", disable=n_steps < 1000)
         done = [0]
 
         def tick(k):
@@ -131,12 +140,9 @@ def simulate_cmd(
         out["failed_checks"] = bad
         print_json(out)
     else:
-        import sys
-
-        for w in all_warn:
-            print(f"airfoil: warning: {w}", file=sys.stderr)
-        print(f"vehicle {res.vehicle} ({veh.mass_kg:g} kg), aero {res.aero}, "
-              f"{res.duration_s:g} s simulated in {res.wall_s:.2f} s "
+        print_warnings(all_warn)
+        print(f"vehicle {res.vehicle} ({format_number(veh.mass_kg)} kg), aero {res.aero}, "
+              f"{format_number(res.duration_s)} s simulated in {res.wall_s:.2f} s "
               f"(steady = mean of the last 15 %)")
         print_table(_steady_rows(res), ["quantity", "steady", "unit"])
         print()
