@@ -23,7 +23,9 @@ unless marked *required*; unknown keys and wrong types are an :class:`InputError
                pitch from alpha when the table has no pitch_deg)
     [control]  target_altitude_m = 1.5, altitude_kp_N_m = 5, altitude_kd_N_s_m = 20,
                altitude_ki_N_m_s = 0, gain_ramp_s = 3 (smoothstep ramp of the altitude PID gains),
-               attitude_kp_Nm_rad, attitude_kd_Nm_s_rad, spin_kp_Nm_s_rad (for --spin-rate)
+               attitude_kp_Nm_rad, attitude_kd_Nm_s_rad, spin_kp_Nm_s_rad (for --spin-rate),
+               motor_time_constant_s = 0 (first-order thrust lag), control_delay_s = 0 (command delay;
+               both seen by ``airfoil stability``)
     [initial]  altitude_m = 0.05, yaw_rate_rad_s = 0
     [power]    motor_efficiency = 0.65
     [checks]   max_spin_rate_rad_s = 10, max_altitude_error_m = 0.05, thrust_margin = 0.10,
@@ -64,7 +66,8 @@ _TABLES = {
     "control": {"target_altitude_m": (_NUM, 1.5), "altitude_kp_N_m": (_NUM, 5.0),
                 "altitude_kd_N_s_m": (_NUM, 20.0), "altitude_ki_N_m_s": (_NUM, 0.0),
                 "gain_ramp_s": (_NUM, 3.0), "attitude_kp_Nm_rad": (_NUM, None),
-                "attitude_kd_Nm_s_rad": (_NUM, None), "spin_kp_Nm_s_rad": (_NUM, None)},
+                "attitude_kd_Nm_s_rad": (_NUM, None), "spin_kp_Nm_s_rad": (_NUM, None),
+                "motor_time_constant_s": (_NUM, 0.0), "control_delay_s": (_NUM, 0.0)},
     "initial": {"altitude_m": (_NUM, 0.05), "yaw_rate_rad_s": (_NUM, 0.0)},
     "power": {"motor_efficiency": (_NUM, 0.65)},
     "checks": {"max_spin_rate_rad_s": (_NUM, 10.0), "max_altitude_error_m": (_NUM, 0.05),
@@ -122,6 +125,8 @@ class Control:
     attitude_kp_Nm_rad: float | None = None     # default: I_xy * (10 rad/s)^2
     attitude_kd_Nm_s_rad: float | None = None   # default: 2 * 0.9 * I_xy * 10 rad/s
     spin_kp_Nm_s_rad: float | None = None       # default: I_zz * 5 1/s
+    motor_time_constant_s: float = 0.0          # first-order thrust lag of the motors (0 = none)
+    control_delay_s: float = 0.0                # delay between measurement and thrust command (0 = none)
 
 
 @dataclass(frozen=True)
@@ -335,7 +340,8 @@ def vehicle_from_dict(doc: dict, path: str | Path | None = None, base: Path | No
     if not 2 <= wt["elements"] <= MAX_ELEMENTS:
         raise InputError(f"[wings] elements: {wt['elements']} is outside 2..{MAX_ELEMENTS}", path=path)
     for k in ("altitude_kp_N_m", "altitude_kd_N_s_m", "altitude_ki_N_m_s", "gain_ramp_s",
-              "attitude_kp_Nm_rad", "attitude_kd_Nm_s_rad", "spin_kp_Nm_s_rad"):
+              "attitude_kp_Nm_rad", "attitude_kd_Nm_s_rad", "spin_kp_Nm_s_rad", "motor_time_constant_s",
+              "control_delay_s"):
         if ctl[k] is not None and ctl[k] < 0:
             raise InputError(f"[control] {k}: {ctl[k]:g} must be >= 0 (a negative gain destabilizes "
                              "the loop)", path=path)
