@@ -254,15 +254,16 @@ LOG_INTERVAL_S = 5.0
 
 
 def progress(iterable=None, total: int | None = None, desc: str = "", disable: bool | None = None,
-             *, unit: str = "", interval_s: float = LOG_INTERVAL_S, stream=None):
+             *, unit: str = "", interval_s: float | None = None, stream=None):
     """Progress of ``total`` units of work on stderr (no dependency).
 
     On a terminal: one bar redrawn in place. In a log or CI (stderr not a TTY): a line
     ``DESC: N/TOTAL UNIT (P %), T s`` when a unit completes and at least ``interval_s`` have
     passed since the start or the last line (a line per unit when units are slower than that,
     one every ``interval_s`` when they are faster), and a last line at :meth:`close` when any
-    line was printed, so a short run stays silent. ``disable=True`` prints nothing; ``total``
-    may be set later (``bar.total = n``).
+    line was printed, so a short run stays silent. ``interval_s`` defaults to
+    :data:`LOG_INTERVAL_S`. ``disable=True`` prints nothing; ``total`` may be set later
+    (``bar.total = n``).
     """
     return _Progress(iterable, total, desc, disable, unit, interval_s, stream)
 
@@ -277,7 +278,7 @@ class _Progress:
         self.stream = stream if stream is not None else sys.stderr
         self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
         self.disable = bool(disable)
-        self.interval_s = float(interval_s)
+        self.interval_s = float(LOG_INTERVAL_S if interval_s is None else interval_s)
         self.t0 = self.last = time.monotonic()
         self.lines = 0
         self.closed = False

@@ -124,6 +124,7 @@ def simulate_cmd(
 
         res = simulate(veh, wing_df, ps, aero=aero, duration_s=duration, dt_s=dt, progress=tick,
                        spin_rate_rad_s=spin_rate)
+        tick(n_steps)  # the simulator reports in blocks of steps; the run is complete
         bar.close()
         if csv is not None:
             with atomic_path(csv, force) as tmp:

@@ -101,6 +101,8 @@ def plot_comparison(ps, result, path, force: bool = False) -> Path:
     for ax in axs.flat:
         ax.grid(True, alpha=0.3)
     a_cl.legend(fontsize=7, loc="best")
-    fig.suptitle(f"Airfoil comparison at Re = {result.re:g} (star = alpha*; {result.options.header()})",
+    from airfoil_tool.numfmt import format_re
+
+    fig.suptitle(f"Airfoil comparison at Re = {format_re(result.re)} (star = alpha*; {result.options.header()})",
                  fontsize=9)
     return _save(fig, path, force)
