@@ -39,6 +39,13 @@ secant (regula falsi with bisection) until ``|g| <= tol 4 pi r``. Zero loading g
 exactly. Stations with ``omega r`` ~ 0 (the wing does not turn) get no induced velocity and only
 the blade-element forces of the axial wind.
 
+Swirl (``swirl=True``): the tangential induction from angular momentum, ``dQ = 4 pi rho r^2 F U w_t dr``
+(:func:`swirl_ratio`), slows the tangential wind to ``W cos(phi) = omega r - w_t``. With ``x = w_t / W``
+the residual becomes ``g = 4 pi r F |s| (s - lam (cos phi + x)) - B c Cn / 2`` (``lam`` now relative to
+``W (cos phi + x) = omega r``), so in hover the inflow angle is that of the swirl-free balance and the
+swirl only lowers ``W`` (and the loads, about a third on paper-sim at 9.27 rad/s); in climb it also moves
+phi. With Re from the relative wind, the coefficients are taken at the Re of one swirl update.
+
 Batches: ``omega_rad_s`` and ``v_axial_m_s`` may be 1-D arrays of states (broadcast together);
 every array of the result then has a leading state axis and the totals are arrays.
 """
@@ -61,6 +68,8 @@ _SIN_MIN = 1e-12
 #: points of the branch scan of pitch-held solves (see :func:`bracket`)
 BRANCH_SCAN_POINTS = 180
 _OMEGA_R_MIN = 1e-9  # m/s: below this the station is taken as not turning
+#: the largest disc swirl, as a fraction of omega r (see :func:`swirl_ratio`)
+SWIRL_MAX = 0.5
 
 
 def prandtl_loss(r_m, r_root_m: float, r_tip_m: float, n_wings: int, phi_rad, *,
@@ -131,6 +140,7 @@ class BemResult:
     torque_Nm: float | np.ndarray
     power_W: float | np.ndarray
     omega_rad_s: float | np.ndarray
+    a_tangential: np.ndarray | None = None     # disc swirl w_t / (omega r) (0 without swirl)
     v_axial_m_s: float | np.ndarray = 0.0
     iterations: int = 0
     residual: float = 0.0
@@ -171,6 +181,7 @@ class _Problem:
     held: np.ndarray        # alpha (alpha held) or pitch (pitch held), rad
     hold_alpha: bool
     re_speed: str
+    swirl: bool
     tip: bool
     root: bool
     average: bool
@@ -190,24 +201,52 @@ def _coeffs(section, re, alpha):
     return (np.broadcast_to(np.asarray(cl, float), shape), np.broadcast_to(np.asarray(cd, float), shape))
 
 
+def swirl_ratio(rotor: Rotor, phi_rad, F, cl, cd) -> np.ndarray:
+    """The tangential induced velocity over the relative wind, ``x = w_t / W``, from angular momentum.
+
+    Per annulus, ``dQ = 4 pi rho r^2 F U w_t dr`` (the far wake turns at twice the disc's swirl ``w_t``)
+    equals the blade element's ``B 1/2 rho W^2 c Ct r dr``, ``Ct = Cl sin(phi) + Cd cos(phi)``; with
+    ``U = W sin(phi)`` this is ``x = B c Ct / (8 pi r F sin(phi))``. Where the through-flow vanishes the
+    momentum balance cannot carry the torque (x grows without bound), so the disc swirl is held at
+    :data:`SWIRL_MAX` of ``omega r`` (``|x| <= cos(phi) SWIRL_MAX / (1 - SWIRL_MAX)``).
+    """
+    phi = np.asarray(phi_rad, float)
+    s, co = np.sin(phi), np.cos(phi)
+    ct = cl * s + cd * co
+    kappa = rotor.n_wings * rotor.chord_m / (8.0 * np.pi * rotor.r_m * np.maximum(F, 1e-12))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        x = kappa * ct / np.where(np.abs(s) > _SIN_MIN, s, _SIN_MIN)
+    lim = np.abs(co) * SWIRL_MAX / (1.0 - SWIRL_MAX)
+    return np.clip(np.nan_to_num(x, nan=0.0, posinf=np.inf, neginf=-np.inf), -lim, lim)
+
+
 def residual(phi_rad, prob: _Problem):
-    """``(g, F, cl, cd, alpha)`` at inflow angles ``phi_rad`` (shape (..., m, n)); see the module
-    docstring for ``g``."""
+    """``(g, F, cl, cd, alpha, x)`` at inflow angles ``phi_rad`` (shape (..., m, n)); see the module
+    docstring for ``g``; ``x`` is the swirl ratio (0 without swirl)."""
     phi = np.asarray(phi_rad, dtype=float)
     s, co = np.sin(phi), np.cos(phi)
     alpha = prob.held if prob.hold_alpha else prob.held - phi
+    F = annulus_loss(prob.rotor, phi, tip=prob.tip, root=prob.root, average=prob.average)
+    alpha_b = np.broadcast_to(alpha, phi.shape)
+
+    def reynolds(tangential):
+        return prob.air.rho_kg_m3 * prob.omr / np.maximum(np.abs(tangential), 1e-12) \
+            * prob.rotor.chord_m / prob.air.mu_Pa_s
+
     if prob.const is not None:
         cl, cd = prob.const
+    elif prob.re_speed == "W":
+        cl, cd = _coeffs(prob.section, reynolds(co), alpha_b)
     else:
-        if prob.re_speed == "W":
-            re = prob.air.rho_kg_m3 * prob.omr / np.maximum(np.abs(co), 1e-12) \
-                * prob.rotor.chord_m / prob.air.mu_Pa_s
-        else:
-            re = np.broadcast_to(prob.re_fixed, phi.shape)
-        cl, cd = _coeffs(prob.section, re, np.broadcast_to(alpha, phi.shape))
-    F = annulus_loss(prob.rotor, phi, tip=prob.tip, root=prob.root, average=prob.average)
-    g = prob.four_pi_r * F * np.abs(s) * (s - prob.lam * co) - prob.half_bc * (cl * co - cd * s)
-    return g, F, cl, cd, alpha
+        cl, cd = _coeffs(prob.section, np.broadcast_to(prob.re_fixed, phi.shape), alpha_b)
+    x = np.zeros(phi.shape)
+    if prob.swirl:
+        x = swirl_ratio(prob.rotor, phi, F, cl, cd)
+        if prob.const is None and prob.re_speed == "W":   # Re of the swirled wind W = omega r / (cos + x)
+            cl, cd = _coeffs(prob.section, reynolds(co + x), alpha_b)
+            x = swirl_ratio(prob.rotor, phi, F, cl, cd)
+    g = prob.four_pi_r * F * np.abs(s) * (s - prob.lam * (co + x)) - prob.half_bc * (cl * co - cd * s)
+    return g, F, cl, cd, alpha, x
 
 
 def bracket(prob: _Problem, phi0: np.ndarray, g0: np.ndarray):
@@ -243,8 +282,8 @@ def bracket(prob: _Problem, phi0: np.ndarray, g0: np.ndarray):
 
 def solve_hover(rotor: Rotor, air: Air, section: Callable, omega_rad_s, *, alpha_rad=None,
                 v_axial_m_s=0.0, tip_loss: bool = True, root_loss: bool = True,
-                loss_average: bool = True, re_speed: str = "W", tol: float = 1e-10,
-                max_iter: int = 200) -> BemResult:
+                loss_average: bool = True, re_speed: str = "W", swirl: bool = False,
+                tol: float = 1e-10, max_iter: int = 200) -> BemResult:
     """Solve the BEM of ``rotor`` spinning at ``omega_rad_s`` (see the module docstring).
 
     section: ``section(re, alpha_rad) -> (cl, cd)`` over arrays whose last axis is the station
@@ -256,6 +295,7 @@ def solve_hover(rotor: Rotor, air: Air, section: Callable, omega_rad_s, *, alpha
         1-D arrays of states.
     tip_loss, root_loss: include Prandtl's tip / root factor; loss_average: F as the annulus mean
         (default) or the point value. re_speed: ``"W"`` or ``"omega_r"``.
+    swirl: include the tangential induction (angular momentum; :func:`swirl_ratio`).
     tol: converge ``|g| <= tol 4 pi r`` (g = residual / (0.5 rho W^2), metres).
     """
     if re_speed not in ("W", "omega_r"):
@@ -281,7 +321,7 @@ def solve_hover(rotor: Rotor, air: Air, section: Callable, omega_rad_s, *, alpha
     turning = omr > _OMEGA_R_MIN
     re_fixed = air.rho_kg_m3 * np.where(turning, omr, np.abs(va)) * c / air.mu_Pa_s
     prob = _Problem(rotor=rotor, air=air, section=section, held=held, hold_alpha=hold_alpha,
-                    re_speed=re_speed, tip=tip_loss, root=root_loss, average=loss_average,
+                    re_speed=re_speed, swirl=bool(swirl), tip=tip_loss, root=root_loss, average=loss_average,
                     omr=omr, va=va, turning=turning,
                     lam=np.where(turning, va / np.where(turning, omr, 1.0), 0.0),
                     four_pi_r=4.0 * np.pi * r, half_bc=0.5 * rotor.n_wings * c, re_fixed=re_fixed)
@@ -331,15 +371,16 @@ def solve_hover(rotor: Rotor, air: Air, section: Callable, omega_rad_s, *, alpha
 
 
 def _assemble(prob: _Problem, phi, last, it, batch, om_b, va_b) -> BemResult:
-    g, F, cl, cd, _ = last
+    g, F, cl, cd, _, x = last
     rotor, air, va, omr, turning = prob.rotor, prob.air, prob.va, prob.omr, prob.turning
+    x = np.where(turning, x, 0.0)
     if np.all(turning):
-        U = omr * np.tan(phi)
+        U = omr * np.sin(phi) / (np.cos(phi) + x)
         v_i = U - va
     else:  # stations that do not turn: no induced velocity, axial wind only
         axial = np.where(va > 0, 0.5 * np.pi, np.where(va < 0, -0.5 * np.pi, 0.0))
         phi = np.where(turning, phi, axial)
-        U = np.where(turning, omr * np.tan(phi), va)
+        U = np.where(turning, omr * np.sin(phi) / (np.cos(phi) + x), va)
         v_i = np.where(turning, U - va, 0.0)
         cl_nt, cd_nt = _coeffs(prob.section, np.where(turning, 1.0, prob.re_fixed),
                                (prob.held if prob.hold_alpha else prob.held - phi) * np.ones(phi.shape))
@@ -351,7 +392,8 @@ def _assemble(prob: _Problem, phi, last, it, batch, om_b, va_b) -> BemResult:
     else:
         pitch = np.broadcast_to(prob.held, phi.shape).copy()
         alpha = pitch - phi
-    W = np.sqrt(omr ** 2 + U ** 2)
+    V_t = omr / (1.0 + x / np.cos(phi))            # = W cos(phi); omega r without swirl
+    W = np.sqrt(V_t ** 2 + U ** 2)
     re = air.rho_kg_m3 * (W if prob.re_speed == "W" else np.where(turning, omr, np.abs(va))) \
         * rotor.chord_m / air.mu_Pa_s
     q = 0.5 * air.rho_kg_m3 * W ** 2 * rotor.chord_m
@@ -364,7 +406,8 @@ def _assemble(prob: _Problem, phi, last, it, batch, om_b, va_b) -> BemResult:
     res = float(np.max(np.abs(np.where(turning, g, 0.0))))
     out = dict(v_i_m_s=v_i, phi_rad=phi, alpha_rad=alpha, pitch_rad=pitch, W_m_s=W, re=re,
                cl=np.asarray(cl, float), cd=np.asarray(cd, float), F=np.asarray(F, float),
-               dT_dr_N_per_m=dT, dQ_dr_Nm_per_m=dQ)
+               dT_dr_N_per_m=dT, dQ_dr_Nm_per_m=dQ,
+               a_tangential=np.where(omr > 0, 1.0 - V_t / np.where(omr > 0, omr, 1.0), 0.0))
     if not batch:
         out = {k: v[0] for k, v in out.items()}
         return BemResult(rotor=rotor, air=air, **out, thrust_N=float(thrust[0]),

@@ -277,3 +277,41 @@ def test_invariant_pitch_held_solve_takes_the_attached_branch_past_a_stall_drop(
     be = 0.5 * 4 * 0.25 * (cl * np.cos(phi) - cd * np.sin(phi))
     roots = np.flatnonzero(np.diff(np.sign(mom - be)) != 0)
     assert roots.size >= 2 and np.degrees(phi[roots[0]]) < 30.0 - 14.0
+
+
+def test_golden_swirl_in_hover_is_the_angular_momentum_closed_form():
+    # hover, no loss, alpha held, Re from omega r: phi from sin^2 = sigma Cn / 4 as without swirl; the
+    # disc swirl w_t = x W with x = B c Ct / (8 pi r sin phi) slows the tangential wind to
+    # W cos(phi) = omega r - w_t, so W = omega r / (cos phi + x) and dT = 1/2 rho W^2 c Cn per wing
+    alpha = np.radians(7.0)
+    base = solve_hover(ROTOR, AIR, coeffs, 9.27, alpha_rad=alpha, tip_loss=False, root_loss=False,
+                       re_speed="omega_r")
+    sw = solve_hover(ROTOR, AIR, coeffs, 9.27, alpha_rad=alpha, tip_loss=False, root_loss=False,
+                     re_speed="omega_r", swirl=True)
+    cl, cd = section_cl_cd(alpha)
+    for i, (r, c) in enumerate(zip(R, C)):
+        phi = closed_form_phi(r, c, 4, lambda p: alpha, lambda p: 1.0)
+        s, co = np.sin(phi), np.cos(phi)
+        x = 4 * c * (cl * s + cd * co) / (8 * np.pi * r * s)
+        W = 9.27 * r / (co + x)
+        assert sw.phi_rad[i] == pytest.approx(phi, rel=1e-8)
+        assert sw.dT_dr_N_per_m[i] == pytest.approx(0.5 * RHO * W ** 2 * c * (cl * co - cd * s), rel=1e-7)
+        assert sw.dQ_dr_Nm_per_m[i] == pytest.approx(0.5 * RHO * W ** 2 * c * (cl * s + cd * co) * r, rel=1e-7)
+        assert sw.a_tangential[i] == pytest.approx(x / (co + x), rel=1e-7)
+    assert 0.05 < sw.a_tangential.mean() < 0.5
+    assert sw.thrust_N < base.thrust_N and sw.torque_Nm < base.torque_Nm
+
+
+def test_invariant_swirl_satisfies_both_momentum_balances_in_climb():
+    rot = ROTOR.with_pitch(np.radians(np.linspace(34, 26, R.size)))
+    for va in (0.0, 0.6, -0.2):
+        res = solve_hover(rot, AIR, thin_airfoil, 9.27, v_axial_m_s=va, swirl=True)
+        U = va + res.v_i_m_s
+        w_t = res.a_tangential * 9.27 * R
+        # axial: 4 pi r rho F |U| v_i = B dT'; angular: 4 pi r^2 rho F U w_t = B dQ'
+        np.testing.assert_allclose(4 * np.pi * R * RHO * res.F * np.abs(U) * res.v_i_m_s,
+                                   4 * res.dT_dr_N_per_m, rtol=1e-6)
+        ok = res.a_tangential < 0.5 - 1e-9   # where the swirl is not held at its cap
+        np.testing.assert_allclose((4 * np.pi * R ** 2 * RHO * res.F * U * w_t)[ok],
+                                   (4 * res.dQ_dr_Nm_per_m)[ok], rtol=1e-6)
+        np.testing.assert_allclose(np.arctan2(U, 9.27 * R - w_t), res.phi_rad, atol=1e-10)
