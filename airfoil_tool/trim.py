@@ -10,10 +10,12 @@ reaction; :func:`airfoil_tool.sim.control.motor_unit_loads`), so the motors' yaw
 equal motors). The spin settles where it balances the wings' drag torque (paper Sec. "Problem
 Premise", torque balance)::
 
-    h(omega) = (W - L(omega)) g_arm - Q(omega) = 0
+    h(omega) = (W - L(omega)) g_arm - Q(omega) - Q_extra(omega) = 0
 
 ``L(omega)`` and ``Q(omega)`` are the lift and drag torque of all wings at hover
-(:meth:`airfoil_tool.sim.aero.WingModel.solve`, the simulator's own wing loads, either aero model).
+(:meth:`airfoil_tool.sim.aero.WingModel.solve`, the simulator's own wing loads, either aero model);
+``Q_extra`` the vehicle's drag torque besides the wings (:mod:`airfoil_tool.parasitic`: arms, hub,
+winglets, the propellers' in-plane drag ``k_H omega (W - L) sum P_i0 r_i^2``).
 ``h(0) = W g_arm > 0`` and ``h`` falls as the wings load up; the root is bracketed on a grid of spin
 rates (one batched solve) and refined by Brent's method. Dividing by ``Q`` gives the closed form of
 the lift share, exact at the trim: ``L/W = rho_LQ g_arm / (1 + rho_LQ g_arm)`` with ``rho_LQ = L/Q``
@@ -73,6 +75,7 @@ class Trim:
     power: dict = field(default_factory=dict)
     evaluations: int = 0
     residual_Nm: float = 0.0
+    extra_torque_Nm: float = 0.0      # drag torque besides the wings (the vehicle's [drag])
 
     @property
     def wing_lift_fraction(self) -> float:
@@ -147,6 +150,16 @@ def trim(vehicle, wing_model, *, omega_max_rad_s: float = OMEGA_MAX_RAD_S, xtol_
     al = allocation(vehicle)
     W = vehicle.weight_N
     g = al.g_arm_m
+    drag = vehicle.drag
+    radii2 = np.array([m.radius_m ** 2 for m in vehicle.motors])
+    k_prop = drag.prop_drag_s_m * float(al.share @ radii2)   # prop drag torque = k_prop omega (W - L)
+    rho = vehicle.air.rho_kg_m3
+    B = wing_model.rotor.n_wings if wing_model is not None and hasattr(wing_model, "rotor") else 0
+    tip = wing_model.rotor.r_tip_m if B else None
+
+    def extra(omega, L):
+        """Drag torque besides the wings at ``omega`` with wing lift ``L`` [N m]."""
+        return drag.body_torque_Nm(omega, rho, B, tip) + k_prop * omega * (W - L)
     cants = tuple(m.cant_deg for m in vehicle.motors)
     n_eval = [0]
     aero = wing_model.model if wing_model is not None else "none"
@@ -161,14 +174,15 @@ def trim(vehicle, wing_model, *, omega_max_rad_s: float = OMEGA_MAX_RAD_S, xtol_
     def result(ok, reason, omega, L, Q):
         f = al.share * (W - L)
         tau = float(al.mz @ f)
-        res = tau - Q if math.isfinite(omega) else float("nan")
+        q_extra = extra(omega, L) if math.isfinite(omega) else 0.0
+        res = tau - Q - q_extra if math.isfinite(omega) else float("nan")
         return Trim(vehicle=vehicle.name, aero=aero, ok=ok, reason=reason, omega_rad_s=float(omega),
                     wing_lift_N=float(L), wing_torque_Nm=float(Q), weight_N=W,
                     thrust_per_motor_N=tuple(float(x) for x in f), motor_yaw_torque_Nm=tau,
                     motor_yaw_canted_Nm=float(al.mz_cant @ f), motor_yaw_reaction_Nm=float(al.mz_react @ f),
                     g_arm_m=g, cant_deg=cants,
                     power=_budget(vehicle, float(np.sum(f)), tau, Q, omega) if ok else {},
-                    evaluations=n_eval[0], residual_Nm=res)
+                    evaluations=n_eval[0], residual_Nm=res, extra_torque_Nm=q_extra)
 
     if not g > 0:
         return result(False, f"the motors make no spin-up torque (g_arm = {g:.4g} m): cant them or "
@@ -179,7 +193,7 @@ def trim(vehicle, wing_model, *, omega_max_rad_s: float = OMEGA_MAX_RAD_S, xtol_
     omegas = np.geomspace(0.5, omega_max_rad_s, _GRID)
     L, Q, _ = wing_model.solve_many(omegas, np.zeros_like(omegas))
     n_eval[0] += 1
-    h = (W - L) * g - Q
+    h = (W - L) * g - Q - np.array([extra(w, li) for w, li in zip(omegas, L)])
     cross = np.flatnonzero((h[:-1] > 0) & (h[1:] <= 0))
     if cross.size == 0 and h[0] <= 0:
         lo, hi = 0.0, omegas[0]
@@ -191,7 +205,7 @@ def trim(vehicle, wing_model, *, omega_max_rad_s: float = OMEGA_MAX_RAD_S, xtol_
 
     def hfun(w):
         li, qi = loads(w)
-        return (W - li) * g - qi
+        return (W - li) * g - qi - extra(w, li)
 
     omega = brentq(hfun, lo, hi, xtol=xtol_rad_s, rtol=1e-12) if hi > lo else lo
     Lw, Qw = loads(omega)
@@ -203,7 +217,7 @@ def trim(vehicle, wing_model, *, omega_max_rad_s: float = OMEGA_MAX_RAD_S, xtol_
         lim = m.thrust_max_N if x > m.thrust_max_N else m.thrust_min_N
         side = "above thrust_max_N" if x > m.thrust_max_N else "below thrust_min_N"
         return result(False, f"motor {i + 1} would need {x:.3f} N, {side} ({lim:g} N)", omega, Lw, Qw)
-    res = (W - Lw) * g - Qw
+    res = (W - Lw) * g - Qw - extra(omega, Lw)
     if abs(res) > JUMP_TOLERANCE * Qw + 1e-9:
         return result(False, f"the wing loads jump at {omega:.4g} rad/s (a section changes flow branch): "
                              f"the torques differ by {res:.3g} N m there, no equilibrium", omega, Lw, Qw)

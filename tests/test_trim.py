@@ -129,3 +129,35 @@ def test_invariant_cant_sweep_spins_faster_and_lifts_more_with_more_cant():
     share = [r["wing_lift_fraction"] for r in rows]
     assert all(r["ok"] for r in rows)
     assert np.all(np.diff(om) > 0) and np.all(np.diff(share) > 0)
+
+
+def test_golden_arm_and_propeller_drag_torque_enter_the_balance():
+    from airfoil_tool.parasitic import ParasiticDrag
+
+    v = load_vehicle("paper-sim")
+    g = allocation(v).g_arm_m
+    a, b = 0.06, 0.015
+    W, rho = v.weight_N, v.air.rho_kg_m3
+    arms = ParasiticDrag(arm_count=4, arm_width_m=0.012, arm_r_inner_m=0.05, arm_r_outer_m=0.40, arm_cd=1.1)
+    c_arm = 4 * 1.1 * 0.012 * rho * (0.40 ** 4 - 0.05 ** 4) / 8          # Q_arm = c_arm omega^2
+    t = trim(dataclasses.replace(v, drag=arms), QuadraticWing(a, b))
+    assert t.ok and t.omega_rad_s == pytest.approx(math.sqrt(W * g / (a * g + b + c_arm)), rel=1e-8)
+    assert t.extra_torque_Nm == pytest.approx(c_arm * t.omega_rad_s ** 2, rel=1e-9)
+    # propeller in-plane drag k omega T r^2 per motor (all at r = 0.40 m, sharing W - L equally):
+    # (W - a w^2)(g - k' w) = b w^2 with k' = k r^2 / cos(cant)
+    k = 0.03
+    kp = k * 0.40 ** 2 / math.cos(math.radians(44.0))
+    t = trim(dataclasses.replace(v, drag=ParasiticDrag(prop_drag_s_m=k)), QuadraticWing(a, b))
+    roots = np.roots([a * kp, -(a * g + b), -W * kp, W * g])
+    w = min(r.real for r in roots if abs(r.imag) < 1e-9 and r.real > 0)
+    assert t.ok and t.omega_rad_s == pytest.approx(w, rel=1e-7)
+
+
+def test_robust_drag_table_of_a_vehicle_file_names_the_key(tmp_path):
+    src = open(load_vehicle("paper-sim").source).read()
+    p = tmp_path / "v.toml"
+    p.write_text(src.split("[[motors]]")[0].replace("[air]", "[drag]\narm_cd = -1\n\n[air]", 1)
+                 + "[[motors]]" + "[[motors]]".join(src.split("[[motors]]")[1:]))
+    with pytest.raises(InputError) as e:
+        load_vehicle(str(p))
+    assert "[drag] arm_cd" in str(e.value) and str(p) in str(e.value)

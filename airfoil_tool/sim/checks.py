@@ -38,6 +38,8 @@ def run_checks(vehicle, hist, steady, elements, duration_s) -> list[dict]:
     w_ss = steady["yaw_rate_rad_s"]
     t_win = (1.0 - 0.15) * duration_s
     win = t >= t_win - 1e-12
+    if not win.any():  # a run shorter than one record interval: its last record
+        win = t >= t[-1]
     has_wings = vehicle.wings.count > 0
     if abs(w_ss) > 1e-6:
         drift = float(abs(yaw[win][-1] - yaw[win][0]) / abs(w_ss))

@@ -30,6 +30,9 @@ unless marked *required*; unknown keys and wrong types are an :class:`InputError
     [power]    motor_efficiency = 0.65
     [checks]   max_spin_rate_rad_s = 10, max_altitude_error_m = 0.05, thrust_margin = 0.10,
                max_mass_kg = 1.0, max_arm_m = 0.65
+    [drag]     drag torque besides the wings (all 0 = off; :mod:`airfoil_tool.parasitic`): arm_count,
+               arm_width_m, arm_r_inner_m, arm_r_outer_m, arm_cd, hub_cd_area_m2, hub_radius_m,
+               winglet_cd_area_m2, prop_drag_s_m
 """
 
 from __future__ import annotations
@@ -42,6 +45,7 @@ from typing import Any
 
 from airfoil_tool.errors import InputError, fields_named
 from airfoil_tool.paths import designs_dir, vehicles_dir
+from airfoil_tool.parasitic import ParasiticDrag
 from airfoil_tool.rotor import Air
 
 if sys.version_info >= (3, 11):
@@ -58,7 +62,7 @@ _NUM, _INT, _STR = "number", "integer", "string"
 _TOP = {"name": _STR, "description": _STR, "mass_kg": _NUM, "inertia_kg_m2": "inertia",
         "gravity_m_s2": _NUM, "estimates": ("list", _STR),
         "air": "table", "motors": "motors", "wings": "table", "control": "table",
-        "initial": "table", "power": "table", "checks": "table"}
+        "initial": "table", "power": "table", "checks": "table", "drag": "table"}
 _TABLES = {
     "air": {"density_kg_m3": (_NUM, 1.225), "viscosity_Pa_s": (_NUM, 1.81e-5)},
     "wings": {"count": (_INT, 0), "azimuth_deg": (("list", _NUM), None), "table": (_STR, None),
@@ -70,6 +74,9 @@ _TABLES = {
                 "motor_time_constant_s": (_NUM, 0.0), "control_delay_s": (_NUM, 0.0)},
     "initial": {"altitude_m": (_NUM, 0.05), "yaw_rate_rad_s": (_NUM, 0.0)},
     "power": {"motor_efficiency": (_NUM, 0.65)},
+    "drag": {"arm_count": (_INT, 0), "arm_width_m": (_NUM, 0.0), "arm_r_inner_m": (_NUM, 0.0),
+             "arm_r_outer_m": (_NUM, 0.0), "arm_cd": (_NUM, 0.0), "hub_cd_area_m2": (_NUM, 0.0),
+             "hub_radius_m": (_NUM, 0.0), "winglet_cd_area_m2": (_NUM, 0.0), "prop_drag_s_m": (_NUM, 0.0)},
     "checks": {"max_spin_rate_rad_s": (_NUM, 10.0), "max_altitude_error_m": (_NUM, 0.05),
                "thrust_margin": (_NUM, 0.10), "max_mass_kg": (_NUM, 1.0), "max_arm_m": (_NUM, 0.65)},
 }
@@ -155,6 +162,7 @@ class Vehicle:
     control: Control = Control()
     checks: Checks = Checks()
     air: Air = Air()
+    drag: ParasiticDrag = ParasiticDrag()
     gravity_m_s2: float = 9.80665
     motor_efficiency: float = 0.65
     initial_altitude_m: float = 0.05
@@ -358,6 +366,9 @@ def vehicle_from_dict(doc: dict, path: str | Path | None = None, base: Path | No
     with fields_named({"rho_kg_m3": "[air] density_kg_m3", "mu_Pa_s": "[air] viscosity_Pa_s"},
                       as_keys=True, path=path):
         air_v = Air(air["density_kg_m3"], air["viscosity_Pa_s"])
+    dr = _table(doc, "drag", path)
+    with fields_named({k: f"[drag] {k}" for k in dr}, as_keys=True, path=path):
+        drag_v = ParasiticDrag(**dr)
     return Vehicle(
         name=top.get("name", Path(path).stem if path else "vehicle"),
         description=top.get("description", ""),
@@ -366,7 +377,7 @@ def vehicle_from_dict(doc: dict, path: str | Path | None = None, base: Path | No
                        elements=wt["elements"], r_tip_m=wt["r_tip_m"],
                        design_omega_rad_s=wt["design_omega_rad_s"]),
         control=Control(**ctl), checks=Checks(**ck),
-        air=air_v,
+        air=air_v, drag=drag_v,
         gravity_m_s2=top.get("gravity_m_s2", 9.80665), motor_efficiency=pw["motor_efficiency"],
         initial_altitude_m=ini["altitude_m"], initial_yaw_rate_rad_s=ini["yaw_rate_rad_s"],
         estimates=tuple(top.get("estimates", ())), source=str(path) if path else "")
