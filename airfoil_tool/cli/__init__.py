@@ -102,6 +102,14 @@ def main(argv: list[str] | None = None) -> None:
     except getattr(click_exc, "NoArgsIsHelpError", ()) as e:  # bare group: help was shown
         print(e.ctx.get_help() if e.ctx else "", file=sys.stdout)
         sys.exit(0)
+    except click_exc.BadParameter as e:  # a value that does not parse: named like any bad value
+        opts = [o for o in (getattr(e.param, "opts", None) or []) if o.startswith("--")]
+        if not opts or isinstance(e, click_exc.MissingParameter):
+            cmd = e.ctx.command_path if e.ctx is not None else "airfoil"
+            print(f"{cmd}: error: {e.format_message()} (see '{cmd} --help')", file=sys.stderr)
+        else:
+            print(f"airfoil: error: option {opts[0]}: {e.message}", file=sys.stderr)
+        sys.exit(EXIT_CODES["input"])
     except click_exc.UsageError as e:
         cmd = e.ctx.command_path if e.ctx is not None else "airfoil"
         print(f"{cmd}: error: {e.format_message()} (see '{cmd} --help')", file=sys.stderr)
