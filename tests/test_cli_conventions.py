@@ -408,10 +408,12 @@ def test_robust_numbers_are_parsed_at_the_option_and_errors_name_it(tmp_path):
     for args, flag in [(["score", "--re", "fast"], "--re"), (["score", "--re", "60k", "--plot", tmp_path / "x.png",
                                                               "--plot-re", "6o"], "--plot-re"),
                        (["screen", "--re", "40k:80k:10k"], "--re"), (["score", "--re", "60k", "--alpha", "0"], "--alpha"),
-                       (["planform", "--omega", "fast"], "--omega")]:
+                       (["planform", "--omega", "fast"], "--omega"), (["screen", "--re", "40k", "--keep", "2.5"], "--keep"),
+                       (["blend", "s1223", "sd7037", "--ratio", "abc", "-o", tmp_path / "x.dat"], "--ratio")]:
         r = invoke(*args)
         lines = r.stderr.strip().splitlines()
-        assert r.returncode == 2 and len(lines) == 1 and flag in lines[0] and "Traceback" not in r.stderr, r.stderr
+        assert r.returncode == 2 and len(lines) == 1 and "Traceback" not in r.stderr, r.stderr
+        assert lines[0].startswith(f"airfoil: error: option {flag}: "), lines[0]
     assert not list(tmp_path.iterdir())
 
 

@@ -1,6 +1,7 @@
 """The CLI entry point itself: help, version, usage errors and the exit status of each outcome.
 
-Exit statuses (``airfoil_tool.errors.EXIT_CODES``): 0 ok, 2 bad input, 3 environment, 70 a bug.
+Exit statuses (``airfoil_tool.errors.EXIT_CODES``, the table of docs/cli.md): 0 ok, 1 a check
+failed, 2 bad input, 3 environment, 70 a bug.
 The two subprocess tests run the real console entry point; the rest call ``cli.main`` in-process.
 """
 
@@ -33,6 +34,17 @@ def test_e2e_unknown_command_is_one_line_exit_2():
     assert "Traceback" not in r.stderr
     lines = r.stderr.strip().splitlines()
     assert len(lines) == 1 and "no-such-command" in lines[0] and "error" in lines[0], r.stderr
+
+
+def test_golden_exit_codes_are_the_documented_table():
+    from airfoil_tool.errors import EXIT_CODES
+
+    table = (REPO / "docs" / "cli.md").read_text().split("| Exit status | Meaning |")[1]
+    rows = [ln.split("|")[1].strip() for ln in table.strip().splitlines()[1:] if ln.startswith("|")]
+    assert rows == ["0", "1", "2", "3", "70"]
+    assert EXIT_CODES == {"ok": 0, "check_failed": 1, "input": 2, "environment": 3, "bug": 70}
+    readme = (REPO / "README.md").read_text().split("| Exit status | Meaning |")[1]
+    assert [ln.split("|")[1].strip() for ln in readme.strip().splitlines()[1:6]] == rows
 
 
 def test_invariant_cli_startup_imports_no_heavy_module():
