@@ -39,12 +39,19 @@ def test_e2e_unknown_command_is_one_line_exit_2():
 def test_golden_exit_codes_are_the_documented_table():
     from airfoil_tool.errors import EXIT_CODES
 
-    table = (REPO / "docs" / "cli.md").read_text().split("| Exit status | Meaning |")[1]
-    rows = [ln.split("|")[1].strip() for ln in table.strip().splitlines()[1:] if ln.startswith("|")]
+    def first_column(text: str) -> list[str]:
+        lines = text.split("| Exit status | Meaning |")[1].strip().splitlines()[1:]
+        rows = []
+        for ln in lines:
+            if not ln.startswith("|"):
+                break
+            rows.append(ln.split("|")[1].strip())
+        return rows
+
+    rows = first_column((REPO / "docs" / "cli.md").read_text())
     assert rows == ["0", "1", "2", "3", "70"]
     assert EXIT_CODES == {"ok": 0, "check_failed": 1, "input": 2, "environment": 3, "bug": 70}
-    readme = (REPO / "README.md").read_text().split("| Exit status | Meaning |")[1]
-    assert [ln.split("|")[1].strip() for ln in readme.strip().splitlines()[1:6]] == rows
+    assert first_column((REPO / "README.md").read_text()) == rows
 
 
 def test_invariant_cli_startup_imports_no_heavy_module():
