@@ -109,27 +109,41 @@ def test_golden_foil_change_is_blended_not_jumped():
 
 
 @pytest.mark.parametrize("height,tip_pitch", [(0.08, 5.0), (0.08, 0.0), (0.01, 5.0)])
-def test_golden_wing_with_winglet(height, tip_pitch):
+def test_golden_wing_with_winglet_stays_inside_r_tip(height, tip_pitch):
     foils = ["n4412"] * 6
     pitch = np.full(6, tip_pitch)
     mesh = loft_sections(R, C, pitch, foils, foil_coords=coords, winglet_m=height)
     tm = check_closed(mesh)
     w = mesh.info["winglet"]
-    a_tip = unit_area("n4412") * C[-1] ** 2
-    # Pappus for the bend: area x angle x radius of the section centroid about the bend axis
+    # the span ends at r_tip: the bend starts inboard by its own radius plus the lower surface
+    assert tm.bounds[0][1] == pytest.approx(400.0)
+    assert tm.bounds[1][1] == pytest.approx(650.0, abs=1e-6)
+    yb = w["bend_start_m"]
+    assert R[-2] < yb < R[-1]
+    # volume: the straight wing cut at yb (chord interpolated there) + the bend by Pappus (area x
+    # angle x radius of the section centroid about the bend axis) + the straight winglet part
+    keep = R < yb
+    Rc = np.append(R[keep], yb)
+    Cc = np.append(C[keep], np.interp(yb, R, C))
+    a_base = unit_area("n4412") * Cc[-1] ** 2
     xy = FOILS["n4412"]
     nx = np.roll(xy, -1, axis=0)
     cr = xy[:, 0] * nx[:, 1] - nx[:, 0] * xy[:, 1]
     cz = np.sum((xy[:, 1] + nx[:, 1]) * cr) / (6 * polygon_area(xy))
-    zbar = cz * C[-1]
+    zbar = cz * Cc[-1]
     rb, ang = w["bend_radius_m"], np.radians(w["bend_angle_deg"])
     straight = w["path_m"] - rb * ang
-    exp = expected_volume(R, C, foils) + a_tip * (ang * (rb - zbar) + straight)
+    exp = expected_volume(Rc, Cc, ["n4412"] * len(Rc)) + a_base * (ang * (rb - zbar) + straight)
     assert tm.volume == pytest.approx(exp * 1e9, rel=0.02)
-    assert tm.bounds[0][1] == pytest.approx(400.0)
     if tip_pitch == 0 and rb < height:  # full upright winglet: the top cap is the plane z = height
         assert tm.bounds[1][2] == pytest.approx(height * 1000, rel=1e-9)
         assert tm.extents[0] == pytest.approx(C.max() * 1000, rel=1e-9)
+
+
+def test_robust_a_winglet_taller_than_the_span_allows_names_the_height():
+    with pytest.raises(InputError) as e:
+        loft_sections(R, C, np.zeros(6), ["n4412"] * 6, foil_coords=coords, winglet_m=2.0)
+    assert e.value.field == "winglet_m" and "span" in str(e.value)
 
 
 def test_golden_blunt_te_closed_by_a_strip_and_mixed_te():
