@@ -36,8 +36,6 @@ NOT_YET = {
     ("polars", "semantic_metavars"): "--plot, --re, --foils have no metavar",
     ("polars", "force_short"): "--force has no -f",
     ("polars", "json_schema"): "no docs/schemas/polars.schema.json yet",
-    ("design", "semantic_metavars"): "the argument's metavar is [DESIGN.toml]",
-    ("design", "force_short"): "--force has no -f",
     ("design", "json_schema"): "no docs/schemas/design.schema.json yet",
 }
 
