@@ -10,6 +10,8 @@ import pandas as pd
 import pytest
 from hypothesis import given, settings, strategies as st
 
+from inproc import invoke
+
 from airfoil_tool.errors import InputError
 from airfoil_tool.polars import Polar, load_polars, read_polar, write_xflr5, xflr5_filename
 from airfoil_tool.polars.formats import DECIMALS, format_xflr5
@@ -254,8 +256,6 @@ def test_invariant_parse_cache_gives_the_same_polars_and_sees_changed_files(tmp_
 
 
 def test_invariant_parse_cache_written_under_one_reader_code_is_not_used_under_another(tmp_path, monkeypatch):
-    import pickle
-
     from airfoil_tool.polars import formats
     from airfoil_tool.polars.model import Polar
 
@@ -269,13 +269,246 @@ def test_invariant_parse_cache_written_under_one_reader_code_is_not_used_under_a
     load_polars(d)
     [cache_file] = list((tmp_path / "cache").iterdir())
     # poison the entry: a reader that used it would answer cl 9
-    entries = pickle.loads(cache_file.read_bytes())
+    entries = formats._load_cache_file(cache_file)
     [(key, (kind, pol, sha))] = entries.items()
     entries[key] = (kind, pol.with_data(pol.data.assign(cl=[9.0, 9.0])), sha)
-    cache_file.write_bytes(pickle.dumps(entries))
+    index, values = formats._encode_entries(entries)
+    with open(cache_file, "wb") as fh:
+        np.savez(fh, index=np.frombuffer(index, dtype=np.uint8), values=values)
     assert list(load_polars(d)[0].polars[0].data.cl) == [9.0, 9.0]      # same reader: cache used
     real = formats._reader_source
     monkeypatch.setattr(formats, "_reader_source", lambda: real() + b"# an edited reader")
     assert list(load_polars(d)[0].polars[0].data.cl) == [0.3, 0.4]      # edited reader: parsed again
     assert [f.name for f in (tmp_path / "cache").iterdir()] != [cache_file.name]
     assert not cache_file.exists()                                       # the stale file is gone
+
+
+# ---- real-world damage: duplicated columns, odd preambles, impossible values, odd files -------
+
+SD7037_60K = Path(__file__).resolve().parents[1] / "data/polars/sd7037/sd7037_T1_Re0.060_M0.00_N9.0.txt"
+_HEADER = "  alpha     CL        CD       CDp       Cm    Top Xtr Bot Xtr   Cpmin    Chinge    XCp    "
+
+
+def _edited(tmp_path: Path, name: str, old: str, new: str) -> Path:
+    text = SD7037_60K.read_text()
+    assert old in text
+    f = tmp_path / name
+    f.write_text(text.replace(old, new, 1))
+    return f
+
+
+@pytest.mark.parametrize("old, new, twice", [
+    ("   CD       CDp ", "   CD       CD  ", "CD"),
+    ("  alpha     CL  ", "  alpha     alpha ", "alpha"),
+    ("Top Xtr Bot Xtr", "Top Xtr Top Xtr", "Top_Xtr"),
+])
+def test_robust_duplicated_header_column_is_a_one_line_input_error(tmp_path, old, new, twice):
+    f = _edited(tmp_path, "dup.txt", old, new)
+    with pytest.raises(InputError) as e:
+        read_polar(f)
+    assert e.value.line == 10 and f"names '{twice}' twice" in str(e.value)
+    assert str(e.value).startswith(f"{f}:10:") and "\n" not in str(e.value)
+
+
+def test_robust_folder_scan_skips_a_duplicated_column_file_and_every_loader_goes_on(tmp_path):
+    import shutil
+
+    from airfoil_tool.errors import collect_warnings
+    from airfoil_tool.polars.formats import load_polar_set
+
+    d = tmp_path / "polars"
+    d.mkdir()
+    shutil.copy(SD7037_60K, d)
+    bad = _edited(d, "broken_T1_Re0.050_M0.00_N9.0.txt", "   CD       CDp ", "   CD       CD  ")
+    ps, failures = load_polars(d)
+    assert [p.re for p in ps.polars] == [60000.0]
+    assert [(Path(f).name, r.split(":")[0]) for f, r in failures] == [(bad.name, "line 10")]
+    with collect_warnings() as w:
+        ps2 = load_polar_set([d])
+    assert ps2.foils == ["sd7037"] and len(w) == 1 and bad.name in w[0] and "twice" in w[0]
+    r = invoke("polars", d)
+    assert r.returncode == 0, r.stderr
+    warn_lines = [ln for ln in r.stderr.splitlines() if ln.strip()]
+    assert len(warn_lines) == 1 and warn_lines[0].startswith("airfoil: warning:") and bad.name in warn_lines[0]
+    assert "sd7037" in r.stdout
+
+
+@pytest.mark.parametrize("written, re", [("Re =     0.060 e 6", 60000.0), ("Re = 60000", 60000.0),
+                                         ("Re = 6.0e4", 60000.0), ("Re =     0.0155 e 6", 15500.0),
+                                         ("Re = 6d4", 60000.0)])
+def test_golden_reynolds_number_as_written_in_a_preamble(tmp_path, written, re):
+    f = _edited(tmp_path, "p.txt", "Re =     0.060 e 6", written)
+    assert read_polar(f).re == re
+
+
+@pytest.mark.parametrize("written, words", [
+    ("Re = 0.060e0 e 6", "'Re = 0.060e0 e 6' is not a Reynolds number"),
+    ("Re = 0.060 e 9999", "is not a Reynolds number"),
+    ("Re = 0.060 e 999", "not a positive finite Reynolds number"),
+    ("Re = 0 e 6", "not a positive finite Reynolds number"),
+    ("Re = -0.060 e 6", "not a positive finite Reynolds number"),
+    ("Re = 1e999", "not a positive finite Reynolds number"),
+])
+def test_robust_reynolds_number_that_is_not_one_is_refused_at_its_line(tmp_path, written, words):
+    f = _edited(tmp_path, "p.txt", "Re =     0.060 e 6", written)
+    with pytest.raises(InputError, match=words) as e:
+        read_polar(f)
+    assert e.value.line == 8
+
+
+@pytest.mark.parametrize("old, new, words", [
+    ("Mach =   0.000", "Mach =   1e999", "Mach = 1e999 is outside"),
+    ("Mach =   0.000", "Mach =  -0.100", "Mach = -0.100 is outside"),
+    ("Ncrit =   9.000", "Ncrit =   0.000", "Ncrit = 0.000 is outside (0, inf)"),
+    ("xtrf =   1.000", "xtrf =   7.000", "xtrf (top) = 7.000 is outside [0, 1]"),
+])
+def test_robust_flow_values_outside_their_range_are_refused(tmp_path, old, new, words):
+    import re
+
+    f = _edited(tmp_path, "p.txt", old, new)
+    with pytest.raises(InputError, match=re.escape(words)):
+        read_polar(f)
+
+
+@pytest.mark.parametrize("cd, words", [("-0.01000", "CD = -0.01 in a data row"),
+                                       (" 0.00000", "CD = 0 in a data row"),
+                                       ("     inf", "cd is infinite")])
+def test_robust_drag_coefficient_that_is_not_positive_is_refused_at_its_line(tmp_path, cd, words):
+    text = SD7037_60K.read_text().splitlines()
+    row = text[13].split()
+    assert row[0] == "-3.000"
+    text[13] = text[13].replace(row[2], cd, 1)
+    f = tmp_path / "p.txt"
+    f.write_text("\n".join(text) + "\n")
+    with pytest.raises(InputError, match=words) as e:
+        read_polar(f)
+    assert e.value.line == 14
+    # NaN stands for a missing value: the writer writes it, the reader takes it
+    text[13] = text[13].replace(cd, "     nan", 1)
+    f.write_text("\n".join(text) + "\n")
+    assert math.isnan(read_polar(f).data.set_index("alpha_deg").cd[-3.0])
+
+
+def test_robust_readers_refuse_fifos_devices_and_oversized_files_unread(tmp_path):
+    import os
+    import threading
+
+    from airfoil_tool.polars.formats import MAX_POLAR_BYTES
+
+    fifo = tmp_path / "fifo.txt"
+    os.mkfifo(fifo)
+    big = tmp_path / "big.txt"
+    with open(big, "wb") as fh:              # sparse: no disk space, no time
+        fh.truncate(MAX_POLAR_BYTES + 1)
+    outcome: dict = {}
+
+    def read_all():
+        for f, words in ((fifo, "FIFO"), (Path("/dev/zero"), "device"), (big, str(MAX_POLAR_BYTES))):
+            with pytest.raises(InputError, match=words) as e:
+                read_polar(f)
+            outcome[f] = str(e.value)
+
+    t = threading.Thread(target=read_all, daemon=True)
+    t.start()
+    t.join(10)
+    assert not t.is_alive(), "a reader blocked on a FIFO or a device"
+    assert len(outcome) == 3 and all(str(f) in m for f, m in outcome.items())
+    # inside a folder scan they are skipped and the rest loads
+    import shutil
+
+    shutil.copy(SD7037_60K, tmp_path)
+    ps, failures = load_polars(tmp_path)
+    assert len(ps) == 1 and sorted(Path(f).name for f, _ in failures) == ["big.txt", "fifo.txt"]
+
+
+def test_robust_a_sidecar_that_is_not_a_regular_file_is_not_read(tmp_path):
+    import os
+    import shutil
+
+    from airfoil_tool.polars.identity import sidecar_path
+
+    f = tmp_path / SD7037_60K.name
+    shutil.copy(SD7037_60K, f)
+    os.mkfifo(sidecar_path(f))
+    from airfoil_tool.errors import collect_warnings
+
+    with collect_warnings() as w:
+        ps, failures = load_polars(tmp_path)
+    assert len(ps) == 1 and ps.polars[0].identity is None and not failures
+    assert len(w) == 1 and "FIFO" in w[0]
+
+
+# ---- the parse cache runs no code -----------------------------------------------------------
+
+class _Planted:
+    """Unpickling this creates the file ``marker``: what a planted pickle could do."""
+
+    def __init__(self, marker):
+        self.marker = str(marker)
+
+    def __reduce__(self):
+        return (Path.touch, (Path(self.marker),))
+
+
+def test_robust_a_pickle_planted_in_the_cache_folder_is_never_loaded(tmp_path, monkeypatch):
+    import pickle
+
+    from airfoil_tool.polars import formats
+
+    cache = tmp_path / "cache"
+    monkeypatch.setenv("AIRFOIL_CACHE", str(cache))
+    monkeypatch.delenv("AIRFOIL_NO_CACHE", raising=False)
+    d = tmp_path / "p"
+    d.mkdir()
+    import shutil
+
+    shutil.copy(SD7037_60K, d)
+    formats.load_polars(d)                     # makes the folder (0700) and the cache file
+    assert (cache.stat().st_mode & 0o777) == 0o700
+    [real] = list(cache.iterdir())
+    marker = tmp_path / "code-ran"
+    payload = pickle.dumps({"planted": _Planted(marker)})
+    h = formats.reader_code_hash()[:20]
+    for name in (f"polars-v2-{h}.pkl", real.name):    # where the old cache lived, and the new name
+        (cache / name).write_bytes(payload)
+    ps, _ = formats.load_polars(d)
+    assert not marker.exists()
+    assert len(ps) == 1 and ps.polars[0].data.cl.iloc[0] == read_polar(SD7037_60K).data.cl.iloc[0]
+    # a saved cache is an .npz of plain arrays: loading it without pickles reads it whole
+    assert [p.name for p in cache.iterdir()] == [real.name]
+    with np.load(real, allow_pickle=False) as z:
+        assert sorted(z.files) == ["index", "values"] and z["values"].dtype == np.float64
+
+
+def test_robust_a_cache_folder_of_another_user_or_writable_by_others_is_not_used(tmp_path, monkeypatch):
+    import os
+    import shutil
+
+    from airfoil_tool.errors import collect_warnings
+    from airfoil_tool.polars import formats
+
+    cache = tmp_path / "cache"
+    monkeypatch.setenv("AIRFOIL_CACHE", str(cache))
+    monkeypatch.delenv("AIRFOIL_NO_CACHE", raising=False)
+    d = tmp_path / "p"
+    d.mkdir()
+    shutil.copy(SD7037_60K, d)
+    cache.mkdir(mode=0o700)
+    cache.chmod(0o777)
+    with collect_warnings() as w:
+        ps, _ = formats.load_polars(d)
+    assert len(ps) == 1 and list(cache.iterdir()) == []
+    assert len(w) == 1 and "writable by others" in w[0] and str(cache) in w[0]
+    cache.chmod(0o700)
+    me = os.getuid()
+    monkeypatch.setattr(formats.os, "getuid", lambda: me + 1)
+    with collect_warnings() as w:
+        ps, _ = formats.load_polars(d)
+    assert len(ps) == 1 and list(cache.iterdir()) == []
+    assert len(w) == 1 and "belongs to another user" in w[0]
+    monkeypatch.undo()
+    monkeypatch.setenv("AIRFOIL_CACHE", str(cache))
+    monkeypatch.delenv("AIRFOIL_NO_CACHE", raising=False)
+    with collect_warnings() as w:
+        formats.load_polars(d)
+    assert not w and len(list(cache.iterdir())) == 1       # its own 0700 folder: used

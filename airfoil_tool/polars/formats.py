@@ -41,11 +41,11 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from airfoil_tool.errors import InputError, warn
-from airfoil_tool.fileio import atomic_path
+from airfoil_tool.errors import AirfoilError, InputError, warn
+from airfoil_tool.fileio import atomic_path, read_regular
 from airfoil_tool.ids import foil_key
-from airfoil_tool.polars.identity import (PolarRecord, is_sidecar, read_record, sidecar_path,
-                                          text_sha256)
+from airfoil_tool.polars.identity import (PolarIdentity, PolarRecord, is_sidecar, read_record,
+                                          sidecar_path, text_sha256)
 from airfoil_tool.polars.model import Polar, PolarSet
 
 # header name (lowercased, spaces/underscores removed) -> data column
@@ -61,25 +61,60 @@ _XTR = ("xtr_top", "xtr_bot")
 
 _NUM = r"[-+]?(?:\d+\.?\d*|\.\d+)(?:[eEdD][-+]?\d+)?"
 _RE_RE = _re.compile(r"\bRe\s*=\s*(" + _NUM + r")(?:\s*e\s*([-+]?\d+))?", _re.I)
+_RE_RE_TEXT = _re.compile(r"\bRe\s*=\s*(\S+(?:\s+e\s*\S+)?)", _re.I)
 _RE_MACH = _re.compile(r"\bMach\s*=\s*(" + _NUM + ")", _re.I)
 _RE_NCRIT = _re.compile(r"\bNcrit\s*=\s*(" + _NUM + r")(?:\s+(" + _NUM + r"))?", _re.I)
 _RE_XTRF = _re.compile(r"xtrf\s*=\s*(" + _NUM + r")\s*\(top\)\s*(" + _NUM + r")\s*\(bottom\)", _re.I)
 _RE_TYPE = _re.compile(r"^\s*([1-3])\s+([1-3])\s+Reynolds", _re.I)
 _RE_VERSION = _re.compile(r"(xflr5\s+v[\d.]+)|XFOIL\s+Version\s+([\d.]+)", _re.I)
-_RE_PANELS = _re.compile(r"\b(\d+)\s+panels?\b", _re.I)
+_RE_PANELS = _re.compile(r"\b(\d{1,6})\s+panels?\b", _re.I)
+
+#: the largest polar file read [bytes] (a 1000-point XFLR5 polar is about 120 kB)
+MAX_POLAR_BYTES = 8 * 1024 * 1024
 
 
 def _f(text: str) -> float:
     return float(text.replace("d", "e").replace("D", "E"))
 
 
+def _flow_value(text: str, name: str, path: Path, line: int, lo: float, hi: float | None, *,
+                lo_open: bool = False, hi_open: bool = False) -> float:
+    """A preamble number (Mach, Ncrit, xtrf), refused (InputError at ``line``) when not finite
+    or outside ``lo``..``hi`` (open ends with ``lo_open`` / ``hi_open``)."""
+    v = _f(text)
+    ok = math.isfinite(v) and (v > lo if lo_open else v >= lo)
+    if hi is not None:
+        ok = ok and (v < hi if hi_open else v <= hi)
+    if not ok:
+        top = "inf)" if hi is None else f"{hi:g}" + (")" if hi_open else "]")
+        rng = ("(" if lo_open else "[") + f"{lo:g}, " + top
+        raise InputError(f"{name} = {text} is outside {rng}", path=path, line=line)
+    return v
+
+
+def _reynolds(m: "_re.Match", line_text: str, path: Path, line: int) -> float:
+    """The Reynolds number of a preamble match: ``0.060 e 6`` (XFLR5: millions, exponent
+    apart), ``60000`` or ``6.0e4``. Two exponents (``0.060e0 e 6``), a value that overflows or
+    one that is not positive is refused."""
+    mant, exp = m.group(1), m.group(2)
+    shown = _RE_RE_TEXT.search(line_text)
+    shown = shown.group(1) if shown else mant
+    if exp is not None:
+        if _re.search(r"[eEdD]", mant) or len(exp.lstrip("+-")) > 3:
+            raise InputError(f"'Re = {shown}' is not a Reynolds number", path=path, line=line)
+        v = float(f"{mant}e{exp}")   # exact: "0.060e6" is 60000.0
+    else:
+        v = _f(mant)
+    if not (math.isfinite(v) and v > 0):
+        raise InputError(f"'Re = {shown}' is not a positive finite Reynolds number", path=path,
+                         line=line)
+    return v
+
+
 def _read_bytes(path: Path) -> bytes:
-    try:
-        return path.read_bytes()
-    except IsADirectoryError:
-        raise InputError("is a folder, not a polar file", path=path) from None
-    except OSError as e:
-        raise InputError(f"cannot read: {e.strerror or e}", path=path) from None
+    """The bytes of a polar file: a regular file of at most :data:`MAX_POLAR_BYTES`
+    (:func:`airfoil_tool.fileio.read_regular`; FIFOs and devices are refused unread)."""
+    return read_regular(path, MAX_POLAR_BYTES, "polar file")
 
 
 def _read_text(path: Path, raw: bytes) -> tuple[list[str], bool]:
@@ -131,6 +166,25 @@ def _split_header(line: str, csv: bool) -> list[str]:
     return names
 
 
+def _column_names(raw_names: list[str], path: Path, line: int) -> list[str]:
+    """Data columns of the header names (:data:`_NAME_MAP`); a known column named twice is
+    refused (InputError at ``line``), unknown names are kept apart by their position."""
+    names: list[str] = []
+    for j, nm in enumerate(raw_names):
+        key = _re.sub(r"[\s_]+", "", nm).lower()
+        col = _NAME_MAP.get(key)
+        if col is None:
+            col = f"col_{key or j}"
+            if col in names:
+                col = f"{col}_{j}"
+        elif col in names:
+            first = raw_names[names.index(col)]
+            raise InputError(f"the column header names '{first}' twice (columns "
+                             f"{names.index(col) + 1} and {j + 1})", path=path, line=line)
+        names.append(col)
+    return names
+
+
 def _map_names(names: list[str], n: int) -> list[tuple[int, str]]:
     """(number index, column) pairs for a row of ``n`` numbers under ``names``."""
     if n == len(names):
@@ -167,20 +221,20 @@ def _read_calculated(path: Path, lines: list[str], ends_nl: bool = True) -> Pola
             continue
         mx = _RE_XTRF.search(ln)
         if mx:
-            xtrf = (float(mx.group(1)), float(mx.group(2)))
+            xtrf = (_flow_value(mx.group(1), "xtrf (top)", path, i + 1, 0.0, 1.0),
+                    _flow_value(mx.group(2), "xtrf (bottom)", path, i + 1, 0.0, 1.0))
             continue
         if _RE_MACH.search(ln) or (_RE_RE.search(ln) and "=" in ln):
             meta_line = i + 1
             mm = _RE_MACH.search(ln)
             if mm:
-                mach = _f(mm.group(1))
+                mach = _flow_value(mm.group(1), "Mach", path, i + 1, 0.0, 1.0, hi_open=True)
             mr = _RE_RE.search(ln)
             if mr:
-                mant = _f(mr.group(1))
-                re_val = float(f"{mr.group(1)}e{mr.group(2)}") if mr.group(2) else mant
+                re_val = _reynolds(mr, ln, path, i + 1)
             mn = _RE_NCRIT.search(ln)
             if mn:
-                ncrit = _f(mn.group(1))
+                ncrit = _flow_value(mn.group(1), "Ncrit", path, i + 1, 0.0, None, lo_open=True)
                 if mn.group(2) and abs(_f(mn.group(2)) - ncrit) > 1e-9:
                     warn(f"{path}:{i + 1}: top and bottom Ncrit differ "
                          f"({mn.group(1)}, {mn.group(2)}); using the top value")
@@ -200,14 +254,7 @@ def _read_calculated(path: Path, lines: list[str], ends_nl: bool = True) -> Pola
         raise InputError("no 'Re = ...' value in the preamble", path=path,
                          line=meta_line or header_i + 1)
     csv = "," in lines[header_i]
-    raw_names = _split_header(lines[header_i], csv)
-    names = []
-    for j, nm in enumerate(raw_names):
-        key = _re.sub(r"[\s_]+", "", nm).lower()
-        col = _NAME_MAP.get(key)
-        if col is None:
-            col = f"col_{key or j}"
-        names.append(col)
+    names = _column_names(_split_header(lines[header_i], csv), path, header_i + 1)
     for need in ("alpha_deg", "cl", "cd"):
         if need not in names:
             raise InputError(f"column header lacks '{need.split('_')[0]}'", path=path,
@@ -287,9 +334,22 @@ def _rows_to_frame(path: Path, names: list[str], rows: list[tuple[int, list[floa
                              + (f" (or {widest - 2} without the Xtr columns)" if short else "")
                              + "; file truncated or garbled?", path=path, line=ln)
         got = dict((c, v[k]) for k, c in mp)
+        _check_row(path, ln, got)
         for c in names:
             cols[c].append(got.get(c, np.nan))
     return pd.DataFrame(cols)
+
+
+def _check_row(path: Path, line: int, row: dict[str, float]) -> None:
+    """Refuse a data row holding an infinite number or a drag coefficient that is not positive
+    (NaN stands for a missing value and passes; the writer writes ``nan`` for those)."""
+    for c, v in row.items():
+        if math.isinf(v):
+            raise InputError(f"{c.split('_')[0]} is infinite in a data row", path=path, line=line)
+    cd = row.get("cd", math.nan)
+    if cd <= 0:
+        raise InputError(f"CD = {cd:g} in a data row: a drag coefficient is positive",
+                         path=path, line=line)
 
 
 # ---------------------------------------------------------------------------------------
@@ -330,7 +390,11 @@ def _read_airfoiltools(path: Path, lines: list[str], ends_nl: bool = True) -> Po
     raw = [t.strip() for t in lines[header_i].split(",")]
     while raw and not raw[-1]:
         raw.pop()
-    names = [_NAME_MAP.get(_re.sub(r"[\s_]+", "", t).lower(), f"col_{t.lower()}") for t in raw]
+    names = _column_names(raw, path, header_i + 1)
+    for need in ("alpha_deg", "cl", "cd"):
+        if need not in names:
+            raise InputError(f"column header lacks '{need.split('_')[0]}'", path=path,
+                             line=header_i + 1)
     rows = []
     for i in range(header_i + 1, len(lines)):
         s = lines[i].strip()
@@ -400,7 +464,7 @@ def _attach_identity(f: Path, polar: Polar, sha: str, cache: "_ParseCache") -> P
             return polar
         try:
             hit = ("record", read_record(f))
-        except InputError as e:
+        except AirfoilError as e:
             hit = ("bad", str(e))
         cache.put(sc, hit)
     kind, value = hit
@@ -444,7 +508,7 @@ def load_polars(*paths: str | os.PathLike) -> tuple[PolarSet, list[tuple[str, st
             try:
                 raw = _read_bytes(f)
                 hit = ("ok", _parse_polar(f, raw), text_sha256(raw))
-            except InputError as e:
+            except AirfoilError as e:   # bad input, or a file this user cannot read
                 hit = ("fail", e.message if e.line is None else f"line {e.line}: {e.message}", "")
             cache.put(f, hit)
         kind, value, sha = hit
@@ -493,20 +557,58 @@ def reader_code_hash() -> str:
     return h.hexdigest()
 
 
+#: the ``format`` of a parse-cache index
+_CACHE_FORMAT = "airfoil parse cache 3"
+#: a parse-cache file larger than this is not read [bytes]
+MAX_CACHE_BYTES = 256 * 1024 * 1024
+#: the Polar fields kept in a cache entry besides its data
+_POLAR_FIELDS = ("foil", "re", "mach", "ncrit", "polar_type", "source", "panels",
+                 "alpha_deg_fixed", "n_failed", "xtr_forced")
+
+
+def cache_folder_problem(folder: Path) -> str | None:
+    """Why ``folder`` must not hold the parse cache, or None when it may.
+
+    A cache folder must be a folder owned by the user running the toolkit and not writable by
+    group or others (anyone who can write there could plant entries)."""
+    try:
+        st = os.stat(folder)
+    except OSError as e:
+        return f"cannot use the parse cache folder {folder}: {e.strerror or e}"
+    import stat as _stat
+
+    if not _stat.S_ISDIR(st.st_mode):
+        return f"the parse cache folder {folder} is not a folder"
+    if hasattr(os, "getuid") and st.st_uid != os.getuid():
+        return (f"the parse cache folder {folder} belongs to another user (uid {st.st_uid}); "
+                "the cache is not used")
+    if st.st_mode & 0o022:
+        return (f"the parse cache folder {folder} is writable by others (mode "
+                f"{_stat.S_IMODE(st.st_mode):o}); the cache is not used")
+    return None
+
+
 class _ParseCache:
-    """Parsed polar files and sidecars, keyed by (absolute path, size, mtime_ns), in one pickle.
+    """Parsed polar files and sidecars, keyed by (absolute path, size, mtime_ns), in one ``.npz``.
 
     Reading a folder of ~120 XFLR5 files costs ~0.1-0.4 s of text parsing; the cache makes a
     repeated load ~10x faster, which every command that loads the bundled polars pays. It lives
     in :func:`airfoil_tool.paths.cache_dir` (``$AIRFOIL_CACHE``, ``$XDG_CACHE_HOME/airfoil`` or
-    ``~/.cache/airfoil``) in ``polars-v2-<hash>.pkl``, where ``<hash>`` starts
+    ``~/.cache/airfoil``) in ``polars-v3-<hash>.npz``, where ``<hash>`` starts
     :func:`reader_code_hash`: a changed reader, model or identity module, package, pandas, numpy
     or Python version writes a new file and never reads the old one (which is removed when the
-    new one is saved). Rewritten atomically; ignored when unreadable or when ``AIRFOIL_NO_CACHE``
-    is set. A changed file (size or mtime) is parsed again.
+    new one is saved). Ignored when ``AIRFOIL_NO_CACHE`` is set. A changed file (size or mtime)
+    is parsed again.
+
+    The cache cannot run code: the file holds only a JSON index (as bytes) and one float array
+    of the polars' data, read with ``numpy.load(allow_pickle=False)``; a pickle or any other
+    object planted in its place is refused unread. The folder is created with mode 0700; a
+    folder owned by another user or writable by group or others is not used (one warning,
+    :func:`cache_folder_problem`), nor is a cache file that is not a regular file of this user.
+    The file is written to a temporary file and renamed; anything unreadable is ignored.
     """
 
-    VERSION = 2
+    VERSION = 3
 
     def __init__(self, path: Path | None, entries: dict):
         self.path, self.entries, self.dirty = path, entries, False
@@ -517,18 +619,21 @@ class _ParseCache:
             return cls(None, {})
         from airfoil_tool.paths import cache_dir
 
-        path = cache_dir() / f"polars-v{cls.VERSION}-{reader_code_hash()[:20]}.pkl"
-        entries = {}
-        try:
-            import pickle
-
-            with open(path, "rb") as fh:
-                entries = pickle.load(fh)
-            if not isinstance(entries, dict):
-                entries = {}
-        except Exception:  # absent or unreadable: start afresh
-            entries = {}
-        return cls(path, entries)
+        folder = cache_dir()
+        if not folder.exists():
+            try:
+                folder.parent.mkdir(parents=True, exist_ok=True)
+                folder.mkdir(mode=0o700)
+            except FileExistsError:
+                pass
+            except OSError:
+                return cls(None, {})        # a cache that cannot be made is no cache
+        problem = cache_folder_problem(folder)
+        if problem is not None:
+            warn(problem)
+            return cls(None, {})
+        path = folder / f"polars-v{cls.VERSION}-{reader_code_hash()[:20]}.npz"
+        return cls(path, _load_cache_file(path))
 
     @staticmethod
     def _key(f: Path):
@@ -556,21 +661,96 @@ class _ParseCache:
     def save(self) -> None:
         if self.path is None or not self.dirty:
             return
-        try:
-            import pickle
-            import tempfile
+        import tempfile
 
-            self.path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = None
+        try:
             live = {k: v for k, v in self.entries.items() if os.path.exists(k[0])}
-            fd, tmp = tempfile.mkstemp(dir=self.path.parent, suffix=".tmp")
+            index, values = _encode_entries(live)
+            fd, tmp = tempfile.mkstemp(dir=self.path.parent, prefix=".polars-", suffix=".npz")
             with os.fdopen(fd, "wb") as fh:
-                pickle.dump(live, fh, protocol=pickle.HIGHEST_PROTOCOL)
+                np.savez(fh, index=np.frombuffer(index, dtype=np.uint8), values=values)
             os.replace(tmp, self.path)
-            for old in self.path.parent.glob("polars-v*.pkl"):  # written by other reader code
-                if old != self.path:
+            tmp = None
+            for old in self.path.parent.glob("polars-v*"):  # written by other reader code
+                if old != self.path and old.is_file():
                     old.unlink(missing_ok=True)
         except Exception:  # a cache that cannot be written is no cache, not an error
             pass
+        finally:
+            if tmp is not None:
+                Path(tmp).unlink(missing_ok=True)
+
+
+def _encode_entries(entries: dict) -> tuple[bytes, np.ndarray]:
+    """The JSON index (bytes) and the flat float array of the parse-cache ``entries``."""
+    import json
+
+    rows, chunks, off = [], [], 0
+    for (name, size, mtime), value in entries.items():
+        kind = value[0]
+        if kind == "ok":
+            pol, sha = value[1], value[2]
+            cols = [str(c) for c in pol.data.columns]
+            block = np.ascontiguousarray(pol.data.to_numpy(dtype=float).T).reshape(-1)
+            meta = {f: getattr(pol, f) for f in _POLAR_FIELDS}
+            meta["xtr_forced"] = list(pol.xtr_forced)
+            rows.append([name, size, mtime, "ok",
+                         {"polar": meta, "cols": cols, "n": len(pol.data), "off": off, "sha": sha}])
+            chunks.append(block)
+            off += block.size
+        elif kind == "record":
+            rec = value[1]
+            rows.append([name, size, mtime, "record", None if rec is None else
+                         {"identity": rec.identity.to_dict(), "attempted": rec.attempted,
+                          "converged": rec.converged, "date": rec.date,
+                          "polar_sha256": rec.polar_sha256}])
+        else:   # "fail" / "bad": a message
+            rows.append([name, size, mtime, kind, {"msg": str(value[1])}])
+    index = json.dumps({"format": _CACHE_FORMAT, "entries": rows}).encode("utf-8")
+    values = np.concatenate(chunks) if chunks else np.zeros(0)
+    return index, values
+
+
+def _load_cache_file(path: Path) -> dict:
+    """The entries of the parse-cache file ``path``; {} when absent, not this user's regular
+    file, too large, or not a cache written by :func:`_encode_entries` (never unpickled)."""
+    import json
+    import stat as _stat
+
+    try:
+        st = os.lstat(path)
+        if (not _stat.S_ISREG(st.st_mode) or st.st_size > MAX_CACHE_BYTES
+                or (hasattr(os, "getuid") and st.st_uid != os.getuid())):
+            return {}
+        with np.load(path, allow_pickle=False) as z:
+            index = json.loads(z["index"].tobytes().decode("utf-8"))
+            values = np.asarray(z["values"], dtype=float)
+        if not isinstance(index, dict) or index.get("format") != _CACHE_FORMAT:
+            return {}
+        out = {}
+        columns: dict[tuple, pd.Index] = {}     # one Index per column layout (4x faster frames)
+        for name, size, mtime, kind, payload in index["entries"]:
+            key = (str(name), int(size), int(mtime))
+            if kind == "ok":
+                cols, n, off = tuple(payload["cols"]), int(payload["n"]), int(payload["off"])
+                block = values[off: off + n * len(cols)].reshape(len(cols), n)
+                meta = dict(payload["polar"])
+                meta["xtr_forced"] = tuple(meta["xtr_forced"])
+                idx = columns.get(cols)
+                if idx is None:
+                    idx = columns[cols] = pd.Index(cols)
+                data = pd.DataFrame(block.T, columns=idx, copy=False)
+                out[key] = ("ok", Polar._restored(data, **meta), str(payload["sha"]))
+            elif kind == "record":
+                out[key] = ("record", None if payload is None else PolarRecord(
+                    PolarIdentity._restored(payload["identity"]), int(payload["attempted"]),
+                    int(payload["converged"]), str(payload["date"]), str(payload["polar_sha256"])))
+            elif kind in ("fail", "bad"):
+                out[key] = (kind, str(payload["msg"])) + (("",) if kind == "fail" else ())
+        return out
+    except Exception:  # absent, unreadable or foreign: start afresh
+        return {}
 
 
 # ---------------------------------------------------------------------------------------

@@ -52,6 +52,49 @@ RECORD_FORMAT = "airfoil polar identity 1"
 _POLAR_SUFFIXES = (".txt", ".csv", ".dat", ".pol", ".polar")
 #: decimals of the requested angles of attack [deg] (the XFOIL sweep rounds the same way)
 ALPHA_DECIMALS = 6
+#: the Reynolds numbers a polar may be computed at [-] (both ends included)
+RE_RANGE = (1e3, 1e8)
+#: the largest Ncrit [-] (e^N amplification; 9 is a wind tunnel, 11-14 a quiet one)
+NCRIT_MAX = 20.0
+#: Mach numbers must stay below this [-] (XFOIL's Karman-Tsien correction fails near 1)
+MACH_MAX = 0.9
+#: the largest viscous iteration limit per point [-]
+ITERATIONS_MAX = 10_000
+#: the default cap on the angles of attack of one polar [-] (``PolarSettings.max_points``)
+MAX_ALPHA_POINTS = 1000
+
+
+class PointCapExceeded(InputError):
+    """More angles of attack requested for one polar than the cap allows (``count`` > ``cap``);
+    made by :meth:`of` (field ``alphas_deg``)."""
+
+    count: float = math.nan
+    cap: int = 0
+
+    @classmethod
+    def of(cls, count: float, cap: int) -> "PointCapExceeded":
+        e = cls(f"requested {cls.describe(count)} angles of attack, above the cap of {int(cap)} "
+                "per polar", field="alphas_deg")
+        e.count, e.cap = float(count), int(cap)
+        return e
+
+    @staticmethod
+    def describe(count: float) -> str:
+        """A count in three digits (``1e+300``), whatever its size."""
+        return f"{float(count):.3g}" if math.isfinite(count) else "more than 1e+308"
+
+
+def check_reynolds(values: Sequence[float], field: str = "re_values") -> list[float]:
+    """The Reynolds numbers ``values`` as floats, each finite and within :data:`RE_RANGE`;
+    InputError naming ``field`` and the range otherwise."""
+    out = []
+    lo, hi = RE_RANGE
+    for v in values:
+        r = float(v)
+        if not (math.isfinite(r) and lo <= r <= hi):
+            raise InputError(f"Reynolds number {r:g} is outside {lo:g}..{hi:g}", field=field)
+        out.append(r)
+    return out
 
 
 def _canon(x: float) -> float:
@@ -145,6 +188,20 @@ class PolarIdentity:
         s(self, "options", tuple(sorted((str(k), str(v)) for k, v in dict(self.options).items())))
         if len(self.xtr_forced) != 2:
             raise InputError("forced transition needs two values (top, bottom)", field="xtr_forced")
+
+    @classmethod
+    def _restored(cls, d: Mapping[str, Any]) -> "PolarIdentity":
+        """The identity of :meth:`to_dict` output of an identity built before (the parse
+        cache): its values are canonical already, so they are not rounded again."""
+        obj = object.__new__(cls)
+        s = object.__setattr__
+        for k in ("foil", "geometry_sha256", "re", "mach", "ncrit", "panels", "iterations",
+                  "backend", "backend_version"):
+            s(obj, k, d[k])
+        s(obj, "xtr_forced", tuple(d["xtr_forced"]))
+        s(obj, "alphas_deg", tuple(d["alphas_deg"]))
+        s(obj, "options", tuple(sorted((str(k), str(v)) for k, v in dict(d["options"]).items())))
+        return obj
 
     def to_dict(self) -> dict[str, Any]:
         """Plain JSON-ready fields (tuples as lists, options as an object)."""
@@ -270,15 +327,27 @@ def is_sidecar(path: str | os.PathLike) -> bool:
     return Path(path).name.lower().endswith(SIDECAR_SUFFIX)
 
 
+#: the largest sidecar read [bytes] (a 1000-angle identity is about 12 kB)
+MAX_SIDECAR_BYTES = 1024 * 1024
+
+
 def read_record(polar_path: str | os.PathLike) -> PolarRecord | None:
-    """The record beside ``polar_path``; None when it has no sidecar; InputError when malformed."""
+    """The record beside ``polar_path``; None when it has no sidecar; InputError when malformed,
+    not a regular file or larger than :data:`MAX_SIDECAR_BYTES`."""
+    from airfoil_tool.fileio import read_regular
+
     sc = sidecar_path(polar_path)
     try:
-        text = sc.read_text(encoding="utf-8")
+        os.lstat(sc)
     except FileNotFoundError:
         return None
-    except (OSError, UnicodeDecodeError) as e:
-        raise InputError(f"cannot read: {getattr(e, 'strerror', None) or e}", path=sc) from None
+    except OSError:
+        pass            # read_regular names the problem
+    raw = read_regular(sc, MAX_SIDECAR_BYTES, "polar identity record")
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise InputError(f"not a polar identity record (not UTF-8 text: {e.reason})", path=sc) from None
     return PolarRecord.from_json(text, sc)
 
 
@@ -296,11 +365,14 @@ def write_record(record: PolarRecord, polar_path: str | os.PathLike) -> Path:
 class PolarSettings:
     """The request of a batch of polars, validated once here.
 
-    ``alphas_deg``: angles of attack [deg] (within -90..90); ``ncrit`` > 0; ``mach`` in [0, 1);
-    ``xtr_forced``: forced transition x/c (top, bottom) in (0, 1], 1 = free; ``panels``: XFOIL
-    panel nodes 20..360 or None (the foil's own nodes); ``iterations`` >= 1; ``backend``:
-    ``"xfoil"`` or ``"neuralfoil"``; NeuralFoil's ``model_size`` and ``min_confidence`` (0..1).
-    Errors name the field.
+    ``alphas_deg``: angles of attack [deg] (within -90..90, at most ``max_points`` of them,
+    default :data:`MAX_ALPHA_POINTS`; more raise :class:`PointCapExceeded`); ``ncrit`` in
+    (0, :data:`NCRIT_MAX`]; ``mach`` in [0, :data:`MACH_MAX`); ``xtr_forced``: forced transition
+    x/c (top, bottom) in (0, 1], 1 = free; ``panels``: XFOIL panel nodes 20..360 or None (the
+    foil's own nodes); ``iterations`` in 1..:data:`ITERATIONS_MAX`; ``backend``: ``"xfoil"`` or
+    ``"neuralfoil"``; NeuralFoil's ``model_size`` and ``min_confidence`` (0..1). Errors name the
+    field and the bound. ``max_points`` bounds the work of a request; it is not part of the
+    identity.
     """
 
     alphas_deg: tuple[float, ...]
@@ -312,11 +384,18 @@ class PolarSettings:
     backend: str = "xfoil"
     model_size: str = "xlarge"
     min_confidence: float = 0.0
+    max_points: int = MAX_ALPHA_POINTS
 
     def __post_init__(self):
         from airfoil_tool.polars.backends import BACKENDS
 
         s = object.__setattr__
+        cap = int(self.max_points)
+        if cap < 1:
+            raise InputError(f"{cap} must be at least 1", field="max_points")
+        s(self, "max_points", cap)
+        if len(self.alphas_deg) > cap:
+            raise PointCapExceeded.of(len(self.alphas_deg), cap)
         alphas = tuple(sorted({round(float(a), ALPHA_DECIMALS) + 0.0 for a in self.alphas_deg}))
         if not alphas:
             raise InputError("no angle of attack given", field="alphas_deg")
@@ -324,10 +403,10 @@ class PolarSettings:
             raise InputError("angles of attack must lie within -90..90 deg", field="alphas_deg")
         s(self, "alphas_deg", alphas)
         nc, ma = float(self.ncrit), float(self.mach)
-        if not (math.isfinite(nc) and nc > 0):
-            raise InputError(f"Ncrit {nc:g} must be positive", field="ncrit")
-        if not (math.isfinite(ma) and 0 <= ma < 1):
-            raise InputError(f"Mach {ma:g} must be in [0, 1)", field="mach")
+        if not (math.isfinite(nc) and 0 < nc <= NCRIT_MAX):
+            raise InputError(f"Ncrit {nc:g} is outside 0 < Ncrit <= {NCRIT_MAX:g}", field="ncrit")
+        if not (math.isfinite(ma) and 0 <= ma < MACH_MAX):
+            raise InputError(f"Mach {ma:g} is outside 0 <= Mach < {MACH_MAX:g}", field="mach")
         s(self, "ncrit", nc)
         s(self, "mach", ma)
         xtr = tuple(float(v) for v in self.xtr_forced)
@@ -340,9 +419,11 @@ class PolarSettings:
             if not 20 <= n <= 360:
                 raise InputError(f"{n} nodes is outside XFOIL's 20..360", field="panels")
             s(self, "panels", n)
-        if int(self.iterations) < 1:
-            raise InputError("must be at least 1", field="iterations")
-        s(self, "iterations", int(self.iterations))
+        it = self.iterations
+        if not (isinstance(it, (int, np.integer)) or (isinstance(it, float) and it.is_integer())) \
+                or not 1 <= int(it) <= ITERATIONS_MAX:
+            raise InputError(f"{it} iterations is outside 1..{ITERATIONS_MAX}", field="iterations")
+        s(self, "iterations", int(it))
         b = str(self.backend).strip().lower()
         if b not in BACKENDS:
             raise InputError(f"unknown backend '{self.backend}'; choose {' or '.join(BACKENDS)}",
@@ -377,9 +458,22 @@ class PolarSettings:
                              options=self.options())
 
 
-def alpha_grid(start_deg: float, stop_deg: float, step_deg: float) -> tuple[float, ...]:
-    """``start, start + step, ... <= stop`` [deg], rounded to :data:`ALPHA_DECIMALS` decimals."""
-    if not step_deg > 0:
+def alpha_grid(start_deg: float, stop_deg: float, step_deg: float, *,
+               max_points: int = MAX_ALPHA_POINTS) -> tuple[float, ...]:
+    """``start, start + step, ... <= stop`` [deg], rounded to :data:`ALPHA_DECIMALS` decimals.
+
+    The count is checked before the grid is made: more than ``max_points`` angles raise
+    :class:`PointCapExceeded` (whatever the count, the message stays short)."""
+    vals = (float(start_deg), float(stop_deg), float(step_deg))
+    if not all(math.isfinite(v) for v in vals):
+        raise InputError("alpha start, stop and step must be finite", field="alphas_deg")
+    a, b, step = vals
+    if not step > 0:
         raise InputError("alpha step must be positive", field="alphas_deg")
-    n = int(math.floor((stop_deg - start_deg) / step_deg + 1e-9)) + 1
-    return tuple(round(start_deg + i * step_deg, ALPHA_DECIMALS) + 0.0 for i in range(max(n, 0)))
+    if b < a:
+        raise InputError(f"alpha stop {b:g} is below the start {a:g}", field="alphas_deg")
+    q = (b - a) / step + 1e-9            # a float (maybe inf): never a 300-digit integer
+    count = float(math.floor(q)) + 1.0 if math.isfinite(q) else q
+    if not count <= max_points:
+        raise PointCapExceeded.of(count, max_points)
+    return tuple(round(a + i * step, ALPHA_DECIMALS) + 0.0 for i in range(int(count)))

@@ -121,6 +121,18 @@ class Polar:
         if self.polar_type == 4 and self.alpha_deg_fixed is None and len(self.data):
             object.__setattr__(self, "alpha_deg_fixed", float(self.data["alpha_deg"].iloc[0]))
 
+    @classmethod
+    def _restored(cls, data: pd.DataFrame, **values) -> "Polar":
+        """A Polar rebuilt from the parts of one that was built before (the parse cache):
+        ``data`` is already normalized, so it is not normalized again."""
+        from dataclasses import fields
+
+        obj = object.__new__(cls)
+        for f in fields(cls):
+            object.__setattr__(obj, f.name, values.get(f.name, f.default))
+        object.__setattr__(obj, "data", data)
+        return obj
+
     # -- conveniences -------------------------------------------------------------------
     @property
     def key(self) -> str:
