@@ -18,7 +18,7 @@ from conftest import DATA, needs_xfoil
 
 from airfoil_tool.errors import EnvironmentProblem, InputError
 from airfoil_tool.geometry import Airfoil, load_foil, read_airfoil
-from airfoil_tool.polars import backends
+from airfoil_tool.polars import backends, read_polar
 from airfoil_tool.polars import store as S
 from airfoil_tool.polars.identity import (PolarRecord, PolarSettings, alpha_grid, read_record,
                                           sidecar_path)
@@ -336,3 +336,76 @@ def test_invariant_gather_announces_how_many_it_will_compute(fake, tmp_path):
     S.gather_polars(two_foils(), [60000, 80000], PolarSettings(alphas_deg=(0, 1), ncrit=3),
                     store=tmp_path / "st", on_plan=plans.append, on_done=done.append)
     assert plans == [4, 2] and len(done) == 6
+
+
+# ---- files on disk are read before they are trusted; targets that are not files --------------
+
+def test_robust_write_polars_recomputes_an_empty_or_header_only_file_without_a_sidecar(fake, tmp_path):
+    foils = {"sd7037": load_foil("sd7037")}
+    s = PolarSettings(alphas_deg=(0, 1, 2, 3), ncrit=9)
+    out = tmp_path / "out"
+    f = out / "sd7037" / "sd7037_T1_Re0.060_M0.00_N9.0.txt"
+    f.parent.mkdir(parents=True)
+    f.write_bytes(b"")                                         # empty, no sidecar
+    o = S.write_polars(foils, [60000], s, out, store=tmp_path / "st1")[0]
+    assert o.status == "computed" and o.reason == "unreadable at line 1" and fake.computed == 1
+    assert len(read_polar(f).data) == 3 and read_record(f).converged == 3
+    text = f.read_text()
+    sidecar_path(f).unlink()
+    f.write_text(text[: text.index(" -------")] + "\n")        # header, no row, no sidecar
+    o = S.write_polars(foils, [60000], s, out, store=tmp_path / "st2")[0]
+    assert o.status == "computed" and o.reason == "it holds no data row" and fake.computed == 2
+    f.write_text(text[:-20])                                    # cut inside a row, sidecar kept
+    o = S.write_polars(foils, [60000], s, out, store=tmp_path / "st3")[0]
+    assert o.status == "computed" and o.reason.startswith("unreadable at line") and fake.computed == 3
+    assert read_polar(f).data.cl.tolist() == pytest.approx([0.09, 0.19, 0.29])
+
+
+def test_robust_write_polars_refuses_a_target_that_is_no_file_before_computing(fake, tmp_path):
+    foils = {"sd7037": load_foil("sd7037")}
+    s = PolarSettings(alphas_deg=(0, 1), ncrit=9)
+    out = tmp_path / "out"
+    f = out / "sd7037" / "sd7037_T1_Re0.060_M0.00_N9.0.txt"
+    f.parent.mkdir(parents=True)
+    os.mkfifo(f)
+    for force in (False, True):
+        with pytest.raises(InputError, match="FIFO"):
+            S.write_polars(foils, [60000], s, out, store=tmp_path / "st", force=force)
+    f.unlink()
+    victim = tmp_path / "victim.txt"
+    f.symlink_to(victim)                                         # dangling
+    with pytest.raises(InputError, match="dangling symbolic link"):
+        S.write_polars(foils, [60000], s, out, store=tmp_path / "st")
+    assert fake.computed == 0 and not (tmp_path / "st").exists()
+    o = S.write_polars(foils, [60000], s, out, store=tmp_path / "st", force=True)[0]
+    assert o.status == "computed" and not f.is_symlink() and not victim.exists()
+
+
+def test_robust_foil_ids_stay_inside_the_output_folder_and_the_store(fake, tmp_path):
+    s = PolarSettings(alphas_deg=(0, 1), ncrit=9)
+    for fid in ("..", ".", ".hidden", "a/b", " padded"):
+        with pytest.raises(InputError, match="not a plain folder name"):
+            S.write_polars({fid: load_foil("sd7037")}, [60000], s, tmp_path / "out",
+                           store=tmp_path / "st")
+    assert fake.computed == 0 and not (tmp_path / "out").exists()
+    st = S.PolarStore(tmp_path / "st")
+    ident = s.identity("..", load_foil("sd7037"), 6e4, "6.99")
+    p = st.path_for(ident).resolve()
+    assert p.parent.parent == (tmp_path / "st").resolve()
+
+
+def test_robust_polar_request_bounds_are_checked_before_the_backend(monkeypatch, tmp_path):
+    def never(*a, **kw):
+        raise AssertionError("the backend was asked")
+
+    monkeypatch.setattr(backends, "check_backend", never)
+    monkeypatch.setattr(backends, "compute_polars", never)
+    foils = {"sd7037": load_foil("sd7037")}
+    s = PolarSettings(alphas_deg=(0, 1))
+    for re in (1e30, 10.0, float("nan"), -6e4):
+        for fn in (S.write_polars, S.gather_polars):
+            args = (foils, [re], s) + ((tmp_path / "out",) if fn is S.write_polars else ())
+            with pytest.raises(InputError, match="outside 1000..1e\\+08") as e:
+                fn(*args, store=tmp_path / "st")
+            assert e.value.field == "re_values"
+    assert not (tmp_path / "out").exists()

@@ -174,11 +174,13 @@ def test_robust_library_raises_environment_problem_without_xfoil(monkeypatch):
 
 
 def test_robust_cli_bad_options_exit_2(tmp_path):
-    r = run_cli("polar", "sd7037", "--re", "-5", "-o", tmp_path)
+    from inproc import invoke
+
+    r = invoke("polar", "sd7037", "--re", "-5", "-o", tmp_path)
     assert r.returncode == 2 and "--re" in r.stderr
-    r = run_cli("polar", "sd7037", "--re", "1e5", "--panels", "lots", "-o", tmp_path)
+    r = invoke("polar", "sd7037", "--re", "1e5", "--panels", "lots", "-o", tmp_path)
     assert r.returncode == 2 and "--panels" in r.stderr
-    r = run_cli("polar", "nosuchfoil", "--re", "1e5", "-o", tmp_path)
+    r = invoke("polar", "nosuchfoil", "--re", "1e5", "-o", tmp_path)
     assert r.returncode == 2 and "nosuchfoil" in r.stderr
 
 
@@ -256,3 +258,247 @@ def test_invariant_forced_transition_caps_the_transition_point():
     assert trip.polar.data.xtr_top[0] <= 0.05 + 1e-3 and trip.polar.data.xtr_bot[0] <= 0.05 + 1e-3
     assert trip.polar.data.cd[0] > free.polar.data.cd[0]    # more turbulent skin friction
     assert trip.polar.xtr_forced == (0.05, 0.05)
+
+
+# ----------------------------------------------------------------- bounds stated before any run
+
+@pytest.mark.parametrize("args, words", [
+    (["--ncrit", "1e9"], "option --ncrit: Ncrit 1e+09 is outside 0 < Ncrit <= 20"),
+    (["--ncrit", "0"], "option --ncrit: Ncrit 0 is outside 0 < Ncrit <= 20"),
+    (["--iter", "3000000000"], "option --iter: 3000000000 iterations is outside 1..10000"),
+    (["--iter", "0"], "option --iter: 0 iterations is outside 1..10000"),
+    (["--mach", "0.99"], "option --mach: Mach 0.99 is outside 0 <= Mach < 0.9"),
+    (["--mach", "-0.1"], "option --mach: Mach -0.1 is outside 0 <= Mach < 0.9"),
+    (["--re", "1e30"], "option --re: Reynolds number 1e+30 is outside 1000..1e+08"),
+    (["--re", "100"], "option --re: Reynolds number 100 is outside 1000..1e+08"),
+    (["--alpha", "0:1:1e-300"], "option --alpha: '0:1:1e-300' gives 1e+300 angles of attack, "
+                                "above the cap of 1000 per polar; --max-points N lifts the cap"),
+    (["--alpha", "-4:20:0.01"], "gives 2.4e+03 angles of attack, above the cap of 1000 per polar; "
+                                "--max-points 2401 lifts the cap"),
+    (["--alpha", "0:1:0.1", "--max-points", "5"], "gives 11 angles of attack, above the cap of 5"),
+    (["--max-points", "0"], "option --max-points: 0 must be at least 1"),
+])
+def test_robust_polar_option_bounds_are_one_line_before_any_xfoil_runs(tmp_path, monkeypatch, args, words):
+    from inproc import invoke
+
+    from airfoil_tool.polars import backends
+
+    def never(*a, **kw):
+        raise AssertionError("a polar was computed")
+
+    monkeypatch.setattr(backends, "compute_polars", never)
+    monkeypatch.setattr(X, "run_xfoil_batch", never)
+    base = {"--re": "60000", "--alpha": "0:4:1"}
+    for i in range(0, len(args), 2):
+        base[args[i]] = args[i + 1]
+    r = invoke("polar", "sd7037", *[t for kv in base.items() for t in kv], "-o", tmp_path / "pol")
+    err = [ln for ln in r.stderr.splitlines() if ln.strip()]
+    assert r.returncode == 2 and len(err) == 1, r.stderr
+    assert words in err[0] and len(err[0]) < 200 and "xfoil produced no result" not in err[0]
+    assert not (tmp_path / "pol").exists()
+
+
+def test_golden_max_points_lifts_the_cap_to_exactly_the_grid(tmp_path, monkeypatch):
+    from inproc import invoke
+
+    from airfoil_tool.polars import store
+
+    seen = {}
+
+    def capture(foils, res, settings, out, **kw):
+        seen["alphas"] = settings.alphas_deg
+        return []
+
+    monkeypatch.setattr(store, "write_polars", capture)
+    r = invoke("polar", "sd7037", "--re", "60000", "--alpha", "-4:20:0.01", "--max-points", "2401",
+               "-o", tmp_path / "pol")
+    assert r.returncode == 0, r.stderr
+    a = seen["alphas"]
+    assert len(a) == 2401 and a[0] == -4.0 and a[-1] == 20.0 and a[1] == -3.99
+
+
+# ----------------------------------------------------------------- interrupts and leftovers
+
+_SLEEPER = r'''#!{python}
+# A stand-in for xfoil that never finishes: notes its pid, then waits.
+import os, sys, time
+sys.stdin.read()
+open(os.path.join("{piddir}", str(os.getpid())), "w").close()
+sys.stdout.write(" XFOIL         Version 6.99\n"); sys.stdout.flush()
+time.sleep(120)
+'''
+
+
+def _alive(pid: int) -> bool:
+    """True while ``pid`` runs (a zombie waiting to be reaped does not run)."""
+    try:
+        with open(f"/proc/{pid}/stat") as fh:
+            return fh.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+@pytest.fixture
+def sleeper_xfoil(tmp_path, monkeypatch):
+    if shutil.which("Xvfb") is None:
+        pytest.skip("Xvfb is not installed")
+    bindir, piddir, tmp = tmp_path / "bin", tmp_path / "pids", tmp_path / "tmp"
+    for d in (bindir, piddir, tmp):
+        d.mkdir()
+    mock = bindir / "xfoil"
+    mock.write_text(_SLEEPER.format(python=sys.executable, piddir=piddir))
+    mock.chmod(0o755)
+    monkeypatch.setenv("PATH", f"{bindir}{os.pathsep}{os.environ.get('PATH', '')}")
+    import tempfile
+
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp))
+    return piddir, tmp
+
+
+@pytest.mark.parametrize("signum", ["SIGINT", "SIGTERM"])
+def test_robust_interrupted_batch_kills_xfoil_at_once_and_removes_its_folders(sleeper_xfoil, signum):
+    import signal
+    import threading
+    import time
+
+    piddir, tmp = sleeper_xfoil
+    jobs = [X.PolarJob(naca4("0012"), 1e5, (0.0, 1.0), tag=i) for i in range(3)]
+
+    def send_when_running():
+        t0 = time.monotonic()
+        while len(list(piddir.iterdir())) < 2 and time.monotonic() - t0 < 20:
+            time.sleep(0.05)
+        signal.pthread_kill(threading.main_thread().ident, getattr(signal, signum))
+
+    threading.Thread(target=send_when_running, daemon=True).start()
+    t0 = time.monotonic()
+    with pytest.raises(KeyboardInterrupt):
+        X.run_xfoil_batch(jobs, workers=2, point_timeout_s=60, timeout_s=60)
+    assert time.monotonic() - t0 < 20
+    pids = [int(p.name) for p in piddir.iterdir()]
+    assert len(pids) == 2                                # the third never started
+    time.sleep(0.2)
+    assert not [p for p in pids if _alive(p)]
+    assert list(tmp.iterdir()) == []                     # run folders removed
+    assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL    # handler given back
+
+
+def test_robust_stale_run_folders_of_gone_processes_are_removed_when_old(tmp_path):
+    import time
+
+    gone = subprocess.Popen([sys.executable, "-c", "pass"])
+    gone.wait()
+    old = time.time() - 2 * X.STALE_AFTER_S
+
+    def run_dir(name: str, pid, age: float | None = old) -> Path:
+        d = tmp_path / name
+        d.mkdir()
+        if pid is not None:
+            (d / X.OWNER_MARKER).write_text(f"{pid}\n")
+        (d / "p.txt").write_text("x")
+        if age is not None:
+            for p in (d / X.OWNER_MARKER, d / "p.txt", d):
+                if p.exists():
+                    os.utime(p, (age, age))
+        return d
+
+    stale = run_dir("afxstale", gone.pid)
+    young = run_dir("afxyoung", gone.pid, age=None)
+    mine = run_dir("afxmine", os.getpid())
+    foreign = run_dir("afxforeign", None)
+    garbled = run_dir("afxgarbled", "not a pid")
+    other_name = run_dir("design-scratch", gone.pid)
+    removed = X.clean_stale_run_dirs(tmp_path)
+    assert removed == [stale] and not stale.exists()
+    assert all(d.exists() for d in (young, mine, foreign, garbled, other_name))
+
+
+def test_invariant_every_run_folder_is_marked_with_its_process(sleeper_xfoil):
+    piddir, tmp = sleeper_xfoil
+    d = X._make_run_dir()
+    assert d.parent == tmp and d.name.startswith(X.RUN_DIR_PREFIX)
+    assert (d / X.OWNER_MARKER).read_text().strip() == str(os.getpid())
+    assert X.clean_stale_run_dirs(tmp, stale_after_s=0) == []        # its process runs
+    shutil.rmtree(d)
+
+
+def _children(pid: int) -> list[tuple[int, str]]:
+    out = []
+    for d in Path("/proc").iterdir():
+        if d.name.isdigit():
+            try:
+                st = (d / "stat").read_text()
+            except OSError:
+                continue
+            name, rest = st.split("(", 1)[1].rsplit(")", 1)
+            if int(rest.split()[1]) == pid:
+                out.append((int(d.name), name))
+    return out
+
+
+def _start_polar(tmp_path: Path):
+    """``airfoil polar`` of two foils on a fine grid (2 workers), once both XFOILs run."""
+    import time
+
+    tmpdir = tmp_path / "tmp"
+    tmpdir.mkdir(exist_ok=True)
+    env = dict(os.environ, TMPDIR=str(tmpdir), PYTHONPATH=str(REPO))
+    p = subprocess.Popen([sys.executable, "-m", "airfoil_tool", "polar", "sd7037", "s1223",
+                          "--re", "30k,60k,90k", "--alpha", "-4:20:0.25", "--workers", "2",
+                          "-o", tmp_path / "out", "--polar-store", tmp_path / "store"],
+                         cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                         text=True)
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < 60:
+        kids = _children(p.pid)
+        if sum(n == "xfoil" for _, n in kids) >= 2 and any(n == "Xvfb" for _, n in kids):
+            return p, kids, tmpdir
+        time.sleep(0.05)
+    p.kill()
+    pytest.fail("airfoil polar did not start two XFOILs")
+
+
+@pytest.mark.slow
+@needs_xfoil
+@pytest.mark.parametrize("signum", ["SIGINT", "SIGTERM"])
+def test_e2e_signal_stops_polar_its_xfoils_xvfb_and_temp_folders(tmp_path, signum):
+    import signal
+    import time
+
+    p, kids, tmpdir = _start_polar(tmp_path)
+    assert len(list(tmpdir.iterdir())) >= 2
+    t0 = time.monotonic()
+    p.send_signal(getattr(signal, signum))
+    out, err = p.communicate(timeout=30)
+    assert p.returncode == 130 and time.monotonic() - t0 < 5
+    assert err.strip().splitlines()[-1] == "airfoil: interrupted"
+    time.sleep(0.3)
+    assert [k for k in kids if _alive(k[0])] == []
+    assert list(tmpdir.iterdir()) == []
+
+
+@pytest.mark.slow
+@needs_xfoil
+def test_e2e_sigkill_takes_xfoil_and_xvfb_along_and_the_next_run_cleans_up(tmp_path):
+    import signal
+    import time
+
+    p, kids, tmpdir = _start_polar(tmp_path)
+    p.send_signal(signal.SIGKILL)
+    p.wait(30)
+    t0 = time.monotonic()
+    while [k for k in kids if _alive(k[0])] and time.monotonic() - t0 < 10:
+        time.sleep(0.05)
+    assert [k for k in kids if _alive(k[0])] == []        # PR_SET_PDEATHSIG took them along
+    left = list(tmpdir.iterdir())
+    assert left and all((d / X.OWNER_MARKER).read_text().strip() == str(p.pid) for d in left)
+    old = time.time() - 2 * X.STALE_AFTER_S                # as if minutes had passed
+    for d in left:
+        for f in [*d.iterdir(), d]:
+            os.utime(f, (old, old))
+    env = dict(os.environ, TMPDIR=str(tmpdir), PYTHONPATH=str(REPO))
+    r = subprocess.run([sys.executable, "-m", "airfoil_tool", "polar", "sd7037", "--re", "60000",
+                        "--alpha", "0", "-o", tmp_path / "out2", "--polar-store", tmp_path / "store"],
+                       cwd=tmp_path, env=env, capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert list(tmpdir.iterdir()) == []

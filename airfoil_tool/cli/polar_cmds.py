@@ -44,7 +44,30 @@ POLAR_OPTIONS = {"alphas_deg": "--alpha", "ncrit": "--ncrit", "mach": "--mach",
                  "backend": "--backend", "model_size": "--model-size",
                  "min_confidence": "--min-confidence", "re_values": "--re", "re": "--re",
                  "timeout_s": "--timeout", "point_timeout_s": "--point-timeout",
-                 "workers": "--workers", "out_dir": "-o", "store": "--polar-store"}
+                 "workers": "--workers", "out_dir": "-o", "store": "--polar-store",
+                 "max_points": "--max-points"}
+
+
+def _parse_alpha(text: str, max_points: int) -> tuple[float, ...]:
+    """The angles of ``--alpha``: a grid START:STOP:STEP (counted before it is made, capped at
+    ``max_points``) or a list. More than the cap is one short line that says how to lift it."""
+    from airfoil_tool.polars.identity import PointCapExceeded, alpha_grid
+
+    try:
+        if ":" in str(text):
+            parts = str(text).split(":")
+            if len(parts) != 3:
+                raise InputError(f"'{text}' is not a grid START:STOP:STEP", option="--alpha")
+            a, b, step = (parse_float(p, "--alpha") for p in parts)
+            return alpha_grid(a, b, step, max_points=max_points)
+        vals = tuple(parse_number_list(text, "--alpha"))
+        if len(vals) > max_points:
+            raise PointCapExceeded.of(len(vals), max_points)
+        return vals
+    except PointCapExceeded as e:
+        lift = f"--max-points {int(e.count)}" if e.count <= 1e7 else "--max-points N"
+        raise InputError(f"'{text}' gives {e.describe(e.count)} angles of attack, above the cap "
+                         f"of {e.cap} per polar; {lift} lifts the cap", option="--alpha") from None
 
 
 def _parse_panels(text: str) -> Optional[int]:
@@ -97,16 +120,19 @@ def _status(o) -> str:
 def polar_cmd(
     foils: List[str] = typer.Argument(..., metavar="FOIL.dat|ID...",
                                       help="Coordinate files or bundled foil ids."),
-    re: str = typer.Option(..., "--re", help="Reynolds numbers [-]: list '20000,40k' or START:STOP:STEP."),
+    re: str = typer.Option(..., "--re", help="Reynolds numbers [-]: list '20000,40k' or START:STOP:STEP "
+                                             "(each within 1000..1e8)."),
     alpha: str = typer.Option("-4:20:0.5", "--alpha",
                               help="Angles of attack [deg]: START:STOP:STEP or a list."),
-    ncrit: str = typer.Option("9", "--ncrit", help="e^N transition amplification Ncrit [-]."),
-    mach: str = typer.Option("0", "--mach", help="Free-stream Mach number [-]."),
+    ncrit: str = typer.Option("9", "--ncrit", help="e^N transition amplification Ncrit [-] (0 < Ncrit <= 20)."),
+    mach: str = typer.Option("0", "--mach", help="Free-stream Mach number [-] (0 <= Mach < 0.9)."),
     xtr: str = typer.Option("1,1", "--xtr", help="Forced transition x/c TOP,BOTTOM [-] (1,1 = free)."),
     backend: str = typer.Option("xfoil", "--backend", help="xfoil or neuralfoil."),
     panels: str = typer.Option("160", "--panels",
                                help="XFOIL panel nodes (PPAR N + PANE), or 'raw' for the file's own nodes."),
-    iterations: int = typer.Option(100, "--iter", help="XFOIL viscous iterations per point [-]."),
+    iterations: int = typer.Option(100, "--iter", help="XFOIL viscous iterations per point [-] (1..10000)."),
+    max_points: int = typer.Option(1000, "--max-points",
+                                   help="Cap on the angles of attack per polar [-]."),
     timeout: str = typer.Option("300", "--timeout", help="XFOIL wall-time limit per polar [s]."),
     point_timeout: str = typer.Option("5", "--point-timeout",
                                       help="XFOIL: a point unfinished after this long is a hang; "
@@ -128,13 +154,19 @@ def polar_cmd(
     from airfoil_tool.polars.store import PolarStore, write_polars
 
     res = parse_number_list(re, "--re")
-    alphas = parse_number_list(alpha, "--alpha")
     with fields_named(POLAR_OPTIONS):
+        if max_points < 1:
+            raise InputError(f"{max_points} must be at least 1", option="--max-points")
+        alphas = _parse_alpha(alpha, max_points)
         settings = PolarSettings(alphas_deg=tuple(alphas), ncrit=parse_float(ncrit, "--ncrit"),
                                  mach=parse_float(mach, "--mach"), xtr_forced=_parse_xtr(xtr),
                                  panels=_parse_panels(panels), iterations=iterations,
                                  backend=backend, model_size=model_size,
-                                 min_confidence=parse_float(min_confidence, "--min-confidence"))
+                                 min_confidence=parse_float(min_confidence, "--min-confidence"),
+                                 max_points=max_points)
+        from airfoil_tool.polars.identity import check_reynolds
+
+        check_reynolds(res, "re_values")
         loaded: dict[str, object] = {}
         specs: dict[str, str] = {}
         for spec in foils:
@@ -164,6 +196,12 @@ def polar_cmd(
                                     workers=workers, timeout_s=parse_float(timeout, "--timeout"),
                                     point_timeout_s=parse_float(point_timeout, "--point-timeout"),
                                     on_plan=plan, on_done=done)
+        except KeyboardInterrupt:
+            # the runner stopped XFOIL, its temporary folders and Xvfb (SIGINT or SIGTERM);
+            # typer would turn the interrupt into a silent exit status 130
+            bar.close()
+            print("airfoil: interrupted", file=sys.stderr)
+            raise typer.Exit(130) from None
         finally:
             bar.close()
     wall = time.monotonic() - t0

@@ -33,8 +33,8 @@ from typing import Callable, Mapping, Sequence
 from airfoil_tool.errors import EnvironmentProblem, InputError, warn
 from airfoil_tool.ids import foil_key
 from airfoil_tool.polars.identity import (PolarIdentity, PolarRecord, PolarSettings,
-                                          geometry_hash, read_record, sidecar_path, text_sha256,
-                                          today, write_record)
+                                          check_reynolds, geometry_hash, read_record,
+                                          sidecar_path, text_sha256, today, write_record)
 from airfoil_tool.polars.model import Polar, PolarSet
 
 #: what a provenance entry's ``origin`` can be
@@ -63,10 +63,15 @@ def save_polar(polar: Polar, record: PolarRecord, path: str | os.PathLike) -> Po
     from airfoil_tool.fileio import write_text
     from airfoil_tool.polars.formats import format_xflr5
 
+    from airfoil_tool.fileio import os_problem
+
     p = Path(path)
     text = format_xflr5(polar)
     rec = replace(record, converged=len(polar.data), polar_sha256=text_sha256(text.encode("utf-8")))
-    p.parent.mkdir(parents=True, exist_ok=True)
+    try:   # the folder of a polar belongs to its writer (the store, or the output folder's foil)
+        p.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise os_problem(e, p.parent, "cannot create the folder") from None
     write_record(rec, p)
     write_text(p, text, force=True)
     return rec
@@ -75,16 +80,17 @@ def save_polar(polar: Polar, record: PolarRecord, path: str | os.PathLike) -> Po
 def load_polar_file(path: str | os.PathLike) -> tuple[Polar, PolarRecord] | None:
     """The polar at ``path`` and its record, when both read and the record describes the file;
     else None (no file, no sidecar, unreadable, or changed after its sidecar was written)."""
-    from airfoil_tool.polars.formats import _parse_polar, _describes, with_record
+    from airfoil_tool.errors import AirfoilError
+    from airfoil_tool.polars.formats import _describes, _parse_polar, _read_bytes, with_record
 
     p = Path(path)
     try:
         rec = read_record(p)
         if rec is None:
             return None
-        raw = p.read_bytes()
+        raw = _read_bytes(p)
         pol = _parse_polar(p, raw)
-    except (InputError, OSError):
+    except (AirfoilError, OSError):
         return None
     if pol.empty or not _describes(rec, pol, text_sha256(raw)):
         return None
@@ -116,6 +122,8 @@ class PolarStore:
         from airfoil_tool.polars.formats import _BAD_CHARS
 
         folder = _BAD_CHARS.sub("_", identity.foil) or "foil"
+        if folder.startswith("."):               # never "." or "..": stay inside the store
+            folder = "_" + folder
         stem = polar_filename(identity)[: -len(".txt")]
         return self.root / folder / f"{stem}-{identity.key[:16]}.txt"
 
@@ -174,19 +182,34 @@ class _Request:
     identity: PolarIdentity
 
 
-def _requests(foils: Mapping[str, object], re_values: Sequence[float], settings: PolarSettings,
-              version: str) -> list[_Request]:
+def _check_folder_name(foil_id: str) -> None:
+    """A foil id names a folder of its polars: one plain name (no separator, not hidden, not
+    ``.`` or ``..``), so nothing is written outside the folder given (InputError, field ``foils``)."""
+    fid = str(foil_id)
+    if (not fid.strip() or fid.startswith(".") or any(c in fid for c in "/\\\0")
+            or fid != fid.strip()):
+        raise InputError(f"foil id '{fid}' is not a plain folder name (no '/', no leading '.')",
+                         field="foils")
+
+
+def _distinct_re(re_values: Sequence[float]) -> list[float]:
+    """The distinct Reynolds numbers of a request, each within
+    :data:`~airfoil_tool.polars.identity.RE_RANGE` (InputError, field ``re_values``)."""
     res: list[float] = []
-    for r in re_values:
-        r = float(r)
-        if not (r > 0 and r < float("inf")):
-            raise InputError(f"Reynolds number {r:g} must be positive", field="re_values")
+    for r in check_reynolds(re_values, "re_values"):
         if not any(abs(r - q) <= 1e-9 * q for q in res):
             res.append(r)
     if not res:
         raise InputError("no Reynolds number given", field="re_values")
+    return res
+
+
+def _requests(foils: Mapping[str, object], re_values: Sequence[float], settings: PolarSettings,
+              version: str) -> list[_Request]:
+    res = _distinct_re(re_values)
     out = []
     for fid, foil in foils.items():
+        _check_folder_name(fid)
         named = foil.with_name(fid) if hasattr(foil, "with_name") else foil
         geo = geometry_hash(named)
         for r in res:
@@ -373,6 +396,7 @@ def gather_polars(foils: Mapping[str, object], re_values: Sequence[float], setti
     from airfoil_tool.polars.formats import load_polars
 
     _check_run_options(settings, workers, timeout_s, point_timeout_s)
+    _distinct_re(re_values)
     st = open_store(store)
     srcs = [s if isinstance(s, PolarSource) else PolarSource(Path(s)) for s in
             (sources if sources is not None else
@@ -486,17 +510,32 @@ class PolarFileOutcome:
     error: str | None = None
 
 
+def _check_target(path: Path, force: bool) -> None:
+    """Refuse (InputError) an output polar path that is not a regular file, or a dangling
+    symbolic link without ``force``, before anything is computed."""
+    from airfoil_tool.fileio import check_writable
+
+    check_writable(path, force=True)          # folders, devices, FIFOs: never replaced
+    if not force and path.is_symlink() and not path.exists():
+        raise InputError("is a dangling symbolic link; --force replaces the link", path=path)
+
+
 def _on_disk(path: Path, want: PolarIdentity) -> tuple[str, str, PolarRecord | None, int | None]:
-    """(decision, reason, record, rows) for an existing output file: ``keep``, ``unknown`` or ``redo``."""
-    from airfoil_tool.polars.formats import _describes, _parse_polar
+    """(decision, reason, record, rows) for an existing output file: ``keep``, ``unknown`` or ``redo``.
+
+    The file is read before it is trusted: one that does not parse (empty, cut short, garbled),
+    holds no data row, or whose sidecar does not describe it or names other settings is redone;
+    one without a sidecar that reads is ``unknown``. A file this user cannot read raises
+    EnvironmentProblem."""
+    from airfoil_tool.polars.formats import _describes, _parse_polar, _read_bytes
 
     try:
-        raw = path.read_bytes()
+        raw = _read_bytes(path)
         pol = _parse_polar(path, raw)
     except InputError as e:
         return "redo", "unreadable" + ("" if e.line is None else f" at line {e.line}"), None, None
-    except OSError as e:
-        return "redo", f"unreadable: {e.strerror or e}", None, None
+    if pol.empty:
+        return "redo", "it holds no data row", None, None
     try:
         rec = read_record(path)
     except InputError:
@@ -535,11 +574,14 @@ def write_polars(foils: Mapping[str, object], re_values: Sequence[float], settin
     if out.exists() and not out.is_dir():
         raise InputError("exists and is not a folder", path=out)
     _check_run_options(settings, workers, timeout_s, point_timeout_s)
+    _distinct_re(re_values)
     backends.check_backend(settings.backend)
     st = open_store(store)
     reqs = _requests(foils, re_values, settings, backends.backend_version(settings.backend))
     outcomes: list[PolarFileOutcome | None] = [None] * len(reqs)
     todo: list[tuple[int, str]] = []
+    for q in reqs:
+        _check_target(out / q.foil_id / polar_filename(q.identity), force)
     for i, q in enumerate(reqs):
         path = out / q.foil_id / polar_filename(q.identity)
         reason = "forced" if force else ""

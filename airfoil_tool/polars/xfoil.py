@@ -21,6 +21,14 @@ How one polar is computed (facts a-e, measured on Debian xfoil 6.99):
   the script, the process group is killed after ``timeout_s``, and a missing or empty result
   is a failure (:class:`PolarRun` with ``error`` set; a batch carries on with the others).
 * e. One 33-point polar takes 0.6-5 s: :func:`run_xfoil_batch` runs one XFOIL per worker.
+* f. Nothing outlives a run. Every child (Xvfb, each XFOIL) is tracked by the batch's
+  :class:`XServer`; an interrupt (SIGINT, or SIGTERM, which the batch turns into the same
+  ``KeyboardInterrupt`` while it runs) kills every running XFOIL at once, removes its
+  temporary folder and stops Xvfb before the interrupt goes on (the CLI then prints
+  ``airfoil: interrupted`` and exits 130). Xvfb and XFOIL are started with
+  ``PR_SET_PDEATHSIG`` (Linux), so a parent killed with SIGKILL takes them along. Every temporary
+  folder holds a marker with the pid of its process; a folder whose process is gone and that is
+  older than :data:`STALE_AFTER_S` is removed by the next run (:func:`clean_stale_run_dirs`).
 
 Units: ``re`` is the chord Reynolds number (-), ``alphas_deg`` in degrees, ``timeout_s`` in
 seconds. Coefficients are XFOIL's (chord-normalised).
@@ -28,6 +36,7 @@ seconds. Coefficients are XFOIL's (chord-normalised).
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 import re as _re
@@ -35,7 +44,9 @@ import select
 import shutil
 import signal
 import subprocess
+import sys
 import tempfile
+import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
@@ -45,7 +56,7 @@ from typing import Callable, Iterable, Sequence
 import numpy as np
 
 from airfoil_tool.errors import EnvironmentProblem, InputError, SolverError
-from airfoil_tool.polars.identity import analysis_coordinates, coordinate_lines
+from airfoil_tool.polars.identity import analysis_coordinates, check_reynolds, coordinate_lines
 
 INSTALL_HINT = "sudo apt-get install xfoil xvfb xauth"
 DEFAULT_TIMEOUT_S = 300.0
@@ -58,10 +69,154 @@ AUTO_FRESH_FRACTION = 0.1
 #: XFOIL 6.99 array limit on airfoil nodes (IQX in XFOIL.INC, Debian build).
 MAX_RAW_NODES = 360
 
+#: name prefix of the temporary folder of one XFOIL run (in :func:`tempfile.gettempdir`)
+RUN_DIR_PREFIX = "afx"
+#: the file in each run folder that holds the pid of the process that made it
+OWNER_MARKER = ".airfoil-owner"
+#: a run folder whose process is gone is removed by a later run once it is this old [s]
+STALE_AFTER_S = 300.0
+
 _CONV_FAIL = "VISCAL:  Convergence failed"
 _CPMIN_INV = _re.compile(r"Minimum Inviscid Cp\s*=\s*(\S+)")
 _CPMIN_VIS = _re.compile(r"Minimum Viscous\s+Cp\s*=\s*(\S+)")
 _VERSION = _re.compile(r"XFOIL\s+Version\s+([0-9.]+)")
+
+
+# --------------------------------------------------------------------------- processes
+
+
+class RunCancelled(Exception):
+    """The batch was interrupted: no further XFOIL is started."""
+
+
+def _death_signal_setter(sig: int):
+    """A ``preexec_fn`` that makes the child receive ``sig`` when its parent dies (Linux
+    ``prctl(PR_SET_PDEATHSIG)``), or None where that does not exist.
+
+    The ctypes function is looked up here, in the parent; the child only calls it (no import,
+    no lock), so it is safe to use from a threaded parent. If the parent died before the call,
+    the child sends itself ``sig``."""
+    if not sys.platform.startswith("linux"):
+        return None
+    try:
+        import ctypes
+
+        prctl = ctypes.CDLL(None, use_errno=True).prctl
+    except (OSError, AttributeError):  # pragma: no cover
+        return None
+    parent = os.getpid()
+
+    def preexec() -> None:
+        prctl(1, int(sig), 0, 0, 0)     # 1 = PR_SET_PDEATHSIG
+        if os.getppid() != parent:
+            os.kill(os.getpid(), int(sig))
+
+    return preexec
+
+
+def _alive(pid: int) -> bool:
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def _make_run_dir() -> Path:
+    """A fresh temporary folder for one XFOIL run, marked with this process's pid."""
+    tmp = Path(tempfile.mkdtemp(prefix=RUN_DIR_PREFIX))
+    try:
+        (tmp / OWNER_MARKER).write_text(f"{os.getpid()}\n")
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return tmp
+
+
+def clean_stale_run_dirs(root: str | os.PathLike | None = None, *,
+                         stale_after_s: float = STALE_AFTER_S) -> list[Path]:
+    """Remove the XFOIL run folders left by processes that are gone (killed with SIGKILL).
+
+    A folder ``<root>/afx*`` (``root``: the system temporary folder) is removed when it belongs to
+    this user, holds an :data:`OWNER_MARKER` naming a pid that no longer runs, and neither the
+    folder nor the marker changed for ``stale_after_s`` seconds. Folders without a marker (not
+    ours) are never touched. Returns the folders removed.
+    """
+    import stat as _stat
+
+    base = Path(root) if root is not None else Path(tempfile.gettempdir())
+    now = time.time()
+    removed = []
+    try:
+        names = [n for n in os.listdir(base) if n.startswith(RUN_DIR_PREFIX)]
+    except OSError:
+        return removed
+    for n in names:
+        d = base / n
+        try:
+            st = os.lstat(d)
+            if not _stat.S_ISDIR(st.st_mode) or st.st_uid != os.getuid():
+                continue
+            mst = os.lstat(d / OWNER_MARKER)
+            if not _stat.S_ISREG(mst.st_mode) or mst.st_size > 64:
+                continue
+            pid = int((d / OWNER_MARKER).read_text().strip())
+        except (OSError, ValueError):
+            continue
+        if _alive(pid) or now - max(st.st_mtime, mst.st_mtime) < stale_after_s:
+            continue
+        shutil.rmtree(d, ignore_errors=True)
+        if not d.exists():
+            removed.append(d)
+    return removed
+
+
+@contextlib.contextmanager
+def _terminate_as_interrupt():
+    """While the block runs, SIGTERM raises ``KeyboardInterrupt`` in the main thread (as SIGINT
+    does), so a terminated batch cleans up like an interrupted one. Only when called from the
+    main thread and SIGTERM still has its default action (a handler set by the program stays)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    try:
+        old = signal.getsignal(signal.SIGTERM)
+    except (ValueError, AttributeError):  # pragma: no cover
+        yield
+        return
+    if old is not signal.SIG_DFL:
+        yield
+        return
+
+    def on_term(signum, frame):
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)    # once: the cleanup must not be cut
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGTERM, on_term)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, old)
+
+
+@contextlib.contextmanager
+def _shielded():
+    """Ignore SIGINT and SIGTERM in the block (the cleanup after an interrupt); main thread only."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    old = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    for sig in old:
+        signal.signal(sig, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        for sig, h in old.items():
+            signal.signal(sig, h if h is not None else signal.SIG_DFL)
 
 
 # --------------------------------------------------------------------------- programs
@@ -112,11 +267,16 @@ def find_xvfb() -> tuple[str, str]:
 
 
 class XServer:
-    """One virtual X server for a batch of XFOIL runs (context manager).
+    """One virtual X server for a batch of XFOIL runs, and the batch's process registry
+    (context manager).
 
     ``Xvfb -displayfd`` chooses a free display number itself and writes it to a pipe; the
-    server is killed on exit. With only ``xvfb-run`` available, :attr:`wrapper` is the
-    ``xvfb-run -a`` prefix put in front of every XFOIL command and no server is started.
+    server is started so that it receives SIGTERM when this process dies (fact f) and is
+    killed on exit. With only ``xvfb-run`` available, :attr:`wrapper` is the ``xvfb-run -a``
+    prefix put in front of every XFOIL command and no server is started.
+
+    Every XFOIL of the batch is registered (:meth:`track`); :meth:`cancel` kills them all at
+    once and makes :meth:`check` raise :class:`RunCancelled`, so no further one starts.
     """
 
     def __init__(self, mode: str | None = None):
@@ -124,17 +284,53 @@ class XServer:
         self.display: str | None = None
         self.wrapper: list[str] = []
         self._proc: subprocess.Popen | None = None
+        self._lock = threading.Lock()
+        self._children: set[subprocess.Popen] = set()
+        self.cancelled = threading.Event()
+
+    def track(self, proc: subprocess.Popen) -> None:
+        """Register a running XFOIL; killed at once if the batch is cancelled already."""
+        with self._lock:
+            self._children.add(proc)
+        if self.cancelled.is_set():
+            _kill_group(proc)
+
+    def untrack(self, proc: subprocess.Popen) -> None:
+        with self._lock:
+            self._children.discard(proc)
+
+    def check(self) -> None:
+        """Raise :class:`RunCancelled` once the batch is cancelled."""
+        if self.cancelled.is_set():
+            raise RunCancelled("the polar batch was interrupted")
+
+    def cancel(self) -> None:
+        """Stop the batch: no new XFOIL starts, every running one is killed (process group)."""
+        self.cancelled.set()
+        with self._lock:
+            procs = list(self._children)
+        for p in procs:
+            _kill_group(p)
 
     def __enter__(self) -> "XServer":
+        clean_stale_run_dirs()
         if self.kind == "xvfb-run":
             self.wrapper = [self.exe, "-a"]
             return self
+        try:
+            return self._start()
+        except BaseException:
+            self.close()
+            raise
+
+    def _start(self) -> "XServer":
         r, w = os.pipe()
         try:
             self._proc = subprocess.Popen(
                 [self.exe, "-displayfd", str(w), "-nolisten", "tcp", "-screen", "0", "800x600x24"],
                 pass_fds=(w,), stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL,
-                stderr=subprocess.DEVNULL, start_new_session=True)
+                stderr=subprocess.DEVNULL, start_new_session=True,
+                preexec_fn=_death_signal_setter(signal.SIGTERM))
             os.close(w)
             w = -1
             buf = b""
@@ -178,6 +374,8 @@ class XServer:
                 p.wait()
 
     def __exit__(self, *exc) -> None:
+        if exc and exc[0] is not None:
+            self.cancel()
         self.close()
 
 
@@ -378,7 +576,8 @@ def _run_segment(exe: str, xserver: XServer, name: str, xy: np.ndarray, re: floa
     their garbage boundary layers would spoil the rest of the sweep.
     """
     script = build_script("f.dat", "p.txt", re, plan, ncrit, mach, panels, iterations, xtr)
-    tmp = Path(tempfile.mkdtemp(prefix="afx"))
+    xserver.check()
+    tmp = _make_run_dir()
     t0 = time.monotonic()
     err, timed_out, hung, fresh = None, False, False, False
     n_cmds = sum(1 for item in plan if not isinstance(item, str))
@@ -390,7 +589,9 @@ def _run_segment(exe: str, xserver: XServer, name: str, xy: np.ndarray, re: floa
         env["GFORTRAN_UNBUFFERED_PRECONNECTED"] = "y"
         proc = subprocess.Popen(xserver.wrapper + [exe], cwd=tmp, stdin=subprocess.PIPE,
                                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                                env=env, start_new_session=True)
+                                env=env, start_new_session=True,
+                                preexec_fn=_death_signal_setter(signal.SIGKILL))
+        xserver.track(proc)
         try:
             try:
                 proc.stdin.write(script.encode())
@@ -430,6 +631,9 @@ def _run_segment(exe: str, xserver: XServer, name: str, xy: np.ndarray, re: floa
                         fresh = True
                         _kill_group(proc)
                         break
+        except BaseException:       # interrupted: the child goes at once
+            _kill_group(proc)
+            raise
         finally:
             if proc.poll() is None:
                 try:
@@ -437,6 +641,7 @@ def _run_segment(exe: str, xserver: XServer, name: str, xy: np.ndarray, re: floa
                 except subprocess.TimeoutExpired:
                     _kill_group(proc)
                     proc.wait()
+            xserver.untrack(proc)
             proc.stdout.close()
         log = b"".join(chunks).decode(errors="replace")
         if err is None and proc.returncode != 0:
@@ -516,7 +721,7 @@ def run_xfoil_polar(foil, re: float, alphas_deg: Iterable[float], ncrit: float =
     """
     exe = find_xfoil()
     if xserver is None:
-        with XServer() as xs:
+        with _terminate_as_interrupt(), XServer() as xs:
             return run_xfoil_polar(foil, re, alphas_deg, ncrit, mach, panels, timeout_s,
                                    iterations, xserver=xs, tag=tag, retry=retry,
                                    point_timeout_s=point_timeout_s,
@@ -544,8 +749,7 @@ def run_xfoil_polar(foil, re: float, alphas_deg: Iterable[float], ncrit: float =
 def _run_once(exe, foil, re, alphas_deg, ncrit, mach, panels, timeout_s, iterations, xserver,
               tag, retry, point_timeout_s, restart_after_failures, xtr=(1.0, 1.0)) -> PolarRun:
     name, xy = analysis_coordinates(foil)
-    if not (re > 0 and math.isfinite(re)):
-        raise InputError(f"Reynolds number must be positive, got {re}", field="re")
+    re = check_reynolds([re], "re")[0]
     if panels is None and len(xy) > MAX_RAW_NODES:
         raise InputError(f"'{name}' has {len(xy)} nodes; XFOIL takes at most {MAX_RAW_NODES} "
                          "(give a panel count)", field="panels")
@@ -660,7 +864,7 @@ def run_xfoil_batch(jobs: Sequence[PolarJob], *, ncrit: float = 9.0, mach: float
     if not jobs:
         return []
     n = max(1, min(int(workers or default_workers()), len(jobs)))
-    with XServer() as xs:
+    with _terminate_as_interrupt(), XServer() as xs:
         def one(job: PolarJob) -> PolarRun:
             try:
                 tmo = timeout_s if job.timeout_s is None else job.timeout_s
@@ -676,5 +880,14 @@ def run_xfoil_batch(jobs: Sequence[PolarJob], *, ncrit: float = 9.0, mach: float
 
         if n == 1:
             return [one(j) for j in jobs]
-        with ThreadPoolExecutor(max_workers=n) as ex:
+        ex = ThreadPoolExecutor(max_workers=n)
+        try:
             return list(ex.map(one, jobs))
+        except BaseException:
+            with _shielded():             # interrupted: stop everything before going on
+                xs.cancel()
+                ex.shutdown(wait=True, cancel_futures=True)
+                xs.close()
+            raise
+        finally:
+            ex.shutdown(wait=True)
