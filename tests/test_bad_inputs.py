@@ -1,8 +1,9 @@
 """Robustness: the bad-input corpus (tests/bad_inputs/cases.toml) through the CLI.
 
-Each case must exit with status 2, print exactly one line on stderr that names the problem (the
-case's ``expect`` text: a file, an option or a key), print no traceback, leave no new file in the
-working folder, and leave the pre-existing file there unchanged.
+Each case must exit with status 2 (or the case's ``exit``: 3 when the machine, not the input, is
+at fault), print exactly one line on stderr that names the problem (the case's ``expect`` text: a
+file, an option or a key), print no traceback, leave no new file in the working folder, and leave
+the pre-existing file there unchanged.
 
 Every case runs in-process (``airfoil_tool.cli.main``, the console script's entry point); the
 cases marked ``e2e = true`` also run through the real CLI in a subprocess in the default tier,
@@ -42,7 +43,7 @@ def _folder(root: Path) -> Path:
 def _check(case, r, d: Path) -> None:
     before = (BAD / "existing.txt").read_bytes()
     err_lines = [ln for ln in r.stderr.splitlines() if ln.strip() and "warning:" not in ln]
-    assert r.returncode == 2, (r.returncode, r.stderr[-2000:])
+    assert r.returncode == case.get("exit", 2), (r.returncode, r.stderr[-2000:])
     assert "Traceback" not in r.stderr
     assert len(err_lines) == 1, r.stderr
     assert case["expect"] in err_lines[0], err_lines[0]
@@ -58,7 +59,7 @@ def test_invariant_corpus_is_large_and_names_unique():
 
 
 @pytest.mark.parametrize("case", CASES, ids=IDS)
-def test_robust_bad_input_is_one_line_exit_2(case, tmp_path):
+def test_robust_bad_input_is_one_line_exit_2_or_3(case, tmp_path):
     d = _folder(tmp_path)
     _check(case, invoke(*[_expand(a) for a in case["args"]], cwd=d), d)
 
