@@ -48,7 +48,7 @@ NUMBER_METAVARS = {"RE", "DEG", "M", "S", "RAD_S", "N", "K", "CL", "F", "KG_M3",
 #: metavar -> the unit its help must state, in the one style "[unit]"
 UNIT_OF = {"DEG": "[deg]", "M": "[m]", "S": "[s]", "RAD_S": "[rad/s]", "KG_M3": "[kg/m^3]", "PA_S": "[Pa s]"}
 _TOKEN = r"(?:[A-Z][A-Z0-9_]*|[A-Z][A-Z0-9_]*\.[a-z]+)"
-SEMANTIC = re.compile(rf"^{_TOKEN}(?:[,:|]{_TOKEN})*(?:,\.\.\.)?(?:\.\.\.)?$")
+SEMANTIC = re.compile(rf"^{_TOKEN}(?:[,:|=]{_TOKEN})*(?:,\.\.\.)?(?:\.\.\.)?$")
 CHOICE = re.compile(r"^[a-z0-9][a-z0-9-]*(?:\|[a-z0-9][a-z0-9-]*)+$")
 ARGUMENT = re.compile(r"^[A-Z][A-Z0-9_]*(?:\.\.\.)?$")
 TYPE_METAVAR = re.compile(r"<[a-z][a-zA-Z\[\]|, ]*>")
@@ -328,6 +328,10 @@ RUNS = {
                  ["planform", "--omega", "7.3", "--foil", "franky"]],
     "simulate": [["simulate", "--duration", "0.1"], ["simulate", "--duration", "0.1", "--aero", "paper"],
                  ["simulate", "--vehicle", "config-1", "--duration", "0.1"]],
+    "trim": [["trim", "--aero", "paper"], ["trim", "--aero", "paper", "--sweep", "cant=20:40:20"],
+             ["trim", "--aero", "paper", "--spin-rate", "9"]],
+    "stability": [["stability", "--aero", "paper"],
+                  ["stability", "--aero", "paper", "--motor-lag", "0.03", "--sweep", "cant=30:40:10"]],
 }
 
 
