@@ -1,0 +1,130 @@
+"""CLI command ``airfoil optimize``: the wing and cant that save the most power on the vehicle."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import List, Optional
+
+import typer
+
+from airfoil_tool.errors import InputError
+
+HELP = """Design the wing for the vehicle: search the chord law, pitch law, span, cant, wing count
+and foils for the most power saved at the trim (not for section Cl/Cd).
+
+Each candidate is trimmed (`airfoil trim`); infeasible ones (no trim, spin above the spin band,
+an element's alpha within --alpha-margin of its polar's converged range, Re outside the polars,
+motor thrust within the margin of its limits, a tip beyond the arm limit) are driven back by a
+penalty. Differential evolution (seeded) then a local polish; the winner is flown for 30 s to check
+its trim. Writes into DIR: wing.csv, vehicle.toml, optimized.toml, wing.stl, pareto.csv/png,
+history.csv, convergence.png, compare.csv, summary.json. Exit 1 when no feasible design is found.
+
+Example: airfoil optimize --vehicle paper-sim -o best
+"""
+
+FIELDS = {"objective": "--objective", "aero": "--aero", "variables": "--free", "foils": "--foils",
+          "bounds": "--bound", "popsize": "--popsize", "maxiter": "--maxiter", "seed": "--seed",
+          "alpha_margin_deg": "--alpha-margin", "vehicle": "--vehicle", "polars": "--polars", "paths": "--polars",
+          "elements": "--elements"}
+
+
+def optimize_cmd(
+    vehicle: str = typer.Option("paper-sim", "--vehicle", metavar="NAME|FILE",
+                                help="Preset (paper-sim, config-1, config-2) or a vehicle .toml file."),
+    polars: Optional[List[str]] = typer.Option(None, "--polars", metavar="PATH",
+                                               help="Polar folder or file (repeatable); default the bundled polars."),
+    aero: str = typer.Option("bemt", "--aero", metavar="bemt|paper", help="Wing model of the trim."),
+    objective: str = typer.Option("power_reduction", "--objective", metavar="power_reduction|lift_share|power_total",
+                                  help="What to optimize at the trim."),
+    free: Optional[str] = typer.Option(None, "--free", metavar="NAME,NAME,...",
+                                       help="Variables to search (default: chord law, pitch law, cant, foils)."),
+    bound: Optional[List[str]] = typer.Option(None, "--bound", metavar="NAME=MIN:MAX",
+                                              help="Bounds of a variable (repeatable)."),
+    foils: Optional[str] = typer.Option(None, "--foils", metavar="ID,ID,...", help="Candidate foils."),
+    alpha_margin: float = typer.Option(1.0, "--alpha-margin", metavar="DEG",
+                                       help="Stall margin inside each polar's converged range [deg]."),
+    popsize: int = typer.Option(10, "--popsize", metavar="N", help="Population per variable [-]."),
+    maxiter: int = typer.Option(30, "--maxiter", metavar="N", help="Generations [-]."),
+    seed: int = typer.Option(1, "--seed", metavar="N", help="Random seed [-]."),
+    workers: int = typer.Option(2, "--workers", metavar="N", help="Worker processes [-]."),
+    out: Path = typer.Option(Path("optimized"), "-o", "--out", metavar="DIR", help="Output folder."),
+    force: bool = typer.Option(False, "--force", "-f", help="Overwrite existing output files."),
+    as_json: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
+) -> None:
+    from airfoil_tool.cli.common import parse_id_list, parse_range, print_json, print_table, progress
+    from airfoil_tool.errors import collect_warnings, fields_named
+
+    bounds = {}
+    for b in bound or []:
+        name, eq, rng = b.partition("=")
+        if not eq:
+            raise InputError(f"'{b}' is not NAME=MIN:MAX", option="--bound")
+        bounds[name.strip()] = parse_range(rng, "--bound")
+    with fields_named(FIELDS), collect_warnings() as warns:
+        from airfoil_tool import optimize as O
+        from airfoil_tool.optimize_report import OUTPUTS, verify, write_optimize
+        from airfoil_tool.polars.formats import load_polar_set
+        from airfoil_tool.sim import load_vehicle
+
+        kw = {}
+        if free is not None:
+            kw["free"] = tuple(parse_id_list(free, "--free"))
+        if foils is not None:
+            kw["foils"] = tuple(parse_id_list(foils, "--foils"))
+        spec = O.OptimizeSpec(objective=objective, aero=aero, bounds=bounds, alpha_margin_deg=alpha_margin,
+                              popsize=popsize, maxiter=maxiter, seed=seed, **kw)
+        veh = load_vehicle(vehicle)
+        ps = load_polar_set(polars)
+        for f in spec.foils:
+            ps.resolve(f, field="foils")
+        from airfoil_tool.fileio import check_writable
+
+        if out.exists() and not out.is_dir():
+            raise InputError("exists and is not a folder", option="--out")
+        for name in OUTPUTS:
+            if out.is_dir():
+                check_writable(out / name, force)
+        bar = progress(total=spec.maxiter, desc="optimize", unit="generation")
+        res = O.optimize(veh, ps, spec, workers=max(1, workers), progress=lambda g, s: bar.update(1))
+        bar.close()
+        ver = verify(res, veh, ps) if res.best.feasible else None
+        paths = write_optimize(res, veh, ps, out, force=force, verification=ver) if res.best.feasible else {}
+    b, r = res.best, res.reference
+    if as_json:
+        from airfoil_tool.optimize import describe
+
+        print_json({"best": describe(b), "reference": describe(r), "evaluations": res.n_evaluations,
+                    "wall_s": res.wall_s, "verification_worst_relative_difference":
+                        ver.worst_relative_difference if ver else None,
+                    "files": {k: str(v) for k, v in paths.items()}, "warnings": list(warns)})
+    else:
+        import sys
+
+        for w in warns:
+            print(f"airfoil: warning: {w}", file=sys.stderr)
+        print(f"optimize {spec.objective} of {veh.name} under {spec.aero}: {res.n_evaluations} trims in "
+              f"{res.wall_s:.0f} s")
+        print_table([("paper wing", "yes" if r.feasible else "no", r.omega_rad_s, 100 * r.wing_lift_fraction,
+                      r.total_W, 100 * r.reduction),
+                     ("optimized", "yes" if b.feasible else "no", b.omega_rad_s, 100 * b.wing_lift_fraction,
+                      b.total_W, 100 * b.reduction)],
+                    ["design", "feasible", "omega_rad_s", "lift_%W", "total_W", "reduction_%"])
+        print("winner: " + ", ".join(f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}"
+                                     for k, v in b.values.items()))
+        if ver is not None:
+            print(f"30 s simulation of the winner: {ver.sim_omega_rad_s:.4g} rad/s, {ver.sim_lift_N:.4g} N, "
+                  f"{ver.sim_total_W:.4g} W; worst difference from its trim {100 * ver.worst_relative_difference:.2f} %")
+        for p in paths.values():
+            print(f"wrote {p}")
+    if not b.feasible:
+        import sys
+
+        worst = max(b.violations.items(), key=lambda kv: kv[1])[0] if b.violations else b.reason
+        print(f"airfoil: no feasible design found; the least-violated constraint of the best candidate: {worst}",
+              file=sys.stderr)
+        raise typer.Exit(1)
+
+
+def register(app: typer.Typer) -> None:
+    """Add this module's commands to app."""
+    app.command("optimize", help=HELP)(optimize_cmd)

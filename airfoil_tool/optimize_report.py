@@ -1,0 +1,182 @@
+"""The optimizer's outputs: the winner as a wing table, vehicle and design file, its STL, the Pareto
+front, the convergence history, the comparison with the paper's wing, and the check of the winner by a
+30 s time-stepped simulation. :func:`verify` computes; :func:`write_optimize` writes (nothing before
+every file has been checked)."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from airfoil_tool.errors import InputError
+
+OUTPUTS = ("wing.csv", "vehicle.toml", "optimized.toml", "wing.stl", "pareto.csv", "pareto.png",
+           "history.csv", "convergence.png", "compare.csv", "summary.json")
+
+
+def winner_vehicle(vehicle, values: dict):
+    """The vehicle flying the winner: its cant and wing count, the wing's tip radius."""
+    from airfoil_tool.trim import with_cant
+
+    v = with_cant(vehicle, values["cant_deg"])
+    n = int(round(values["n_wings"]))
+    wings = dataclasses.replace(v.wings, count=n, azimuth_deg=tuple(360.0 * k / n for k in range(n)),
+                                r_tip_m=float(values["r_tip_m"]))
+    return dataclasses.replace(v, wings=wings)
+
+
+def wing_table(values: dict, spec, n_rows: int = 31):
+    """The winner's wing table at ``n_rows`` stations from root to tip (pitch-held; alpha_deg = pitch
+    for the ``paper`` model, which flies the table's alpha)."""
+    import pandas as pd
+
+    from airfoil_tool.optimize import rotor_of
+
+    rows = dataclasses.replace(spec, elements=n_rows)
+    r0, r1 = float(values["r_root_m"]), float(values["r_tip_m"])
+    r = np.linspace(r0, r1, n_rows)
+    rot = rotor_of(values, rows)
+    x = (r - r0) / (r1 - r0)
+    xm = float(np.clip(values["r_chord_max"], 0.01, 0.99))
+    chord = np.interp(x, [0.0, xm, 1.0], [values["chord_root_m"], values["chord_max_m"], values["chord_tip_m"]])
+    pitch = values["pitch_root_deg"] + values["twist_deg"] * x + values["twist_quadratic_deg"] * x * x
+    foil = [spec.foils[int(round(values["foil_inner"]))] if xi < xm else spec.foils[int(round(values["foil_outer"]))]
+            for xi in x]
+    del rot
+    return pd.DataFrame({"r_m": r, "chord_m": chord, "foil": foil, "alpha_deg": pitch, "pitch_deg": pitch})
+
+
+@dataclass(frozen=True)
+class Verification:
+    """The winner flown for ``duration_s`` against its trim."""
+
+    trim_omega_rad_s: float
+    sim_omega_rad_s: float
+    trim_lift_N: float
+    sim_lift_N: float
+    trim_total_W: float
+    sim_total_W: float
+    settled: bool
+
+    @property
+    def worst_relative_difference(self) -> float:
+        return max(abs(self.sim_omega_rad_s / self.trim_omega_rad_s - 1), abs(self.sim_lift_N / self.trim_lift_N - 1),
+                   abs(self.sim_total_W / self.trim_total_W - 1))
+
+
+def verify(result, vehicle, polars, duration_s: float = 30.0) -> Verification:
+    """Fly the winner (its own rotor model) for ``duration_s`` and compare with its trim."""
+    from airfoil_tool.optimize import Evaluator, rotor_of
+    from airfoil_tool.sim.aero import WingModel
+    from airfoil_tool.sim.run import simulate
+    from airfoil_tool.trim import trim
+
+    v = winner_vehicle(vehicle, result.best.values)
+    ev = Evaluator(vehicle, polars, result.spec)
+    rot = rotor_of(result.best.values, result.spec)
+    model = WingModel(rot, vehicle.air, ev.section(rot.foil), result.spec.aero)
+    t = trim(v, model)
+    s = simulate(v, polars=polars, aero=result.spec.aero, duration_s=duration_s, wing_model=model).steady
+    return Verification(t.omega_rad_s, s["yaw_rate_rad_s"], t.wing_lift_N, s["wing_lift_N"],
+                        t.power["total_W"], s["power"]["total_W"], bool(s["settled"]))
+
+
+def compare_rows(result) -> list[dict]:
+    """The winner beside the reference (the paper's wing on the same vehicle, same model, same checks)."""
+    out = []
+    for label, e in (("paper wing", result.reference), ("optimized", result.best)):
+        out.append({"design": label, "feasible": e.feasible, "omega_rad_s": e.omega_rad_s,
+                    "wing_lift_fraction": e.wing_lift_fraction, "total_W": e.total_W, "reduction": e.reduction,
+                    "violations": ";".join(sorted(e.violations)),
+                    **{k: e.values[k] for k in ("cant_deg", "n_wings", "pitch_root_deg", "twist_deg",
+                                                "chord_root_m", "chord_max_m", "chord_tip_m", "r_root_m",
+                                                "r_tip_m")}})
+    return out
+
+
+def _toml(values: dict, spec, vehicle_name: str) -> str:
+    fi, fo = spec.foils[int(round(values["foil_inner"]))], spec.foils[int(round(values["foil_outer"]))]
+    lines = ["# The wing and cant found by airfoil optimize (objective: "
+             f"{spec.objective}, {spec.aero} model) for vehicle '{vehicle_name}'.",
+             "[optimized]"]
+    for k, v in values.items():
+        lines.append(f"{k} = {repr(float(v)) if not isinstance(v, int) else v}")
+    lines.append(f'foil_inner_id = "{fi}"')
+    lines.append(f'foil_outer_id = "{fo}"')
+    return "\n".join(lines) + "\n"
+
+
+def _vehicle_toml(vehicle, values: dict, wing_file: str) -> str:
+    """The vehicle file of the winner: the source vehicle's file with the cant, wing count, tip and
+    wing table replaced."""
+    import re
+
+    src = Path(vehicle.source).read_text(encoding="utf-8") if vehicle.source else ""
+    if not src:
+        raise InputError("the vehicle has no source file to derive the optimized vehicle from", field="vehicle")
+    n = int(round(values["n_wings"]))
+    src = re.sub(r"(?m)^(\s*cant_deg\s*=\s*)([0-9.eE+-]+)",
+                 lambda m: m.group(1) + (f"{values['cant_deg']:.6g}" if float(m.group(2)) != 0 else m.group(2)), src)
+    src = re.sub(r"(?m)^(\s*count\s*=\s*)\d+", lambda m: f"{m.group(1)}{n}", src)
+    src = re.sub(r"(?m)^\s*azimuth_deg\s*=.*$", f"azimuth_deg = {[round(360.0 * k / n, 6) for k in range(n)]}", src)
+    src = re.sub(r'(?m)^(\s*table\s*=\s*)"[^"]*".*$', lambda m: f'{m.group(1)}"{wing_file}"', src)
+    src = re.sub(r"(?m)^(\s*r_tip_m\s*=\s*)([0-9.eE+-]+)", lambda m: f"{m.group(1)}{values['r_tip_m']:.6g}", src)
+    src = re.sub(r'(?m)^name\s*=\s*"([^"]*)"', lambda m: f'name = "{m.group(1)}-optimized"', src)
+    return "# The vehicle with the cant and wings found by airfoil optimize.\n" + src
+
+
+def write_optimize(result, vehicle, polars, out_dir, *, force: bool = False,
+                   verification: Verification | None = None) -> dict[str, Path]:
+    """Write every output into ``out_dir`` (refusing existing files without ``force``)."""
+    import pandas as pd
+
+    from airfoil_tool.fileio import check_writable, write_text
+    from airfoil_tool.jsonio import dumps_json
+    from airfoil_tool.optimize import describe
+
+    out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise InputError("exists and is not a folder", path=out)
+    paths = {name: out / name for name in OUTPUTS}
+    for p in paths.values():
+        check_writable(p, force) if out.is_dir() else None
+    out.mkdir(parents=True, exist_ok=True)
+    b = result.best
+    table = wing_table(b.values, result.spec)
+    from airfoil_tool.wingtable import write_wing_table
+
+    write_wing_table(table, paths["wing.csv"], force=force)
+    write_text(paths["vehicle.toml"], _vehicle_toml(vehicle, b.values, "wing.csv"), force=force)
+    write_text(paths["optimized.toml"], _toml(b.values, result.spec, vehicle.name), force=force)
+    from airfoil_tool.loft import loft_table, write_mesh
+
+    write_mesh(loft_table(table), paths["wing.stl"], force=force)
+    front = result.pareto()
+    write_text(paths["pareto.csv"], pd.DataFrame([{"wing_lift_fraction": e.wing_lift_fraction,
+                                                   "total_W": e.total_W, "reduction": e.reduction,
+                                                   "omega_rad_s": e.omega_rad_s} for e in front]).to_csv(index=False),
+               force=force)
+    write_text(paths["history.csv"], pd.DataFrame(result.history, columns=["generation", "best_score",
+                                                                           "best_objective"]).to_csv(index=False),
+               force=force)
+    write_text(paths["compare.csv"], pd.DataFrame(compare_rows(result)).to_csv(index=False), force=force)
+    from airfoil_tool.plots.optimize import plot_convergence, plot_pareto
+
+    plot_pareto(result, paths["pareto.png"], force=force)
+    plot_convergence(result, paths["convergence.png"], force=force)
+    summary = {"objective": result.spec.objective, "aero": result.spec.aero, "best": describe(b),
+               "reference": describe(result.reference), "evaluations": result.n_evaluations,
+               "wall_s": result.wall_s, "free": list(result.spec.free), "seed": result.spec.seed,
+               "verification": dataclasses.asdict(verification) if verification else None,
+               "verification_worst_relative_difference":
+                   verification.worst_relative_difference if verification else None}
+    write_text(paths["summary.json"], dumps_json(summary) + "\n", force=force)
+    return paths
+
+
+def _finite(x) -> bool:
+    return isinstance(x, (int, float)) and math.isfinite(x)

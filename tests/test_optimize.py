@@ -1,0 +1,102 @@
+"""The optimizer (airfoil_tool.optimize): its variables build the rotor they say, its searches are
+reproducible, infeasible problems say so, and its Pareto front is not dominated."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from airfoil_tool.errors import InputError
+from airfoil_tool.optimize import Evaluator, OptimizeSpec, optimize, rotor_of
+from airfoil_tool.sim import load_vehicle
+
+FAST = dict(aero="paper", elements=8, popsize=4, maxiter=2, polish=False,
+            free=("pitch_root_deg", "cant_deg", "chord_max_m"))
+
+
+@pytest.fixture(scope="module")
+def ps():
+    from airfoil_tool.polars.formats import load_polar_set
+
+    return load_polar_set(None)
+
+
+@pytest.mark.parametrize("kw,field", [
+    (dict(objective="lift"), "objective"),
+    (dict(free=("wingspan",)), "variables"),
+    (dict(free=()), "variables"),
+    (dict(bounds={"cant_deg": (60.0, 10.0)}), "bounds"),
+    (dict(foils=()), "foils"),
+    (dict(popsize=0), "popsize"),
+    (dict(aero="cfd"), "aero"),
+])
+def test_robust_bad_specs_name_the_field(kw, field):
+    with pytest.raises(InputError) as e:
+        OptimizeSpec(**kw)
+    assert e.value.field == field
+
+
+def test_golden_variables_build_the_chord_and_pitch_laws_they_name():
+    spec = OptimizeSpec(elements=10)
+    v = {"chord_root_m": 0.1, "chord_max_m": 0.3, "chord_tip_m": 0.2, "r_chord_max": 0.4,
+         "pitch_root_deg": 20.0, "twist_deg": -6.0, "twist_quadratic_deg": 2.0, "r_root_m": 0.4,
+         "r_tip_m": 0.65, "cant_deg": 30.0, "n_wings": 3, "foil_inner": 0, "foil_outer": 1}
+    rot = rotor_of(v, spec)
+    x = (rot.r_m - 0.4) / 0.25
+    np.testing.assert_allclose(rot.r_m, 0.4 + 0.025 * (np.arange(10) + 0.5))
+    np.testing.assert_allclose(rot.chord_m, np.where(x < 0.4, 0.1 + 0.2 * x / 0.4, 0.3 - 0.1 * (x - 0.4) / 0.6))
+    np.testing.assert_allclose(np.degrees(rot.pitch_rad), 20.0 - 6.0 * x + 2.0 * x * x)
+    assert rot.n_wings == 3
+    assert rot.foil == tuple(spec.foils[0] if xi < 0.4 else spec.foils[1] for xi in x)
+
+
+@pytest.mark.slow
+def test_invariant_a_seeded_search_is_reproducible_and_its_front_is_not_dominated(ps):
+    v = load_vehicle("paper-sim")
+    a = optimize(v, ps, OptimizeSpec(**FAST, seed=3))
+    b = optimize(v, ps, OptimizeSpec(**FAST, seed=3))
+    assert a.best.values == b.best.values and a.best.score == b.best.score
+    front = a.pareto()
+    assert front
+    for e in front:
+        assert e.feasible
+        assert not any(o.feasible and o.total_W <= e.total_W and o.wing_lift_fraction > e.wing_lift_fraction
+                       and o is not e for o in a.evaluations if o.total_W < e.total_W - 1e-12)
+
+
+def test_invariant_evaluation_is_the_trim_of_the_rotor_it_builds(ps):
+    from airfoil_tool.polars.section import SectionPolars
+    from airfoil_tool.sim.aero import WingModel
+    from airfoil_tool.trim import trim, with_cant
+
+    v = load_vehicle("paper-sim")
+    spec = OptimizeSpec(aero="paper", elements=12)
+    ev = Evaluator(v, ps, spec)
+    e = ev.evaluate(ev.ref)
+    rot = rotor_of(ev.ref, spec)
+    t = trim(with_cant(v, ev.ref["cant_deg"]), WingModel(rot, v.air, SectionPolars(ps, rot.foil), "paper"))
+    assert e.omega_rad_s == pytest.approx(t.omega_rad_s, rel=1e-4)
+    assert e.reduction == pytest.approx(t.power["reduction"], rel=1e-4)
+    assert e.feasible == (not e.violations)
+
+
+def test_e2e_an_infeasible_problem_says_so_and_names_the_least_violated_constraint(tmp_path, ps):
+    from inproc import invoke
+
+    r = invoke("optimize", "--aero", "paper", "--popsize", "4", "--maxiter", "1", "--workers", "1",
+               "--free", "pitch_root_deg,cant_deg", "--bound", "cant_deg=60:70", "--bound", "pitch_root_deg=45:50",
+               "-o", str(tmp_path / "o"))
+    assert r.returncode == 1, r.stderr
+    assert "no feasible design" in r.stderr and "least-violated constraint" in r.stderr
+    assert not (tmp_path / "o").exists()
+
+
+def test_robust_unknown_variable_on_the_command_line_names_the_option(tmp_path):
+    from inproc import invoke
+
+    r = invoke("optimize", "--free", "wingspan", "-o", str(tmp_path / "o"))
+    assert r.returncode == 2 and "--free" in r.stderr and "wingspan" in r.stderr
+    r = invoke("optimize", "--bound", "cant_deg=70:10", "-o", str(tmp_path / "o"))
+    assert r.returncode == 2 and "--bound" in r.stderr
