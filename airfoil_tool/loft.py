@@ -383,27 +383,12 @@ def loft_sections(r_m: Sequence[float], chord_m: Sequence[float], pitch_deg: Seq
         rings.append(np.column_stack([xz[:, 0], np.full(len(xz), y), xz[:, 1]]))
     rings += wing_rings
 
-    nr = len(rings[0])
+    V, faces, nf_side, nf_root = loft_rings(rings, ring(secs[0][3]), ring(secs[-1][3]))
+    V = V * UNITS[units]
     ns = len(rings)
-    V = np.concatenate(rings) * UNITS[units]
-    # side walls: ring j edge k->k+1 to ring j+1
-    j = np.arange(ns - 1)[:, None]
-    k = np.arange(nr)[None, :]
-    a0 = j * nr + k
-    a1 = j * nr + (k + 1) % nr
-    b0 = a0 + nr
-    b1 = a1 + nr
-    # the 2-D ring runs counter-clockwise in (x, z), whose normal is -Y: walls (a0, b0, b1), (a0, b1, a1)
-    side = np.concatenate([np.stack([a0, b0, b1], -1).reshape(-1, 3),
-                           np.stack([a0, b1, a1], -1).reshape(-1, 3)])
-    root_2d = ring(secs[0][3])
-    tri_root = triangulate_polygon(root_2d)  # CCW in (x, z) -> normal -Y: outward at the root
-    tip_shape = ring(secs[-1][3])
-    tri_tip = triangulate_polygon(tip_shape)[:, ::-1] + (ns - 1) * nr
-    faces = np.concatenate([side, tri_root, tri_tip]).astype(np.int64)
-    nf_side = len(side)
-    caps = [(np.arange(nf_side, nf_side + len(tri_root)), np.array([0.0, -1.0, 0.0])),
-            (np.arange(nf_side + len(tri_root), len(faces)), tip_normal)]
+    nr = len(rings[0])
+    caps = [(np.arange(nf_side, nf_side + nf_root), np.array([0.0, -1.0, 0.0])),
+            (np.arange(nf_side + nf_root, len(faces)), tip_normal)]
     mesh = WingMesh(V, faces, units, caps, {
         "sections": ns, "ring_points": nr, "sharp_te": bool(sharp), "winglet_m": winglet_m,
         "te_min_m": te_min_m, "foils": list(shapes), "blend_sections": int(blend_sections),
@@ -428,6 +413,33 @@ def loft_sections(r_m: Sequence[float], chord_m: Sequence[float], pitch_deg: Seq
                 cp.append((fi + q * len(mesh.faces), R @ nn))
         mesh = WingMesh(np.concatenate(vs), np.concatenate(fs), units, cp, dict(mesh.info, rotor=B))
     return mesh
+
+
+def loft_rings(rings: Sequence[np.ndarray], root_2d: np.ndarray | None = None,
+               tip_2d: np.ndarray | None = None):
+    """Close a list of 3-D rings ``(nr, 3)`` (same point count, each running counter-clockwise
+    in its section plane seen from -Y, i.e. like :func:`section_outline`) into one triangle
+    mesh: side walls between consecutive rings, ear-clipped end caps (outward: root along -Y,
+    tip along the last ring's direction). ``root_2d`` / ``tip_2d``: the caps' 2-D outlines
+    (default: the rings' (x, z)). Returns (vertices, faces, side face count, root face count)."""
+    nr = len(rings[0])
+    ns = len(rings)
+    V = np.concatenate(rings)
+    j = np.arange(ns - 1)[:, None]
+    k = np.arange(nr)[None, :]
+    a0 = j * nr + k
+    a1 = j * nr + (k + 1) % nr
+    b0 = a0 + nr
+    b1 = a1 + nr
+    # the 2-D ring runs counter-clockwise in (x, z), whose normal is -Y: walls (a0, b0, b1), (a0, b1, a1)
+    side = np.concatenate([np.stack([a0, b0, b1], -1).reshape(-1, 3),
+                           np.stack([a0, b1, a1], -1).reshape(-1, 3)])
+    r2 = rings[0][:, [0, 2]] if root_2d is None else root_2d
+    t2 = rings[-1][:, [0, 2]] if tip_2d is None else tip_2d
+    tri_root = triangulate_polygon(r2)  # CCW in (x, z) -> normal -Y: outward at the root
+    tri_tip = triangulate_polygon(t2)[:, ::-1] + (ns - 1) * nr
+    faces = np.concatenate([side, tri_root, tri_tip]).astype(np.int64)
+    return V, faces, len(side), len(tri_root)
 
 
 def mirrored(mesh: WingMesh) -> WingMesh:

@@ -1,0 +1,128 @@
+"""The one wing-mass model: a printed shell and infill from the part's volume and surface, plus
+the spar rod.
+
+A fused-filament part is printed as a shell (``perimeters`` extrusion lines around every
+surface, and as many solid layers on top and bottom) around a sparse infill. With the part's
+volume V and surface area A (every surface, the inside of a channel or cavity included):
+
+    V_shell  = min(V, A * t_shell),            t_shell = perimeters * extrusion_width_m
+    V_infill = infill * (V - V_shell)
+    m_print  = rho_print * (V_shell + V_infill)
+    m_spar   = rho_spar * pi / 4 * (d_out^2 - d_in^2) * L
+    m_wing   = m_print + m_spar
+
+so a part thinner than two shells (a trailing edge, a hollow wall) counts as solid. The defaults
+are those of the shipped slicer profile (``data/slicer``): PLA at 1240 kg/m^3, two 0.45 mm
+perimeters, 15 % infill. All inputs and results in SI units (m, m^2, m^3, kg).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Optional
+
+from airfoil_tool.errors import InputError
+
+
+@dataclass(frozen=True)
+class PrintMaterial:
+    """Printed material and how the slicer lays it: ``density_kg_m3``, ``infill`` (0..1),
+    ``perimeters`` and ``extrusion_width_m`` (the shell thickness is their product)."""
+
+    name: str = "PLA"
+    density_kg_m3: float = 1240.0
+    infill: float = 0.15
+    perimeters: int = 2
+    extrusion_width_m: float = 0.00045
+
+    def __post_init__(self):
+        if not (math.isfinite(self.density_kg_m3) and self.density_kg_m3 > 0):
+            raise InputError(f"must be > 0, not {self.density_kg_m3:g} kg/m^3", field="density_kg_m3")
+        if not (0.0 <= self.infill <= 1.0):
+            raise InputError(f"{self.infill:g} must be in [0, 1]", field="infill")
+        if int(self.perimeters) < 1:
+            raise InputError(f"need at least 1 perimeter, not {self.perimeters}", field="perimeters")
+        if not (math.isfinite(self.extrusion_width_m) and self.extrusion_width_m > 0):
+            raise InputError("must be > 0", field="extrusion_width_m")
+
+    @property
+    def shell_m(self) -> float:
+        return int(self.perimeters) * self.extrusion_width_m
+
+
+@dataclass(frozen=True)
+class SparRod:
+    """A round rod (or tube with ``inner_diameter_m``) of ``length_m`` and ``density_kg_m3``
+    (pultruded carbon: about 1550-1600 kg/m^3)."""
+
+    diameter_m: float
+    length_m: float
+    density_kg_m3: float = 1600.0
+    inner_diameter_m: float = 0.0
+
+    def __post_init__(self):
+        for f in ("diameter_m", "length_m", "density_kg_m3"):
+            v = getattr(self, f)
+            if not (math.isfinite(v) and v > 0):
+                raise InputError(f"must be > 0, not {v:g}", field=f)
+        if not 0.0 <= self.inner_diameter_m < self.diameter_m:
+            raise InputError("must be in [0, diameter_m)", field="inner_diameter_m")
+
+    @property
+    def mass_kg(self) -> float:
+        return self.density_kg_m3 * math.pi / 4.0 * (self.diameter_m ** 2 - self.inner_diameter_m ** 2) * self.length_m
+
+
+@dataclass(frozen=True)
+class WingMass:
+    """Mass of one wing [kg] and its parts: ``shell_kg + infill_kg = print_kg``, ``spar_kg``,
+    ``total_kg``; with the volume [m^3] and area [m^2] it was computed from."""
+
+    total_kg: float
+    print_kg: float
+    shell_kg: float
+    infill_kg: float
+    spar_kg: float
+    volume_m3: float
+    area_m2: float
+    material: str
+    infill: float
+
+    def to_dict(self) -> dict:
+        return {k: (float(v) if isinstance(v, (int, float)) else v) for k, v in self.__dict__.items()}
+
+
+def wing_mass(volume_m3: float, area_m2: float, material: PrintMaterial | None = None,
+              spar: Optional[SparRod] = None) -> WingMass:
+    """The mass of a printed part of volume ``volume_m3`` and surface ``area_m2`` with its spar
+    (see the module docstring for the equations)."""
+    mat = material or PrintMaterial()
+    V, A = float(volume_m3), float(area_m2)
+    if not (math.isfinite(V) and V > 0):
+        raise InputError(f"part volume {V:g} m^3 must be > 0", field="volume_m3")
+    if not (math.isfinite(A) and A > 0):
+        raise InputError(f"part surface {A:g} m^2 must be > 0", field="area_m2")
+    v_shell = min(V, A * mat.shell_m)
+    v_infill = mat.infill * (V - v_shell)
+    shell = mat.density_kg_m3 * v_shell
+    infill = mat.density_kg_m3 * v_infill
+    spar_kg = spar.mass_kg if spar is not None else 0.0
+    return WingMass(total_kg=shell + infill + spar_kg, print_kg=shell + infill, shell_kg=shell,
+                    infill_kg=infill, spar_kg=spar_kg, volume_m3=V, area_m2=A, material=mat.name,
+                    infill=mat.infill)
+
+
+def mesh_mass(meshes, units: str = "mm", material: PrintMaterial | None = None,
+              spar: Optional[SparRod] = None) -> WingMass:
+    """:func:`wing_mass` of one part made of the closed meshes ``meshes`` (trimesh or
+    :class:`~airfoil_tool.loft.WingMesh`; vertices in ``units``, "mm" or "m")."""
+    scale = {"mm": 1e-3, "m": 1.0}.get(str(units).lower())
+    if scale is None:
+        raise InputError(f"units must be mm or m, not '{units}'", field="units")
+    vol = area = 0.0
+    for m in meshes:
+        tm = m.to_trimesh() if hasattr(m, "to_trimesh") else m
+        vol += float(tm.volume)
+        area += float(tm.area)
+    return wing_mass(vol * scale ** 3, area * scale ** 2, material, spar)
