@@ -49,7 +49,7 @@ NUMBER_METAVARS = {"RE", "DEG", "M", "S", "RAD_S", "N", "K", "CL", "F", "KG_M3",
 UNIT_OF = {"DEG": "[deg]", "M": "[m]", "S": "[s]", "RAD_S": "[rad/s]", "KG_M3": "[kg/m^3]", "PA_S": "[Pa s]"}
 _TOKEN = r"(?:[A-Z][A-Z0-9_]*|[A-Z][A-Z0-9_]*\.[a-z]+)"
 SEMANTIC = re.compile(rf"^{_TOKEN}(?:[,:|=]{_TOKEN})*(?:,\.\.\.)?(?:\.\.\.)?$")
-CHOICE = re.compile(r"^[a-z0-9][a-z0-9-]*(?:\|[a-z0-9][a-z0-9-]*)+$")
+CHOICE = re.compile(r"^[a-z0-9][a-z0-9_-]*(?:\|[a-z0-9][a-z0-9_-]*)+$")
 ARGUMENT = re.compile(r"^[A-Z][A-Z0-9_]*(?:\.\.\.)?$")
 TYPE_METAVAR = re.compile(r"<[a-z][a-zA-Z\[\]|, ]*>")
 PAREN_UNIT = re.compile(r"(?<![A-Za-z])\((?:m|mm|s|deg|rad/s|N|W|kg|rpm|Pa s|kg/m\^3|m/s)\)")
