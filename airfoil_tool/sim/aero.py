@@ -40,7 +40,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from airfoil_tool.errors import InputError
-from airfoil_tool.polars.section import SectionPolars
 from airfoil_tool.rotor import Air, Rotor
 
 OSWALD_E = 0.85
@@ -83,7 +82,7 @@ class WingModel:
     (L, Q, v_i) arrays for many states (used to fill :class:`WingLoadTable`).
     """
 
-    def __init__(self, rotor: Rotor, air: Air, section: SectionPolars, model: str = "bemt"):
+    def __init__(self, rotor: Rotor, air: Air, section: "SectionPolars", model: str = "bemt"):  # noqa: F821
         if model not in MODELS:
             raise InputError(f"unknown aero model '{model}' (known: {', '.join(MODELS)})", field="aero")
         self.rotor, self.air, self.section, self.model = rotor, air, section, model
@@ -120,12 +119,14 @@ class WingModel:
             dQ = q * (cl * s + cd_tot * co) * r
             return phi, dT, dQ, B * np.sum(dT * dr, axis=-1, keepdims=True)
 
+        active = np.ones(om.shape, dtype=bool)   # each state stops at its own converged step
         for _ in range(max_iter):
             _, _, _, L = loads(vi)
             target = np.sqrt(np.maximum(L, 0.0) / (2 * rho * area))
-            step = PAPER_RELAX * (target - vi)
+            step = np.where(active, PAPER_RELAX * (target - vi), 0.0)
             vi = vi + step
-            if np.all(np.abs(step) < tol):
+            active &= ~(np.abs(step) < tol)
+            if not active.any():
                 break
         phi, dT, dQ, L = loads(vi)
         Q = B * np.sum(dQ * dr, axis=-1)
@@ -168,10 +169,19 @@ class WingModel:
 class WingLoadTable:
     """Lazily filled bilinear table of (L, Q, v_i) over (|omega|, v_axial).
 
-    Nodes at ``omega = i*d_omega`` (i >= 0) and ``v = j*d_v``; a cell's four corners are solved
-    (via ``model.solve_many``) the first time the cell is visited. Calls cost a few microseconds
-    of plain Python. The torque returned opposes the spin: ``Mz = -sign(omega) Q``.
-    States outside ``|v| <= v_max`` are clamped to the edge (counted in ``clamped``).
+    Nodes at ``omega = i*d_omega`` (0 <= i <= ``iw_max``) and ``v = j*d_v``
+    (``-jv_max <= j <= jv_max``); cell ``(i, j)`` spans nodes ``i..i+1`` x ``j..j+1``. A cell's
+    corners are solved (``model.solve_many``, one batched solve for any number of cells:
+    :meth:`fill`) the first time it is needed. The torque returned opposes the spin:
+    ``Mz = -sign(omega) Q``. States beyond ``omega_max`` or ``|v| <= v_max`` are clamped to the
+    edge (counted in ``clamped``).
+
+    Storage is dense and preallocated so that compiled code can read it: ``coef[i, j + jv_max]``
+    holds the 12 bilinear coefficients of a cell (``c0 + c1 tx + c2 ty + c3 tx ty`` for L, Q, v_i
+    in turn, ``tx, ty`` in [0, 1] across the cell) and ``filled`` says which cells hold them.
+    Every node is solved as a state of its own (the batched solve gives each state the value of
+    its solo solve), so the table does not depend on which cells were filled together.
+    Calling the table costs a few microseconds of plain Python.
     """
 
     def __init__(self, model: WingModel, d_omega: float = 0.25, d_v: float = 0.1,
@@ -181,23 +191,60 @@ class WingLoadTable:
         self.dv = float(d_v)
         self.iw_max = int(math.ceil(omega_max / d_omega))
         self.jv_max = int(math.ceil(v_max / d_v))
-        self.nodes: dict[tuple[int, int], tuple[float, float, float]] = {}
-        self.cells: dict[tuple[int, int], tuple] = {}
+        nw, nv = self.iw_max, 2 * self.jv_max
+        self.node_values = np.zeros((nw + 1, nv + 1, 3))
+        self.node_solved = np.zeros((nw + 1, nv + 1), dtype=bool)
+        self.coef = np.zeros((nw, nv, 12))
+        self.filled = np.zeros((nw, nv), dtype=bool)
+        self._cells: dict[tuple[int, int], tuple] = {}
         self.clamped = 0
+        self.solves = 0          # batched solves made
+        self.fill_s = 0.0        # wall time spent in them
 
-    def _fill(self, i: int, j: int):
-        need = [(a, b) for a in (i, i + 1) for b in (j, j + 1) if (a, b) not in self.nodes]
+    @property
+    def n_nodes(self) -> int:
+        """Nodes solved so far."""
+        return int(self.node_solved.sum())
+
+    def fill(self, cells) -> None:
+        """Solve, in one batched call, every unsolved corner of ``cells`` (``(i, j)`` pairs, ``j``
+        signed as in the docstring) and set their coefficients."""
+        import time
+
+        todo = list(dict.fromkeys((int(i), int(j)) for i, j in cells
+                                  if not self.filled[int(i), int(j) + self.jv_max]))
+        if not todo:
+            return
+        o = self.jv_max
+        need = list(dict.fromkeys((a, b) for i, j in todo for a in (i, i + 1) for b in (j, j + 1)
+                                  if not self.node_solved[a, b + o]))
         if need:
-            om = [a * self.dw for a, _ in need]
-            vv = [b * self.dv for _, b in need]
-            L, Q, vi = self.model.solve_many(om, vv)
-            for k, key in enumerate(need):
-                self.nodes[key] = (float(L[k]), float(Q[k]), float(vi[k]))
-        n00, n01 = self.nodes[(i, j)], self.nodes[(i, j + 1)]
-        n10, n11 = self.nodes[(i + 1, j)], self.nodes[(i + 1, j + 1)]
-        cell = tuple(x for k in range(3) for x in (n00[k], n10[k] - n00[k], n01[k] - n00[k],
-                                                   n11[k] - n10[k] - n01[k] + n00[k]))
-        self.cells[(i, j)] = cell
+            t0 = time.perf_counter()
+            a = np.array([p[0] for p in need])
+            b = np.array([p[1] for p in need])
+            L, Q, vi = self.model.solve_many(a * self.dw, b * self.dv)
+            self.node_values[a, b + o] = np.stack([np.atleast_1d(L), np.atleast_1d(Q),
+                                                   np.atleast_1d(vi)], axis=-1)
+            self.node_solved[a, b + o] = True
+            self.solves += 1
+            self.fill_s += time.perf_counter() - t0
+        i = np.array([c[0] for c in todo])
+        jj = np.array([c[1] for c in todo]) + o
+        n = self.node_values
+        n00, n10, n01, n11 = n[i, jj], n[i + 1, jj], n[i, jj + 1], n[i + 1, jj + 1]
+        c = np.empty((len(todo), 3, 4))
+        c[:, :, 0] = n00
+        c[:, :, 1] = n10 - n00
+        c[:, :, 2] = n01 - n00
+        c[:, :, 3] = n11 - n10 - n01 + n00
+        self.coef[i, jj] = c.reshape(len(todo), 12)
+        self.filled[i, jj] = True
+
+    def _cell(self, i: int, j: int) -> tuple:
+        if not self.filled[i, j + self.jv_max]:
+            self.fill([(i, j)])
+        cell = tuple(self.coef[i, j + self.jv_max].tolist())
+        self._cells[(i, j)] = cell
         return cell
 
     def __call__(self, omega: float, v_axial: float):
@@ -215,9 +262,9 @@ class WingLoadTable:
             j = -self.jv_max if j < -self.jv_max else self.jv_max - 1
             y = min(max(y, -self.jv_max), self.jv_max)
             self.clamped += 1
-        c = self.cells.get((i, j))
+        c = self._cells.get((i, j))
         if c is None:
-            c = self._fill(i, j)
+            c = self._cell(i, j)
         tx = x - i
         ty = y - j
         txy = tx * ty
@@ -241,6 +288,7 @@ def derive_pitch(table, polars, n_wings: int, omega_rad_s: float, air: Air,
     DataFrame with ``pitch_deg`` and ``phi_deg``.
     """
     from airfoil_tool.planform import TWIST_LIMIT_F, pitch_for_alpha
+    from airfoil_tool.polars.section import SectionPolars
 
     df = table.copy()
     rotor = Rotor.from_wing_table(df, n_wings, elements=elements, r_tip_m=r_tip_m)

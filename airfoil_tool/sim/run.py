@@ -8,6 +8,13 @@ keeps z >= 0 (the vehicle starts at rest near the ground). History is recorded e
 ``record_dt_s`` (10 ms).
 
 Steady state = the mean over the last 15 % of the run (:data:`STEADY_FRACTION`).
+
+Engines (``engine=``): ``python`` is the reference loop in plain Python floats
+(:meth:`RigidBody.step`, :meth:`Controller.command`, :meth:`WingLoadTable.__call__`);
+``compiled`` is the same loop compiled by numba (:mod:`airfoil_tool.sim.fastloop`, the ``fast``
+extra), equal to the reference to rounding and about 20x faster in the loop; ``auto`` (default)
+takes ``AIRFOIL_SIM_ENGINE`` when set, else ``compiled`` when numba is importable. The loop needs no pandas: :func:`integrate` returns plain
+arrays and :func:`simulate` builds the history DataFrame from them at the end.
 """
 
 from __future__ import annotations
@@ -17,9 +24,8 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
-import pandas as pd
 
-from airfoil_tool.errors import InputError, collect_warnings, warn
+from airfoil_tool.errors import EnvironmentProblem, InputError, collect_warnings, warn
 from airfoil_tool.sim.aero import MODELS, WingLoadTable, WingModel, derive_pitch, wing_rotor
 from airfoil_tool.sim.checks import run_checks
 from airfoil_tool.sim.control import Controller
@@ -32,6 +38,48 @@ SETTLE_BAND = 0.02
 DEFAULT_DURATION_S = 30.0
 #: the most time steps one run may take unless the caller raises ``max_steps``
 MAX_STEPS = 2_000_000
+ENGINES = ("auto", "compiled", "python")
+#: environment variable that sets what ``engine="auto"`` means
+ENGINE_ENV = "AIRFOIL_SIM_ENGINE"
+#: the history columns, in order (then one thrust column per motor, f1_N .. fn_N)
+HISTORY_COLUMNS = ("t_s", "x_m", "y_m", "z_m", "vz_m_s", "roll_deg", "pitch_deg", "yaw_rate_rad_s",
+                   "p_rad_s", "q_rad_s", "wing_lift_N", "wing_drag_torque_Nm",
+                   "wing_induced_velocity_m_s", "motor_thrust_total_N", "motor_thrust_vertical_N",
+                   "motor_yaw_torque_Nm", "motor_yaw_canted_Nm", "motor_yaw_reaction_Nm",
+                   "residual_torque_Nm")
+
+
+def compiled_available() -> bool:
+    """numba is importable (checked without importing it)."""
+    import importlib.util
+
+    return importlib.util.find_spec("numba") is not None
+
+
+def resolve_engine(engine: str = "auto") -> str:
+    """``"compiled"`` or ``"python"`` for ``engine`` in :data:`ENGINES`.
+
+    ``auto`` takes the environment variable ``AIRFOIL_SIM_ENGINE`` when it is set (``compiled``
+    or ``python``), else ``compiled`` when numba is importable. ``compiled`` without numba is an
+    :class:`EnvironmentProblem`.
+    """
+    import os
+
+    if engine not in ENGINES:
+        raise InputError(f"unknown engine '{engine}' (known: {', '.join(ENGINES)})", field="engine")
+    if engine == "auto":
+        env = os.environ.get(ENGINE_ENV, "").strip().lower()
+        if env and env not in ENGINES:
+            raise InputError(f"{ENGINE_ENV}={env!r} is not one of {', '.join(ENGINES)}", field="engine")
+        engine = env or "auto"
+    if engine == "python":
+        return engine
+    if compiled_available():
+        return "compiled"
+    if engine == "compiled":
+        raise EnvironmentProblem("the compiled engine needs numba (pip install 'airfoil-tool[fast]')",
+                                 field="engine")
+    return "python"
 
 
 @dataclass
@@ -45,14 +93,14 @@ class SimResult:
     ``steady``: the summary of the settled state (the ``steady`` block of ``--json``). ``checks``: list of
     {name, ok, value, limit}. ``elements``: per-element table at the steady state.
     """
-    history: pd.DataFrame
+    history: "pd.DataFrame"  # noqa: F821
     steady: dict
     checks: list[dict]
     warnings: list[str]
     vehicle: str = ""
     aero: str = ""
     duration_s: float = 0.0
-    elements: pd.DataFrame | None = None
+    elements: "pd.DataFrame | None" = None  # noqa: F821
     wall_s: float = 0.0
     info: dict = field(default_factory=dict)
 
@@ -103,13 +151,18 @@ def build_wing_model(vehicle, wing, polars, aero: str = "bemt") -> WingModel | N
     return WingModel(rotor, vehicle.air, section, aero)
 
 
-def simulate(vehicle, wing: pd.DataFrame | None = None, polars=None, aero: str = "bemt",
+def simulate(vehicle, wing=None, polars=None, aero: str = "bemt",
              duration_s: float = DEFAULT_DURATION_S, dt_s: float = 1e-3, progress: Callable | None = None,
              spin_rate_rad_s: float | None = None, record_dt_s: float = 0.01,
-             wing_model: WingModel | None = None, max_steps: int = MAX_STEPS) -> SimResult:
+             wing_model: WingModel | None = None, max_steps: int = MAX_STEPS,
+             engine: str = "auto", table: WingLoadTable | None = None) -> SimResult:
     """Simulate spinning hover of ``vehicle`` (see the module docstring).
 
-    ``progress(k)`` is called with the number of steps done every 1000 steps.
+    ``wing``: a wing table (DataFrame) replacing the vehicle's; ``wing_model``: a built
+    :class:`WingModel` (then ``wing``, ``polars`` and ``aero`` are not used to build one);
+    ``table``: a :class:`WingLoadTable` of that model to reuse (its solved nodes are kept, so
+    runs of one wing share them). ``progress(k)`` is called with the number of steps done every
+    1000 steps. ``engine``: ``auto``, ``compiled`` or ``python`` (:func:`resolve_engine`).
     """
     import time
 
@@ -126,16 +179,26 @@ def simulate(vehicle, wing: pd.DataFrame | None = None, polars=None, aero: str =
                          f"cap of {max_steps:,} (raise max_steps to run it)", field="duration_s")
     if spin_rate_rad_s is not None and not (math.isfinite(spin_rate_rad_s) and spin_rate_rad_s > 0):
         raise InputError(f"{spin_rate_rad_s!r} rad/s must be a finite spin rate > 0", field="spin_rate_rad_s")
+    engine = resolve_engine(engine)
     t_wall = time.perf_counter()
     with collect_warnings() as warns:
-        model = wing_model if wing_model is not None else build_wing_model(vehicle, wing, polars, aero)
-        table = WingLoadTable(model) if model is not None else None
-        hist, info = _integrate(vehicle, table, duration_s, dt_s, spin_rate_rad_s, record_dt_s,
-                                progress)
+        if table is not None:
+            model = table.model
+        else:
+            model = wing_model if wing_model is not None else build_wing_model(vehicle, wing, polars, aero)
+            table = WingLoadTable(model) if model is not None else None
+        if model is not None:
+            aero = model.model
+        clamped0 = table.clamped if table is not None else 0
+        cols, info = integrate(vehicle, table, duration_s, dt_s, spin_rate_rad_s, record_dt_s,
+                               progress, engine)
+        import pandas as pd
+
+        hist = pd.DataFrame(cols)
         if info["saturated_steps"]:
             warn(f"motor thrust saturated in {info['saturated_steps']} of {info['steps']} steps")
-        if table is not None and table.clamped:
-            warn(f"wing table clamped in {table.clamped} evaluations (state outside its grid)")
+        if table is not None and table.clamped > clamped0:
+            warn(f"wing table clamped in {table.clamped - clamped0} evaluations (state outside its grid)")
         if (hist["yaw_rate_rad_s"] < -0.05).any():
             warn("the vehicle spun backwards (omega < 0): wing loads use |omega| there")
         steady, elements = _steady(vehicle, hist, model, duration_s)
@@ -152,7 +215,39 @@ def simulate(vehicle, wing: pd.DataFrame | None = None, polars=None, aero: str =
                      wall_s=time.perf_counter() - t_wall, info=info)
 
 
-def _integrate(vehicle, table, duration_s, dt, spin_rate, record_dt, progress):
+def integrate(vehicle, table: WingLoadTable | None, duration_s: float, dt_s: float = 1e-3,
+              spin_rate_rad_s: float | None = None, record_dt_s: float = 0.01,
+              progress: Callable | None = None, engine: str = "auto"):
+    """Time-step ``vehicle`` (see the module docstring); no pandas.
+
+    Returns ``(columns, info)``: ``columns`` maps each :data:`HISTORY_COLUMNS` name, then
+    ``f1_N .. fn_N``, to a 1-D array (one value per record instant); ``info`` has ``steps``,
+    ``saturated_steps``, ``final_state`` (13 floats), ``table_nodes``, ``table_solves`` (batched
+    solves that filled the table), ``table_fill_s`` (their wall time), ``loop_s`` (the rest of
+    the wall time) and ``engine``. ``engine``: see :func:`resolve_engine`.
+    """
+    import time
+
+    engine = resolve_engine(engine)
+    t0 = time.perf_counter()
+    fill0 = table.fill_s if table is not None else 0.0
+    if engine == "compiled":
+        from airfoil_tool.sim.fastloop import integrate_compiled
+
+        cols, info = integrate_compiled(vehicle, table, duration_s, dt_s, spin_rate_rad_s,
+                                        record_dt_s, progress)
+    else:
+        cols, info = _integrate_python(vehicle, table, duration_s, dt_s, spin_rate_rad_s,
+                                       record_dt_s, progress)
+    fill = (table.fill_s - fill0) if table is not None else 0.0
+    info.update(engine=engine, table_nodes=table.n_nodes if table is not None else 0,
+                table_solves=table.solves if table is not None else 0, table_fill_s=fill,
+                loop_s=time.perf_counter() - t0 - fill)
+    return cols, info
+
+
+def _integrate_python(vehicle, table, duration_s, dt, spin_rate, record_dt, progress):
+    """The reference loop in plain Python floats (RigidBody.step, Controller.command)."""
     body = RigidBody(vehicle.mass_kg, vehicle.inertia_kg_m2, vehicle.gravity_m_s2)
     ctl = Controller(vehicle, spin_rate)
     s = initial_state(vehicle.initial_altitude_m, vehicle.initial_yaw_rate_rad_s)
@@ -161,12 +256,7 @@ def _integrate(vehicle, table, duration_s, dt, spin_rate, record_dt, progress):
     nm = len(vehicle.motors)
     held = [0.0] * 6
     step = body.step
-    cols = {k: [] for k in ("t_s", "x_m", "y_m", "z_m", "vz_m_s", "roll_deg", "pitch_deg",
-                            "yaw_rate_rad_s", "p_rad_s", "q_rad_s", "wing_lift_N",
-                            "wing_drag_torque_Nm", "wing_induced_velocity_m_s",
-                            "motor_thrust_total_N", "motor_thrust_vertical_N",
-                            "motor_yaw_torque_Nm", "motor_yaw_canted_Nm", "motor_yaw_reaction_Nm",
-                            "residual_torque_Nm")}
+    cols = {k: [] for k in HISTORY_COLUMNS}
     fcols = [[] for _ in range(nm)]
 
     if table is not None:
@@ -214,12 +304,11 @@ def _integrate(vehicle, table, duration_s, dt, spin_rate, record_dt, progress):
                 s[5] = 0.0
         if progress is not None and (k + 1) % 1000 == 0:
             progress(k + 1)
-    hist = pd.DataFrame(cols)
+    out = {k: np.array(v, dtype=float) for k, v in cols.items()}
     for i in range(nm):
-        hist[f"f{i + 1}_N"] = fcols[i]
-    info = {"steps": n_steps, "saturated_steps": ctl.saturated, "final_state": list(s),
-            "table_nodes": len(table.nodes) if table is not None else 0}
-    return hist, info
+        out[f"f{i + 1}_N"] = np.array(fcols[i], dtype=float)
+    info = {"steps": n_steps, "saturated_steps": ctl.saturated, "final_state": list(s)}
+    return out, info
 
 
 def _settling(t, y, y_ss, band):
@@ -232,6 +321,8 @@ def _settling(t, y, y_ss, band):
 
 
 def _steady(vehicle, hist, model, duration_s):
+    import pandas as pd
+
     t = hist["t_s"].to_numpy()
     win = t >= (1.0 - STEADY_FRACTION) * duration_s - 1e-12
     if not win.any():  # a run shorter than one record interval: its last record
