@@ -17,7 +17,7 @@ Steps (:func:`analyze_log`):
    ``band`` of its level; kept when it lasts ``min_window_s``.
 4. **Spin rate of a window**: the mean of the yaw-rate column, or the slope of a straight-line
    fit of the unwrapped yaw against time; both are reported when both exist (a cross-check).
-5. **Thrust** of each motor-output sample in the window through the thrust-stand curve
+5. **Thrust** of each armed motor-output sample in the window through the thrust-stand curve
    (:class:`~airfoil_tool.flight.stand.ThrustCurve`, optionally corrected to the battery
    voltage interpolated at the sample), output channel k driving motor k of the vehicle.
 6. **Wing lift** from the vertical force balance (the paper's Sec. "Hardware Hover
@@ -346,7 +346,8 @@ def _window(log, i, j, yaw_u, amb, rate, has_col, vehicle, curve) -> SpinWindow:
     per_chan: tuple[float, ...] = ()
     cmd_mean = None
     if log.outputs.size:
-        sel = np.nonzero((log.output_t_s >= ts) & (log.output_t_s <= te))[0]
+        armed = np.any(np.nan_to_num(log.outputs) > 0, axis=1)
+        sel = np.nonzero((log.output_t_s >= ts) & (log.output_t_s <= te) & armed)[0]
         if len(sel):
             c = log.outputs[sel]
             per_chan = tuple(float(x) for x in c.mean(axis=0))
