@@ -605,3 +605,25 @@ def test_golden_hardware_spin_by_two_methods(shared_dir):
     # a log without a yaw-rate column: spin from the yaw alone, through spin-ups past 2.4 rad per sample
     (w2,) = analyze_log(read_log(FLIGHT / "mavlink_data_20260216_123905.csv")).windows
     assert w2.spin_source == "unwrapped yaw" and 9.8 < w2.spin_rate_rad_s < 10.8
+
+
+def test_invariant_json_validates_against_its_schema_with_and_without_a_stand(tmp_path):
+    import json
+
+    jsonschema = pytest.importorskip("jsonschema")
+    from conftest import REPO
+
+    from airfoil_tool.flight import write_log
+
+    schema = json.loads((REPO / "docs" / "schemas" / "flight.schema.json").read_text())
+    write_log(steady_log([[1000.0, 1100, 1050, 1150]] * 3), tmp_path / "a.csv")
+    (tmp_path / "b.csv").write_text("")
+    docs = []
+    for extra in (["--thrust-stand", exact_linear_stand(tmp_path)], []):
+        code, out, err = run_flight(tmp_path / "a.csv", tmp_path / "b.csv", "--vehicle", "config-1", "--json", *extra)
+        assert code == 0, err
+        docs.append(json.loads(out))
+        jsonschema.validate(docs[-1], schema)
+    assert docs[0]["logs"][0]["windows"][0]["wing_lift_N"] is not None and docs[1]["thrust_stand"] is None
+    assert [r["error"] for r in docs[0]["refused"]] == ["empty file: not a flight log"]
+    assert sorted(docs[0]) == sorted(docs[1])
