@@ -85,12 +85,11 @@ def place_spar(sections: list[Section], opts, y_start_mm: float) -> Spar | None:
     j = int(np.argmin(cl[:, k]))
     if worst[k] < need:
         fits = 2 * (worst[k] - opts.spar_clearance_m * 1000.0 - opts.min_wall_m * 1000.0)
-        s = along[j]
-        x_, zl_, zu_ = s.at_fraction(opts.spar_x_c)
         raise InputError(
             f"a {d:g} mm spar at {_pct(opts.spar_x_c)} of the root chord (+{opts.spar_clearance_m * 1e3:g} mm "
-            f"clearance, {opts.min_wall_m * 1e3:g} mm wall) does not fit at station r = {s.r_m:.3f} m "
-            f"(section {zu_ - zl_:.1f} mm thick there); at most a {max(fits, 0):.1f} mm rod fits",
+            f"clearance, {opts.min_wall_m * 1e3:g} mm wall) does not fit at station r = {along[j].r_m:.3f} m: "
+            f"a straight rod through the root there stays at most {worst[k]:.2f} mm inside the surface "
+            f"(needs {need:.2f} mm); at most a {max(fits, 0):.1f} mm rod fits",
             field="spar_diameter_m")
     return Spar(float(X[k]), float(Z[k]), y_start_mm, y1, d, rh, float(worst[k] - rh), along[j].r_m)
 
@@ -238,9 +237,11 @@ def place_mount(sections: list[Section], opts, spar: Spar | None) -> Mount | Non
 
 
 def cavity_ring(s: Section, wall_mm: float, gap_mm: float, n: int = 40) -> np.ndarray | None:
-    """The inside of the shell at section ``s`` in the frame ((2n, 2), counter-clockwise): each
-    surface moved inward by ``wall_mm`` (vertical offset ``wall * sqrt(1 + slope^2)``), kept over
-    the longest chordwise run where at least ``gap_mm`` is left between them; None if none."""
+    """The inside of the shell at section ``s`` in local chord coordinates ((2n, 2),
+    counter-clockwise; point k of the upper half and point 2n-1-k of the lower half share their
+    x): each surface moved inward by ``wall_mm`` (vertical offset ``wall * sqrt(1 + slope^2)``),
+    kept over the longest chordwise run where at least ``gap_mm`` is left between them; None if
+    there is none."""
     up, lo = s.surfaces()
     x0, x1 = float(lo[0, 0]), float(max(up[-1, 0], lo[-1, 0]))
     xs = np.linspace(x0, x1, 600)
@@ -250,19 +251,13 @@ def cavity_ring(s: Section, wall_mm: float, gap_mm: float, n: int = 40) -> np.nd
     iu = yu - wall_mm * np.sqrt(1 + np.gradient(yu, xs) ** 2)
     il = yl + wall_mm * np.sqrt(1 + np.gradient(yl, xs) ** 2)
     ok = (iu - il >= gap_mm) & (xs >= x0 + wall_mm) & (xs <= x1 - wall_mm)
-    if not ok.any():
-        return None
-    # longest run of True
     best, cur, start, bs = 0, 0, 0, 0
-    for i, v in enumerate(ok):
-        if v:
-            if cur == 0:
-                start = i
-            cur += 1
-            if cur > best:
-                best, bs = cur, start
-        else:
-            cur = 0
+    for i, v in enumerate(ok):           # the longest run of chordwise positions with room
+        cur = cur + 1 if v else 0
+        if cur == 1:
+            start = i
+        if cur > best:
+            best, bs = cur, start
     if best < 4:
         return None
     a, b = xs[bs], xs[bs + best - 1]
@@ -270,26 +265,57 @@ def cavity_ring(s: Section, wall_mm: float, gap_mm: float, n: int = 40) -> np.nd
     xx = a + (b - a) * t
     zu = np.interp(xx, xs, iu)
     zl = np.interp(xx, xs, il)
-    loc = np.concatenate([np.column_stack([xx[::-1], zu[::-1]]), np.column_stack([xx, zl])])
-    X, Z = s.to_frame(loc[:, 0], loc[:, 1])
-    return np.column_stack([X, Z])
+    return np.concatenate([np.column_stack([xx[::-1], zu[::-1]]), np.column_stack([xx, zl])])
+
+
+def _squeeze(loc: np.ndarray, f: float) -> np.ndarray:
+    """A cavity ring squeezed across its thickness to the fraction ``f`` about its mid-line."""
+    n = len(loc) // 2
+    up, lo = loc[:n], loc[n:][::-1]          # the same x, point by point
+    mid = 0.5 * (up[:, 1] + lo[:, 1])
+    out = loc.copy()
+    out[:n, 1] = mid + f * (up[:, 1] - mid)
+    out[n:, 1] = (mid + f * (lo[:, 1] - mid))[::-1]
+    return out
 
 
 def cavity(sections: list[Section], y0_mm: float, y1_mm: float, wall_mm: float, gap_mm: float):
     """The closed cavity mesh of a hollow shell between ``y0_mm`` and ``y1_mm`` (trimesh), or an
-    InputError (field ``wall_m``) naming the first section too thin to be hollowed."""
+    InputError (field ``wall_m``) naming the first section too thin to be hollowed.
+
+    Both ends close as a wedge: over a length of 0.75 x the cavity's largest thickness its
+    rings are squeezed across the thickness to ``gap_mm``, so that whichever end is up in the
+    printer, its ceiling slopes at most about 34 deg from the vertical and needs no support
+    inside the closed cavity."""
     import trimesh
 
     from airfoil_tool.loft import loft_rings
 
-    rings = []
-    for s in dense_sections(sections, y0_mm, y1_mm, per_gap=0):
-        ring = cavity_ring(s, wall_mm, gap_mm)
-        if ring is None:
+    along = dense_sections(sections, y0_mm, y1_mm, per_gap=0)
+    locs = []
+    for s in along:
+        loc = cavity_ring(s, wall_mm, gap_mm)
+        if loc is None:
             x, zl, zu = s.at_fraction(0.3)
             raise InputError(f"a {wall_mm:g} mm wall leaves no cavity at station r = {s.r_m:.3f} m "
                              f"(section {zu - zl:.1f} mm thick at 30 % chord)", field="wall_m")
-        rings.append(np.column_stack([ring[:, 0], np.full(len(ring), s.y_mm), ring[:, 1]]))
+        locs.append(loc)
+    thick = max(float(np.max(loc[: len(loc) // 2, 1] - loc[len(loc) // 2:][::-1, 1])) for loc in locs)
+    taper = min(0.75 * thick, 0.45 * (y1_mm - y0_mm))
+    f_min = min(1.0, gap_mm / thick)
+    ys = sorted({*[s.y_mm for s in along],
+                 *[y0_mm + taper * k / 4 for k in range(1, 5)], *[y1_mm - taper * k / 4 for k in range(1, 5)]})
+    rings = []
+    for y in ys:
+        s = section_at(sections, y)
+        loc = cavity_ring(s, wall_mm, gap_mm)
+        if loc is None:
+            raise InputError(f"a {wall_mm:g} mm wall leaves no cavity at station r = {s.r_m:.3f} m", field="wall_m")
+        d = min(y - y0_mm, y1_mm - y)
+        if d < taper:
+            loc = _squeeze(loc, f_min + (1 - f_min) * d / taper)
+        X, Z = s.to_frame(loc[:, 0], loc[:, 1])
+        rings.append(np.column_stack([X, np.full(len(X), y), Z]))
     V, F, _, _ = loft_rings(rings)
     tm = trimesh.Trimesh(V, F, process=False)
     if tm.volume < 0:

@@ -248,6 +248,13 @@ def _check_piece(pc, name: str) -> None:
                           f"(watertight {pc.is_watertight}, volume {pc.volume:.3g} mm^3)")
 
 
+def _shells(tm) -> dict:
+    """``shells``: closed surfaces of the piece; ``bodies``: those enclosing material (positive
+    volume; a hollow piece's cavity is a shell that is no body)."""
+    parts = tm.split(only_watertight=False)
+    return {"shells": len(parts), "bodies": int(sum(1 for q in parts if q.volume > 0))}
+
+
 def _te_measured(secs) -> float:
     return float(min(np.hypot(*(s.xz[0] - s.xz[-1])) for s in secs))
 
@@ -269,7 +276,7 @@ def _report(opts, mesh, secs, spar, pins, mount, pieces, placements, mass, wingl
     }
     for p, pl in zip(pieces, placements):
         out["pieces"].append({"name": p.name, "r_range_m": list(p.r_range_m), "volume_mm3": p.volume_mm3,
-                              "area_mm2": p.area_mm2, "bodies": int(p.wing_mesh.body_count),
+                              "area_mm2": p.area_mm2, **_shells(p.wing_mesh),
                               "watertight": bool(p.wing_mesh.is_watertight), **pl.to_dict()})
     return out
 

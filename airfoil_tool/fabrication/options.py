@@ -78,7 +78,7 @@ class FabricationOptions:
     pin_clearance_m: float = 0.0001
     pin_x_c: tuple = (0.12, 0.6)
     spar_diameter_m: Optional[float] = None
-    spar_x_c: float = 0.25
+    spar_x_c: float = 0.3
     spar_clearance_m: float = 0.0001
     spar_length_m: Optional[float] = None
     spar_density_kg_m3: float = 1600.0
