@@ -7,7 +7,9 @@
       screen by Cl/Cd          -> shortlist (scoring.screen)
       J-score per Re           -> alpha*, winner per Re (scoring.score)          [Sec. Re-Specific Optimization]
       planform at omega        -> wing table, pitch from induced inflow, loft    [Sec. Wing Planform Design]
+      match spin               -> redesign at the spin rate the wing flies at   (``[planform] match_spin``)
       simulate                 -> the vehicle, both aero models                  [Sec. MuJoCo Simulation]
+      design-point checks      -> flown spin, lift and alpha against the design  (``[checks]``)
     --> DesignResult --write_design--> report.md, report.html and every step's files
 
 :func:`compute_design` runs the chain and returns a :class:`DesignResult`; it writes no file
@@ -45,6 +47,7 @@ from airfoil_tool.ids import foil_key
 if TYPE_CHECKING:  # pragma: no cover
     import pandas as pd
 
+    from airfoil_tool.design_checks import DesignCheck, SpinMatch
     from airfoil_tool.geometry import Airfoil
     from airfoil_tool.loft import WingMesh
     from airfoil_tool.planform import Planform
@@ -94,7 +97,9 @@ class DesignResult:
     scores / scores_other: ScoreResult per Re under the configured Cp,min sense and the other;
     n_wings: the wing count (the vehicle's); rho_kg_m3, mu_Pa_s: the vehicle's air;
     planform: the designed wing; mesh: its loft; sims: run label -> SimResult;
-    spin_history: (design omega, flown omega) [rad/s] per match-spin pass;
+    spin_match: the spin-matching loop (:class:`~airfoil_tool.design_checks.SpinMatch`; None when
+    ``[planform] match_spin`` is false); design_checks: the design-point checks of the flown
+    design (:mod:`airfoil_tool.design_checks`); flown_label: the run they judge;
     timings_s: wall time per stage [s].
     """
 
@@ -117,7 +122,9 @@ class DesignResult:
     planform: "Planform"
     mesh: "WingMesh"
     sims: dict[str, "SimResult"]
-    spin_history: tuple[tuple[float, float], ...] = ()
+    spin_match: "SpinMatch | None" = None
+    design_checks: tuple["DesignCheck", ...] = ()
+    flown_label: str = ""
     timings_s: dict[str, float] = field(default_factory=dict)
 
     @property
@@ -126,13 +133,21 @@ class DesignResult:
         return [p for p in self.polar_provenance if p.origin == "computed"]
 
     @property
+    def spin_history(self) -> tuple[tuple[float, float], ...]:
+        """(design omega, flown omega) [rad/s] of every spin-matching pass."""
+        if self.spin_match is None:
+            return ()
+        return tuple((p.design_omega_rad_s, p.flown_omega_rad_s) for p in self.spin_match.passes)
+
+    @property
     def failed_checks(self) -> list[str]:
-        """``"<run>: <check>"`` of every failed check of the design wing's runs."""
+        """``"<run>: <check>"`` of every failed check of the design wing's runs, then
+        ``"design point: <check>"`` of every failed design-point check."""
         out = []
         for label, r in self.sims.items():
             if label.startswith("design"):
                 out += [f"{label}: {c['name']}" for c in r.checks if not c["ok"]]
-        return out
+        return out + [f"design point: {c.name}" for c in self.design_checks if not c.ok]
 
 
 # --------------------------------------------------------------------------------- check
@@ -311,34 +326,97 @@ def _simulate(cfg: DesignConfig, vehicle, wing, ps, aero: str, progress=None):
                         dt_s=sim["dt_s"], progress=progress)
 
 
-def _match_spin(build, pf, omega0, fly, say, relax=0.5, tol_rad_s=0.01, max_iter=8):
+def _match_spin(build, pf, omega0: float, fly, say, *, relax: float = 0.5, tol_rad_s: float = 0.01,
+                max_passes: int = 8):
     """Redesign the wing at the spin rate it reaches until the two agree.
 
-    The wing is designed at omega_k; the vehicle flies it (``fly(table)``, the ``bemt`` model: the
-    built pitch) and settles at the spin rate where motor yaw torque balances the wing drag
-    torque, omega_sim. The next design rate is omega_k + relax*(omega_sim - omega_k) (relaxed: the
-    foil choice per station changes in steps, which makes the plain iteration oscillate). Stops
-    when |omega_sim - omega_k| <= tol_rad_s or after ``max_iter`` passes (with a warning).
-    Returns the last planform and the (omega_k, omega_sim) history [rad/s].
+    The wing designed at omega_k is flown (``fly(table)`` -> SimResult; the ``bemt`` model flies
+    the built pitch) and settles at omega_sim, where motor yaw torque balances the wing drag
+    torque; g(omega_k) = omega_sim - omega_k. Until g changes sign the next design rate is
+    omega_k + relax*g (relaxed: the foil chosen per station changes in steps, so omega_sim jumps
+    with omega_k, and neither the plain iteration nor a secant step is safe). Once two designs
+    bracket the root (g > 0 at one, g < 0 at the other), the next rate is the false-position point
+    of the bracket, kept inside its middle half, so the bracket shrinks on every pass. The loop
+    stops when
+
+    * a pass flies within ``tol_rad_s`` of its design rate (``converged``);
+    * the bracket is narrower than ``tol_rad_s`` while both ends still miss: g jumps across zero
+      there (a foil change), no design flies at its own rate and the plain loop would alternate
+      between the two; the one with the smaller |g| is kept (``cycle``); a design rate met twice
+      is the same cycle;
+    * after ``max_passes`` passes (``not converged``; the pass with the smallest |g| is kept).
+
+    Returns (planform, SimResult of its flight, :class:`~airfoil_tool.design_checks.SpinMatch`);
+    the planform is the design of the kept pass and the SimResult that pass's flight.
     """
-    om, hist = float(omega0), []
-    for _ in range(max_iter):
-        w = float(fly(pf.table).steady["yaw_rate_rad_s"])
-        hist.append((om, w))
-        say(f"match spin: designed at {om:.3f} rad/s, flies at {w:.3f} rad/s")
-        if abs(w - om) <= tol_rad_s:
-            return pf, hist
-        om = om + relax * (w - om)
-        pf = build(om)
-    warn(f"match spin: design and flown spin rate still differ after {max_iter} passes "
-         f"({hist[-1][0]:.3f} vs {hist[-1][1]:.3f} rad/s)")
-    return pf, hist
+    from airfoil_tool.design_checks import SpinMatch, SpinPass
+
+    om = float(omega0)
+    passes: list[SpinPass] = []
+    made: list[tuple] = []
+    pos = neg = None          # passes with g > 0 and g < 0 nearest to the root seen so far
+
+    def done(status, kept, partner=None):
+        m = SpinMatch(tuple(passes), kept, status, tol_rad_s, max_passes, partner)
+        if status == "not converged":
+            warn(f"match spin: {m.describe()}")
+        else:
+            say(f"match spin: {m.describe()}")
+        return made[kept][0], made[kept][1], m
+
+    def closest(cands):
+        return min(cands, key=lambda i: abs(passes[i].residual_rad_s))
+
+    for k in range(max_passes):
+        if k:
+            pf = build(om)
+        sim = fly(pf.table)
+        w = float(sim.steady["yaw_rate_rad_s"])
+        passes.append(SpinPass(om, w))
+        made.append((pf, sim))
+        say(f"match spin: pass {k + 1}: designed at {om:.3f} rad/s, flies at {w:.3f} rad/s")
+        g = w - om
+        if abs(g) <= tol_rad_s:
+            return done("converged", k)
+        if g > 0 and (pos is None or om > passes[pos].design_omega_rad_s):
+            pos = k
+        if g < 0 and (neg is None or om < passes[neg].design_omega_rad_s):
+            neg = k
+        if pos is not None and neg is not None:
+            a, b = passes[pos], passes[neg]
+            lo, hi = sorted((a.design_omega_rad_s, b.design_omega_rad_s))
+            if hi - lo <= tol_rad_s:
+                best = closest([pos, neg])
+                return done("cycle", best, neg if best == pos else pos)
+            ga, gb = a.residual_rad_s, b.residual_rad_s
+            x = a.design_omega_rad_s - ga * (b.design_omega_rad_s - a.design_omega_rad_s) / (gb - ga)
+            nxt = min(max(x, lo + 0.25 * (hi - lo)), hi - 0.25 * (hi - lo))
+        else:
+            nxt = om + relax * g
+        seen = [i for i, p in enumerate(passes) if abs(p.design_omega_rad_s - nxt) <= 1e-9 * max(1.0, nxt)]
+        if seen:
+            best = closest([seen[0], k])
+            return done("cycle", best, k if best == seen[0] else seen[0])
+        om = nxt
+    return done("not converged", closest(range(len(passes))))
 
 
 def _other_sense(opts):
     from dataclasses import replace
 
     return replace(opts, cpmin="penalize" if opts.cpmin == "reward" else "reward")
+
+
+def _flown_aero(cfg: DesignConfig) -> str:
+    """The aero model that flies the design wing for the spin match and the design-point checks:
+    ``bemt`` (it flies the built pitch) when the design runs it, else its first model."""
+    aero = cfg["simulate"]["aero"]
+    return "bemt" if "bemt" in aero else aero[0]
+
+
+def flown_label(cfg: DesignConfig) -> str:
+    """The label of the simulation run the design-point checks judge (see :func:`sim_runs`)."""
+    return f"design wing, {_flown_aero(cfg)} aero"
 
 
 def sim_runs(cfg: DesignConfig) -> list[tuple[str, str, bool]]:
@@ -424,37 +502,57 @@ def compute_design(cfg: DesignConfig, vehicle: "Vehicle | None" = None, *,
     def build(omega):
         return _build_planform(cfg, ps, vehicle, omega, shortlist, opts, n_wings)
 
+    n_steps = int(round(cfg["simulate"]["duration_s"] / cfg["simulate"]["dt_s"]))
+    flights: list[int] = []
+
     def fly(table):
-        aero = "bemt" if "bemt" in cfg["simulate"]["aero"] else cfg["simulate"]["aero"][0]
-        return _simulate(cfg, vehicle, table, ps, aero)
+        flights.append(len(flights) + 1)
+        stage = f"match spin: pass {flights[-1]}"
+        cb = (lambda k: progress(stage, k, n_steps)) if progress else None
+        return _simulate(cfg, vehicle, table, ps, _flown_aero(cfg), cb)
 
     pf = build(p["omega_rad_s"])
-    spin_history: list[tuple[float, float]] = []
+    flown_aero = _flown_aero(cfg)
+    spin_match = flown = None
     if p["match_spin"]:
-        pf, spin_history = _match_spin(build, pf, p["omega_rad_s"], fly, say)
+        pf, flown, spin_match = _match_spin(build, pf, p["omega_rad_s"], fly, say)
     mesh = _loft(cfg, pf, foils)
     lap("planform")
     say(f"planform: {pf.totals['thrust_N']:.2f} N from {n_wings} wings at {pf.totals['omega_rad_s']:.4g} rad/s")
 
-    # 6. simulation
+    # 6. simulation (the flight of the kept spin-matching pass is that run already)
     sims = {}
-    sim = cfg["simulate"]
-    n_steps = int(round(sim["duration_s"] / sim["dt_s"]))
     for label, aero, design_wing in sim_runs(cfg):
-        cb = (lambda k, _l=label: progress(f"simulate ({_l})", k, n_steps)) if progress else None
-        r = _simulate(cfg, vehicle, pf.table if design_wing else None, ps, aero, cb)
+        if design_wing and aero == flown_aero and flown is not None:
+            r = flown
+        else:
+            cb = (lambda k, _l=label: progress(f"simulate ({_l})", k, n_steps)) if progress else None
+            r = _simulate(cfg, vehicle, pf.table if design_wing else None, ps, aero, cb)
         sims[label] = r
         st = r.steady
         say(f"simulate ({label}): {st['yaw_rate_rad_s']:.2f} rad/s, wing lift {st['wing_lift_N']:.2f} N "
             f"({100 * st['wing_lift_fraction']:.1f}%), power {st['power']['total_W']:.1f} W")
     lap("simulate")
 
+    # 7. the design point against the flown design
+    from airfoil_tool.design_checks import Tolerances, design_point_checks
+
+    label = flown_label(cfg)
+    checks = design_point_checks(
+        pf, sims[label].steady, Tolerances.from_config(cfg["checks"]), spin_match, flown_label=label,
+        open_chain_hint=" ([planform] match_spin = false, the paper's open chain; with match_spin = true "
+                        "the wing is redesigned at the spin rate it reaches)")
+    for c in checks:
+        if not c.ok:
+            say(f"design point: {c.name} failed: {c.text}")
+
     return DesignResult(config=cfg, vehicle=vehicle, n_wings=n_wings, rho_kg_m3=vehicle.density_kg_m3,
                         mu_Pa_s=vehicle.viscosity_Pa_s, parents=parents, blends=blends, foils=foils,
                         polarset=ps, polar_runs=tuple(runs), polar_provenance=tuple(provenance), screen=scr,
                         shortlist=tuple(shortlist), score_options=opts, scores=tuple(scores),
                         scores_other=tuple(scores_other), planform=pf, mesh=mesh, sims=sims,
-                        spin_history=tuple(spin_history), timings_s=timings)
+                        spin_match=spin_match, design_checks=checks, flown_label=label,
+                        timings_s=timings)
 
 
 def _loft(cfg: DesignConfig, pf, foils: dict):
@@ -479,7 +577,6 @@ def design_outputs(cfg: DesignConfig, computed_polars: Sequence["PolarProvenance
     """Every file :func:`write_design` writes for ``cfg``: key -> path relative to the output
     folder. ``computed_polars``: the provenance of the polars computed in the run; each is copied
     with its sidecar to ``polars/<foil>/`` (keys ``polar_<foil>_<Re>`` and ``..._sidecar``)."""
-    from airfoil_tool.plots.sim import FIGURES
     from airfoil_tool.polars.identity import sidecar_path
     from airfoil_tool.polars.store import polar_filename
 
@@ -502,8 +599,7 @@ def design_outputs(cfg: DesignConfig, computed_polars: Sequence["PolarProvenance
         tag = _tag(label)
         out[f"sim_{tag}_json"] = Path(f"sim_{tag}.json")
         out[f"sim_{tag}_csv"] = Path(f"sim_{tag}.csv")
-        for fig in FIGURES:
-            out[f"sim_{tag}_{Path(fig).stem}"] = Path(f"sim_{tag}") / fig
+    out["sim_compare"] = Path("sim_compare.png")
     out["report_md"] = Path("report.md")
     out["report_html"] = Path("report.html")
     return out
@@ -567,8 +663,9 @@ def _write_files(res: DesignResult, root: Path, plan: dict[str, Path]) -> dict[s
     from airfoil_tool.loft import write_mesh
     from airfoil_tool.plots.geometry import plot_outlines
     from airfoil_tool.plots.planform import plot_planform
-    from airfoil_tool.plots.scoring import plot_comparison, plot_sweep
-    from airfoil_tool.plots.sim import FIGURES, write_figures
+    from airfoil_tool.plots.polars import plot_polars
+    from airfoil_tool.plots.scoring import plot_sweep
+    from airfoil_tool.plots.sim import plot_runs
     from airfoil_tool.polars.identity import sidecar_path
     from airfoil_tool.report import write_report
     from airfoil_tool.wingtable import write_wing_table
@@ -594,7 +691,9 @@ def _write_files(res: DesignResult, root: Path, plan: dict[str, Path]) -> dict[s
     plot_sweep(list(res.scores), P["score_plot"], title=f"J* vs Re ({opts.header()})")
     plot_sweep(list(res.scores_other), P["score_plot_other"], title=f"J* vs Re ({_other_sense(opts).header()})")
     mid = min(res.scores, key=lambda r: abs(r.re - 60000.0))
-    plot_comparison(res.polarset, mid, P["polar_comparison"])
+    stars = {str(b.foil): float(b.alpha_deg) for b in mid.best.itertuples(index=False)}
+    plot_polars(res.polarset, mid.re, P["polar_comparison"], foils=list(res.shortlist), marks=stars,
+                title=f"Shortlisted foils at Re = {mid.re:.0f} (star: alpha*, Cp,min {opts.cpmin})")
     pf = res.planform
     write_wing_table(pf.table, P["wing_csv"])
     write_text(P["wing_json"], dumps_json(pf.to_dict()) + "\n")
@@ -611,11 +710,9 @@ def _write_files(res: DesignResult, root: Path, plan: dict[str, Path]) -> dict[s
         tag = _tag(label)
         write_text(P[f"sim_{tag}_json"], dumps_json(r.to_json()) + "\n")
         write_text(P[f"sim_{tag}_csv"], r.history.to_csv(index=False))
-        write_figures(r, res.vehicle, root / f"sim_{tag}")
+    plot_runs(res.sims, res.vehicle, P["sim_compare"], design_omega_rad_s=pf.totals["omega_rad_s"])
     rel = {k: plan[k] for k in plan if k in written}
-    figures = {label: {Path(f).stem: P[f"sim_{_tag(label)}_{Path(f).stem}"] for f in FIGURES}
-               for label in res.sims}
-    sections = build_sections(res, {k: root / v for k, v in rel.items()}, figures)
+    sections = build_sections(res, {k: root / v for k, v in rel.items()})
     write_report(root, f"airfoil design: {cfg['design']['name']}", sections, force=False)
     missing = [v.as_posix() for v in rel.values() if not (root / v).is_file()]
     if missing:  # pragma: no cover - a writer that did not write its planned file is a bug

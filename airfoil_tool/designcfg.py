@@ -88,7 +88,7 @@ SCHEMA: dict[str, dict[str, tuple[Any, Any]]] = {
         "wings": (_INT, None),               # None: the vehicle's [wings] count
         "winglet_height_m": (_NUM, 0.0),
         "twist_limit_F": (_NUM, 0.5),
-        "match_spin": (_BOOL, False),
+        "match_spin": (_BOOL, True),
         "units": (_STR, "mm"),
     },
     "simulate": {
@@ -96,6 +96,12 @@ SCHEMA: dict[str, dict[str, tuple[Any, Any]]] = {
         "aero": (("list", _STR), ["paper", "bemt"]),
         "duration_s": (_NUM, 30.0),
         "dt_s": (_NUM, 1e-3),
+    },
+    "checks": {                              # the design-point checks (airfoil_tool.design_checks)
+        "spin_tolerance": (_NUM, 0.02),      # |flown - design spin| / design spin
+        "lift_tolerance": (_NUM, 0.05),      # |flown - as-built wing lift| / as-built lift
+        "alpha_tolerance_deg": (_NUM, 0.5),  # |as-built - design alpha| at every held station
+        "alpha_twist_limited": (_BOOL, False),  # true: also at the twist-limited stations
     },
 }
 
@@ -238,6 +244,9 @@ def _semantic_checks(s: dict[str, dict[str, Any]], source: str) -> None:
         bad("[simulate] duration_s and dt_s must be > 0")
     if not s["candidates"]["foils"]:
         bad("[candidates] foils is empty")
+    for key, value in s["checks"].items():
+        if not isinstance(value, bool) and not value > 0:
+            bad(f"[checks] {key} must be > 0")
 
 
 def load_design(path: str | Path | None) -> DesignConfig:

@@ -1,8 +1,11 @@
 """Design report: Markdown and a self-contained HTML page (figures embedded as base64).
 
-A report is a list of :class:`Section` objects, each holding paragraphs, tables (a list of
-header/rows pairs) and figures (paths to PNG files written beside the report). The Markdown
-links the figures by relative path; the HTML embeds them, so it can be mailed on its own.
+A report is a list of :class:`Section` objects, each holding paragraphs, tables and figures
+(:class:`Figure`: a PNG or SVG file written beside the report, its caption, and whether it takes
+the page's full width). The Markdown links the figures by their path relative to the report; the
+HTML embeds them, so it can be mailed on its own. The HTML lays figures out two to a row (wide
+ones alone), lets wide tables scroll sideways, and marks verdict cells (``pass``/``reproduced``
+green, ``FAIL``/``differs`` amber).
 """
 
 from __future__ import annotations
@@ -10,9 +13,13 @@ from __future__ import annotations
 import base64
 import html
 import math
+import re
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Sequence
+
+#: magnitudes below this print as 0 (round-off, e.g. a closed trailing edge's 1e-14 gap)
+ZERO_TOL = 1e-9
 
 
 @dataclass
@@ -22,33 +29,67 @@ class Table:
     caption: str = ""
 
 
+@dataclass(frozen=True)
+class Figure:
+    """A figure file of a section: ``path``, ``caption``, and ``wide`` for the full page width."""
+
+    path: Path
+    caption: str
+    wide: bool = False
+
+
 @dataclass
 class Section:
     title: str
     paragraphs: list[str] = field(default_factory=list)
     tables: list[Table] = field(default_factory=list)
-    figures: list[tuple[Path, str]] = field(default_factory=list)   # (png path, caption)
+    figures: list = field(default_factory=list)   # Figure, or (path, caption)
+
+    def figure_list(self) -> list[Figure]:
+        return [f if isinstance(f, Figure) else Figure(Path(f[0]), f[1]) for f in self.figures]
 
 
 def _cell(v: Any) -> str:
+    """One table cell: 4 significant figures, whole numbers from 1000 whole, round-off as 0,
+    missing as ``-``, booleans as yes/no."""
     if v is None:
         return "-"
     if isinstance(v, bool):
         return "yes" if v else "no"
+    try:
+        import numbers
+
+        if isinstance(v, numbers.Integral):
+            return str(int(v))
+        if isinstance(v, numbers.Real):
+            v = float(v)
+    except Exception:  # pragma: no cover
+        pass
     if isinstance(v, float):
         if not math.isfinite(v):
             return "-"
-        if v != 0 and (abs(v) >= 1e5 or abs(v) < 1e-3):
-            return f"{v:.4g}"
-        return f"{v:.4g}" if abs(v) < 1000 else f"{v:.0f}"
-    try:  # numpy scalars
-        import numbers
-
-        if isinstance(v, numbers.Real) and not isinstance(v, int):
-            return _cell(float(v))
-    except Exception:  # pragma: no cover
-        pass
+        if abs(v) < ZERO_TOL:
+            return "0"
+        if abs(v) >= 1000:
+            return f"{v:.0f}" if abs(v) < 1e7 else _exp(f"{v:.4g}")
+        if abs(v) < 1e-3:
+            return _exp(f"{v:.3g}")
+        return f"{v:.4g}"
     return str(v)
+
+
+def _exp(text: str) -> str:
+    """``1.81e-05`` -> ``1.81e-5``."""
+    if "e" not in text:
+        return text
+    m, e = text.split("e")
+    sign = "-" if e.startswith("-") else ""
+    return f"{m}e{sign}{e.lstrip('+-').lstrip('0') or '0'}"
+
+
+def _relative(path: Path, base: Path) -> Path:
+    p = Path(path).resolve()
+    return p.relative_to(base) if base in p.parents else Path(p.name)
 
 
 def to_markdown(title: str, sections: list[Section], base: Path) -> str:
@@ -65,31 +106,65 @@ def to_markdown(title: str, sections: list[Section], base: Path) -> str:
             for r in t.rows:
                 out.append("| " + " | ".join(_cell(c).replace("|", "/") for c in r) + " |")
             out.append("")
-        for path, cap in s.figures:
-            p = Path(path).resolve()
-            rel = p.relative_to(base) if base in p.parents else Path(p.name)
-            out += [f"![{cap}]({rel.as_posix()})", "", f"*{cap}*", ""]
+        for f in s.figure_list():
+            rel = _relative(f.path, base)
+            out += [f"![{f.caption}]({rel.as_posix()})", "", f"*{f.caption}*", ""]
     return "\n".join(out)
 
 
 def _md_inline(text: str) -> str:
     """Escape HTML and render `code` and **bold** spans."""
-    import re
-
     t = html.escape(text)
     t = re.sub(r"`([^`]+)`", r"<code>\1</code>", t)
     t = re.sub(r"\*\*([^*]+)\*\*", r"<b>\1</b>", t)
     return t
 
 
+_GOOD = {"pass", "reproduced", "kept", "converged"}
+_BAD = {"FAIL", "differs", "not converged"}
+
+_CSS = """
+body{font-family:system-ui,-apple-system,'Segoe UI',sans-serif;max-width:1320px;margin:1.5em auto;
+ padding:0 1.2em;color:#222;line-height:1.45}
+h1{margin-bottom:.2em}h2{margin-top:1.8em;border-bottom:1px solid #ddd;padding-bottom:.2em}
+nav ol{columns:3;font-size:.92em}
+p{max-width:74em}
+.tw{overflow-x:auto;margin:.5em 0 1.2em}
+table{border-collapse:collapse;font-size:.86em}
+caption{caption-side:top;text-align:left;font-style:italic;color:#555;padding-bottom:.3em}
+td,th{border:1px solid #ccc;padding:.22em .55em;text-align:right;vertical-align:top}
+th{background:#f3f3f3}
+td:first-child,th:first-child{text-align:left}
+td.txt{text-align:left;max-width:40em}
+td.good{background:#e6f4e6;color:#185c18}td.bad{background:#fdf0d8;color:#8a4b00;font-weight:600}
+.figs{display:grid;grid-template-columns:repeat(2,minmax(0,1fr));gap:1em;margin:1em 0}
+figure{margin:0}figure.wide{grid-column:1/-1}figure.single{grid-column:1/-1;max-width:62%}
+img{display:block;max-width:100%;height:auto;border:1px solid #eee;margin:0 auto}
+figcaption{font-size:.88em;color:#555;margin-top:.3em}
+code{background:#f5f5f5;padding:0 .2em}
+"""
+
+
+_NUMBER = re.compile(r"^[-+]?(?:\d[\d.]*(?:e-?\d+)?|\d+k)\s?%?$")
+
+
+def _td(text: str) -> str:
+    """A cell: verdicts coloured, numbers right-aligned, text left-aligned."""
+    if text in _GOOD:
+        cls = "good"
+    elif text in _BAD:
+        cls = "bad"
+    elif text == "-" or _NUMBER.match(text):
+        cls = ""
+    else:
+        cls = "txt"
+    return f"<td class='{cls}'>{html.escape(text)}</td>" if cls else f"<td>{html.escape(text)}</td>"
+
+
 def to_html(title: str, sections: list[Section]) -> str:
-    css = ("body{font-family:system-ui,sans-serif;max-width:1000px;margin:2em auto;padding:0 1em;"
-           "color:#222}table{border-collapse:collapse;margin:.5em 0 1.5em;font-size:.9em}"
-           "td,th{border:1px solid #ccc;padding:.25em .6em;text-align:right}th{background:#f3f3f3}"
-           "td:first-child,th:first-child{text-align:left}img{max-width:100%;border:1px solid #eee}"
-           "figcaption{font-size:.9em;color:#555;margin-bottom:1.5em}code{background:#f5f5f5;padding:0 .2em}")
     out = [f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{html.escape(title)}</title>"
-           f"<style>{css}</style></head><body><h1>{html.escape(title)}</h1>"]
+           "<meta name='viewport' content='width=device-width, initial-scale=1'>"
+           f"<style>{_CSS}</style></head><body><h1>{html.escape(title)}</h1>"]
     out.append("<nav><ol>" + "".join(f"<li><a href='#s{i}'>{html.escape(s.title)}</a></li>"
                                      for i, s in enumerate(sections)) + "</ol></nav>")
     for i, s in enumerate(sections):
@@ -97,21 +172,24 @@ def to_html(title: str, sections: list[Section]) -> str:
         for p in s.paragraphs:
             out.append(f"<p>{_md_inline(p)}</p>")
         for t in s.tables:
-            out.append("<table>")
+            out.append("<div class='tw'><table>")
             if t.caption:
                 out.append(f"<caption>{html.escape(t.caption)}</caption>")
             out.append("<tr>" + "".join(f"<th>{html.escape(str(h))}</th>" for h in t.headers) + "</tr>")
             for r in t.rows:
-                out.append("<tr>" + "".join(f"<td>{html.escape(_cell(c))}</td>" for c in r) + "</tr>")
-            out.append("</table>")
-        for path, cap in s.figures:
-            p = Path(path)
-            if not p.is_file():
-                continue
-            mime = "image/svg+xml" if p.suffix == ".svg" else "image/png"
-            b64 = base64.b64encode(p.read_bytes()).decode("ascii")
-            out.append(f"<figure><img alt='{html.escape(cap)}' src='data:{mime};base64,{b64}'>"
-                       f"<figcaption>{html.escape(cap)}</figcaption></figure>")
+                out.append("<tr>" + "".join(_td(_cell(c)) for c in r) + "</tr>")
+            out.append("</table></div>")
+        figs = [f for f in s.figure_list() if Path(f.path).is_file()]
+        if figs:
+            out.append("<div class='figs'>")
+            for f in figs:
+                p = Path(f.path)
+                mime = "image/svg+xml" if p.suffix == ".svg" else "image/png"
+                b64 = base64.b64encode(p.read_bytes()).decode("ascii")
+                wide = " class='wide'" if f.wide else " class='single'" if len(figs) == 1 else ""
+                out.append(f"<figure{wide}><img alt='{html.escape(f.caption)}' src='data:{mime};base64,{b64}'>"
+                           f"<figcaption>{html.escape(f.caption)}</figcaption></figure>")
+            out.append("</div>")
     out.append("</body></html>")
     return "\n".join(out)
 

@@ -1,7 +1,7 @@
 """``airfoil design`` in process: check, compute, write.
 
-The compute step runs on a reduced design (6 stations, a 0.1 s simulation) so these tests stay in
-the fast tier; the whole default design through the real CLI is in test_design_e2e.py.
+The compute step runs on a reduced design (6 stations, a 0.1 s simulation, the open chain) so these
+tests stay in the fast tier; the whole default design through the real CLI is in test_design_e2e.py.
 """
 
 from __future__ import annotations
@@ -31,6 +31,7 @@ PNG = base64.b64decode(
 
 SMALL = """
 [planform]
+match_spin = false
 {planform}
 [simulate]
 vehicle = "{vehicle}"
@@ -71,22 +72,16 @@ def computed(tmp_path_factory):
 def quick_figures(monkeypatch):
     """Replace the figure writers by ones that write a 1x1 PNG (the write step's bookkeeping is
     under test, not the drawings)."""
-    from airfoil_tool.plots.sim import FIGURES
-
     def one(path, *a, **k):
         Path(path).write_bytes(PNG)
         return Path(path)
 
-    def figs(res, vehicle, folder, force=False):
-        Path(folder).mkdir(parents=True, exist_ok=True)
-        return [one(Path(folder) / f) for f in FIGURES]
-
     monkeypatch.setattr("airfoil_tool.plots.geometry.plot_outlines", lambda foils, path, **k: one(path))
     monkeypatch.setattr("airfoil_tool.plots.scoring.plot_sweep", lambda r, path, **k: one(path))
-    monkeypatch.setattr("airfoil_tool.plots.scoring.plot_comparison", lambda ps, r, path, **k: one(path))
+    monkeypatch.setattr("airfoil_tool.plots.polars.plot_polars", lambda ps, re, path, **k: one(path))
     monkeypatch.setattr("airfoil_tool.plots.planform.plot_planform", lambda pf, path, **k: one(path))
     monkeypatch.setattr("airfoil_tool.plots.planform.render_mesh", lambda m, path, **k: one(path))
-    monkeypatch.setattr("airfoil_tool.plots.sim.write_figures", figs)
+    monkeypatch.setattr("airfoil_tool.plots.sim.plot_runs", lambda runs, vehicle, path, **k: one(path))
 
 
 # ------------------------------------------------------------------------ rotor from vehicle
@@ -199,8 +194,7 @@ def test_invariant_every_planned_output_is_written_and_nothing_else(computed, tm
     assert all(files[k] == tmp_path / "out" / plan[k] for k in plan)
 
 
-@pytest.mark.parametrize("existing", ["wing.csv", "foils/franky.dat", "sim_paper_wing_paper_aero/sim_lift.png",
-                                      "report.md"])
+@pytest.mark.parametrize("existing", ["wing.csv", "foils/franky.dat", "sim_compare.png", "report.md"])
 def test_robust_design_refuses_any_existing_output_and_writes_nothing(computed, tmp_path, existing):
     _, cfg, res = computed
     out = tmp_path / "out"
@@ -346,8 +340,9 @@ def test_invariant_report_counts_the_bundled_polars_points(computed, tmp_path, q
     row = next(ln for ln in md.split("## 3. Polars")[1].splitlines() if ln.startswith("| sd7037 |"))
     cells = [c.strip() for c in row.strip("|").split("|")]
     recs = [read_record(f) for f in sorted((REPO / "data" / "polars" / "sd7037").glob("*.txt"))]
-    assert cells[1] == str(len(recs)) and cells[3] == f"bundled {len(recs)}"
-    assert int(cells[4]) == sum(r.converged for r in recs) and int(cells[5]) == sum(r.attempted for r in recs)
+    assert cells[1] == str(len(recs)) and cells[2] == "0" and cells[4] == f"bundled {len(recs)}"
+    assert int(cells[5]) == sum(r.converged for r in recs) and int(cells[6]) == sum(r.attempted for r in recs)
+    assert cells[7] == f"{100 * sum(r.converged for r in recs) / sum(r.attempted for r in recs):.1f}%"
 
 
 # --------------------------------------------------------------------------------- report
@@ -419,7 +414,8 @@ def test_golden_paper_numbers_are_the_papers(shared_dir):
 
     text = (shared_dir / "seed" / "000_0f2a9a88047fe21a.txt").read_text()
     for r in paper.SIMULATION:
-        shown = f"{100 * r.value:.1f}\\%" if r.unit == "-" else f"{r.value:g}"
+        fraction = r.key in ("wing_lift_fraction", "reduction")
+        shown = f"{100 * r.value:.1f}\\%" if fraction else f"{r.value:g}"
         if r.key == "baseline_W":
             shown = "122.0"
         assert shown in text, (r.key, shown)

@@ -64,10 +64,31 @@ def test_invariant_wing_count_is_left_to_the_vehicle_by_default():
 
 def test_invariant_with_values_checks_the_new_value_and_keeps_the_original():
     cfg = load_design(None)
-    on = cfg.with_values({"planform": {"match_spin": True}})
-    assert on["planform"]["match_spin"] is True and cfg["planform"]["match_spin"] is False
+    off = cfg.with_values({"planform": {"match_spin": False}})
+    assert off["planform"]["match_spin"] is False and cfg["planform"]["match_spin"] is True
     with pytest.raises(InputError, match=r"\[planform\] match_spin: expected true or false"):
         cfg.with_values({"planform": {"match_spin": "yes"}})
+
+
+def test_invariant_the_default_design_matches_the_spin_and_checks_its_design_point():
+    # the paper's open chain is opt-in: the default redesigns at the flown spin rate
+    assert SCHEMA["planform"]["match_spin"][1] is True
+    c = load_design(None)["checks"]
+    assert (c["spin_tolerance"], c["lift_tolerance"], c["alpha_tolerance_deg"]) == (0.02, 0.05, 0.5)
+    assert c["alpha_twist_limited"] is False
+
+
+@pytest.mark.parametrize("key", ["spin_tolerance", "lift_tolerance", "alpha_tolerance_deg"])
+@pytest.mark.parametrize("value", [0, -0.1])
+def test_robust_a_check_tolerance_must_be_positive_and_names_its_key(key, value):
+    with pytest.raises(InputError) as e:
+        validate({"checks": {key: value}}, "d.toml")
+    assert str(e.value) == f"d.toml: [checks] {key} must be > 0"
+
+
+def test_robust_an_unknown_check_key_is_named():
+    with pytest.raises(InputError, match=r"\[checks\] unknown key 'spin_tol'"):
+        validate({"checks": {"spin_tol": 0.1}}, "d.toml")
 
 
 def test_invariant_report_label_is_never_an_absolute_path(tmp_path):

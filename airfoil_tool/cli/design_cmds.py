@@ -10,65 +10,84 @@ import typer
 HELP = """Run the whole design chain and write a report.
 
 Blend the parent foils, make sure polars exist for every foil over the envelope (computing only
-the missing ones), screen by Cl/Cd, score J per Re, build the planform at the design spin rate
-(pitch from induced inflow) for the vehicle's wings and air, export the STL, simulate the vehicle
-under both aero models, and write DIR/report.md and a self-contained DIR/report.html. Every
-step's output lands in DIR as CSV, JSON, PNG and STL. With no DESIGN.toml it runs the paper's
-design (data/designs/paper.toml). Everything is checked and computed before the first file is
-written; a file already in DIR is refused unless --force.
+the missing ones), screen by Cl/Cd, score J per Re, build the planform (pitch from induced
+inflow) for the vehicle's wings and air, redesign it at the spin rate the vehicle reaches with it
+until both agree, export the STL, simulate the vehicle under both aero models, check the flown
+design against its design point (spin rate, wing lift, angle of attack; tolerances in the design
+file's [checks]) and write DIR/report.md and a self-contained DIR/report.html. Every step's
+output lands in DIR as CSV, JSON, PNG and STL. With no DESIGN file it runs the paper's design
+(data/designs/paper.toml). Everything is checked and computed before the first file is written;
+a file already in DIR is refused unless --force.
 
-Exit status: 0 all design checks pass; 1 a design check failed; 2 bad input.
+Exit status: 0 all checks pass; 1 a check failed (a design-point check, a simulator check of the
+design wing, or a spin-matching loop that did not converge); 2 bad input; 3 environment.
 """
 
 
 def _progress(quiet: bool):
-    import sys
+    """The library's ``progress(stage, done, total)`` as one progress line per stage on stderr
+    (a bar on a terminal, a line every few seconds in a log)."""
+    from airfoil_tool.cli.common import progress as bar_for
+
+    bars: dict = {}
 
     def progress(stage: str, done: int, total: int) -> None:
-        if not sys.stderr.isatty() or quiet:
-            return
-        if total <= 0:   # not known in advance
-            sys.stderr.write(f"\r{stage:<40} {done} done")
-            sys.stderr.flush()
-            return
-        frac = min(1.0, done / max(1, total))
-        sys.stderr.write(f"\r{stage:<40} [{'#' * int(30 * frac):<30}] {done}/{total}")
-        if done >= total:
-            sys.stderr.write("\n")
-        sys.stderr.flush()
+        bar = bars.get(stage)
+        if bar is None:
+            unit = "steps" if stage.startswith(("simulate", "match spin")) else "polars"
+            bar = bars[stage] = bar_for(total=total or None, desc=stage, unit=unit, disable=quiet)
+        if total and not bar.total:
+            bar.total = total
+        if done > bar.n:
+            bar.update(done - bar.n)
+        if total and done >= total:
+            bar.close()
 
+    def close() -> None:
+        for b in bars.values():
+            b.close()
+
+    progress.close = close  # type: ignore[attr-defined]
     return progress
 
 
 def design_cmd(
-    design: Optional[Path] = typer.Argument(None, metavar="[DESIGN.toml]",
-                                            help="Design file (default: the paper's, data/designs/paper.toml)."),
+    design: Optional[Path] = typer.Argument(None, metavar="DESIGN",
+                                            help="Design file, TOML (default: the paper's, "
+                                                 "data/designs/paper.toml)."),
     out: Path = typer.Option(Path("design-out"), "--out", "-o", metavar="DIR",
                              help="Output folder (created; default ./design-out)."),
-    force: bool = typer.Option(False, "--force", help="Overwrite output files already in DIR."),
-    as_json: bool = typer.Option(False, "--json", help="Print a JSON summary instead of the text one."),
+    force: bool = typer.Option(False, "--force", "-f", help="Overwrite output files already in DIR."),
+    as_json: bool = typer.Option(False, "--json", help="Print a JSON summary instead of the text one "
+                                                       "(docs/schemas/design.schema.json)."),
     quiet: bool = typer.Option(False, "--quiet", "-q", help="Print only the summary."),
-    match_spin: bool = typer.Option(False, "--match-spin",
-                                    help="Redesign the wing at the spin rate the vehicle reaches (bemt) "
-                                         "until both agree ([planform] match_spin)."),
+    match_spin: Optional[bool] = typer.Option(
+        None, "--match-spin/--no-match-spin",
+        help="Redesign the wing at the spin rate the vehicle reaches (bemt) until both agree (the "
+             "default, [planform] match_spin = true); --no-match-spin runs the paper's open chain, "
+             "whose wing then fails the design-spin check."),
 ) -> None:
     import sys
 
-    from airfoil_tool.cli.common import dumps_json, print_table
+    from airfoil_tool.cli.common import dumps_json, print_table, print_warnings
     from airfoil_tool.design import run_design
     from airfoil_tool.designcfg import load_design
     from airfoil_tool.errors import collect_warnings
 
     cfg = load_design(design)
-    if match_spin:
-        cfg = cfg.with_values({"planform": {"match_spin": True}})
+    if match_spin is not None:
+        cfg = cfg.with_values({"planform": {"match_spin": match_spin}})
 
     def log(line: str) -> None:
         if not quiet and not as_json:
             typer.echo(line)
 
-    with collect_warnings() as warns:
-        res, files = run_design(cfg, out, force=force, progress=_progress(quiet), log=log)
+    bars = _progress(quiet or as_json)
+    try:
+        with collect_warnings() as warns:
+            res, files = run_design(cfg, out, force=force, progress=bars, log=log)
+    finally:
+        bars.close()
     failed = res.failed_checks
     if as_json:
         doc = {
@@ -76,28 +95,53 @@ def design_cmd(
             "winners": [{"re": r.re, "foil": r.winner, "alpha_deg": float(r.best["alpha_deg"].iloc[0])}
                         for r in res.scores],
             "planform": res.planform.totals,
-            "spin_history": [{"design_omega_rad_s": a, "flown_omega_rad_s": b} for a, b in res.spin_history],
+            "spin_match": res.spin_match.to_dict() if res.spin_match is not None else None,
+            "design_checks": [c.to_dict() for c in res.design_checks],
+            "flown": res.flown_label,
             "simulations": {k: {"steady": r.steady, "checks": r.checks} for k, r in res.sims.items()},
             "failed_checks": failed, "files": {k: str(v) for k, v in files.items()},
             "timings_s": res.timings_s, "warnings": list(warns),
         }
         sys.stdout.write(dumps_json(doc) + "\n")
     else:
-        for w in warns:
-            typer.echo(f"airfoil: warning: {w}", err=True)
+        print_warnings(warns)
         rows = []
         for label, r in res.sims.items():
             s = r.steady
-            rows.append([label, s["yaw_rate_rad_s"], s["wing_lift_N"], 100 * s["wing_lift_fraction"],
-                         s["power"]["total_W"], 100 * s["power"]["reduction"],
+            rows.append([label.replace(", ", "/").replace(" ", "_"), s["yaw_rate_rad_s"], s["wing_lift_N"],
+                         100 * s["wing_lift_fraction"], s["power"]["total_W"], 100 * s["power"]["reduction"],
                          "ok" if all(c["ok"] for c in r.checks) else "FAIL"])
-        print_table(rows, ["run", "yaw_rad_s", "wing_lift_N", "lift_%W", "power_W", "reduction_%", "checks"],
+        print_table(rows, ["run", "spin_rad_s", "wing_lift_N", "lift_%W", "power_W", "reduction_%", "checks"],
                     title=f"design '{cfg['design']['name']}' -> {out}")
+        typer.echo("")
+        print_table([[c.name, "pass" if c.ok else "FAIL", _value(c.value, c.unit),
+                      _value(c.limit, c.unit, signed=False), c.key] for c in res.design_checks],
+                    ["design_point_check", "result", "value", "limit", "key"],
+                    title=f"design point ({res.flown_label} against the design)")
         typer.echo(f"report: {files['report_md']} and {files['report_html']}")
-        if failed:
-            typer.echo("failed checks: " + "; ".join(failed), err=True)
+        for c in res.design_checks:
+            if not c.ok:
+                hint = (" (--no-match-spin)" if c.name == "design_spin" and match_spin is False else "")
+                typer.echo(f"airfoil: check failed: {c.name}: {c.text}{hint}", err=True)
+        other = [f for f in failed if not f.startswith("design point: ")]
+        if other:
+            typer.echo("airfoil: check failed: " + "; ".join(other), err=True)
     if failed:
         raise typer.Exit(1)
+
+
+def _value(v: float, unit: str, signed: bool = True) -> str:
+    """A check's number in its unit: a relative difference as ``+0.70%``, passes as a count,
+    angles as ``0.123deg``."""
+    import math
+
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "-"
+    if unit == "-":
+        return f"{100 * v:+.2f}%" if signed else f"{100 * v:.2f}%"
+    if unit == "passes":
+        return f"{v:.0f}"
+    return f"{v:.3f}{unit}"
 
 
 def register(app: typer.Typer) -> None:

@@ -1,9 +1,21 @@
-"""Planform figures: the dimensioned top view of one wing and pitch/alpha against radius.
+"""Planform figures: the dimensioned top view of one wing, its angles against radius, a 3-D render.
 
 Paper Fig. "Wing planform (all dimensions in mm)". The top view is drawn in the wing frame of
 :mod:`airfoil_tool.loft`: radius along the horizontal axis, the quarter-chord line straight,
-leading edge up (the direction of motion). Also :func:`render_mesh` (a shaded PNG of a
-:class:`~airfoil_tool.loft.WingMesh`). Files are written atomically, format by extension.
+leading edge up (the direction of motion). Each run of stations with one foil is filled in that
+foil's colour (:func:`airfoil_tool.plots.palette.foil_color`, the same in every figure) and named
+in the legend; the paper's transition region is hatched and named in the legend too. Chord
+labels are thinned so that no two overlap (every chord is in ``wing.csv``).
+
+The angle panel shows what each station is built and flies with: the pitch (alpha* + phi where
+the station holds alpha*; held at the twist-limited stations, shaded), the design alpha*, the
+angle of attack the built wing meets at the design spin rate (``alpha_built_deg``) and the
+inflow angle it meets (pitch - alpha as built).
+
+:func:`render_mesh` draws a :class:`~airfoil_tool.loft.WingMesh` as a shaded orthographic view:
+faces turned away from the viewer are dropped and the rest are painted far to near, so no back
+face shows through. Files go through :func:`airfoil_tool.plots.figures.save_figure` (format by
+extension, atomic, no overwrite without ``force``).
 """
 
 from __future__ import annotations
@@ -11,6 +23,9 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+
+#: at most this many chord labels on the top view (more stations are labelled in wing.csv)
+MAX_CHORD_LABELS = 9
 
 
 def _pyplot():
@@ -22,125 +37,273 @@ def _pyplot():
     return plt
 
 
-def _save(fig, path, force: bool) -> Path:
-    from airfoil_tool.errors import InputError
-    from airfoil_tool.fileio import atomic_path
+def label_stations(r_mm: np.ndarray, priority: list[int], min_gap_mm: float,
+                   max_labels: int = MAX_CHORD_LABELS) -> list[int]:
+    """Indices of the stations to label: taken in ``priority`` order, each at least
+    ``min_gap_mm`` from every one taken before, at most ``max_labels``; returned sorted by r."""
+    out: list[int] = []
+    for i in priority:
+        if len(out) >= max_labels:
+            break
+        if i in out:
+            continue
+        if all(abs(r_mm[i] - r_mm[j]) >= min_gap_mm for j in out):
+            out.append(i)
+    return sorted(out, key=lambda i: r_mm[i])
 
-    path = Path(path)
-    fmt = path.suffix.lstrip(".").lower()
-    if fmt not in ("png", "svg", "pdf"):
-        raise InputError(f"'{path}' must end in .png, .svg or .pdf")
-    plt = _pyplot()
-    try:
-        with atomic_path(path, force) as tmp:
-            fig.savefig(tmp, format=fmt, dpi=150)
-    finally:
-        plt.close(fig)
-    return path
+
+def _chord_label_order(r_mm: np.ndarray, law_r_mm) -> list[int]:
+    """Ends first, then the stations nearest the chord law's nodes, then evenly spread ones."""
+    n = r_mm.size
+    order = [0, n - 1]
+    order += [int(np.argmin(np.abs(r_mm - x))) for x in law_r_mm]
+    for k in (2, 4, 8, 16):
+        order += [int(round(j * (n - 1) / k)) for j in range(1, k)]
+    return order
+
+
+def _runs(foils: list[str]) -> list[tuple[int, int, str]]:
+    """(first, last, foil) of every run of equal consecutive foils."""
+    out, start = [], 0
+    for i in range(1, len(foils) + 1):
+        if i == len(foils) or foils[i] != foils[start]:
+            out.append((start, i - 1, foils[start]))
+            start = i
+    return out
 
 
 def plot_planform(pf, path, force: bool = False, transition_m=None) -> Path:
-    """Top view (LE/TE, stations with foil and chord, the transition region shaded, dimensions
-    in mm) above a panel of pitch, alpha* and phi [deg] against r [mm]."""
-    from airfoil_tool.planform import TRANSITION_REGION_M
+    """Top view of one wing (foil regions, transition region, thinned chord labels, overall
+    dimensions, in mm) above the angles of every station [deg] against r [mm]."""
+    from matplotlib.patches import Patch
 
+    from airfoil_tool.planform import TRANSITION_REGION_M
+    from airfoil_tool.plots.figures import check_figure_path, save_figure
+    from airfoil_tool.plots.palette import foil_color
+
+    check_figure_path(path, force)
     plt = _pyplot()
     t = pf.table
-    r = t["r_m"].to_numpy() * 1000.0
-    c = t["chord_m"].to_numpy() * 1000.0
+    r = t["r_m"].to_numpy(float) * 1000.0
+    c = t["chord_m"].to_numpy(float) * 1000.0
+    foils = [str(f) for f in t["foil"]]
     inp = pf.inputs
     r0, r1 = inp["r_root_m"] * 1000.0, inp["r_tip_m"] * 1000.0
-    # the chord law between the stations (its nodes inside the wing too)
     law = inp["chord_law"]
-    rn = np.unique(np.concatenate([r, [x * 1000.0 for x in law["r_m"] if r0 - 1e-6 <= x * 1000 <= r1 + 1e-6]]))
-    cn = np.interp(rn, np.asarray(law["r_m"]) * 1000.0, np.asarray(law["chord_m"]) * 1000.0)
+    law_r = np.asarray(law["r_m"], float) * 1000.0
+    law_c = np.asarray(law["chord_m"], float) * 1000.0
+    inside = law_r[(law_r >= r0 - 1e-6) & (law_r <= r1 + 1e-6)]
+    rn = np.unique(np.concatenate([r, inside, [r0, r1]]))
+    cn = np.interp(rn, law_r, law_c) if law_r.size > 1 else np.interp(rn, r, c)
     le, te = 0.25 * cn, -0.75 * cn
+    cmax = float(cn.max())
 
-    fig, (ax, ax2) = plt.subplots(2, 1, figsize=(9.0, 8.0), gridspec_kw={"height_ratios": [3, 2]})
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(14.0, 7.4), gridspec_kw={"width_ratios": [1.0, 1.35]})
+    handles = []
+
+    # foil regions: each run of equal foils from half-way to its neighbours
+    runs = _runs(foils)
+    edges = np.concatenate([[r0], 0.5 * (r[1:] + r[:-1]), [r1]])
+    seen: dict[str, bool] = {}
+    for a, b, f in runs:
+        x0, x1 = edges[a], edges[b + 1]
+        xs = np.unique(np.concatenate([[x0, x1], rn[(rn > x0) & (rn < x1)]]))
+        cs = np.interp(xs, rn, cn)
+        ax.fill_between(xs, -0.75 * cs, 0.25 * cs, color=foil_color(f), alpha=0.35, lw=0, zorder=1)
+        if f not in seen:
+            seen[f] = True
+            n_f = sum(1 for x in foils if x == f)
+            handles.append(Patch(color=foil_color(f), alpha=0.5, label=f"{f} ({n_f} station{'s' * (n_f > 1)})"))
     tr = transition_m if transition_m is not None else TRANSITION_REGION_M
     if tr is not None and tr[1] * 1000 > r0 and tr[0] * 1000 < r1:
         a, b = max(tr[0] * 1000, r0), min(tr[1] * 1000, r1)
-        ax.axvspan(a, b, color="0.88", zorder=0)
-        ax.text(0.5 * (a + b), -0.75 * cn.max() - 22, "transition", ha="center", va="bottom", fontsize=7,
-                color="0.35")
-    ax.fill_between(rn, te, le, color="#cfe2f3", zorder=1)
-    ax.plot(rn, le, color="#1f4e79", lw=1.8, label="leading edge")
-    ax.plot(rn, te, color="#a61c00", lw=1.8, label="trailing edge")
-    ax.plot([rn[0], rn[-1]], [0, 0], color="0.4", lw=0.8, ls="--", label="quarter chord")
-    ax.plot([rn[0], rn[0]], [te[0], le[0]], color="k", lw=1.2)
-    ax.plot([rn[-1], rn[-1]], [te[-1], le[-1]], color="k", lw=1.2)
-    foils = list(t["foil"])
-    for ri, ci, f in zip(r, c, foils):
-        ax.plot([ri, ri], [-0.75 * ci, 0.25 * ci], color="0.3", lw=0.7, ls=":")
-        ax.annotate(f"{ci:.0f}", (ri, -0.75 * ci), xytext=(0, -11), textcoords="offset points",
-                    ha="center", fontsize=7)
-    # foil labels once per run of equal foils
-    start = 0
-    for i in range(1, len(foils) + 1):
-        if i == len(foils) or foils[i] != foils[start]:
-            mid = 0.5 * (r[start] + r[i - 1])
-            ax.text(mid, -0.2 * c.max(), foils[start], ha="center", fontsize=8, color="#1f4e79")
-            start = i
-    # overall dimensions
-    ytop = 0.25 * cn.max() + 40
-    ax.annotate("", (r0, ytop), (r1, ytop), arrowprops=dict(arrowstyle="<->", lw=0.8))
-    ax.text(0.5 * (r0 + r1), ytop + 4, f"span {r1 - r0:.0f}", ha="center", va="bottom", fontsize=8)
-    ax.text(r0, ytop - 4, f"r = {r0:.0f}", ha="left", va="top", fontsize=7)
-    ax.text(r1, ytop - 4, f"r = {r1:.0f}", ha="right", va="top", fontsize=7)
-    ax.set_xlabel("radius r [mm]")
-    ax.set_ylabel("chordwise position [mm] (LE up)")
-    ax.set_title(f"Wing planform at omega = {inp['omega_rad_s']:g} rad/s (all dimensions in mm; "
-                 f"chord at each station)", fontsize=10)
-    ax.set_ylim(-0.75 * cn.max() - 30, ytop + 25)
-    ax.set_xlim(r0 - 15, r1 + 15)
-    ax.set_aspect("equal", adjustable="box")
-    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=7, frameon=False)
+        ax.axvspan(a, b, facecolor="none", edgecolor="0.45", hatch="///", lw=0, zorder=2)
+        handles.append(Patch(facecolor="white", edgecolor="0.45", hatch="///",
+                             label=f"transition region {a:.0f}-{b:.0f} (paper: not meant to lift)"))
+    ax.plot(rn, le, color="#1f2d3d", lw=1.6, zorder=3)
+    ax.plot(rn, te, color="#1f2d3d", lw=1.6, zorder=3)
+    ax.plot([r0, r0], [te[0], le[0]], color="#1f2d3d", lw=1.6, zorder=3)
+    ax.plot([r1, r1], [te[-1], le[-1]], color="#1f2d3d", lw=1.6, zorder=3)
+    (qc,) = ax.plot([r0, r1], [0, 0], color="0.35", lw=0.8, ls="--", zorder=3, label="quarter-chord line")
+    handles.append(qc)
+    if len(r) <= 60:
+        for ri, ci in zip(r, c):
+            ax.plot([ri, ri], [-0.75 * ci, 0.25 * ci], color="0.3", lw=0.5, ls=":", zorder=2)
+        handles.append(plt.Line2D([], [], color="0.3", lw=0.5, ls=":", label=f"the {len(r)} stations"))
 
-    ax2.plot(r, t["pitch_deg"], "o-", label="pitch (alpha* + phi)", color="#1f4e79")
-    ax2.plot(r, t["alpha_deg"], "s-", label="alpha*", color="#a61c00")
-    ax2.plot(r, t["phi_deg"], "^--", label="inflow angle phi", color="0.45")
+    # chord labels: thinned so that none overlap
+    span = r1 - r0
+    pick = label_stations(r, _chord_label_order(r, inside), min_gap_mm=span / (MAX_CHORD_LABELS - 0.5))
+    for i in pick:
+        y = -0.75 * c[i]
+        ax.plot([r[i], r[i]], [y, y - 5], color="k", lw=0.8, zorder=4)
+        ax.text(r[i], y - 7, f"{c[i]:.0f}", ha="center", va="top", fontsize=8, zorder=4)
+    # overall dimensions
+    ytop = 0.25 * cmax + 28
+    ax.annotate("", (r0, ytop), (r1, ytop), arrowprops=dict(arrowstyle="<->", lw=0.8))
+    ax.text(0.5 * (r0 + r1), ytop + 3, f"span {span:.0f}", ha="center", va="bottom", fontsize=8)
+    for x, al in ((r0, "left"), (r1, "right")):
+        ax.plot([x, x], [ytop - 4, ytop + 4], color="k", lw=0.8)
+        ax.text(x, ytop - 5, f"r = {x:.0f}", ha=al, va="top", fontsize=7.5)
+    ax.set_xlabel("radius r [mm]\n" + (f"chord [mm] labelled at {len(pick)} of {len(r)} stations "
+                                        "(every station: wing.csv)" if len(pick) < len(r) else
+                                        "chord [mm] at every station"), fontsize=9)
+    ax.set_ylabel("chordwise x [mm], LE up")
+    ax.set_title(f"Wing planform at omega = {inp['omega_rad_s']:.4g} rad/s\n(one of {inp['n_wings']} wings; "
+                 "all dimensions in mm)", fontsize=10)
+    ax.set_ylim(-0.75 * cmax - 30, ytop + 18)
+    ax.set_xlim(r0 - 12, r1 + 12)
+    ax.set_aspect("equal", adjustable="box")
+    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.1), fontsize=8, frameon=False,
+              ncol=2, title="foil of each station (J-score choice)", title_fontsize=8)
+
+    # angles
+    lim = t["twist_limited"].to_numpy(bool) if "twist_limited" in t.columns else np.zeros(len(r), bool)
+    a_d = t["alpha_deg"].to_numpy(float)
+    pitch = t["pitch_deg"].to_numpy(float)
+    a_b = t["alpha_built_deg"].to_numpy(float) if "alpha_built_deg" in t.columns else np.full(len(r), np.nan)
+    for a, b, on in _runs([bool(x) for x in lim]):
+        if on:
+            lo = edges[a] if a > 0 else r0
+            hi = edges[b + 1] if b + 1 < len(edges) - 1 else r1
+            ax2.axvspan(lo, hi, color="#f3e6c4", lw=0, zorder=0)
+    ax2.plot(r, pitch, "o-", ms=3.5, color="#1f2d3d", label="pitch as built (alpha* + phi; held where twist-limited)")
+    ax2.plot(r, a_d, "s-", ms=3, color="#c0392b", label="alpha* (design, J-score)")
+    if np.isfinite(a_b).any():
+        ax2.plot(r, a_b, "D", ms=4, mfc="none", mec="#1f5fa8", mew=1.2,
+                 label="alpha as built (what the station meets)")
+        ax2.plot(r, pitch - a_b, "^--", ms=3, color="0.45", lw=1,
+                 label="inflow phi as built (pitch - alpha)")
+    phi_d = t["phi_deg"].to_numpy(float)
+    if lim.any():
+        ax2.plot(r[lim], phi_d[lim], "x", ms=5, color="0.45",
+                 label="phi that holding alpha* would need")
+    if lim.any():
+        ax2.plot([], [], color="#f3e6c4", lw=8, label=f"twist-limited ({int(lim.sum())} station{'s' * (int(lim.sum()) > 1)}): pitch held")
     ax2.set_xlabel("radius r [mm]")
     ax2.set_ylabel("angle [deg]")
+    ax2.set_xlim(r0 - 12, r1 + 12)
     ax2.grid(alpha=0.3)
-    ax2.legend(fontsize=8)
+    ax2.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.1), frameon=False, ncol=2)
     tot = pf.totals
-    ax2.set_title(f"{tot['n_wings']} wings: BEM thrust {tot['thrust_N']:.3g} N, power {tot['power_W']:.3g} W, "
-                  f"mean v_i {tot['mean_v_i_m_s']:.2g} m/s", fontsize=9)
+    ab = tot.get("as_built") or {}
+    ax2.set_title(f"Angles of every station\n({tot['n_wings']} wings: BEM thrust {tot['thrust_N']:.3g} N with "
+                  f"alpha* held, {ab.get('thrust_N', tot['thrust_N']):.3g} N as built)", fontsize=10)
     fig.tight_layout()
-    return _save(fig, path, force)
+    return save_figure(fig, path, force=force)
 
 
-def render_mesh(mesh, path, force: bool = False, elev: float = 25.0, azim: float = -60.0,
-                title: str | None = None) -> Path:
-    """Shaded 3-D render of a :class:`~airfoil_tool.loft.WingMesh` (matplotlib, Lambert shading)."""
-    plt = _pyplot()
-    from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+def _view(elev_deg: float, azim_deg: float):
+    """Unit vectors (toward the viewer, screen right, screen up) of matplotlib's (elev, azim)."""
+    e, a = np.radians(elev_deg), np.radians(azim_deg)
+    d = np.array([np.cos(e) * np.cos(a), np.cos(e) * np.sin(a), np.sin(e)])
+    right = np.array([-np.sin(a), np.cos(a), 0.0])
+    up = np.cross(d, right)
+    return d, right, up
 
-    v = mesh.vertices
-    tri = v[mesh.faces]
-    n = mesh.face_normals()
-    light = np.array([0.3, -0.5, 0.8])
+
+def shade_raster(vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray, view, width_px: int,
+                 color=(0.45, 0.62, 0.86), chunk: int = 2_000_000):
+    """A z-buffered, Lambert-shaded orthographic raster of a triangle mesh.
+
+    ``view`` is (toward viewer, right, up) of :func:`_view`. Faces turned away from the viewer are
+    dropped; every pixel centre inside a remaining triangle (barycentric test over the triangle's
+    bounding box) takes that triangle's depth, and a pixel keeps the nearest one, so the picture is
+    right for any face order and any mesh (no painter's-algorithm error). Returns (RGBA image of
+    ``width_px`` columns, (x0, x1, y0, y1) extent in mesh units).
+    """
+    d, right, up = view
+    v = np.asarray(vertices, float)
+    f = np.asarray(faces)
+    n = np.asarray(normals, float)
+    vis = n @ d > 0
+    f, n = f[vis], n[vis]
+    xy = np.stack([v @ right, v @ up], axis=-1)
+    depth = v @ d
+    lo, hi = xy.min(axis=0), xy.max(axis=0)
+    pad = 0.04 * float((hi - lo).max())
+    lo, hi = lo - pad, hi + pad
+    W = int(width_px)
+    scale = W / float(hi[0] - lo[0])
+    H = max(1, int(np.ceil((hi[1] - lo[1]) * scale)))
+    P = (xy - lo) * scale                                  # pixel coordinates, y up
+    tri, z = P[f], depth[f]                                # (F, 3, 2), (F, 3)
+    x0 = np.floor(tri[..., 0].min(axis=1)).astype(int)
+    y0 = np.floor(tri[..., 1].min(axis=1)).astype(int)
+    size = np.maximum(np.ceil(tri[..., 0].max(axis=1)).astype(int) - x0,
+                      np.ceil(tri[..., 1].max(axis=1)).astype(int) - y0) + 1
+    bucket = 2 ** np.ceil(np.log2(np.maximum(size, 1))).astype(int)
+    light = d + 0.6 * up - 0.3 * right
     light /= np.linalg.norm(light)
-    shade = 0.35 + 0.65 * np.clip(n @ light, 0, 1)
-    base = np.array([0.55, 0.7, 0.9])
-    colors = np.clip(shade[:, None] * base[None, :], 0, 1)
-    fig = plt.figure(figsize=(8, 6))
-    ax = fig.add_subplot(111, projection="3d")
-    pc = Poly3DCollection(tri, facecolors=colors, edgecolors="none", linewidths=0)
-    ax.add_collection3d(pc)
-    lo, hi = v.min(axis=0), v.max(axis=0)
-    mid = 0.5 * (lo + hi)
-    half = 0.5 * float((hi - lo).max())
-    ax.set_xlim(mid[0] - half, mid[0] + half)
-    ax.set_ylim(mid[1] - half, mid[1] + half)
-    ax.set_zlim(mid[2] - half, mid[2] + half)
-    ax.set_box_aspect((1, 1, 1))
+    shade = 0.28 + 0.72 * np.clip(n @ light, 0.0, 1.0)
+    zbuf = np.full(H * W, -np.inf)
+    cbuf = np.zeros(H * W)
+    for b in np.unique(bucket):
+        ox, oy = (g.ravel() for g in np.meshgrid(np.arange(b), np.arange(b)))
+        all_sel = np.nonzero(bucket == b)[0]
+        step = max(1, chunk // (b * b))
+        for start in range(0, all_sel.size, step):
+            sel = all_sel[start:start + step]
+            (ax, ay), (bx, by), (cx, cy) = (tri[sel, k].T for k in range(3))
+            px = x0[sel, None] + ox[None, :] + 0.5
+            py = y0[sel, None] + oy[None, :] + 0.5
+            den = (by - cy) * (ax - cx) + (cx - bx) * (ay - cy)
+            ok_den = np.abs(den) > 1e-12
+            den = np.where(ok_den, den, 1.0)[:, None]
+            l1 = ((by - cy)[:, None] * (px - cx[:, None]) + (cx - bx)[:, None] * (py - cy[:, None])) / den
+            l2 = ((cy - ay)[:, None] * (px - cx[:, None]) + (ax - cx)[:, None] * (py - cy[:, None])) / den
+            l3 = 1.0 - l1 - l2
+            e = -1e-9
+            inside = ((l1 >= e) & (l2 >= e) & (l3 >= e) & ok_den[:, None]
+                      & (px >= 0) & (px < W) & (py >= 0) & (py < H))
+            if not inside.any():
+                continue
+            zs = l1 * z[sel, 0, None] + l2 * z[sel, 1, None] + l3 * z[sel, 2, None]
+            rows = (H - 1 - py.astype(int))
+            idx = (rows * W + px.astype(int))[inside]
+            zs = zs[inside]
+            col = np.broadcast_to(shade[sel, None], inside.shape)[inside]
+            order = np.lexsort((-zs, idx))                  # per pixel, the nearest first
+            idx, zs, col = idx[order], zs[order], col[order]
+            first = np.ones(idx.size, bool)
+            first[1:] = idx[1:] != idx[:-1]
+            idx, zs, col = idx[first], zs[first], col[first]
+            nearer = zs > zbuf[idx]
+            zbuf[idx[nearer]] = zs[nearer]
+            cbuf[idx[nearer]] = col[nearer]
+    hit = np.isfinite(zbuf).reshape(H, W)
+    img = np.ones((H, W, 4))
+    base = np.asarray(color, float)
+    img[..., :3] = np.where(hit[..., None], cbuf.reshape(H, W)[..., None] * base, 1.0)
+    return img, (lo[0], hi[0], lo[1], lo[1] + H / scale)
+
+
+def render_mesh(mesh, path, force: bool = False, elev: float = 25.0, azim: float = -32.0,
+                title: str | None = None) -> Path:
+    """Shaded orthographic view of a :class:`~airfoil_tool.loft.WingMesh` (Lambert shading,
+    z-buffered raster: :func:`shade_raster`), root and tip named with their radius. The default
+    view looks down on the wing from behind its trailing edge, on the root side, so the taper
+    and the twist (the pitch steps where the foil changes) both show."""
+    from airfoil_tool.plots.figures import check_figure_path, save_figure
+
+    check_figure_path(path, force)
+    plt = _pyplot()
+    v = np.asarray(mesh.vertices, float)
+    view = _view(elev, azim)
+    img, ext = shade_raster(v, mesh.faces, mesh.face_normals(), view, width_px=900)
+    fig, ax = plt.subplots(figsize=(6.5, 6.5 * img.shape[0] / img.shape[1] + 0.9))
+    ax.imshow(img, extent=ext, interpolation="antialiased")
+    ax.set_aspect("equal")
+    ax.axis("off")
+    _, right, up = view
     u = mesh.units
-    ax.set_xlabel(f"x [{u}] (LE -x)")
-    ax.set_ylabel(f"y = r [{u}]")
-    ax.set_zlabel(f"z [{u}]")
-    ax.view_init(elev=elev, azim=azim)
-    if title:
-        ax.set_title(title, fontsize=10)
+    y = v[:, 1]
+    for sel, what in ((y <= y.min() + 1e-9, "root"), (y >= y.max() - 1e-9, "tip")):
+        p = v[sel]
+        q = p[np.argmin(p @ up)]              # the section's lowest point on screen
+        ax.annotate(f"{what}, r = {q[1]:.0f} {u}" if u == "mm" else f"{what}, r = {q[1]:.3g} {u}",
+                    (q @ right, q @ up), xytext=(0, -10), textcoords="offset points", ha="center",
+                    va="top", fontsize=9, color="0.2", annotation_clip=False)
+    ax.set_title(title or f"Wing loft ({u}): seen from above, behind the trailing edge", fontsize=10)
     fig.tight_layout()
-    return _save(fig, path, force)
+    return save_figure(fig, path, force=force)

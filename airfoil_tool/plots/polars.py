@@ -1,9 +1,14 @@
-"""Polar plots: Cl-alpha, Cl-Cd, Cl/Cd-alpha and Cp,min-alpha at one Reynolds number."""
+"""Polar plots: Cl-alpha, Cl-Cd, Cl/Cd-alpha and Cp,min-alpha at one Reynolds number.
+
+Each foil keeps its colour of every figure (:func:`airfoil_tool.plots.palette.foil_color`); a
+line never bridges a gap of non-converged points (:func:`_break_gaps`); the Cp,min axis points
+down (suction up), as pressure plots are read.
+"""
 
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Sequence
+from typing import Mapping, Sequence
 
 import numpy as np
 
@@ -23,18 +28,22 @@ def _break_gaps(a: np.ndarray, *ys: np.ndarray):
 
 
 def plot_polars(ps, re: float, path: str | Path, foils: Sequence[str] | None = None,
-                force: bool = False, title: str | None = None) -> Path:
+                force: bool = False, title: str | None = None,
+                marks: Mapping[str, float] | None = None) -> Path:
     """Write a 2x2 figure of the polars of ``foils`` (default: all) at Reynolds number ``re``.
 
     Each foil's curve is :meth:`PolarSet.at_re` (linear in Re between the bracketing polars,
     clamped with a warning outside the range). Panels: Cl vs alpha [deg], Cl vs Cd,
     Cl/Cd vs alpha [deg], Cp,min vs alpha [deg] (foils without Cp,min are left out of that
-    panel). The format follows the suffix of ``path`` (.png, .pdf, .svg). Atomic write.
+    panel). ``marks``: foil -> alpha [deg] to mark with a star on every panel (e.g. alpha*).
+    The format follows the suffix of ``path`` (.png, .pdf, .svg). Atomic write.
     """
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
+    from airfoil_tool.plots.palette import foil_color
 
     names = [ps.resolve(f, option="--foils") for f in foils] if foils else list(ps.foils)
     names = [n for n in names if ps.polars_for(n)] if not foils else names
@@ -49,25 +58,39 @@ def plot_polars(ps, re: float, path: str | Path, foils: Sequence[str] | None = N
         cd = d["cd"].to_numpy()
         ratio = p.values("cl_cd")
         cp = d["cpmin"].to_numpy()
+        raw = (a, cl, cd, ratio, cp)
         a, cl, cd, ratio, cp = _break_gaps(a, cl, cd, ratio, cp)
         label = n if p.re == re else f"{n} (Re {p.re:.0f})"
-        (line,) = a_cl.plot(a, cl, ".-", ms=3, label=label)
-        col = line.get_color()
+        col = foil_color(n)
+        if marks and n in marks:
+            label += f", alpha* {marks[n]:g} deg"
+        a_cl.plot(a, cl, ".-", ms=3, color=col, label=label)
         a_polar.plot(cd, cl, ".-", ms=3, color=col)
         a_ratio.plot(a, ratio, ".-", ms=3, color=col)
         if np.isfinite(cp).any():
             any_cp = True
             a_cp.plot(a, cp, ".-", ms=3, color=col)
+        if marks and n in marks:
+            ra, rcl, rcd, rratio, rcp = (np.asarray(v, float) for v in raw)
+            j = int(np.argmin(np.abs(ra - marks[n])))
+            star = dict(marker="*", ms=12, color=col, mec="k", mew=0.6, ls="none", zorder=5)
+            a_cl.plot([ra[j]], [rcl[j]], **star)
+            a_polar.plot([rcd[j]], [rcl[j]], **star)
+            a_ratio.plot([ra[j]], [rratio[j]], **star)
+            if np.isfinite(rcp[j]):
+                a_cp.plot([ra[j]], [rcp[j]], **star)
     a_cl.set(xlabel="alpha [deg]", ylabel="Cl [-]", title="Lift")
     a_polar.set(xlabel="Cd [-]", ylabel="Cl [-]", title="Drag polar")
     a_ratio.set(xlabel="alpha [deg]", ylabel="Cl/Cd [-]", title="Efficiency")
-    a_cp.set(xlabel="alpha [deg]", ylabel="Cp,min [-]", title="Minimum pressure coefficient")
+    a_cp.set(xlabel="alpha [deg]", ylabel="Cp,min [-] (axis inverted: suction up)",
+             title="Minimum pressure coefficient")
+    a_cp.invert_yaxis()
     if not any_cp:
         a_cp.text(0.5, 0.5, "no Cp,min in these polars", ha="center", va="center",
                   transform=a_cp.transAxes)
     for ax in axs.flat:
         ax.grid(True, alpha=0.3)
-    a_cl.legend(fontsize=8)
+    a_cl.legend(fontsize=7.5, loc="lower right")
     fig.suptitle(title or f"Polars at Re = {re:.0f}")
     fig.tight_layout()
     p = Path(path)

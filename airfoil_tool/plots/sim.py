@@ -1,22 +1,36 @@
-"""Figures of ``airfoil simulate --plot DIR`` (the paper's Figs. torque balance, lift budget, state
-convergence and power budget)."""
+"""Simulation figures (the paper's Figs. torque balance, lift budget, state convergence and power
+budget).
+
+:func:`write_figures` writes the four figures of one run (``airfoil simulate --plots DIR``);
+:func:`plot_runs` draws several runs on shared axes (spin rate, altitude, wing lift, torques,
+electrical power against time, and the steady power budget), the comparison of a design's runs.
+Units are written ``[unit]``. Files are written atomically and never overwrite without ``force``.
+"""
 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Mapping
+
+import numpy as np
 
 FIGURES = ("sim_torque.png", "sim_lift.png", "sim_convergence.png", "sim_power.png")
 
 
-def write_figures(res, vehicle, folder, force: bool = False) -> list[Path]:
-    """Write the four figures of a :class:`~airfoil_tool.sim.run.SimResult` into ``folder``."""
+def _pyplot():
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    return plt
+
+
+def write_figures(res, vehicle, folder, force: bool = False) -> list[Path]:
+    """Write the four figures of a :class:`~airfoil_tool.sim.run.SimResult` into ``folder``."""
     from airfoil_tool.fileio import atomic_path
 
+    plt = _pyplot()
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     h = res.history
@@ -31,10 +45,12 @@ def write_figures(res, vehicle, folder, force: bool = False) -> list[Path]:
     ax.plot(t, h["motor_yaw_reaction_Nm"], ":", label="  propeller reaction part")
     ax.plot(t, h["wing_drag_torque_Nm"], label="wing drag torque", lw=2)
     ax.plot(t, h["residual_torque_Nm"], color="0.5", lw=1, label="residual (motor - wing)")
-    ax.set_xlabel("time (s)"); ax.set_ylabel("torque about z (N m)")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("torque about z [N m]")
     ax.set_title(f"Torque balance ({title}): motor {s['motor_yaw_torque_Nm']:.3f}, "
                  f"wing {s['wing_drag_torque_Nm']:.3f} N m", fontsize=9)
-    ax.grid(alpha=0.3); ax.legend(fontsize=8)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
     figs.append((fig, "sim_torque.png"))
 
     fig, ax = plt.subplots(figsize=(7, 4))
@@ -42,21 +58,26 @@ def write_figures(res, vehicle, folder, force: bool = False) -> list[Path]:
     mot = h["motor_thrust_vertical_N"].to_numpy()
     ax.stackplot(t, lift, mot, labels=["wing lift", "motor thrust (vertical)"], alpha=0.8)
     ax.axhline(vehicle.weight_N, color="k", ls="--", lw=1, label=f"weight {vehicle.weight_N:.2f} N")
-    ax.set_xlabel("time (s)"); ax.set_ylabel("vertical force (N)")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("vertical force [N]")
     ax.set_title(f"Vertical forces ({title}): wings {s['wing_lift_N']:.2f} N "
                  f"({100 * s['wing_lift_fraction']:.1f} % of weight)", fontsize=9)
-    ax.grid(alpha=0.3); ax.legend(fontsize=8, loc="lower right")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="lower right")
     figs.append((fig, "sim_lift.png"))
 
     fig, (a1, a2) = plt.subplots(2, 1, figsize=(7, 5), sharex=True)
     a1.plot(t, h["yaw_rate_rad_s"])
     a1.axhline(s["yaw_rate_rad_s"], color="0.5", ls=":", lw=1)
-    a1.set_ylabel("yaw rate (rad/s)"); a1.grid(alpha=0.3)
+    a1.set_ylabel("yaw rate [rad/s]")
+    a1.grid(alpha=0.3)
     a1.set_title(f"Convergence ({title}): {s['yaw_rate_rad_s']:.2f} rad/s, "
                  f"{s['altitude_m']:.3f} m", fontsize=9)
     a2.plot(t, h["z_m"], label="altitude")
     a2.axhline(vehicle.control.target_altitude_m, color="k", ls="--", lw=1, label="target")
-    a2.set_xlabel("time (s)"); a2.set_ylabel("altitude (m)"); a2.grid(alpha=0.3)
+    a2.set_xlabel("time [s]")
+    a2.set_ylabel("altitude [m]")
+    a2.grid(alpha=0.3)
     a2.legend(fontsize=8)
     figs.append((fig, "sim_convergence.png"))
 
@@ -68,18 +89,106 @@ def write_figures(res, vehicle, folder, force: bool = False) -> list[Path]:
     ax.text(0, p["total_W"], f"{p['total_W']:.1f} W\n(P_wing {p['wing_W']:.1f} W inside P_yaw)",
             ha="center", va="bottom", fontsize=8)
     ax.text(1, p["baseline_W"], f"{p['baseline_W']:.1f} W", ha="center", va="bottom", fontsize=8)
-    ax.set_ylabel("electrical power (W)")
+    ax.set_ylabel("electrical power [W]")
     ax.set_title(f"Power budget ({title}): {100 * p['reduction']:.1f} % reduction", fontsize=9)
     ax.set_ylim(0, 1.2 * max(p["baseline_W"], p["total_W"]))
     ax.legend(fontsize=8)
     figs.append((fig, "sim_power.png"))
 
     out = []
-    for fig, name in figs:
-        fig.tight_layout()
-        path = folder / name
-        with atomic_path(path, force) as tmp:
-            fig.savefig(tmp, dpi=110)
-        plt.close(fig)
-        out.append(path)
+    try:
+        for fig, name in figs:
+            fig.tight_layout()
+            path = folder / name
+            with atomic_path(path, force) as tmp:
+                fig.savefig(tmp, dpi=110)
+            out.append(path)
+    finally:
+        for fig, _ in figs:
+            plt.close(fig)
     return out
+
+
+def power_history(res, vehicle) -> np.ndarray:
+    """Electrical power [W] at every record of ``res.history``: the paper's budget
+    (:func:`airfoil_tool.sim.power.power_budget`) of the instantaneous thrust, torques and spin."""
+    from airfoil_tool.sim.power import power_budget
+
+    h = res.history
+    cols = [h[c].to_numpy(float) for c in ("motor_thrust_total_N", "motor_yaw_torque_Nm",
+                                           "wing_drag_torque_Nm", "yaw_rate_rad_s")]
+    return np.array([power_budget(T, tm, tw, w, vehicle.weight_N, vehicle.prop_area_m2,
+                                  vehicle.air.rho_kg_m3, vehicle.motor_efficiency)["total_W"]
+                     for T, tm, tw, w in zip(*cols)])
+
+
+def plot_runs(results: Mapping[str, object], vehicle, path, force: bool = False,
+              design_omega_rad_s: float | None = None, title: str | None = None) -> Path:
+    """The runs of ``results`` (label -> SimResult) of one ``vehicle`` on shared axes.
+
+    Panels: spin rate [rad/s] (with ``design_omega_rad_s``, the wing's design spin rate, when
+    given), altitude [m] with its target, wing lift [N] with the weight, motor yaw torque and wing
+    drag torque [N m], electrical power [W] with the motor-only baseline, all against time [s];
+    and the steady power budget per run (P_thrust + P_yaw against the baseline). Each run has one
+    colour (:func:`airfoil_tool.plots.palette.run_color`) in every panel.
+    """
+    from airfoil_tool.plots.figures import check_figure_path, save_figure
+    from airfoil_tool.plots.palette import run_color
+
+    check_figure_path(path, force)
+    plt = _pyplot()
+    fig, axs = plt.subplots(3, 2, figsize=(12.0, 10.5))
+    (a_w, a_z), (a_l, a_q), (a_p, a_b) = axs
+    labels = list(results)
+    for i, label in enumerate(labels):
+        r = results[label]
+        h = r.history
+        t = h["t_s"].to_numpy()
+        s = r.steady
+        col = run_color(label, i)
+        a_w.plot(t, h["yaw_rate_rad_s"], color=col, lw=1.6, label=f"{label}: {s['yaw_rate_rad_s']:.3f} rad/s")
+        a_z.plot(t, h["z_m"], color=col, lw=1.6, label=f"{label}: {s['altitude_m']:.3f} m")
+        a_l.plot(t, h["wing_lift_N"], color=col, lw=1.6, label=f"{label}: {s['wing_lift_N']:.2f} N")
+        a_q.plot(t, h["motor_yaw_torque_Nm"], color=col, lw=1.6)
+        a_q.plot(t, h["wing_drag_torque_Nm"], color=col, lw=1.0, ls="--")
+        a_p.plot(t, power_history(r, vehicle), color=col, lw=1.6,
+                 label=f"{label}: {s['power']['total_W']:.1f} W")
+        p = s["power"]
+        a_b.bar([i], [p["thrust_W"]], color=col, alpha=0.9)
+        a_b.bar([i], [p["yaw_W"]], bottom=[p["thrust_W"]], color=col, alpha=0.45, hatch="//",
+                edgecolor="white")
+        a_b.text(i, p["total_W"], f"{p['total_W']:.1f} W\n-{100 * p['reduction']:.1f} %", ha="center",
+                 va="bottom", fontsize=8)
+    first = next(iter(results.values()), None)
+    if first is not None:
+        base = first.steady["power"]["baseline_W"]
+        a_p.axhline(base, color="0.4", ls=":", lw=1, label=f"motor-only baseline {base:.1f} W")
+        a_b.axhline(base, color="0.4", ls=":", lw=1, label=f"motor-only baseline {base:.1f} W")
+    if design_omega_rad_s is not None:
+        a_w.axhline(design_omega_rad_s, color="k", ls="--", lw=0.9,
+                    label=f"design spin rate {design_omega_rad_s:.3f} rad/s")
+    a_z.axhline(vehicle.control.target_altitude_m, color="k", ls="--", lw=0.9,
+                label=f"target {vehicle.control.target_altitude_m:g} m")
+    a_l.axhline(vehicle.weight_N, color="k", ls="--", lw=0.9, label=f"weight {vehicle.weight_N:.2f} N")
+    a_q.plot([], [], color="0.3", lw=1.6, label="motor yaw torque")
+    a_q.plot([], [], color="0.3", lw=1.0, ls="--", label="wing drag torque")
+    a_w.set(ylabel="spin rate [rad/s]", title="Spin rate")
+    a_z.set(ylabel="altitude [m]", title="Altitude")
+    a_l.set(ylabel="wing lift [N]", title="Wing lift")
+    a_q.set(ylabel="torque about z [N m]", title="Torque balance")
+    a_p.set(ylabel="electrical power [W]", title="Electrical power (paper's budget)", xlabel="time [s]")
+    a_q.set_xlabel("time [s]")
+    a_b.set_xticks(range(len(labels)))
+    a_b.set_xticklabels([lb.replace(", ", ",\n") for lb in labels], fontsize=8)
+    a_b.set(ylabel="electrical power [W]", title="Steady power: P_thrust (solid) + P_yaw (hatched)")
+    if first is not None:
+        a_b.set_ylim(0, 1.25 * max(max(r.steady["power"]["total_W"] for r in results.values()),
+                                   first.steady["power"]["baseline_W"]))
+    for ax in axs.flat:
+        ax.grid(alpha=0.3)
+    for ax in (a_w, a_z, a_l, a_q, a_p, a_b):
+        ax.legend(fontsize=7.5, loc="best")
+    fig.suptitle(title or f"Simulated runs on {vehicle.name} (steady state: mean of the last 15 %)",
+                 fontsize=11)
+    fig.tight_layout()
+    return save_figure(fig, path, force=force, dpi=110)
