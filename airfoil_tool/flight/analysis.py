@@ -47,6 +47,8 @@ from airfoil_tool.flight.stand import GRAM_FORCE_N, ThrustCurve
 
 #: a spin per attitude sample above this [rad] is flagged as possibly aliased
 ALIAS_STEP_RAD = 0.75 * math.pi
+#: an altitude change over a window above this [m] is noted (not a level hover)
+ALTITUDE_CHANGE_M = 0.3
 #: the steady window of the paper's trials [s]
 PAPER_WINDOW_S = 10.0
 DEFAULT_MIN_SPIN_RAD_S = 1.0
@@ -379,6 +381,8 @@ def _window(log, i, j, yaw_u, amb, rate, has_col, vehicle, curve) -> SpinWindow:
             err = e.message
     if len(sel) == 1 and not err:
         notes.append("one motor-output sample in the window: no spread estimate (uncertainty from the fit only)")
+    if dz is not None and abs(dz) > ALTITUDE_CHANGE_M:
+        notes.append(f"altitude changed by {dz:+.2f} m over the window: not a level hover")
     if accel is not None and vehicle is not None and abs(accel) > 0.05:
         notes.append(f"mean vertical acceleration {accel:+.2f} m/s^2 from the altitude (m a = "
                      f"{vehicle.mass_kg * accel:+.2f} N not in the balance)")
