@@ -8,7 +8,10 @@ peak resident memory read from the child's own rusage (``os.wait4``). Run on dem
     python bench/run.py --quick    # fewer repeats, skips the slow ones (polars with 2 workers, design)
 
 Goals: CLI start-up < 0.3 s; scoring 12 Re x 10 foils < 1 s; planform + STL for 30
-stations < 1 s; simulation >= 12 simulated s per wall s (30 s in < 2.5 s); whole design < 60 s.
+stations < 1 s; simulation >= 12 simulated s per wall s (30 s in < 2.5 s); the whole simulate
+process with the compiled engine >= 1.5x the Python engine's; 100 designs through planform and a
+30 s simulate in one batch < 15 s on 2 cores; whole design < 60 s. The in-process loop figures
+(compiled against Python) are in ``bench/bench_sim.py``.
 Figures are printed, never asserted.
 """
 
@@ -27,12 +30,14 @@ REPO = Path(__file__).resolve().parents[1]
 COORD = REPO / "data" / "coordinates"
 
 
-def run_once(args: list[str], cwd: Path) -> tuple[float, float, int]:
-    """Run ``python -m airfoil_tool *args``; return (wall s, peak RSS MiB, exit status)."""
-    env = dict(os.environ, PYTHONPATH=str(REPO))
+def run_once(args: list[str], cwd: Path, env: dict | None = None,
+             argv: list[str] | None = None) -> tuple[float, float, int]:
+    """Run ``python -m airfoil_tool *args`` (or ``python *argv``) with ``env`` added to the
+    environment; return (wall s, peak RSS MiB, exit status)."""
+    env = dict(os.environ, PYTHONPATH=str(REPO), **(env or {}))
+    cmd = [sys.executable, *argv] if argv is not None else [sys.executable, "-m", "airfoil_tool", *args]
     t0 = time.perf_counter()
-    p = subprocess.Popen([sys.executable, "-m", "airfoil_tool", *args], cwd=cwd, env=env,
-                         stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    p = subprocess.Popen(cmd, cwd=cwd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     _, status, ru = os.wait4(p.pid, 0)
     wall = time.perf_counter() - t0
     p.returncode = os.waitstatus_to_exitcode(status)
@@ -42,17 +47,26 @@ def run_once(args: list[str], cwd: Path) -> tuple[float, float, int]:
     return wall, ru.ru_maxrss / 1024.0, p.returncode
 
 
-def bench(name: str, args_fn, repeats: int, per: float = 1.0, unit: str = "s", invert: float | None = None):
+def bench(name: str, args_fn, repeats: int, per: float = 1.0, unit: str = "s", invert: float | None = None,
+          env: dict | None = None, argv_fn=None):
     walls, mems = [], []
     for i in range(repeats):
         with tempfile.TemporaryDirectory() as td:
-            w, m, rc = run_once(args_fn(Path(td)), Path(td))
+            w, m, rc = run_once(args_fn(Path(td)) if args_fn else [], Path(td), env,
+                                argv_fn(Path(td)) if argv_fn else None)
             walls.append(w)
             mems.append(m)
     med = statistics.median(walls)
     value = (invert / med) if invert else med / per
     return {"name": name, "value": value, "unit": unit, "median_wall_s": med, "runs": repeats,
             "peak_mib": max(mems)}
+
+
+def ratio(name: str, base: dict, new: dict, key: str = "median_wall") -> dict:
+    """A row: the baseline's median wall time over the new one's (both measured in this run)."""
+    b = base["value"] if key == "estimated_total" else base["median_wall_s"]
+    return {"name": name, "value": b / new["median_wall_s"], "unit": "x", "median_wall_s": new["median_wall_s"],
+            "runs": new["runs"], "peak_mib": new["peak_mib"]}
 
 
 def main() -> None:
@@ -87,6 +101,26 @@ def main() -> None:
               lambda d: ["simulate", "--vehicle", "paper-sim", "--aero", "paper", "--duration", "30", "--json"], 3,
               unit="x", invert=30.0),
     ]
+    sim30 = ["simulate", "--vehicle", "paper-sim", "--duration", "30", "--json"]
+    engines = {e: bench(f"simulate paper-sim 30 s, bemt, {e} engine (whole process)", lambda d: sim30, 3,
+                        env={"AIRFOIL_SIM_ENGINE": e}) for e in ("python", "compiled")}
+    rows += list(engines.values())
+    rows.append(ratio("  whole process: python engine / compiled engine", engines["python"],
+                      engines["compiled"]))
+    if not a.quick:
+        n = 100
+        batch = bench(f"{n} designs: planform + 30 s simulate, one batch, 2 workers",
+                      None, 1, argv_fn=lambda d: [str(REPO / "bench" / "bench_sim.py"), "--batch-only", str(n),
+                                                   "--workers", "2"])
+        rows.append(batch)
+        sys.path.insert(0, str(REPO / "bench"))
+        from bench_sim import cli_loop
+
+        cl = cli_loop(n, 6, 30.0)
+        rows.append({"name": f"  the same as a CLI loop (planform, simulate; {cl['designs_run']} of {n} run, "
+                             "scaled)", "value": cl["estimated_total_s"], "unit": "s",
+                     "median_wall_s": cl["per_design_s"], "runs": cl["designs_run"], "peak_mib": float("nan")})
+        rows.append(ratio("  CLI loop / one batch", rows[-1], batch, "estimated_total"))
     if not a.quick:
         rows.append(bench("airfoil design (bundled data, all polars present)",
                           lambda d: ["design", "--out", str(d / "design")], 3))

@@ -17,7 +17,7 @@ from airfoil_tool.sim.aero import WingLoadTable, WingModel, wing_rotor
 from airfoil_tool.sim.control import Controller, motor_unit_loads
 from airfoil_tool.sim.dynamics import G, RigidBody, initial_state
 from airfoil_tool.sim.power import power_budget
-from airfoil_tool.sim.run import simulate
+from airfoil_tool.sim.run import compiled_available, simulate
 
 PAPER_I = [[0.0319, 0, 0], [0, 0.0320, 0], [0, 0, 0.0598]]
 
@@ -113,9 +113,15 @@ def test_golden_paper_yaw_moment_per_newton():
     assert sum(F[i][0] for i in range(4)) == pytest.approx(0, abs=1e-12)  # tangential forces cancel
 
 
-def test_golden_hover_without_wings_needs_thrust_equal_weight():
+ENGINES = ["python", pytest.param("compiled", marks=pytest.mark.skipif(not compiled_available(),
+                                                                     reason="numba is not installed"))]
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_golden_hover_without_wings_needs_thrust_equal_weight(engine):
     v = wingless(initial={"altitude_m": 1.5})
-    r = simulate(v, duration_s=2.0)
+    r = simulate(v, duration_s=2.0, engine=engine)
+    assert r.info["engine"] == engine
     W = 0.8 * G
     assert r.steady["motor_thrust_vertical_N"] == pytest.approx(W, rel=1e-9)
     assert r.steady["motor_thrust_total_N"] == pytest.approx(W / math.cos(math.radians(44)), rel=1e-9)
@@ -123,11 +129,12 @@ def test_golden_hover_without_wings_needs_thrust_equal_weight():
     assert r.steady["wing_lift_N"] == 0.0
 
 
-def test_golden_altitude_step_matches_a_second_integrator():
+@pytest.mark.parametrize("engine", ENGINES)
+def test_golden_altitude_step_matches_a_second_integrator(engine):
     from scipy.integrate import solve_ivp
 
     v = wingless(initial={"altitude_m": 1.0})
-    r = simulate(v, duration_s=8.0)
+    r = simulate(v, duration_s=8.0, engine=engine)
     kp, kd, m = 5.0, 20.0, 0.8
 
     def f(t, y):
@@ -231,10 +238,11 @@ def test_robust_post_stall_lookup_is_finite_and_flagged():
 
 # ------------------------------------------------------------------ coupled run, power
 
-def test_invariant_coupled_run_balances_torque_and_weight():
+@pytest.mark.parametrize("engine", ENGINES)
+def test_invariant_coupled_run_balances_torque_and_weight(engine):
     v = load_vehicle("paper-sim")
     v = vehicle_from_dict({**_doc(v), "initial": {"altitude_m": 1.5}})
-    r = simulate(v, paper_table(), linear_polars(), aero="paper", duration_s=5.0)
+    r = simulate(v, paper_table(), linear_polars(), aero="paper", duration_s=5.0, engine=engine)
     s = r.steady
     assert abs(s["residual_torque_Nm"]) < 0.01 * s["wing_drag_torque_Nm"]
     assert s["wing_lift_N"] + s["motor_thrust_vertical_N"] == pytest.approx(s["weight_N"], rel=2e-3)

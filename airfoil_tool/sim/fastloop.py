@@ -42,8 +42,10 @@ REC_COLUMNS = ("t_s", "x_m", "y_m", "z_m", "vz_m_s", "roll_deg", "pitch_deg", "y
 _DEG_PER_RAD_DIV = math.pi / 180.0   # math.degrees(x) is x / (pi / 180)
 #: look-ahead search radius (cells) for a filled cell to scale a provisional value from
 _NEAR = 12
-#: a look-ahead ends where its provisional values come from a cell farther than this (cells)
+#: a look-ahead ends where its provisional values come from a cell farther than this (cells),
+#: or after this many steps without a new unfilled cell
 _REACH = 8
+_IDLE = 500
 
 _jit = numba.njit(cache=True, nogil=True)
 
@@ -268,7 +270,9 @@ def run_steps(k0, k_stop, n_steps, dt, rec_every, look, s, integ, counters, body
     ``(DONE, k_stop, -1)`` or ``(MISS, k, cell)`` with the flat index of the missing cell and the
     state still that of the start of step ``k``. Look-ahead (``look`` True): works on the given
     arrays (pass copies), records nothing, collects missing cells in ``req``/``nreq`` and returns
-    ``(LOOKAHEAD_FULL, k, -1)`` when ``req`` is full, else ``(DONE, k_stop, -1)``.
+    ``(LOOKAHEAD_FULL, k, -1)`` when ``req`` is full or the provisional values come from too far
+    (:data:`_REACH`), and ``(DONE, k, -1)`` at ``k_stop`` or after :data:`_IDLE` steps without a
+    new cell.
     """
     nm = fmin.shape[0]
     f = np.empty(nm)
@@ -280,6 +284,8 @@ def run_steps(k0, k_stop, n_steps, dt, rec_every, look, s, integ, counters, body
     ig = np.empty(1)
     last = np.full(2, -1, dtype=np.int64)
     last[1] = 0
+    n_seen = nreq[0]
+    k_seen = k0
     for k in range(k0, k_stop):
         t = k * dt
         cnt[0] = counters[1]
@@ -363,8 +369,14 @@ def run_steps(k0, k_stop, n_steps, dt, rec_every, look, s, integ, counters, body
         counters[0] += 1 if sat else 0
         counters[1] = cnt[0]
         integ[0] = ig[0]
-        if look and (nreq[0] >= req.shape[0] or last[1] != 0):
-            return LOOKAHEAD_FULL, k + 1, -1
+        if look:
+            if nreq[0] >= req.shape[0] or last[1] != 0:
+                return LOOKAHEAD_FULL, k + 1, -1
+            if nreq[0] > n_seen:
+                n_seen = nreq[0]
+                k_seen = k
+            elif k - k_seen > _IDLE:  # in filled cells for a while: nothing more to collect
+                return DONE, k + 1, -1
     return DONE, k_stop, -1
 
 
