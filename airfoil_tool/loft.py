@@ -143,7 +143,8 @@ def thicken_te(shape: np.ndarray, t_min_c: float) -> np.ndarray:
         w = u * u * (3.0 - 2.0 * u)
         tp = np.abs(t) ** p
         t_new = t + w * ((tp + tm ** p) ** (1.0 / p) - t)
-        out[idx, 1] = yc + sign * 0.5 * t_new
+        moved = w > 0                      # ahead of the fade-in every point stays exactly put
+        out[idx[moved], 1] = (yc + sign * 0.5 * t_new)[moved]
     return out
 
 

@@ -239,8 +239,7 @@ def place_mount(sections: list[Section], opts, spar: Spar | None) -> Mount | Non
 def cavity_ring(s: Section, wall_mm: float, gap_mm: float, n: int = 40) -> np.ndarray | None:
     """The inside of the shell at section ``s`` in local chord coordinates ((2n, 2),
     counter-clockwise; point k of the upper half and point 2n-1-k of the lower half share their
-    x): each surface moved inward by ``wall_mm`` (vertical offset ``wall * sqrt(1 + slope^2)``),
-    kept over the longest chordwise run where at least ``gap_mm`` is left between them; None if
+    x): each surface offset inward by ``wall_mm`` along its normal, kept over the longest chordwise run where at least ``gap_mm`` is left between them; None if
     there is none."""
     up, lo = s.surfaces()
     x0, x1 = float(lo[0, 0]), float(max(up[-1, 0], lo[-1, 0]))
@@ -248,8 +247,8 @@ def cavity_ring(s: Section, wall_mm: float, gap_mm: float, n: int = 40) -> np.nd
     ou, ol = np.argsort(up[:, 0]), np.argsort(lo[:, 0])
     yu = np.interp(xs, up[ou, 0], up[ou, 1])
     yl = np.interp(xs, lo[ol, 0], lo[ol, 1])
-    iu = yu - wall_mm * np.sqrt(1 + np.gradient(yu, xs) ** 2)
-    il = yl + wall_mm * np.sqrt(1 + np.gradient(yl, xs) ** 2)
+    iu = _offset(xs, yu, -wall_mm)
+    il = _offset(xs, yl, wall_mm)
     ok = (iu - il >= gap_mm) & (xs >= x0 + wall_mm) & (xs <= x1 - wall_mm)
     best, cur, start, bs = 0, 0, 0, 0
     for i, v in enumerate(ok):           # the longest run of chordwise positions with room
@@ -266,6 +265,17 @@ def cavity_ring(s: Section, wall_mm: float, gap_mm: float, n: int = 40) -> np.nd
     zu = np.interp(xx, xs, iu)
     zl = np.interp(xx, xs, il)
     return np.concatenate([np.column_stack([xx[::-1], zu[::-1]]), np.column_stack([xx, zl])])
+
+
+def _offset(xs: np.ndarray, ys: np.ndarray, d: float) -> np.ndarray:
+    """The curve ``y(x)`` moved by ``d`` along its normal (``d < 0``: downward), as a function of
+    the same ``xs``: the offset points ``(x - d s, y + d) / sqrt(1 + s^2)``-style, resampled."""
+    s = np.gradient(ys, xs)
+    k = 1.0 / np.sqrt(1.0 + s * s)
+    xo = xs - d * s * k
+    yo = ys + d * k
+    o = np.argsort(xo, kind="stable")
+    return np.interp(xs, xo[o], yo[o])
 
 
 def _squeeze(loc: np.ndarray, f: float) -> np.ndarray:
@@ -291,7 +301,7 @@ def cavity(sections: list[Section], y0_mm: float, y1_mm: float, wall_mm: float, 
 
     from airfoil_tool.loft import loft_rings
 
-    along = dense_sections(sections, y0_mm, y1_mm, per_gap=0)
+    along = dense_sections(sections, y0_mm, y1_mm, per_gap=3)
     locs = []
     for s in along:
         loc = cavity_ring(s, wall_mm, gap_mm)

@@ -54,6 +54,12 @@ class SliceResult:
     bounds_mm: tuple = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
     layers: int = 0
 
+    def inside(self, bed_mm, tol_mm: float = 0.01) -> bool:
+        """Every extrusion move lies on the bed (0..width, 0..depth) and below its height."""
+        (x0, y0, z0), (x1, y1, z1) = self.bounds_mm
+        return (x0 >= -tol_mm and y0 >= -tol_mm and x1 <= bed_mm[0] + tol_mm and y1 <= bed_mm[1] + tol_mm
+                and z1 <= bed_mm[2] + tol_mm)
+
     @property
     def support_cm3(self) -> float:
         return self.support_fraction * self.filament_cm3
@@ -157,4 +163,21 @@ def slice_mesh(stl_path, gcode_path, *, config=None, bed_mm: tuple | None = None
                  if ln.strip() and "[trace]" not in ln and "=>" not in ln]
         why = lines[-1].strip() if lines else f"exit status {proc.returncode}"
         raise SolverError(f"PrusaSlicer failed: {why}", path=stl_path)
-    return read_gcode(gcode_path)
+    res = read_gcode(gcode_path)
+    bed = tuple(bed_mm) if bed_mm is not None else profile_bed(cfg)
+    if bed is not None and not res.inside(bed):
+        (x0, y0, z0), (x1, y1, z1) = res.bounds_mm
+        raise SolverError(f"the sliced piece leaves the {bed[0]:g} x {bed[1]:g} x {bed[2]:g} mm bed: x {x0:.0f}..{x1:.0f}, "
+                          f"y {y0:.0f}..{y1:.0f}, z up to {z1:.0f} mm", path=stl_path)
+    return res
+
+
+def profile_bed(config) -> tuple | None:
+    """(width, depth, height) mm of a PrusaSlicer profile (``bed_shape``, ``max_print_height``)."""
+    text = Path(config).read_text(encoding="utf-8", errors="replace")
+    shape = re.search(r"^bed_shape\s*=\s*(.+)$", text, re.M)
+    height = re.search(r"^max_print_height\s*=\s*([\d.]+)", text, re.M)
+    if not shape or not height:
+        return None
+    pts = [tuple(float(v) for v in q.split("x")) for q in shape.group(1).split(",")]
+    return (max(p[0] for p in pts), max(p[1] for p in pts), float(height.group(1)))
