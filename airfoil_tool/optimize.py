@@ -19,7 +19,9 @@ is at most ``max_spin_rate_rad_s`` (the vehicle's check, or the attitude loop's 
 lower); every blade element's angle of attack lies inside its polar's converged range with
 ``alpha_margin_deg`` to spare on both sides and its Re inside the polar coverage; every motor's thrust
 stays inside its limits with ``thrust_margin`` of the range to spare; the tip radius within the arm
-limit.
+limit; the vehicle's mass with the candidate's wings instead of the paper's (:func:`wings_mass_kg`,
+the one wing-mass model of :mod:`airfoil_tool.mass` on the sections' volume and surface) at most
+``max_mass_kg``. The heavier or lighter wing changes the weight the trim carries.
 
 Search: scipy's differential evolution (seeded; integer variables by its ``integrality``), evaluated
 through the :func:`evaluate` function a pool of worker processes shares, then a local polish of the
@@ -58,7 +60,7 @@ VARIABLES = {
 }
 #: variables searched by default (the others are held at the reference design's value)
 DEFAULT_FREE = ("chord_root_m", "chord_max_m", "chord_tip_m", "r_chord_max", "pitch_root_deg", "twist_deg",
-                "cant_deg", "foil_inner", "foil_outer")
+                "twist_quadratic_deg", "r_root_m", "cant_deg", "foil_inner", "foil_outer")
 PENALTY = 10.0
 
 
@@ -141,6 +143,7 @@ class Evaluation:
     total_W: float
     reduction: float
     reason: str = ""
+    mass_kg: float = float("nan")
 
 
 def reference_values(spec: OptimizeSpec, vehicle) -> dict:
@@ -174,6 +177,37 @@ def rotor_of(values: dict, spec: OptimizeSpec):
                  alpha_design_rad=pitch)
 
 
+_SECTION_SHAPE: dict[str, tuple[float, float]] = {}
+
+
+def section_shape(foil_id: str) -> tuple[float, float]:
+    """(area / chord^2, perimeter / chord) of a bundled foil's outline."""
+    hit = _SECTION_SHAPE.get(foil_id)
+    if hit is None:
+        from airfoil_tool.geometry import load_foil
+
+        xy = np.asarray(load_foil(foil_id).coords, float)
+        closed = np.vstack([xy, xy[:1]])
+        seg = np.hypot(*np.diff(closed, axis=0).T)
+        x, y = closed[:, 0], closed[:, 1]
+        area = 0.5 * abs(np.sum(x[:-1] * y[1:] - x[1:] * y[:-1]))
+        chord = float(xy[:, 0].max() - xy[:, 0].min())
+        hit = _SECTION_SHAPE[foil_id] = (area / chord ** 2, float(seg.sum()) / chord)
+    return hit
+
+
+def wings_mass_kg(rotor) -> float:
+    """Mass of all the rotor's wings [kg]: :func:`airfoil_tool.mass.wing_mass` of each wing's volume
+    ``sum(a_f c^2 dr)`` and surface ``sum(p_f c dr)`` (section area and perimeter ratios of its foils)."""
+    from airfoil_tool.mass import wing_mass
+
+    shapes = np.array([section_shape(f) for f in rotor.foil])
+    c, dr = rotor.chord_m, rotor.dr_m
+    volume = float(np.sum(shapes[:, 0] * c * c * dr))
+    area = float(np.sum(shapes[:, 1] * c * dr)) + 2.0 * shapes[0, 0] * c[0] ** 2
+    return rotor.n_wings * wing_mass(volume, area).total_kg
+
+
 class Evaluator:
     """Evaluates candidates of one spec on one vehicle (picklable: rebuilt in each worker)."""
 
@@ -182,6 +216,7 @@ class Evaluator:
 
         self.vehicle, self.polars, self.spec = vehicle, polars, spec
         self.ref = reference_values(spec, vehicle)
+        self.ref_wing_mass_kg = wings_mass_kg(rotor_of(self.ref, spec))
         lim = vehicle.checks.max_spin_rate_rad_s
         loop = AttitudeLoop.of(vehicle)
         if loop.tau_m_s > 0 or loop.delay_s > 0:
@@ -216,7 +251,8 @@ class Evaluator:
         try:
             rotor = rotor_of(values, spec)
             model = WingModel(rotor, veh.air, self.section(rotor.foil), spec.aero)
-            v = with_cant(veh, values["cant_deg"])
+            mass = veh.mass_kg - self.ref_wing_mass_kg + wings_mass_kg(rotor)
+            v = dataclasses.replace(with_cant(veh, values["cant_deg"]), mass_kg=mass)
             t = trim(v, model, xtol_rad_s=1e-4)
         except AirfoilError as e:
             return Evaluation(values, float("nan"), 1e3, False, {"invalid": 1.0}, float("nan"), float("nan"),
@@ -244,13 +280,15 @@ class Evaluator:
                 viol[f"thrust_motor_{i + 1}"] = over / span
         if rotor.r_tip_m > veh.checks.max_arm_m + 1e-9:
             viol["arm"] = rotor.r_tip_m - veh.checks.max_arm_m
+        if mass > veh.checks.max_mass_kg:
+            viol["mass"] = (mass - veh.checks.max_mass_kg) / veh.checks.max_mass_kg
         p = t.power
         obj = {"power_reduction": p["reduction"], "lift_share": t.wing_lift_fraction,
                "power_total": p["total_W"]}[spec.objective]
         base = p["total_W"] / p["baseline_W"] if spec.objective == "power_total" else -obj
         score = base + PENALTY * sum(viol.values())
         return Evaluation(values, obj, score, not viol, viol, t.omega_rad_s, t.wing_lift_fraction,
-                          p["total_W"], p["reduction"])
+                          p["total_W"], p["reduction"], mass_kg=mass)
 
 
 _WORKER: Evaluator | None = None
