@@ -59,7 +59,7 @@ def flight_cmd(
     max_tilt: float = typer.Option(15.0, "--max-tilt", metavar="DEG", help="Largest tilt in a window [deg]."),
     csv: Optional[Path] = typer.Option(None, "--csv", metavar="FILE", help="Window table as CSV (SI columns)."),
     plots: Optional[Path] = typer.Option(None, "--plots", metavar="DIR",
-                                         help="Folder for one figure per log (flight_<log>.png)."),
+                                         help="Folder for one figure per log (flight_LOG.png)."),
     as_json: bool = typer.Option(False, "--json", help="Print the results as JSON."),
     force: bool = typer.Option(False, "--force", "-f", help="Overwrite existing output files."),
 ) -> None:
