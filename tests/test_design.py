@@ -443,3 +443,52 @@ def test_invariant_cli_design_command_is_a_module_level_function():
     reg = next(n for n in tree.body if isinstance(n, ast.FunctionDef) and n.name == "register")
     assert not [n for n in ast.walk(reg) if isinstance(n, ast.FunctionDef) and n is not reg]
     assert callable(design_cmds.design_cmd)
+
+
+# ------------------------------------------------------------------- the report's story
+
+def test_golden_paper_verdict_is_reproduced_within_the_stated_band():
+    from airfoil_tool import paper
+
+    spin = paper.simulation("yaw_rate_rad_s")
+    assert spin.within == paper.REPRODUCED_WITHIN == 0.02
+    assert spin.verdict(9.436) == "reproduced"          # +1.8 %
+    assert spin.verdict(9.27 * 1.021) == "differs"
+    assert spin.verdict(7.609) == "differs" and spin.verdict(None) == "not run"
+    assert paper.simulation("wing_lift_to_drag").verdict(2.56) == "reproduced"    # "approximately 2.5", 5 %
+    assert paper.best_foil(60000).foil == "sd7037" and paper.best_foil(60001).foil == "franky"
+
+
+def test_invariant_score_section_says_this_runs_winners_where_the_paper_claims_its_own(computed, tmp_path,
+                                                                                       quick_figures):
+    from airfoil_tool import paper
+    from airfoil_tool.ids import foil_key
+
+    _, cfg, res = computed
+    md = D.write_design(res, tmp_path / "out")["report_md"].read_text()
+    sec = md.split("## 5. J-score per Reynolds number")[1].split("\n## ")[0]
+    assert "**This run's winners: " in sec and "SD7037 best up to Re 60k, then Franky" in sec
+    rows = [ln for ln in sec.splitlines() if ln.startswith("| ") and not ln.startswith("| Re ")]
+    assert len(rows) == len(res.scores)
+    for r, row in zip(res.scores, rows):
+        cells = [c.strip() for c in row.strip("|").split("|")]
+        claimed = paper.best_foil(r.re).foil
+        assert cells[1] == r.winner and cells[4] == claimed
+        assert cells[5] == ("reproduced" if foil_key(r.winner) == foil_key(claimed) else "differs")
+        if cells[5] == "differs":     # why: the claimed foil's own J* at this Re, beside the winner's
+            assert cells[6].startswith(f"{claimed} J* ") and f"against {float(r.best['J'].iloc[0]):.3f}" in cells[6]
+
+
+def test_invariant_summary_lists_the_claims_and_the_checks(computed, tmp_path, quick_figures):
+    _, cfg, res = computed
+    md = D.write_design(res, tmp_path / "out")["report_md"].read_text()
+    summary = md.split("## Summary")[1].split("\n## ")[0]
+    for claim in ("best J* up to Re 60k / above", "foil on the main span", "spin rate of the designed wing",
+                  "power reduction of the designed wing"):
+        assert f"| {claim} |" in summary, claim
+    assert f"{len(res.failed_checks)} check(s) failed" in summary          # the open chain of the small design
+    assert "design point: design_spin" in summary
+    checks = md.split("## 8. Design checks")[1]
+    assert "| design_spin | FAIL |" in checks and "[checks] spin_tolerance" in checks
+    # the report speaks of this run's numbers only: no figure of the simulator's runs is missing
+    assert "sim_compare.png" in md

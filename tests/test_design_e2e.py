@@ -39,16 +39,28 @@ def test_e2e_design_writes_report_and_every_step_file(design):
     for title in ("Candidate airfoils", "Blended sections", "Polars", "Screening", "J-score", "Wing planform",
                   "simulation", "Design checks", "against the paper"):
         assert title in md, title
+    # the README's main job passes its own checks: the spin-matched wing flies at its design point
     assert doc["failed_checks"] == []
     assert doc["n_wings"] == 4     # paper-sim's [wings] count; the design file leaves it to the vehicle
     assert "Design file: `data/designs/paper.toml`" in md
+    m = doc["spin_match"]
+    assert m["status"] in ("converged", "cycle") and m["passes"][0]["design_omega_rad_s"] == pytest.approx(9.27)
+    kept = m["passes"][m["kept_pass"] - 1]
+    assert doc["planform"]["omega_rad_s"] == pytest.approx(kept["design_omega_rad_s"])
+    flown = doc["simulations"][doc["flown"]]["steady"]["yaw_rate_rad_s"]
+    assert flown == pytest.approx(kept["flown_omega_rad_s"], rel=1e-12)     # the report's pass is the kept one
+    checks = {c["name"]: c for c in doc["design_checks"]}
+    assert checks["design_spin"]["value"] == pytest.approx(
+        (flown - doc["planform"]["omega_rad_s"]) / doc["planform"]["omega_rad_s"], rel=1e-9)
+    assert abs(checks["design_spin"]["value"]) <= 0.02 and abs(checks["design_lift"]["value"]) <= 0.05
 
 
 def test_e2e_design_numbers_match_the_individual_commands(design):
     out, doc = design
     # the planform of the report is what `airfoil planform` prints for the same inputs
     short = ",".join(doc["shortlist"])
-    r = run_cli("planform", "--omega", "9.27", "--n-stations", "30", "--foils", short, "--json")
+    r = run_cli("planform", "--omega", repr(doc["planform"]["omega_rad_s"]), "--n-stations", "30", "--foils", short,
+                "--json")
     assert r.returncode == 0, r.stderr
     pf = json.loads(r.stdout)
     for k in ("thrust_N", "drag_torque_Nm", "power_W", "lift_paper_N"):
@@ -112,16 +124,11 @@ duration_s = 1.0
     assert "franky-40" in doc["shortlist"]
 
 
-def test_e2e_match_spin_designs_the_wing_at_the_spin_rate_it_flies(tmp_path):
-    (tmp_path / "d.toml").write_text('[planform]\nmatch_spin = true\n[simulate]\naero = ["bemt"]\nduration_s = 8.0\n')
-    r = run_cli("design", tmp_path / "d.toml", "--out", tmp_path / "out", "--json", timeout=600)
-    assert r.returncode in (0, 1), r.stderr[-3000:]
+def test_e2e_open_chain_fails_the_spin_check_and_exits_1(tmp_path):
+    # the paper's chain: the wing designed at 9.27 rad/s flies about 21 % slower with its built pitch
+    r = run_cli("design", "--out", tmp_path / "out", "--no-match-spin", "--json", timeout=600)
+    assert r.returncode == 1, r.stderr[-3000:]
     doc = json.loads(r.stdout)
-    hist = doc["spin_history"]
-    assert len(hist) >= 2 and hist[0]["design_omega_rad_s"] == pytest.approx(9.27)
-    last = hist[-1]
-    assert abs(last["flown_omega_rad_s"] - last["design_omega_rad_s"]) <= 0.01
-    # the wing written is the one designed at the matched rate, and it flies there
-    assert doc["planform"]["omega_rad_s"] == pytest.approx(last["design_omega_rad_s"])
-    flown = doc["simulations"]["design wing, bemt aero"]["steady"]["yaw_rate_rad_s"]
-    assert flown == pytest.approx(last["design_omega_rad_s"], abs=0.01)
+    assert doc["spin_match"] is None and "design point: design_spin" in doc["failed_checks"]
+    spin = next(c for c in doc["design_checks"] if c["name"] == "design_spin")
+    assert spin["value"] < -0.15 and "[planform] match_spin = false" in spin["text"]
