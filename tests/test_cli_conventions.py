@@ -330,6 +330,7 @@ RUNS = {
                  ["simulate", "--vehicle", "config-1", "--duration", "0.1"]],
     "trim": [["trim", "--aero", "paper"], ["trim", "--aero", "paper", "--sweep", "cant=20:40:20"],
              ["trim", "--aero", "paper", "--spin-rate", "9"]],
+    "flight": [["flight", "tests/bad_inputs/flight_ok.csv", "--vehicle", "config-1"]],
     "stability": [["stability", "--aero", "paper"],
                   ["stability", "--aero", "paper", "--motor-lag", "0.03", "--sweep", "cant=30:40:10"]],
 }
