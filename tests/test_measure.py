@@ -69,14 +69,15 @@ def quiet(fn, *a, **kw):
 # round trips through our own loft
 # ---------------------------------------------------------------------------------------------
 
-@pytest.mark.parametrize("foil", ["sd7037", "s1223"])
+@pytest.mark.parametrize("foil", ["sd7037", "s1223", "naca4412"])   # naca4412: a blunt TE (0.25 % of chord)
 def test_golden_round_trip_of_a_lofted_table_through_stl(foil, tmp_path):
     path = write_mesh(loft_table(table(foil), units="mm"), tmp_path / "wing.stl")
     m = M.measure_wing(path, r_m=R[1:-1])
     df = m.table()
     assert m.span_axis == "y" and m.span_detected and (m.motion, m.up, m.up_from) == ("-x", "+z", "camber")
-    assert np.abs(df["chord_m"] - CHORD[1:-1]).max() < 0.5e-3
-    assert np.abs(df["pitch_deg"] - PITCH[1:-1]).max() < 0.1
+    # asked: 0.5 mm and 0.1 deg; held far tighter (a TE corner taken for the TE midpoint is 0.07 deg)
+    assert np.abs(df["chord_m"] - CHORD[1:-1]).max() < 0.05e-3
+    assert np.abs(df["pitch_deg"] - PITCH[1:-1]).max() < 0.03
     assert list(df["foil"]) == [foil] * 4 and df["foil_distance"].max() < 0.002
     assert np.allclose(df["r_m"], R[1:-1])
 
@@ -139,7 +140,7 @@ def base():
     return md, M.measure_wing(md, stations=5).table()
 
 
-@pytest.mark.parametrize("name", [n if n in ("x+90", "cycle") else pytest.param(n, marks=pytest.mark.slow)
+@pytest.mark.parametrize("name", [n if n in ("x+90", "z180") else pytest.param(n, marks=pytest.mark.slow)
                                   for n in sorted(ROTATIONS)])
 def test_invariant_a_rotated_and_translated_copy_measures_the_same(base, name):
     md, ref = base
