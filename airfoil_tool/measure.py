@@ -13,7 +13,9 @@ Method (``docs/measure.md``):
    thicker near one end than near the other (the leading edge, width at 5 % chord from that end at
    least 1.5 times the width at 5 % from the other). The span axis has the most airfoil-like
    sections; a tie goes to the smallest median shape distance to the nearest bundled foil. The
-   longest extent plays no part (a wing's chord may exceed its span).
+   longest extent plays no part (a wing's chord may exceed its span). A given span axis is refused
+   when most of its sections are not airfoil-like, or when another axis is at least three times
+   nearer the foils while the given one is beyond :data:`NOT_A_FOIL_DISTANCE`.
 3. **Frame.** Of the two other axes, the *motion axis* carries the larger part of the chord lines
    (median over the airfoil-like sections), the *spin axis* the smaller (valid for pitch below
    45 deg). The direction of motion is the side of the leading edges (majority). *Up* (the thrust
@@ -31,7 +33,7 @@ Method (``docs/measure.md``):
    chord-line pitch ``theta = atan2(y_LE - y_TE, x_TE - x_LE)``, positive with the leading edge up
    (toward the thrust) for a wing moving toward its leading edge: the ``pitch_deg`` of the wing
    table (the geometric pitch of ``Rotor.pitch_rad``, against the plane of rotation). t/c and
-   camber are :attr:`Airfoil.max_thickness` / :attr:`Airfoil.max_camber` of that outline.
+   camber are :attr:`Airfoil.max_thickness` and :func:`signed_camber` of that outline.
 5. **Foil.** The shape distance of two unit-chord outlines is the RMS vertical distance of their
    upper and lower surfaces at the same 99 cosine-spaced x/c in [0.005, 0.995] (chord frame,
    :meth:`Airfoil.upper` / :meth:`Airfoil.lower`)::
@@ -107,7 +109,7 @@ def _farthest_pair(P: np.ndarray) -> tuple[int, int]:
             from scipy.spatial import ConvexHull
 
             idx = ConvexHull(P).vertices
-        except Exception:  # collinear or degenerate points: all of them
+        except (ValueError, RuntimeError):  # collinear or degenerate points (QhullError): all of them
             idx = np.arange(len(P))
     H = P[idx]
     d2 = np.sum((H[:, None, :] - H[None, :, :]) ** 2, axis=-1)
