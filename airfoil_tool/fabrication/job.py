@@ -209,12 +209,31 @@ def fabricate(table, options: FabricationOptions | None = None, *, winglet_m: fl
         pieces.append(Piece(name, (max(a, secs[0].y_mm) / 1000, b / 1000), placed, pc, float(pc.volume),
                             float(pc.area)))
         placements.append(pl)
+    if opts.mirror:
+        spar, pins, mount = _mirror_features(spar, pins, mount)
     rod = None
     if spar is not None:
         rod = SparRod(opts.spar_diameter_m, (spar.y1_mm - spar.y0_mm) / 1000.0, opts.spar_density_kg_m3)
     mass = mesh_mass([p.wing_mesh for p in pieces], "mm", material, rod)
     report = _report(opts, mesh, secs, spar, pins, mount, pieces, placements, mass, winglet_m, trimesh)
     return PrintJob(tuple(pieces), tuple(placements), opts, mass, spar, tuple(pins), mount, report)
+
+
+def _mirror_features(spar, pins, mount):
+    """The features in the mirrored wing's frame (x -> -x)."""
+    from dataclasses import replace
+
+    def flip(v):
+        return [-v[0], *v[1:]]
+
+    spar = replace(spar, x_mm=-spar.x_mm) if spar is not None else None
+    pins = [replace(p, x_mm=-p.x_mm) for p in pins]
+    if mount is not None:
+        info = dict(mount.info, axis=flip(mount.info["axis"]),
+                    holes=[dict(h, center_mm=flip(h["center_mm"])) for h in mount.info["holes"]])
+        mount = replace(mount, info=info, add=tuple(_mirror(m) for m in mount.add),
+                        cut=tuple(_mirror(m) for m in mount.cut))
+    return spar, pins, mount
 
 
 def _piece_name(opts, i: int) -> str:
@@ -268,6 +287,8 @@ def _report(opts, mesh, secs, spar, pins, mount, pieces, placements, mass, wingl
                                   "50 % chord", "min_mm": opts.te_min_m * 1000,
                           "measured_min_mm": _te_measured(secs), "nozzle_mm": opts.nozzle_m * 1000},
         "winglet": mesh.info.get("winglet"), "mirror": opts.mirror,
+        "loft": {"section_r_m": [s.r_m for s in secs], "section_chord_mm": [s.chord_mm for s in secs],
+                 "section_pitch_deg": [math.degrees(s.pitch_rad) for s in secs]},
         "spar": spar.to_dict() if spar is not None else None,
         "pins": [p.to_dict() for p in pins],
         "mount": mount.info if mount is not None else None,
