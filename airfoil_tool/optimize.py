@@ -196,16 +196,21 @@ def section_shape(foil_id: str) -> tuple[float, float]:
     return hit
 
 
+#: how the optimizer's wings are printed: a single-wall shell (vase mode), no infill
+FLIGHT_WING_MATERIAL = dict(infill=0.0, perimeters=1)
+
+
 def wings_mass_kg(rotor) -> float:
     """Mass of all the rotor's wings [kg]: :func:`airfoil_tool.mass.wing_mass` of each wing's volume
-    ``sum(a_f c^2 dr)`` and surface ``sum(p_f c dr)`` (section area and perimeter ratios of its foils)."""
-    from airfoil_tool.mass import wing_mass
+    ``sum(a_f c^2 dr)`` and surface ``sum(p_f c dr)`` (section area and perimeter ratios of its foils),
+    printed as :data:`FLIGHT_WING_MATERIAL`."""
+    from airfoil_tool.mass import PrintMaterial, wing_mass
 
     shapes = np.array([section_shape(f) for f in rotor.foil])
     c, dr = rotor.chord_m, rotor.dr_m
     volume = float(np.sum(shapes[:, 0] * c * c * dr))
     area = float(np.sum(shapes[:, 1] * c * dr)) + 2.0 * shapes[0, 0] * c[0] ** 2
-    return rotor.n_wings * wing_mass(volume, area).total_kg
+    return rotor.n_wings * wing_mass(volume, area, PrintMaterial(**FLIGHT_WING_MATERIAL)).total_kg
 
 
 class Evaluator:
@@ -230,6 +235,18 @@ class Evaluator:
             v[name] = round(float(xi)) if VARIABLES[name][3] else float(xi)
         return v
 
+    def vehicle_for(self, values: dict, rotor):
+        """The vehicle flying a candidate: its cant, its wings (count, tip) and their mass in place of
+        the paper's."""
+        from airfoil_tool.trim import with_cant
+
+        veh = self.vehicle
+        mass = veh.mass_kg - self.ref_wing_mass_kg + wings_mass_kg(rotor)
+        n = rotor.n_wings
+        wings = dataclasses.replace(veh.wings, count=n, azimuth_deg=tuple(360.0 * k / n for k in range(n)),
+                                    r_tip_m=rotor.r_tip_m)
+        return dataclasses.replace(with_cant(veh, values["cant_deg"]), mass_kg=mass, wings=wings)
+
     def section(self, foils):
         from airfoil_tool.polars.section import SectionPolars
 
@@ -244,17 +261,17 @@ class Evaluator:
     def evaluate(self, values: dict) -> Evaluation:
         from airfoil_tool.errors import AirfoilError
         from airfoil_tool.sim.aero import WingModel
-        from airfoil_tool.trim import trim, with_cant
+        from airfoil_tool.trim import trim
 
         spec, veh = self.spec, self.vehicle
         viol: dict[str, float] = {}
         try:
             rotor = rotor_of(values, spec)
             model = WingModel(rotor, veh.air, self.section(rotor.foil), spec.aero)
-            mass = veh.mass_kg - self.ref_wing_mass_kg + wings_mass_kg(rotor)
-            v = dataclasses.replace(with_cant(veh, values["cant_deg"]), mass_kg=mass)
+            v = self.vehicle_for(values, rotor)
+            mass = v.mass_kg
             t = trim(v, model, xtol_rad_s=1e-4)
-        except AirfoilError as e:
+        except (AirfoilError, ValueError, ZeroDivisionError, FloatingPointError) as e:
             return Evaluation(values, float("nan"), 1e3, False, {"invalid": 1.0}, float("nan"), float("nan"),
                               float("nan"), float("nan"), str(e))
         if not t.ok:

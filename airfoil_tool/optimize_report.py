@@ -18,15 +18,12 @@ OUTPUTS = ("wing.csv", "vehicle.toml", "optimized.toml", "wing.stl", "pareto.csv
            "history.csv", "convergence.png", "compare.csv", "summary.json")
 
 
-def winner_vehicle(vehicle, values: dict):
-    """The vehicle flying the winner: its cant and wing count, the wing's tip radius."""
-    from airfoil_tool.trim import with_cant
+def winner_vehicle(result, vehicle, polars):
+    """The vehicle flying the winner (its cant, wings and their mass), as the search flew it."""
+    from airfoil_tool.optimize import Evaluator, rotor_of
 
-    v = with_cant(vehicle, values["cant_deg"])
-    n = int(round(values["n_wings"]))
-    wings = dataclasses.replace(v.wings, count=n, azimuth_deg=tuple(360.0 * k / n for k in range(n)),
-                                r_tip_m=float(values["r_tip_m"]))
-    return dataclasses.replace(v, wings=wings)
+    ev = Evaluator(vehicle, polars, result.spec)
+    return ev.vehicle_for(result.best.values, rotor_of(result.best.values, result.spec))
 
 
 def wing_table(values: dict, spec, n_rows: int = 31):
@@ -75,9 +72,9 @@ def verify(result, vehicle, polars, duration_s: float = 30.0) -> Verification:
     from airfoil_tool.sim.run import simulate
     from airfoil_tool.trim import trim
 
-    v = winner_vehicle(vehicle, result.best.values)
     ev = Evaluator(vehicle, polars, result.spec)
     rot = rotor_of(result.best.values, result.spec)
+    v = ev.vehicle_for(result.best.values, rot)
     model = WingModel(rot, vehicle.air, ev.section(rot.foil), result.spec.aero)
     t = trim(v, model)
     s = simulate(v, polars=polars, aero=result.spec.aero, duration_s=duration_s, wing_model=model).steady
@@ -89,7 +86,7 @@ def compare_rows(result) -> list[dict]:
     """The winner beside the reference (the paper's wing on the same vehicle, same model, same checks)."""
     out = []
     for label, e in (("paper wing", result.reference), ("optimized", result.best)):
-        out.append({"design": label, "feasible": e.feasible, "omega_rad_s": e.omega_rad_s,
+        out.append({"design": label, "feasible": e.feasible, "mass_kg": e.mass_kg, "omega_rad_s": e.omega_rad_s,
                     "wing_lift_fraction": e.wing_lift_fraction, "total_W": e.total_W, "reduction": e.reduction,
                     "violations": ";".join(sorted(e.violations)),
                     **{k: e.values[k] for k in ("cant_deg", "n_wings", "pitch_root_deg", "twist_deg",
@@ -110,7 +107,7 @@ def _toml(values: dict, spec, vehicle_name: str) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _vehicle_toml(vehicle, values: dict, wing_file: str) -> str:
+def _vehicle_toml(vehicle, values: dict, wing_file: str, mass_kg: float) -> str:
     """The vehicle file of the winner: the source vehicle's file with the cant, wing count, tip and
     wing table replaced."""
     import re
@@ -126,6 +123,7 @@ def _vehicle_toml(vehicle, values: dict, wing_file: str) -> str:
     src = re.sub(r'(?m)^(\s*table\s*=\s*)"[^"]*".*$', lambda m: f'{m.group(1)}"{wing_file}"', src)
     src = re.sub(r"(?m)^(\s*r_tip_m\s*=\s*)([0-9.eE+-]+)", lambda m: f"{m.group(1)}{values['r_tip_m']:.6g}", src)
     src = re.sub(r'(?m)^name\s*=\s*"([^"]*)"', lambda m: f'name = "{m.group(1)}-optimized"', src)
+    src = re.sub(r"(?m)^mass_kg\s*=\s*[0-9.eE+-]+.*$", f"mass_kg = {mass_kg:.6g}   # with the optimized wings", src)
     return "# The vehicle with the cant and wings found by airfoil optimize.\n" + src
 
 
@@ -150,7 +148,8 @@ def write_optimize(result, vehicle, polars, out_dir, *, force: bool = False,
     from airfoil_tool.wingtable import write_wing_table
 
     write_wing_table(table, paths["wing.csv"], force=force)
-    write_text(paths["vehicle.toml"], _vehicle_toml(vehicle, b.values, "wing.csv"), force=force)
+    write_text(paths["vehicle.toml"], _vehicle_toml(vehicle, b.values, "wing.csv",
+                                                     winner_vehicle(result, vehicle, polars).mass_kg), force=force)
     write_text(paths["optimized.toml"], _toml(b.values, result.spec, vehicle.name), force=force)
     from airfoil_tool.loft import loft_table, write_mesh
 
