@@ -234,3 +234,37 @@ def test_robust_loft_foil_ids_are_exact_never_a_partial_name():
         assert e.value.field == "foils"
     with pytest.raises(InputError, match="naca4412-modified"):
         loft_sections(R, C, np.zeros(6), ["naca4412-modified"] * 6)
+
+
+def test_golden_te_min_thickens_every_trailing_edge_and_keeps_the_wing_closed():
+    pitch = np.linspace(30, 15, 6)
+    sharp = loft_sections(R, C, pitch, ["n4412"] * 6, foil_coords=coords)
+    mesh = loft_sections(R, C, pitch, ["n4412"] * 6, foil_coords=coords, te_min_m=0.001)
+    tm = check_closed(mesh)
+    assert sharp.info["sharp_te"] and not mesh.info["sharp_te"]
+    nr = mesh.info["ring_points"]
+    for j in range(mesh.info["sections"]):
+        ring = mesh.vertices[j * nr:(j + 1) * nr]
+        gap = np.linalg.norm(ring[0] - ring[-1])            # mm: (g^4 + t_min^4)^(1/4), g the opened 5e-4 c
+        assert 1.0 <= gap < 1.0 + 1e-5
+    # only the aft part moved: the volume grows by about t_min x (aft chord fraction) x span
+    dv = tm.volume - sharp.volume()
+    assert 0 < dv < 1.0 * 0.5 * C.max() * 1000 * 250
+
+
+def test_golden_mirrored_loft_is_the_mirror_image_with_outward_caps():
+    base = loft_sections(R, C, np.full(6, 20.0), ["n4412"] * 6, foil_coords=coords)
+    mir = loft_sections(R, C, np.full(6, 20.0), ["n4412"] * 6, foil_coords=coords, mirror=True)
+    check_closed(mir)
+    np.testing.assert_array_equal(mir.vertices[:, 0], -base.vertices[:, 0])
+    np.testing.assert_array_equal(mir.vertices[:, 1:], base.vertices[:, 1:])
+    assert mir.volume() == pytest.approx(base.volume(), rel=1e-12)
+    # the leading edge (ring index m - 1) is now towards +X
+    assert mir.vertices[60][0] > 0 > base.vertices[60][0]
+
+
+def test_robust_bad_te_min_names_the_field_and_station():
+    for t, frag in ((-0.001, "> 0"), (0.03, "r = 0.4 m")):
+        with pytest.raises(InputError) as e:
+            loft_sections(R, C, np.zeros(6), ["n4412"] * 6, foil_coords=coords, te_min_m=t)
+        assert e.value.field == "te_min_m" and frag in str(e.value)
