@@ -245,8 +245,8 @@ def test_golden_te_min_thickens_every_trailing_edge_and_keeps_the_wing_closed():
     nr = mesh.info["ring_points"]
     for j in range(mesh.info["sections"]):
         ring = mesh.vertices[j * nr:(j + 1) * nr]
-        gap = np.linalg.norm(ring[0] - ring[-1])            # mm: (g^4 + t_min^4)^(1/4), g the opened 5e-4 c
-        assert 1.0 <= gap < 1.0 + 1e-5
+        g = 5e-4 * mesh.info["section_chord_m"][j] * 1000   # the sharp TE first opened to 5e-4 chords
+        assert np.linalg.norm(ring[0] - ring[-1]) == pytest.approx((g**4 + 1.0) ** 0.25, rel=1e-9)  # mm
     # only the aft part moved: the volume grows by about t_min x (aft chord fraction) x span
     dv = tm.volume - sharp.volume()
     assert 0 < dv < 1.0 * 0.5 * C.max() * 1000 * 250
