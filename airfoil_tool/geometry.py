@@ -265,7 +265,7 @@ class Airfoil:
         """(camber/c, x/c) of the largest camber magnitude (sign kept; 0 for a symmetric foil)."""
         cmax, xmax = _maximize(self.camber)
         cmin, xmin = _maximize(lambda x: -self.camber(x))
-        if -cmin > cmax:
+        if cmin > cmax:
             return -cmin, xmin
         return cmax, xmax
 

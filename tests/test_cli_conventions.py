@@ -40,7 +40,8 @@ NOT_YET = {
 }
 
 #: the commands whose main output is a file, a folder or a prefix: -o/--out with this metavar
-MAIN_OUTPUT = {"blend": "FILE", "plot": "FILE", "polar": "DIR", "planform": "PREFIX", "design": "DIR"}
+MAIN_OUTPUT = {"blend": "FILE", "plot": "FILE", "polar": "DIR", "planform": "PREFIX", "design": "DIR",
+               "measure": "FILE", "optimize": "DIR"}
 #: options that write a file: a command with any of them has --force/-f
 WRITERS = ("--out", "--csv", "--plot", "--plots", "--export", "--render")
 #: metavars of one number; the value must reach the command as a number

@@ -258,3 +258,14 @@ def test_robust_blend_warns_when_chords_differ():
     with collect_warnings() as w:
         blend(a, b.normalize(), 0.5)
     assert w == []
+
+
+def test_golden_a_foil_upside_down_has_the_opposite_camber():
+    from airfoil_tool.geometry import Airfoil, load_foil
+
+    f = load_foil("s1223")
+    xy = np.array(f.coords, float)
+    flipped = Airfoil(name="s1223-flipped", coords=np.column_stack([xy[:, 0], -xy[:, 1]])[::-1])
+    c, x = f.max_camber
+    cf, xf = flipped.max_camber
+    assert c > 0.05 and cf == pytest.approx(-c, rel=1e-3) and xf == pytest.approx(x, abs=2e-3)

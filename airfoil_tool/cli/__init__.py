@@ -66,11 +66,12 @@ from airfoil_tool.cli import (  # noqa: E402  (registration order = help order)
     stability_cmds,
     optimize_cmds,
     flight_cmds,
+    measure_cmds,
     design_cmds,
 )
 
 for _mod in (geometry_cmds, polar_cmds, polardb_cmds, score_cmds, planform_cmds, simulate_cmds, trim_cmds,
-             stability_cmds, optimize_cmds, flight_cmds, design_cmds):
+             stability_cmds, optimize_cmds, flight_cmds, measure_cmds, design_cmds):
     _mod.register(app)
 
 from typer.core import TyperCommand  # noqa: E402
