@@ -139,6 +139,7 @@ td.txt{text-align:left;max-width:40em}
 td.good{background:#e6f4e6;color:#185c18}td.bad{background:#fdf0d8;color:#8a4b00;font-weight:600}
 .figs{display:grid;grid-template-columns:repeat(2,minmax(0,1fr));gap:1em;margin:1em 0}
 figure{margin:0}figure.wide{grid-column:1/-1}figure.single{grid-column:1/-1;max-width:62%}
+figure.single.tall{max-width:46%}
 img{display:block;max-width:100%;height:auto;border:1px solid #eee;margin:0 auto}
 figcaption{font-size:.88em;color:#555;margin-top:.3em}
 code{background:#f5f5f5;padding:0 .2em}
@@ -159,6 +160,15 @@ def _td(text: str) -> str:
     else:
         cls = "txt"
     return f"<td class='{cls}'>{html.escape(text)}</td>" if cls else f"<td>{html.escape(text)}</td>"
+
+
+def _is_tall(path: Path) -> bool:
+    """A PNG taller than 0.8 of its width (its size from the IHDR header)."""
+    head = Path(path).read_bytes()[:24]
+    if len(head) < 24 or head[:8] != b"\x89PNG\r\n\x1a\n":
+        return False
+    w, h = int.from_bytes(head[16:20], "big"), int.from_bytes(head[20:24], "big")
+    return w > 0 and h > 0.8 * w
 
 
 def to_html(title: str, sections: list[Section]) -> str:
@@ -186,7 +196,10 @@ def to_html(title: str, sections: list[Section]) -> str:
                 p = Path(f.path)
                 mime = "image/svg+xml" if p.suffix == ".svg" else "image/png"
                 b64 = base64.b64encode(p.read_bytes()).decode("ascii")
-                wide = " class='wide'" if f.wide else " class='single'" if len(figs) == 1 else ""
+                cls = "wide" if f.wide else "single" if len(figs) == 1 else ""
+                if cls != "wide" and _is_tall(p):
+                    cls += " tall"
+                wide = f" class='{cls.strip()}'" if cls else ""
                 out.append(f"<figure{wide}><img alt='{html.escape(f.caption)}' src='data:{mime};base64,{b64}'>"
                            f"<figcaption>{html.escape(f.caption)}</figcaption></figure>")
             out.append("</div>")

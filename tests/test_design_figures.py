@@ -191,7 +191,7 @@ def test_invariant_raster_is_right_for_any_face_order():
     view = (np.array([0, 0, 1.0]), np.array([1.0, 0, 0]), np.array([0, 1.0, 0]))
     a, _ = shade_raster(v, f, n, view, width_px=200)
     b, _ = shade_raster(v, f[::-1], n[::-1], view, width_px=200)
-    assert np.array_equal(a, b)
+    assert np.allclose(a, b, atol=1e-9)
     # where they overlap (x in 0.5..1), the near (tilted) square shows
     far_only, both = a[a.shape[0] // 2, 30], a[a.shape[0] // 2, 90]
     near_only = a[a.shape[0] // 2, 170]

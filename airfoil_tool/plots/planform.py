@@ -206,16 +206,23 @@ def shade_raster(vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray, v
                  color=(0.45, 0.62, 0.86), chunk: int = 2_000_000):
     """A z-buffered, Lambert-shaded orthographic raster of a triangle mesh.
 
-    ``view`` is (toward viewer, right, up) of :func:`_view`. Faces turned away from the viewer are
-    dropped; every pixel centre inside a remaining triangle (barycentric test over the triangle's
-    bounding box) takes that triangle's depth, and a pixel keeps the nearest one, so the picture is
-    right for any face order and any mesh (no painter's-algorithm error). Returns (RGBA image of
+    ``view`` is (toward viewer, right, up) of :func:`_view`; ``normals`` are the outward face
+    normals. Faces turned away from the viewer are dropped; every pixel centre inside a remaining
+    triangle (barycentric test over the triangle's bounding box) takes that triangle's depth, and
+    a pixel keeps the nearest one, so the picture is right for any face order and any mesh (no
+    painter's-algorithm error). Shading interpolates area-weighted vertex normals across each
+    triangle (smooth, so the facets of the loft do not streak). Returns (RGBA image of
     ``width_px`` columns, (x0, x1, y0, y1) extent in mesh units).
     """
     d, right, up = view
     v = np.asarray(vertices, float)
     f = np.asarray(faces)
     n = np.asarray(normals, float)
+    area = 0.5 * np.linalg.norm(np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]]), axis=1)
+    vn = np.zeros_like(v)
+    for k in range(3):
+        np.add.at(vn, f[:, k], n * area[:, None])
+    vn /= np.maximum(np.linalg.norm(vn, axis=1), 1e-300)[:, None]
     vis = n @ d > 0
     f, n = f[vis], n[vis]
     xy = np.stack([v @ right, v @ up], axis=-1)
@@ -235,7 +242,7 @@ def shade_raster(vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray, v
     bucket = 2 ** np.ceil(np.log2(np.maximum(size, 1))).astype(int)
     light = d + 0.6 * up - 0.3 * right
     light /= np.linalg.norm(light)
-    shade = 0.28 + 0.72 * np.clip(n @ light, 0.0, 1.0)
+    lam = vn @ light                                       # per vertex; interpolated below
     zbuf = np.full(H * W, -np.inf)
     cbuf = np.zeros(H * W)
     for b in np.unique(bucket):
@@ -262,7 +269,8 @@ def shade_raster(vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray, v
             rows = (H - 1 - py.astype(int))
             idx = (rows * W + px.astype(int))[inside]
             zs = zs[inside]
-            col = np.broadcast_to(shade[sel, None], inside.shape)[inside]
+            lv = lam[f[sel]]
+            col = (l1 * lv[:, 0, None] + l2 * lv[:, 1, None] + l3 * lv[:, 2, None])[inside]
             order = np.lexsort((-zs, idx))                  # per pixel, the nearest first
             idx, zs, col = idx[order], zs[order], col[order]
             first = np.ones(idx.size, bool)
@@ -274,7 +282,8 @@ def shade_raster(vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray, v
     hit = np.isfinite(zbuf).reshape(H, W)
     img = np.ones((H, W, 4))
     base = np.asarray(color, float)
-    img[..., :3] = np.where(hit[..., None], cbuf.reshape(H, W)[..., None] * base, 1.0)
+    shade = 0.28 + 0.72 * np.clip(cbuf.reshape(H, W), 0.0, 1.0)
+    img[..., :3] = np.where(hit[..., None], shade[..., None] * base, 1.0)
     return img, (lo[0], hi[0], lo[1], lo[1] + H / scale)
 
 
@@ -303,7 +312,8 @@ def render_mesh(mesh, path, force: bool = False, elev: float = 25.0, azim: float
         q = p[np.argmin(p @ up)]              # the section's lowest point on screen
         ax.annotate(f"{what}, r = {q[1]:.0f} {u}" if u == "mm" else f"{what}, r = {q[1]:.3g} {u}",
                     (q @ right, q @ up), xytext=(0, -10), textcoords="offset points", ha="center",
-                    va="top", fontsize=9, color="0.2", annotation_clip=False)
+                    va="top", fontsize=9, color="0.2", annotation_clip=False,
+                    bbox=dict(boxstyle="round,pad=0.2", fc="white", ec="none", alpha=0.85))
     ax.set_title(title or f"Wing loft ({u}): seen from above, behind the trailing edge", fontsize=10)
     fig.tight_layout()
     return save_figure(fig, path, force=force)
