@@ -201,6 +201,24 @@ def test_robust_a_sidecar_that_does_not_describe_its_file_gives_unknown_identity
     assert ps.polars[0].identity is None and any("not a polar identity record" in m for m in w)
 
 
+@pytest.mark.parametrize("field, value", [("re", "9" * 400), ("panels", "1e999"),
+                                          ("iterations", "[1, 2]"), ("options", "[3]")])
+def test_robust_a_sidecar_with_an_impossible_value_is_one_line_input_error(tmp_path, field, value):
+    import json
+
+    f = write_xflr5(_polar("f1"), tmp_path)
+    write_record(PolarRecord(ident(foil="f1"), 3, 3, "2026-01-02", text_sha256(f.read_bytes())), f)
+    sc = sidecar_path(f)
+    doc = json.loads(sc.read_text())
+    text = json.dumps(doc).replace(f'"{field}": {json.dumps(doc["identity"][field])}',
+                                   f'"{field}": {value}', 1)
+    assert text != json.dumps(doc)
+    sc.write_text(text)
+    with pytest.raises(InputError, match="not a polar identity record") as e:
+        read_record(f)
+    assert str(e.value).startswith(str(sc)) and "\n" not in str(e.value)
+
+
 def test_robust_a_sidecar_of_another_flow_setting_is_not_attached(tmp_path):
     f = write_xflr5(_polar("f1", re=6e4), tmp_path)
     write_record(PolarRecord(ident(foil="f1", re=9e4), 3, 3, "d", text_sha256(f.read_bytes())), f)

@@ -302,7 +302,7 @@ class PolarRecord:
             ident = PolarIdentity.from_dict(doc["identity"])
             rec = cls(ident, int(doc["attempted"]), int(doc["converged"]), str(doc["date"]),
                       str(doc.get("polar_sha256") or ""))
-        except (ValueError, KeyError, TypeError, AttributeError) as e:
+        except (ValueError, KeyError, TypeError, AttributeError, OverflowError) as e:
             raise InputError(f"not a polar identity record ({type(e).__name__}: {e})",
                              path=path) from None
         return rec
