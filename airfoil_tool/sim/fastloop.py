@@ -13,15 +13,22 @@ The table stays lazily filled: the kernel reads the dense ``coef``/``filled`` ar
 :class:`~airfoil_tool.sim.aero.WingLoadTable`; when a step needs a cell that is not filled it
 returns (state, controller integral and counters untouched since the start of that step) with
 the cell's index. The caller then runs the kernel in look-ahead mode from the same state: the
-same loop, nothing recorded, unfilled cells answered by a provisional value (the nearest filled
-cell, scaled like a rotor load with ``omega^2``) and collected. All of them are filled in one
-batched solve and the real run resumes at the start of the step it left, so the step is re-done
-exactly and the look-ahead only decides which nodes are solved together.
+same loop, nothing recorded, unfilled cells answered by a provisional value (the filled cell it
+read last, scaled like a rotor load with ``omega^2``) and collected until those values come from
+too far or nothing new turns up. All of them are filled in one batched solve and the real run
+resumes at the start of the step it left, so the step is re-done exactly; the look-ahead only
+decides which nodes are solved together, and a node's value does not depend on that
+(:class:`~airfoil_tool.sim.aero.WingLoadTable`).
 
-numba is an optional dependency (the ``fast`` extra; :func:`airfoil_tool.sim.run.compiled_available`
-says whether it is importable, without importing it). The JIT cache is kept on disk (``cache=True``: numba's
-``__pycache__`` beside this file, or its per-user cache folder when that is read-only, or
-``NUMBA_CACHE_DIR``), so only the first run on a machine compiles.
+numba is an optional dependency (the ``fast`` extra;
+:func:`airfoil_tool.sim.run.compiled_available` says whether it is importable, without importing
+it). The JIT cache is kept on disk (``cache=True``: numba's ``__pycache__`` beside this file, or its
+per-user cache folder when that is read-only, or ``NUMBA_CACHE_DIR``), so only the first run after
+an install or a change of this file compiles (about 5 s); later processes load it (numba's own
+start-up, about 0.4 s, most of it importing numba and the registries it loads).
+
+The history columns are :data:`airfoil_tool.sim.run.HISTORY_COLUMNS`, in the order
+:func:`_record` writes them.
 """
 
 from __future__ import annotations
@@ -33,12 +40,8 @@ import numpy as np
 
 #: kernel return status
 DONE, MISS, LOOKAHEAD_FULL = 0, 1, 2
-#: history columns written by the kernel, in order (then one per motor)
-REC_COLUMNS = ("t_s", "x_m", "y_m", "z_m", "vz_m_s", "roll_deg", "pitch_deg", "yaw_rate_rad_s",
-               "p_rad_s", "q_rad_s", "wing_lift_N", "wing_drag_torque_Nm",
-               "wing_induced_velocity_m_s", "motor_thrust_total_N", "motor_thrust_vertical_N",
-               "motor_yaw_torque_Nm", "motor_yaw_canted_Nm", "motor_yaw_reaction_Nm",
-               "residual_torque_Nm")
+#: columns of a record row (:func:`_record`)
+N_RECORD = 19
 _DEG_PER_RAD_DIV = math.pi / 180.0   # math.degrees(x) is x / (pi / 180)
 #: look-ahead search radius (cells) for a filled cell to scale a provisional value from
 _NEAR = 12
@@ -432,12 +435,12 @@ def body_array(body) -> np.ndarray:
 
 
 def integrate_compiled(vehicle, table, duration_s, dt, spin_rate, record_dt, progress):
-    """The compiled counterpart of ``run._integrate_python``: same arguments, same
-    ``(columns, info)`` (see :func:`airfoil_tool.sim.run.integrate`)."""
+    """The compiled counterpart of ``run._integrate_python``: same arguments; returns
+    ``(records, thrusts, info)``, one row per record instant: ``records`` has the columns of
+    :data:`airfoil_tool.sim.run.HISTORY_COLUMNS` in order, ``thrusts`` one per motor."""
     from airfoil_tool.errors import AirfoilError
     from airfoil_tool.sim.control import Controller
     from airfoil_tool.sim.dynamics import RigidBody, initial_state
-    from airfoil_tool.sim.run import HISTORY_COLUMNS
 
     body = body_array(RigidBody(vehicle.mass_kg, vehicle.inertia_kg_m2, vehicle.gravity_m_s2))
     ctl = Controller(vehicle, spin_rate)
@@ -446,7 +449,7 @@ def integrate_compiled(vehicle, table, duration_s, dt, spin_rate, record_dt, pro
     n_steps = int(round(duration_s / dt))
     rec_every = max(1, int(round(record_dt / dt)))
     nm = ctl.n
-    rec = np.zeros((n_steps // rec_every + 1, len(HISTORY_COLUMNS)))
+    rec = np.zeros((n_steps // rec_every + 1, N_RECORD))
     frec = np.zeros((rec.shape[0], nm))
     integ = np.zeros(1)
     counters = np.zeros(2, dtype=np.int64)
@@ -494,11 +497,8 @@ def integrate_compiled(vehicle, table, duration_s, dt, spin_rate, record_dt, pro
         k = k_new
     if has_table:
         table.clamped = int(counters[1])
-    cols = {name: rec[:, c].copy() for c, name in enumerate(HISTORY_COLUMNS)}
-    for i in range(nm):
-        cols[f"f{i + 1}_N"] = frec[:, i].copy()
     info = {"steps": n_steps, "saturated_steps": int(counters[0]), "final_state": s.tolist()}
-    return cols, info
+    return rec, frec, info
 
 
 def warm() -> None:
@@ -510,4 +510,4 @@ def warm() -> None:
     run_steps(0, 0, 0, 1e-3, 1, False, np.zeros(13), f.copy(), np.zeros(2, dtype=np.int64),
               np.zeros(20), np.zeros(12), m2, f, f, f, f, m2, m2, f, f, False, np.zeros(4),
               np.zeros((1, 1, 12)), np.ones((1, 1), dtype=bool), np.zeros((1, 1), dtype=np.int64), 0,
-              np.zeros((1, 2), dtype=np.int64), i, np.zeros((1, 19)), np.zeros((1, 1)))
+              np.zeros((1, 2), dtype=np.int64), i, np.zeros((1, N_RECORD)), np.zeros((1, 1)))

@@ -234,8 +234,11 @@ def integrate(vehicle, table: WingLoadTable | None, duration_s: float, dt_s: flo
     if engine == "compiled":
         from airfoil_tool.sim.fastloop import integrate_compiled
 
-        cols, info = integrate_compiled(vehicle, table, duration_s, dt_s, spin_rate_rad_s,
-                                        record_dt_s, progress)
+        rec, frec, info = integrate_compiled(vehicle, table, duration_s, dt_s, spin_rate_rad_s,
+                                             record_dt_s, progress)
+        cols = {name: rec[:, c].copy() for c, name in enumerate(HISTORY_COLUMNS)}
+        for i in range(frec.shape[1]):
+            cols[f"f{i + 1}_N"] = frec[:, i].copy()
     else:
         cols, info = _integrate_python(vehicle, table, duration_s, dt_s, spin_rate_rad_s,
                                        record_dt_s, progress)
