@@ -6,6 +6,7 @@ import json
 from pathlib import Path
 
 from conftest import run_cli
+from inproc import invoke
 
 FIX = Path(__file__).parent / "fixtures" / "polars"
 
@@ -29,7 +30,7 @@ def test_e2e_polars_json_summary_matches_the_files_and_lists_failures():
 
 
 def test_e2e_polars_table_and_warnings_on_stderr():
-    r = run_cli("polars", str(FIX))
+    r = invoke("polars", str(FIX))
     assert r.returncode == 0, r.stderr
     assert "SD7062 (14%)" in r.stdout and "alpha [deg]" in r.stdout
     assert "airfoil: warning:" in r.stderr and "binary.bin" in r.stderr
@@ -47,11 +48,11 @@ def test_e2e_polars_plot_writes_a_png(tmp_path):
 
 
 def test_robust_polars_errors_are_one_line_exit_2(tmp_path):
-    r = run_cli("polars", str(FIX / "bad"))
+    r = invoke("polars", str(FIX / "bad"))
     assert r.returncode == 2 and "no polar found" in r.stderr and "Traceback" not in r.stderr
-    r = run_cli("polars", str(FIX), "--plot", str(tmp_path / "x.png"))
+    r = invoke("polars", str(FIX), "--plot", str(tmp_path / "x.png"))
     assert r.returncode == 2 and "--re" in r.stderr
-    r = run_cli("polars", str(FIX), "--plot", str(tmp_path / "x.png"), "--re", "5e4", "--foils", "frank")
+    r = invoke("polars", str(FIX), "--plot", str(tmp_path / "x.png"), "--re", "5e4", "--foils", "frank")
     assert r.returncode == 2 and "unknown foil" in r.stderr and not (tmp_path / "x.png").exists()
-    r = run_cli("polars", str(tmp_path / "missing"))
+    r = invoke("polars", str(tmp_path / "missing"))
     assert r.returncode == 2 and "no such file" in r.stderr
