@@ -240,6 +240,19 @@ def test_robust_environment_variable_chooses_what_auto_means(ps, monkeypatch):
     assert e.value.field == "engine"
 
 
+@needs_numba
+def test_golden_auto_keeps_short_runs_in_python_until_numba_is_loaded(monkeypatch):
+    import numba  # noqa: F401
+
+    monkeypatch.delenv(simrun.ENGINE_ENV, raising=False)
+    assert simrun.resolve_engine("auto", simrun.AUTO_MIN_STEPS - 1) == "compiled"   # numba loaded
+    assert simrun.resolve_engine("auto") == "compiled"
+    monkeypatch.delitem(sys.modules, "numba")
+    assert simrun.resolve_engine("auto", simrun.AUTO_MIN_STEPS - 1) == "python"
+    assert simrun.resolve_engine("auto", simrun.AUTO_MIN_STEPS) == "compiled"
+    assert simrun.resolve_engine("compiled", 10) == "compiled"
+
+
 @pytest.mark.parametrize("engine", ["python", pytest.param("compiled", marks=needs_numba)])
 def test_invariant_the_loop_imports_no_pandas(engine):
     code = ("import sys\n"

@@ -13,7 +13,8 @@ Engines (``engine=``): ``python`` is the reference loop in plain Python floats
 (:meth:`RigidBody.step`, :meth:`Controller.command`, :meth:`WingLoadTable.__call__`);
 ``compiled`` is the same loop compiled by numba (:mod:`airfoil_tool.sim.fastloop`, the ``fast``
 extra), equal to the reference to rounding and about 20x faster in the loop; ``auto`` (default)
-takes ``AIRFOIL_SIM_ENGINE`` when set, else ``compiled`` when numba is importable. The loop needs no pandas: :func:`integrate` returns plain
+takes ``AIRFOIL_SIM_ENGINE`` when set, else ``compiled`` when numba is importable (short runs in a
+process without numba loaded stay in Python: :func:`resolve_engine`). The loop needs no pandas: :func:`integrate` returns plain
 arrays and :func:`simulate` builds the history DataFrame from them at the end.
 """
 
@@ -41,6 +42,9 @@ MAX_STEPS = 2_000_000
 ENGINES = ("auto", "compiled", "python")
 #: environment variable that sets what ``engine="auto"`` means
 ENGINE_ENV = "AIRFOIL_SIM_ENGINE"
+#: ``auto`` runs shorter than this in the Python loop unless numba is loaded already (break-even
+#: of numba's start-up against the Python loop's 15-20 us per step)
+AUTO_MIN_STEPS = 20_000
 #: the history columns, in order (then one thrust column per motor, f1_N .. fn_N)
 HISTORY_COLUMNS = ("t_s", "x_m", "y_m", "z_m", "vz_m_s", "roll_deg", "pitch_deg", "yaw_rate_rad_s",
                    "p_rad_s", "q_rad_s", "wing_lift_N", "wing_drag_torque_Nm",
@@ -56,14 +60,17 @@ def compiled_available() -> bool:
     return importlib.util.find_spec("numba") is not None
 
 
-def resolve_engine(engine: str = "auto") -> str:
+def resolve_engine(engine: str = "auto", n_steps: int | None = None) -> str:
     """``"compiled"`` or ``"python"`` for ``engine`` in :data:`ENGINES`.
 
     ``auto`` takes the environment variable ``AIRFOIL_SIM_ENGINE`` when it is set (``compiled``
-    or ``python``), else ``compiled`` when numba is importable. ``compiled`` without numba is an
-    :class:`EnvironmentProblem`.
+    or ``python``), else ``compiled`` when numba is importable, except for a run of fewer than
+    :data:`AUTO_MIN_STEPS` steps (``n_steps``) in a process that has not imported numba yet: the
+    Python loop finishes that before numba has started (about 0.4 s). ``compiled`` without numba
+    is an :class:`EnvironmentProblem`.
     """
     import os
+    import sys
 
     if engine not in ENGINES:
         raise InputError(f"unknown engine '{engine}' (known: {', '.join(ENGINES)})", field="engine")
@@ -75,6 +82,9 @@ def resolve_engine(engine: str = "auto") -> str:
     if engine == "python":
         return engine
     if compiled_available():
+        if (engine == "auto" and n_steps is not None and n_steps < AUTO_MIN_STEPS
+                and "numba" not in sys.modules):
+            return "python"
         return "compiled"
     if engine == "compiled":
         raise EnvironmentProblem("the compiled engine needs numba (pip install 'airfoil-tool[fast]')",
@@ -179,7 +189,7 @@ def simulate(vehicle, wing=None, polars=None, aero: str = "bemt",
                          f"cap of {max_steps:,} (raise max_steps to run it)", field="duration_s")
     if spin_rate_rad_s is not None and not (math.isfinite(spin_rate_rad_s) and spin_rate_rad_s > 0):
         raise InputError(f"{spin_rate_rad_s!r} rad/s must be a finite spin rate > 0", field="spin_rate_rad_s")
-    engine = resolve_engine(engine)
+    engine = resolve_engine(engine, int(round(n_steps)))
     t_wall = time.perf_counter()
     with collect_warnings() as warns:
         if table is not None:
@@ -228,7 +238,7 @@ def integrate(vehicle, table: WingLoadTable | None, duration_s: float, dt_s: flo
     """
     import time
 
-    engine = resolve_engine(engine)
+    engine = resolve_engine(engine, int(round(duration_s / dt_s)))
     t0 = time.perf_counter()
     fill0 = table.fill_s if table is not None else 0.0
     if engine == "compiled":
