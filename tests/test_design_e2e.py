@@ -76,7 +76,7 @@ def test_e2e_design_numbers_match_the_individual_commands(design):
     # the winners per Re are what `airfoil score` ranks first on the shortlist
     r = run_cli("score", "--re", "30k:100k:10k", "--foils", short, "--json")
     assert r.returncode == 0, r.stderr
-    firsts = [g["results"][0]["foil"] for g in json.loads(r.stdout)]
+    firsts = [g["results"][0]["foil"] for g in json.loads(r.stdout)["by_re"]]
     assert firsts == [w["foil"] for w in doc["winners"]]
 
 
