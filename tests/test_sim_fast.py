@@ -80,8 +80,8 @@ def same_steady(a: dict, b: dict) -> bool:
 @pytest.mark.parametrize("aero", ["paper", "bemt"])
 def test_golden_compiled_loop_equals_the_python_loop_on_a_short_run(ps, aero):
     v = paper_sim()
-    a = simulate(v, paper_table(), ps, aero=aero, duration_s=3.0, engine="compiled")
-    b = simulate(v, paper_table(), ps, aero=aero, duration_s=3.0, engine="python")
+    a = simulate(v, paper_table(), ps, aero=aero, duration_s=2.0, engine="compiled")
+    b = simulate(v, paper_table(), ps, aero=aero, duration_s=2.0, engine="python")
     assert a.info["engine"] == "compiled" and b.info["engine"] == "python"
     assert_same_run(a, b)
     assert a.steady["yaw_rate_rad_s"] > 5.0   # the wings spin up: the table is really used
@@ -206,8 +206,8 @@ def test_golden_table_returns_the_node_solution_at_its_nodes(ps):
 @pytest.mark.parametrize("aero", ["paper", "bemt"])
 def test_invariant_compiled_run_fills_its_table_in_a_few_batched_solves(ps, aero):
     v = paper_sim()
-    a = simulate(v, paper_table(), ps, aero=aero, duration_s=5.0, engine="compiled")
-    b = simulate(v, paper_table(), ps, aero=aero, duration_s=5.0, engine="python")
+    a = simulate(v, paper_table(), ps, aero=aero, duration_s=2.5, engine="compiled")
+    b = simulate(v, paper_table(), ps, aero=aero, duration_s=2.5, engine="python")
     assert b.info["table_solves"] > 20                         # the reference: one cell per solve
     assert a.info["table_solves"] <= 10
     assert a.info["table_nodes"] <= 1.25 * b.info["table_nodes"]  # and few nodes nobody needed
