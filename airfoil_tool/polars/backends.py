@@ -12,10 +12,10 @@ import time
 from typing import Callable, Sequence
 
 from airfoil_tool.errors import InputError
+from airfoil_tool.polars.identity import BACKENDS
 from airfoil_tool.polars.xfoil import (DEFAULT_POINT_TIMEOUT_S, DEFAULT_TIMEOUT_S, PolarJob,
                                        PolarRun, find_xfoil, find_xvfb, run_xfoil_batch)
 
-BACKENDS = ("xfoil", "neuralfoil")
 
 
 def check_backend(backend: str) -> None:

@@ -52,6 +52,8 @@ RECORD_FORMAT = "airfoil polar identity 1"
 _POLAR_SUFFIXES = (".txt", ".csv", ".dat", ".pol", ".polar")
 #: decimals of the requested angles of attack [deg] (the XFOIL sweep rounds the same way)
 ALPHA_DECIMALS = 6
+#: the backends that compute polars (:mod:`airfoil_tool.polars.backends` runs them)
+BACKENDS = ("xfoil", "neuralfoil")
 #: the Reynolds numbers a polar may be computed at [-] (both ends included)
 RE_RANGE = (1e3, 1e8)
 #: the largest Ncrit [-] (e^N amplification; 9 is a wind tunnel, 11-14 a quiet one)
@@ -387,8 +389,6 @@ class PolarSettings:
     max_points: int = MAX_ALPHA_POINTS
 
     def __post_init__(self):
-        from airfoil_tool.polars.backends import BACKENDS
-
         s = object.__setattr__
         cap = int(self.max_points)
         if cap < 1:
