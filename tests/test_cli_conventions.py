@@ -36,7 +36,6 @@ NOT_YET = {
     ("polars", "semantic_metavars"): "--plot, --re, --foils have no metavar",
     ("polars", "force_short"): "--force has no -f",
     ("polars", "json_schema"): "no docs/schemas/polars.schema.json yet",
-    ("design", "json_schema"): "no docs/schemas/design.schema.json yet",
 }
 
 #: the commands whose main output is a file, a folder or a prefix: -o/--out with this metavar
