@@ -409,3 +409,13 @@ def test_robust_polar_request_bounds_are_checked_before_the_backend(monkeypatch,
                 fn(*args, store=tmp_path / "st")
             assert e.value.field == "re_values"
     assert not (tmp_path / "out").exists()
+
+
+def test_robust_write_polars_makes_its_output_folder_but_not_missing_parents(fake, tmp_path):
+    foils = {"sd7037": load_foil("sd7037")}
+    s = PolarSettings(alphas_deg=(0, 1), ncrit=9)
+    with pytest.raises(InputError, match="does not exist"):
+        S.write_polars(foils, [60000], s, tmp_path / "a" / "b" / "out", store=tmp_path / "st")
+    assert sorted(p.name for p in tmp_path.iterdir()) == [] and fake.computed == 0
+    o = S.write_polars(foils, [60000], s, tmp_path / "out", store=tmp_path / "st")[0]
+    assert o.status == "computed" and o.path.parent.parent == tmp_path / "out"

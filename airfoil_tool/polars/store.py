@@ -564,7 +564,8 @@ def write_polars(foils: Mapping[str, object], re_values: Sequence[float], settin
     identity) is kept. ``force`` recomputes every file and bypasses the store. Otherwise a
     polar in ``store`` (a PolarStore or folder; default the user's polar store) with the
     requested identity is copied out instead of computed; every computed polar is put in the
-    store. ``on_plan(n)`` is called with the number of polars about to be computed,
+    store. ``out_dir`` is created if missing, but not its parent folders (InputError).
+    ``on_plan(n)`` is called with the number of polars about to be computed,
     ``on_done(run)`` per finished run (from worker threads). The backend must be installed
     (EnvironmentProblem otherwise). Returns one outcome per (foil, Re), in request order.
     """
@@ -573,6 +574,9 @@ def write_polars(foils: Mapping[str, object], re_values: Sequence[float], settin
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
         raise InputError("exists and is not a folder", path=out)
+    parent = out.parent if str(out.parent) else Path(".")
+    if not out.exists() and not parent.is_dir():   # the output folder is made, not its parents
+        raise InputError(f"folder {parent} does not exist (create it first)", path=out)
     _check_run_options(settings, workers, timeout_s, point_timeout_s)
     _distinct_re(re_values)
     backends.check_backend(settings.backend)
