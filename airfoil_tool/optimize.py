@@ -328,7 +328,8 @@ class OptimizeResult:
     best: Evaluation
     reference: Evaluation
     history: list = field(default_factory=list)        # (generation, best score, best feasible objective)
-    evaluations: list = field(default_factory=list)    # every Evaluation kept for the Pareto front
+    evaluations: list = field(default_factory=list)    # the sampled, final-population and cant-swept
+    #                                                     designs, kept for the Pareto front
     n_evaluations: int = 0
     wall_s: float = 0.0
     message: str = ""
@@ -401,9 +402,12 @@ def optimize(vehicle, polars, spec: OptimizeSpec, *, workers: int = 1,
             cand = ev.evaluate(ev.values(x))
             if cand.feasible and cand.score < best.score:
                 best = cand
+    pop = [ev.evaluate(ev.values(np.where(integrality, np.round(x), x))) for x in getattr(res, "population", [])]
+    cants = [ev.evaluate({**best.values, "cant_deg": c})
+             for c in np.linspace(ev.spec.bound("cant_deg").lo, ev.spec.bound("cant_deg").hi, 14)]
     samples = _samples(ev, spec, bounds, integrality)
-    return OptimizeResult(spec, best, ref, history, samples + [best, ref], n_eval,
-                          time.perf_counter() - t0, str(res.message))
+    return OptimizeResult(spec, best, ref, history, samples + pop + cants + [best, ref],
+                          n_eval + len(pop) + len(cants) + len(samples), time.perf_counter() - t0, str(res.message))
 
 
 def _samples(ev: Evaluator, spec, bounds, integrality, n: int = 64) -> list[Evaluation]:
