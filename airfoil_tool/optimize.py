@@ -147,8 +147,9 @@ class Evaluation:
 
 
 def reference_values(spec: OptimizeSpec, vehicle) -> dict:
-    """The paper's wing in the optimizer's variables (chord law nodes, its pitch at 9.27 rad/s, the
-    vehicle's cant and wing count), used for the variables that are not searched."""
+    """The paper's wing approximated in the optimizer's variables (chord law nodes, about its pitch at
+    9.27 rad/s, the vehicle's cant and wing count): the values of the variables that are not searched.
+    The comparison itself flies the vehicle's own wing table (:meth:`Evaluator.evaluate_table`)."""
     canted = [m.cant_deg for m in vehicle.motors if m.cant_deg] or [0.0]
     ref = {"chord_root_m": 0.10, "chord_max_m": 0.285, "chord_tip_m": 0.24, "r_chord_max": 0.4,
            "pitch_root_deg": 33.5, "twist_deg": 2.0, "twist_quadratic_deg": 0.0, "r_root_m": 0.40,
@@ -221,7 +222,8 @@ class Evaluator:
 
         self.vehicle, self.polars, self.spec = vehicle, polars, spec
         self.ref = reference_values(spec, vehicle)
-        self.ref_wing_mass_kg = wings_mass_kg(rotor_of(self.ref, spec))
+        self.own_rotor = self.table_rotor(None)
+        self.ref_wing_mass_kg = wings_mass_kg(self.own_rotor) if self.own_rotor is not None else 0.0
         lim = vehicle.checks.max_spin_rate_rad_s
         loop = AttitudeLoop.of(vehicle)
         if loop.tau_m_s > 0 or loop.delay_s > 0:
@@ -234,6 +236,30 @@ class Evaluator:
         for name, xi in zip(self.spec.free, x):
             v[name] = round(float(xi)) if VARIABLES[name][3] else float(xi)
         return v
+
+    def table_rotor(self, table):
+        """The rotor of a wing table (default the vehicle's own) on the search's blade elements."""
+        from airfoil_tool.rotor import Rotor
+        from airfoil_tool.wingtable import read_wing_table
+
+        veh = self.vehicle
+        if table is None:
+            if not veh.wings.count or not veh.wings.table:
+                return None
+            table = read_wing_table(veh.wings.table)
+        rot = Rotor.from_wing_table(table, max(veh.wings.count, 1), elements=self.spec.elements,
+                                    r_tip_m=veh.wings.r_tip_m)
+        if rot.alpha_design_rad is None:      # a pitch-held wing: it meets the air at its chord line
+            rot = dataclasses.replace(rot, alpha_design_rad=rot.pitch_rad)
+        return rot
+
+    def evaluate_table(self, table=None) -> Evaluation:
+        """A wing table (default the vehicle's own wing) on the vehicle as it is, under the same checks."""
+        rot = self.table_rotor(table)
+        canted = [m.cant_deg for m in self.vehicle.motors if m.cant_deg] or [0.0]
+        values = {**self.ref, "cant_deg": canted[0], "n_wings": rot.n_wings, "r_root_m": rot.r_root_m,
+                  "r_tip_m": rot.r_tip_m}
+        return self._evaluate(values, lambda: rot)
 
     def vehicle_for(self, values: dict, rotor):
         """The vehicle flying a candidate: its cant, its wings (count, tip) and their mass in place of
@@ -259,6 +285,10 @@ class Evaluator:
         return self.evaluate(self.values(x)).score
 
     def evaluate(self, values: dict) -> Evaluation:
+        """A candidate given by the search's variables."""
+        return self._evaluate(values, lambda: rotor_of(values, self.spec))
+
+    def _evaluate(self, values: dict, make_rotor) -> Evaluation:
         from airfoil_tool.errors import AirfoilError
         from airfoil_tool.sim.aero import WingModel
         from airfoil_tool.trim import trim
@@ -266,7 +296,7 @@ class Evaluator:
         spec, veh = self.spec, self.vehicle
         viol: dict[str, float] = {}
         try:
-            rotor = rotor_of(values, spec)
+            rotor = make_rotor()
             model = WingModel(rotor, veh.air, self.section(rotor.foil), spec.aero)
             v = self.vehicle_for(values, rotor)
             mass = v.mass_kg
@@ -333,6 +363,7 @@ class OptimizeResult:
     n_evaluations: int = 0
     wall_s: float = 0.0
     message: str = ""
+    others: dict = field(default_factory=dict)         # label -> Evaluation of further wings (the built wing)
 
     def pareto(self) -> list[Evaluation]:
         """Feasible evaluations not dominated in (lift share up, total power down)."""
@@ -352,7 +383,15 @@ def optimize(vehicle, polars, spec: OptimizeSpec, *, workers: int = 1,
 
     t0 = time.perf_counter()
     ev = Evaluator(vehicle, polars, spec)
-    ref = ev.evaluate(ev.ref)
+    ref = ev.evaluate_table() if ev.own_rotor is not None else ev.evaluate(ev.ref)
+    others = {}
+    from airfoil_tool.paths import designs_dir
+
+    built = designs_dir() / "hardware-wing.csv"
+    if built.is_file():
+        from airfoil_tool.wingtable import read_wing_table
+
+        others["built wing"] = ev.evaluate_table(read_wing_table(built))
     bounds = [(ev.spec.bound(n).lo, ev.spec.bound(n).hi) for n in spec.free]
     integrality = [VARIABLES[n][3] for n in spec.free]
     history: list = []
@@ -407,7 +446,8 @@ def optimize(vehicle, polars, spec: OptimizeSpec, *, workers: int = 1,
              for c in np.linspace(ev.spec.bound("cant_deg").lo, ev.spec.bound("cant_deg").hi, 14)]
     samples = _samples(ev, spec, bounds, integrality)
     return OptimizeResult(spec, best, ref, history, samples + pop + cants + [best, ref],
-                          n_eval + len(pop) + len(cants) + len(samples), time.perf_counter() - t0, str(res.message))
+                          n_eval + len(pop) + len(cants) + len(samples), time.perf_counter() - t0, str(res.message),
+                          others)
 
 
 def _samples(ev: Evaluator, spec, bounds, integrality, n: int = 64) -> list[Evaluation]:

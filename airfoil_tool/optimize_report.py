@@ -85,7 +85,7 @@ def verify(result, vehicle, polars, duration_s: float = 30.0) -> Verification:
 def compare_rows(result) -> list[dict]:
     """The winner beside the reference (the paper's wing on the same vehicle, same model, same checks)."""
     out = []
-    for label, e in (("paper wing", result.reference), ("optimized", result.best)):
+    for label, e in (("paper wing", result.reference), *result.others.items(), ("optimized", result.best)):
         out.append({"design": label, "feasible": e.feasible, "mass_kg": e.mass_kg, "omega_rad_s": e.omega_rad_s,
                     "wing_lift_fraction": e.wing_lift_fraction, "total_W": e.total_W, "reduction": e.reduction,
                     "violations": ";".join(sorted(e.violations)),

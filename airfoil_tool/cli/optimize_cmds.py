@@ -104,11 +104,11 @@ def optimize_cmd(
             print(f"airfoil: warning: {w}", file=sys.stderr)
         print(f"optimize {spec.objective} of {veh.name} under {spec.aero}: {res.n_evaluations} trims in "
               f"{res.wall_s:.0f} s")
-        print_table([("paper wing", "yes" if r.feasible else "no", r.omega_rad_s, 100 * r.wing_lift_fraction,
-                      r.total_W, 100 * r.reduction),
-                     ("optimized", "yes" if b.feasible else "no", b.omega_rad_s, 100 * b.wing_lift_fraction,
-                      b.total_W, 100 * b.reduction)],
-                    ["design", "feasible", "omega_rad_s", "lift_%W", "total_W", "reduction_%"])
+        print_table([(label, "yes" if e.feasible else "no", e.omega_rad_s, 100 * e.wing_lift_fraction, e.total_W,
+                      100 * e.reduction, ",".join(sorted(e.violations)) or "-")
+                     for label, e in (("paper wing", r), *res.others.items(), ("optimized", b))],
+                    ["design", "feasible", "omega_rad_s", "lift_%W", "total_W", "reduction_%", "violated"],
+                    title="on the same vehicle, model and checks")
         print("winner: " + ", ".join(f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}"
                                      for k, v in b.values.items()))
         if ver is not None:
