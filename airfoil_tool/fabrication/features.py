@@ -236,7 +236,8 @@ def place_mount(sections: list[Section], opts, spar: Spar | None) -> Mount | Non
                                               "axis": n.tolist(), "holes": holes}, root.y_mm - L)
 
 
-def cavity_ring(s: Section, wall_mm: float, gap_mm: float, n: int = 40) -> np.ndarray | None:
+def cavity_ring(s: Section, wall_mm: float, gap_mm: float, n: int = 40,
+                limit: tuple | None = None) -> np.ndarray | None:
     """The inside of the shell at section ``s`` in local chord coordinates ((2n, 2),
     counter-clockwise; point k of the upper half and point 2n-1-k of the lower half share their
     x): each surface offset inward by ``wall_mm`` along its normal, kept over the longest chordwise run where at least ``gap_mm`` is left between them; None if
@@ -250,6 +251,8 @@ def cavity_ring(s: Section, wall_mm: float, gap_mm: float, n: int = 40) -> np.nd
     iu = _offset(xs, yu, -wall_mm)
     il = _offset(xs, yl, wall_mm)
     ok = (iu - il >= gap_mm) & (xs >= x0 + wall_mm) & (xs <= x1 - wall_mm)
+    if limit is not None:
+        ok &= (xs >= limit[0]) & (xs <= limit[1])
     best, cur, start, bs = 0, 0, 0, 0
     for i, v in enumerate(ok):           # the longest run of chordwise positions with room
         cur = cur + 1 if v else 0
@@ -289,14 +292,18 @@ def _squeeze(loc: np.ndarray, f: float) -> np.ndarray:
     return out
 
 
-def cavity(sections: list[Section], y0_mm: float, y1_mm: float, wall_mm: float, gap_mm: float):
+def cavity(sections: list[Section], y0_mm: float, y1_mm: float, wall_mm: float, gap_mm: float,
+           up_toward_y1: bool = True, max_overhang_deg: float = 40.0):
     """The closed cavity mesh of a hollow shell between ``y0_mm`` and ``y1_mm`` (trimesh), or an
     InputError (field ``wall_m``) naming the first section too thin to be hollowed.
 
-    Both ends close as a wedge: over a length of 0.75 x the cavity's largest thickness its
-    rings are squeezed across the thickness to ``gap_mm``, so that whichever end is up in the
-    printer, its ceiling slopes at most about 34 deg from the vertical and needs no support
-    inside the closed cavity."""
+    The cavity must print without support inside it (none could be taken out): seen in print
+    order (up the span when ``up_toward_y1``, else down it), a lower ring's chordwise extent may
+    reach past the ring above it by at most ``tan(max_overhang_deg)`` times their distance, so
+    where the wing grows fast towards the bed (the chord of the inboard piece standing on its
+    wide face) the wall there is left thicker instead. Both ends close as a wedge: over 0.75 x
+    the cavity's largest thickness its rings are squeezed across the thickness to ``gap_mm``
+    (a ceiling about 34 deg from the vertical)."""
     import trimesh
 
     from airfoil_tool.loft import loft_rings
@@ -315,18 +322,23 @@ def cavity(sections: list[Section], y0_mm: float, y1_mm: float, wall_mm: float, 
     f_min = min(1.0, gap_mm / thick)
     ys = sorted({*[s.y_mm for s in along],
                  *[y0_mm + taper * k / 4 for k in range(1, 5)], *[y1_mm - taper * k / 4 for k in range(1, 5)]})
-    rings = []
-    for y in ys:
+    order = ys[::-1] if up_toward_y1 else ys          # from the top of the print down
+    slope = math.tan(math.radians(max_overhang_deg))
+    rings: dict[float, np.ndarray] = {}
+    prev = None
+    for y in order:
         s = section_at(sections, y)
-        loc = cavity_ring(s, wall_mm, gap_mm)
+        limit = None if prev is None else (prev[0] - slope * abs(y - prev[2]), prev[1] + slope * abs(y - prev[2]))
+        loc = cavity_ring(s, wall_mm, gap_mm, limit=limit)
         if loc is None:
             raise InputError(f"a {wall_mm:g} mm wall leaves no cavity at station r = {s.r_m:.3f} m", field="wall_m")
+        prev = (float(loc[:, 0].min()), float(loc[:, 0].max()), y)
         d = min(y - y0_mm, y1_mm - y)
         if d < taper:
             loc = _squeeze(loc, f_min + (1 - f_min) * d / taper)
         X, Z = s.to_frame(loc[:, 0], loc[:, 1])
-        rings.append(np.column_stack([X, np.full(len(X), y), Z]))
-    V, F, _, _ = loft_rings(rings)
+        rings[y] = np.column_stack([X, np.full(len(X), y), Z])
+    V, F, _, _ = loft_rings([rings[y] for y in ys])
     tm = trimesh.Trimesh(V, F, process=False)
     if tm.volume < 0:
         tm.invert()

@@ -197,7 +197,8 @@ def fabricate(table, options: FabricationOptions | None = None, *, winglet_m: fl
         hi = b + 5.0 if last else b
         pc = boolean.intersection(part, slab(lo, hi, size))
         if wall is not None:
-            pc = _hollow(pc, secs, opts, spar, a, b, first, last, wall, cavity, cylinder, boolean)
+            up = opts.orientation != "flight" and not (opts.orientation == "auto" and wide_at_top(a, b))
+            pc = _hollow(pc, secs, opts, spar, a, b, first, last, wall, up, cavity, cylinder, boolean)
         if opts.mirror:
             pc = _mirror(pc)
         name = _piece_name(opts, i)
@@ -240,10 +241,11 @@ def _piece_name(opts, i: int) -> str:
     return f"{opts.name}{'-mirrored' if opts.mirror else ''}-{i + 1}"
 
 
-def _hollow(pc, secs, opts, spar, a, b, first, last, wall, cavity, cylinder, boolean):
+def _hollow(pc, secs, opts, spar, a, b, first, last, wall, up, cavity, cylinder, boolean):
     """The piece ``pc`` (spanning a..b mm) with its inside taken out but for a ``wall``-thick
     shell, solid bulkheads at both ends (deep enough for the pin holes at a joint, the bolt holes
-    at the root) and a tube of ``min_wall_m`` around the spar channel."""
+    at the root) and a tube of ``min_wall_m`` around the spar channel; ``up``: the piece prints
+    with +Y up (the cavity is kept printable in that direction)."""
     w_min = opts.min_wall_m * 1000.0
     joint_bulk = opts.pin_depth_m * 1000.0 + w_min
     root_bulk = wall
@@ -253,7 +255,7 @@ def _hollow(pc, secs, opts, spar, a, b, first, last, wall, cavity, cylinder, boo
     y1 = min(b, secs[-1].y_mm) - (wall if last else joint_bulk)
     if y1 - y0 < 2.0:
         return pc
-    cav = cavity(secs, y0, y1, wall, max(1.0, 2.5 * opts.nozzle_m * 1000.0))
+    cav = cavity(secs, y0, y1, wall, max(1.0, 2.5 * opts.nozzle_m * 1000.0), up_toward_y1=up)
     if spar is not None and spar.y1_mm > y0:
         tube = cylinder([spar.x_mm, y0 - 1.0, spar.z_mm], [spar.x_mm, min(spar.y1_mm + w_min, y1 + 1.0), spar.z_mm],
                         spar.hole_radius_mm + w_min)
