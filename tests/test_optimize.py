@@ -69,14 +69,17 @@ def test_invariant_a_seeded_search_is_reproducible_and_its_front_is_not_dominate
 def test_invariant_evaluation_is_the_trim_of_the_rotor_it_builds(ps):
     from airfoil_tool.polars.section import SectionPolars
     from airfoil_tool.sim.aero import WingModel
-    from airfoil_tool.trim import trim, with_cant
+    from airfoil_tool.trim import trim
 
     v = load_vehicle("paper-sim")
     spec = OptimizeSpec(aero="paper", elements=12)
     ev = Evaluator(v, ps, spec)
     e = ev.evaluate(ev.ref)
     rot = rotor_of(ev.ref, spec)
-    t = trim(with_cant(v, ev.ref["cant_deg"]), WingModel(rot, v.air, SectionPolars(ps, rot.foil), "paper"))
+    flown = ev.vehicle_for(ev.ref, rot)
+    assert flown.motors[0].cant_deg == ev.ref["cant_deg"] and flown.wings.count == rot.n_wings
+    t = trim(flown, WingModel(rot, v.air, SectionPolars(ps, rot.foil), "paper"))
+    assert e.mass_kg == pytest.approx(flown.mass_kg)
     assert e.omega_rad_s == pytest.approx(t.omega_rad_s, rel=1e-4)
     assert e.reduction == pytest.approx(t.power["reduction"], rel=1e-4)
     assert e.feasible == (not e.violations)
@@ -100,3 +103,17 @@ def test_robust_unknown_variable_on_the_command_line_names_the_option(tmp_path):
     assert r.returncode == 2 and "--free" in r.stderr and "wingspan" in r.stderr
     r = invoke("optimize", "--bound", "cant_deg=70:10", "-o", str(tmp_path / "o"))
     assert r.returncode == 2 and "--bound" in r.stderr
+
+
+def test_golden_wing_mass_is_the_mass_model_of_the_sections_volume_and_surface(ps):
+    from airfoil_tool.mass import PrintMaterial, wing_mass
+    from airfoil_tool.optimize import FLIGHT_WING_MATERIAL, section_shape, wings_mass_kg
+    from airfoil_tool.rotor import Rotor
+
+    a, p = section_shape("naca4412")
+    assert a == pytest.approx(0.0822, rel=0.02)          # NACA 4412: area 0.0822 c^2 (thin-airfoil tables)
+    assert 2.0 < p < 2.1                                  # perimeter a little over twice the chord
+    rot = Rotor(2, 0.4, 0.6, [0.45, 0.55], [0.2, 0.2], foil=("naca4412",) * 2)
+    V, A = a * 0.2 ** 2 * 0.2, p * 0.2 * 0.2 + 2 * a * 0.2 ** 2
+    expect = 2 * wing_mass(V, A, PrintMaterial(**FLIGHT_WING_MATERIAL)).total_kg
+    assert wings_mass_kg(rot) == pytest.approx(expect, rel=1e-12)
