@@ -3,6 +3,7 @@ slicer check (PrusaSlicer, admesh) on the paper's wing."""
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import math
 import re
@@ -20,7 +21,8 @@ from airfoil_tool.loft import loft_table, section_outline, thicken_te, write_mes
 from airfoil_tool.mass import PrintMaterial, SparRod, wing_mass
 
 trimesh = pytest.importorskip("trimesh")
-pytest.importorskip("manifold3d", reason="the boolean backend manifold3d is not installed")
+needs_manifold = pytest.mark.skipif(importlib.util.find_spec("manifold3d") is None,
+                                    reason="the boolean backend manifold3d is not installed (pip install manifold3d)")
 
 PAPER = pd.read_csv(DATA / "designs" / "paper-wing.csv", comment="#")
 BED = (250.0, 210.0, 210.0)
@@ -72,6 +74,7 @@ def test_golden_te_thickening_keeps_the_camber_line_and_reaches_t_min():
     assert np.all(t1 >= t0 - 1e-15)
 
 
+@needs_manifold
 def test_invariant_every_piece_watertight_and_the_te_at_least_t_min_everywhere(job):
     t_min = job.options.te_min_m * 1000
     for p, pl in zip(job.pieces, job.placements):
@@ -91,8 +94,25 @@ def test_invariant_every_piece_watertight_and_the_te_at_least_t_min_everywhere(j
     assert job.report["trailing_edge"]["measured_min_mm"] >= t_min - 1e-9
 
 
+def test_invariant_no_trailing_edge_facet_thinner_than_the_nozzle():
+    nozzle, t_min = 0.4, 0.8
+    mesh = loft_table(PAPER, te_min_m=t_min / 1000)
+    nr, ns = mesh.info["ring_points"], mesh.info["sections"]
+    v = mesh.vertices
+    # the TE strip: the side-wall faces between a ring's last and first points
+    te = [f for f in mesh.faces[: 2 * nr * (ns - 1)] if {int(i) % nr for i in f} == {0, nr - 1}]
+    assert len(te) == 2 * (ns - 1)
+    for f in te:
+        a, b, c = v[f]
+        edges = [np.linalg.norm(b - a), np.linalg.norm(c - b), np.linalg.norm(a - c)]
+        area = 0.5 * np.linalg.norm(np.cross(b - a, c - a))
+        assert 2 * area / max(edges) >= nozzle          # the facet's least width
+        assert min(edges) >= t_min - 1e-9                # and its TE edge is the thickened gap
+
+
 # ------------------------------------------------------------------ orientation, bed
 
+@needs_manifold
 def test_golden_split_at_the_largest_chord_each_piece_on_its_wide_face_inside_the_bed(job):
     j = int(np.argmax(PAPER["chord_m"]))
     r_star = float(PAPER["r_m"][j])                          # 0.50 m, 285 mm
@@ -115,6 +135,7 @@ def test_golden_split_at_the_largest_chord_each_piece_on_its_wide_face_inside_th
         np.testing.assert_allclose(p.wing_mesh.vertices @ T[:3, :3].T + T[:3, 3], p.mesh.vertices, atol=1e-9)
 
 
+@needs_manifold
 def test_invariant_standing_on_the_wide_face_leaves_almost_no_overhang(job):
     flight = fabricate(PAPER, FabricationOptions(orientation="flight", bed_m=(0.4, 0.4, 0.4)))
     over_flight = sum(pl.overhang_area_mm2 for pl in flight.placements)
@@ -126,6 +147,7 @@ def test_invariant_standing_on_the_wide_face_leaves_almost_no_overhang(job):
 
 # ------------------------------------------------------------------ spar channel, pins
 
+@needs_manifold
 def test_invariant_spar_channel_continuous_through_the_joint(job, outer):
     spar = job.spar
     y_joint = job.pieces[0].r_range_m[1] * 1000
@@ -145,6 +167,7 @@ def test_invariant_spar_channel_continuous_through_the_joint(job, outer):
         assert trimesh.boolean.intersection([p.wing_mesh, fat], engine="manifold").volume > 0, p.name
 
 
+@needs_manifold
 def test_golden_alignment_pins_reach_into_both_pieces(job):
     assert len(job.pins) == len(job.options.pin_x_c)
     for pin in job.pins:
@@ -161,7 +184,10 @@ def test_golden_alignment_pins_reach_into_both_pieces(job):
 
 # ------------------------------------------------------------------ files
 
+@needs_manifold
 def test_e2e_3mf_round_trips_and_glb_is_in_metres(job, tmp_path):
+    pytest.importorskip("lxml", reason="trimesh reads 3MF with lxml (and networkx)")
+    pytest.importorskip("networkx", reason="trimesh reads 3MF with networkx")
     files = write_print_job(job, tmp_path / "w", formats=("stl", "3mf", "glb"))
     names = sorted(p.name for p in files)
     assert names == sorted(["w.3mf", "w-print.json", "w-wing-1.stl", "w-wing-2.stl", "w-wing-1.glb", "w-wing-2.glb"])
@@ -187,6 +213,8 @@ def test_e2e_3mf_round_trips_and_glb_is_in_metres(job, tmp_path):
 
 
 def test_golden_loft_glb_bounds_in_metres_and_3mf_in_mm(tmp_path):
+    pytest.importorskip("lxml", reason="trimesh reads 3MF with lxml (and networkx)")
+    pytest.importorskip("networkx", reason="trimesh reads 3MF with networkx")
     mesh = loft_table(PAPER)                                     # mm
     g = trimesh.load(write_mesh(mesh, tmp_path / "w.glb"), force="mesh")
     assert g.bounds[0][1] == pytest.approx(0.40, abs=1e-6) and g.bounds[1][1] == pytest.approx(0.65, abs=1e-6)
@@ -195,6 +223,7 @@ def test_golden_loft_glb_bounds_in_metres_and_3mf_in_mm(tmp_path):
     assert g3.bounds[1][1] == pytest.approx(650.0, abs=1e-4) and g3.volume == pytest.approx(mesh.volume(), rel=1e-6)
 
 
+@needs_manifold
 def test_golden_mirrored_wing_is_the_mirror_image(job):
     mir = fabricate(PAPER, FabricationOptions(spar_diameter_m=SPAR_MM / 1000, mirror=True))
     for a, b in zip(job.pieces, mir.pieces):
@@ -207,6 +236,7 @@ def test_golden_mirrored_wing_is_the_mirror_image(job):
     assert job.pieces[1].wing_mesh.bounds[0][0] == pytest.approx(-mir.pieces[1].wing_mesh.bounds[1][0])
 
 
+@needs_manifold
 def test_golden_winglet_piece_stays_inside_r_tip():
     j = fabricate(PAPER, FabricationOptions(), winglet_m=0.03)
     assert j.pieces[-1].wing_mesh.bounds[1][1] <= 650.0 + 1e-6
@@ -222,6 +252,7 @@ def _point_to_polyline(points, line):
     return np.min(np.linalg.norm(points[:, None, :] - (a[None] + t[..., None] * ab[None]), axis=2), axis=1)
 
 
+@needs_manifold
 def test_invariant_hollow_shell_keeps_its_wall_and_one_body():
     wall = 1.2
     j = fabricate(PAPER, FabricationOptions(wall_m=wall / 1000, split_r_m=(0.5,)))
@@ -239,6 +270,7 @@ def test_invariant_hollow_shell_keeps_its_wall_and_one_body():
     assert sum(p.volume_mm3 for p in j.pieces) < 0.5 * sum(p.volume_mm3 for p in solid.pieces)
 
 
+@needs_manifold
 def test_golden_root_bolt_holes_go_through_the_root():
     j = fabricate(PAPER, FabricationOptions(mount="bolts"))
     holes = j.mount.info["holes"]
@@ -265,6 +297,7 @@ def test_golden_mass_model_on_a_slab_by_hand():
     assert wing_mass(1e-4, 0.024, spar=rod).total_kg == pytest.approx(m.total_kg + rod.mass_kg)
 
 
+@needs_manifold
 def test_golden_job_mass_is_its_pieces_and_spar(job):
     V = sum(p.volume_mm3 for p in job.pieces) * 1e-9
     A = sum(p.area_mm2 for p in job.pieces) * 1e-6
@@ -283,6 +316,7 @@ def test_golden_job_mass_is_its_pieces_and_spar(job):
     (dict(mount="tab", tab_thickness_m=0.02), "tab_thickness_m", "r = 0.400 m"),
     (dict(split_r_m=(0.41, 0.43)), "split_r_m", None),
 ])
+@needs_manifold
 def test_robust_options_that_do_not_fit_the_wing_name_the_field_and_station(kw, field, station):
     if field == "split_r_m":   # a 220 mm piece on a 210 mm tall bed
         kw = dict(kw, orientation="root-down")
@@ -358,6 +392,7 @@ needs_slicer = pytest.mark.skipif(shutil.which("prusa-slicer") is None,
                                   reason="prusa-slicer is not installed (Debian: apt-get install prusa-slicer)")
 
 
+@needs_manifold
 @pytest.mark.slicer
 @needs_slicer
 def test_e2e_paper_wing_print_pieces_slice_on_the_bed_with_under_10_percent_support(tmp_path, record_property):
