@@ -396,28 +396,41 @@ needs_slicer = pytest.mark.skipif(shutil.which("prusa-slicer") is None,
 @pytest.mark.slicer
 @needs_slicer
 def test_e2e_paper_wing_print_pieces_slice_on_the_bed_with_under_10_percent_support(tmp_path, record_property):
-    from airfoil_tool.fabrication.slicer import slice_mesh
+    from airfoil_tool.fabrication.slicer import slice_job
 
     job = fabricate(PAPER, FabricationOptions(spar_diameter_m=SPAR_MM / 1000, mount="bolts"))
     files = write_print_job(job, tmp_path / "w", formats=("stl",))
-    total_s = total_g = support_g = 0.0
+    stls = {p.name: tmp_path / f"w-{p.name}.stl" for p in job.pieces}
+    assert set(stls.values()) <= set(files)
+    total = slice_job(job, stls, tmp_path)
     for p in job.pieces:
-        stl = tmp_path / f"w-{p.name}.stl"
-        assert stl in files
-        res = slice_mesh(stl, tmp_path / f"{p.name}.gcode", bed_mm=BED)
-        assert res.inside(BED) and res.layers > 0.9 * p.mesh.extents[2] / 0.2
-        assert res.support_fraction < 0.10, (p.name, res.support_fraction)
-        total_s += res.print_time_s
-        total_g += res.filament_g
-        support_g += res.support_fraction * res.filament_g
-        record_property(f"{p.name}_print", res.to_dict() | {"extruded_mm": None})
+        res = total["pieces"][p.name]
+        (x0, y0, z0), (x1, y1, z1) = res["bounds_mm"]
+        assert x0 >= 0 and y0 >= 0 and x1 <= BED[0] and y1 <= BED[1] and z1 <= BED[2]     # on the bed
+        assert res["layers"] >= 0.9 * p.mesh.extents[2] / 0.2
+        assert res["support_fraction"] < 0.10, (p.name, res["support_fraction"])
+        record_property(f"{p.name}_print", {k: v for k, v in res.items() if k != "extruded_mm"})
         if shutil.which("admesh"):
-            a = _admesh(stl)
+            a = _admesh(stls[p.name])
             assert a["parts"] == 1 and a["degenerate"] == 0 and a["backwards"] == 0 and a["edges_fixed"] == 0, a
+    assert total["support_fraction"] < 0.10
     # the mass model against the slicer's own filament weight (a second method)
-    assert job.mass.print_kg * 1000 == pytest.approx(total_g - support_g, rel=0.10)
-    record_property("print_time_h", total_s / 3600)
-    record_property("filament_g", total_g)
+    support_g = sum(r["support_fraction"] * r["filament_g"] for r in total["pieces"].values())
+    assert job.mass.print_kg * 1000 == pytest.approx(total["filament_g"] - support_g, rel=0.10)
+    record_property("print_time", total["print_time"])
+    record_property("filament_g", total["filament_g"])
+    record_property("support_cm3", total["support_cm3"])
+
+
+@needs_manifold
+@pytest.mark.slow
+def test_e2e_render_of_the_split_wing(job, tmp_path):
+    from airfoil_tool.fabrication.render import render_job
+
+    p = render_job(job, tmp_path / "split.png")
+    assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and p.stat().st_size > 20_000
+    with pytest.raises(InputError, match="exists"):
+        render_job(job, p)
 
 
 @pytest.mark.slicer

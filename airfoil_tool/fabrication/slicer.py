@@ -181,3 +181,22 @@ def profile_bed(config) -> tuple | None:
         return None
     pts = [tuple(float(v) for v in q.split("x")) for q in shape.group(1).split(",")]
     return (max(p[0] for p in pts), max(p[1] for p in pts), float(height.group(1)))
+
+
+def slice_job(job, stl_paths, workdir, *, config=None) -> dict:
+    """Slice every piece of a :class:`~airfoil_tool.fabrication.PrintJob` from its written STL
+    (``stl_paths``: piece name -> path, e.g. from :func:`~airfoil_tool.fabrication.write_print_job`)
+    on the job's bed, G-code into ``workdir``. Returns ``{"pieces": {name: SliceResult.to_dict()},
+    "print_time_s", "print_time", "filament_g", "filament_cm3", "support_cm3",
+    "support_fraction"}`` (the totals for a design report)."""
+    bed = tuple(b * 1000.0 for b in job.options.bed_m)
+    out, t, g, v, s = {}, 0.0, 0.0, 0.0, 0.0
+    for p in job.pieces:
+        res = slice_mesh(stl_paths[p.name], Path(workdir) / f"{p.name}.gcode", config=config, bed_mm=bed)
+        out[p.name] = res.to_dict()
+        t += res.print_time_s
+        g += res.filament_g
+        v += res.filament_cm3
+        s += res.support_cm3
+    return {"pieces": out, "print_time_s": t, "print_time": format_duration(t), "filament_g": g,
+            "filament_cm3": v, "support_cm3": s, "support_fraction": s / v if v > 0 else 0.0}
