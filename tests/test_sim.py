@@ -180,9 +180,14 @@ def test_invariant_reduced_attitude_recovers_a_tilt_while_spinning():
 def test_robust_spin_rate_loop_refused_without_independent_yaw_authority():
     from airfoil_tool.errors import InputError
 
-    with pytest.raises(InputError, match="--spin-rate"):
+    with pytest.raises(InputError, match="no yaw torque independent of thrust") as e:
         Controller(load_vehicle("paper-sim"), spin_rate_rad_s=8.0)
+    assert e.value.field == "spin_rate_rad_s" and e.value.option is None   # the library names its field
     Controller(load_vehicle("config-1"), spin_rate_rad_s=8.0)  # different cants: fine
+    from inproc import invoke
+
+    r = invoke("simulate", "--vehicle", "paper-sim", "--spin-rate", "8", "--duration", "0.1")
+    assert r.returncode == 2 and r.stderr.startswith("airfoil: error: option --spin-rate: vehicle")
 
 
 # ------------------------------------------------------------------ wing aerodynamics

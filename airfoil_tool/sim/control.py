@@ -87,7 +87,7 @@ class Controller:
             gain = float(mz @ d)
             if not gain > 1e-9 * max(1.0, float(np.abs(mz).max()) ** 2):
                 raise InputError(f"vehicle '{v.name}' has no yaw torque independent of thrust "
-                                 f"(all motors share one cant and arm)", option="--spin-rate")
+                                 f"(all motors share one cant and arm)", field="spin_rate_rad_s")
             self.yaw_dir = (d / gain).tolist()   # thrust change per N m of extra yaw torque
             self.mz_unit = mz.tolist()
         self.fmin = [mo.thrust_min_N for mo in v.motors]
