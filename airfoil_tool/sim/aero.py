@@ -173,8 +173,8 @@ class WingLoadTable:
     (``-jv_max <= j <= jv_max``); cell ``(i, j)`` spans nodes ``i..i+1`` x ``j..j+1``. A cell's
     corners are solved (``model.solve_many``, one batched solve for any number of cells:
     :meth:`fill`) the first time it is needed. The torque returned opposes the spin:
-    ``Mz = -sign(omega) Q``. States beyond ``omega_max`` or ``|v| <= v_max`` are clamped to the
-    edge (counted in ``clamped``).
+    ``Mz = -sign(omega) Q``. States with ``|omega| > omega_max`` or ``|v| > v_max`` are clamped to
+    the edge (counted in ``clamped``).
 
     Storage is dense and preallocated so that compiled code can read it: ``coef[i, j + jv_max]``
     holds the 12 bilinear coefficients of a cell (``c0 + c1 tx + c2 ty + c3 tx ty`` for L, Q, v_i
