@@ -63,7 +63,8 @@ Log = Callable[[str], None]
 #: library field -> design-file key, per stage (what an error of that stage is renamed to)
 KEYS: dict[str, dict[str, str]] = {
     "blend": {"ratio": "[blend] ratios", "method": "[blend] method", "name": "[blend] names"},
-    "polars": {"re": "[polars] re", "alpha_deg": "[polars] alpha_deg", "ncrit": "[polars] ncrit",
+    "polars": {"re": "[polars] re", "alpha_deg": "[polars] alpha_deg", "alphas_deg": "[polars] alpha_deg",
+               "ncrit": "[polars] ncrit",
                "backend": "[polars] backend", "workers": "[polars] workers",
                "paths": "[polars] paths"},
     "screen": {"re_range": "[screen] re_min, re_max", "alpha_range_deg": "[screen] alpha_min_deg, alpha_max_deg",
@@ -259,10 +260,10 @@ def _polar_settings(cfg: DesignConfig):
 
     pc = cfg["polars"]
     a0, a1, da = pc["alpha_deg"]
-    if not da > 0:
-        raise InputError(f"[polars] alpha_deg: the step {da:g} must be > 0", path=cfg.source)
-    alphas = tuple(float(x) for x in np.round(np.arange(a0, a1 + 1e-9, da), 6))
+    from airfoil_tool.polars.identity import alpha_grid
+
     with fields_named(KEYS["polars"], as_keys=True, path=cfg.source):
+        alphas = alpha_grid(a0, a1, da)
         return PolarSettings(alphas_deg=alphas, ncrit=pc["ncrit"], backend=pc["backend"])
 
 

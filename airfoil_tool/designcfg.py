@@ -105,6 +105,9 @@ SCHEMA: dict[str, dict[str, tuple[Any, Any]]] = {
     },
 }
 
+#: the most Reynolds numbers one design scores
+MAX_SCORE_RE = 1000
+
 _CHOICES = {
     ("blend", "method"): ("arc", "camber-thickness"),
     ("polars", "backend"): ("xfoil", "neuralfoil"),
@@ -236,6 +239,10 @@ def _semantic_checks(s: dict[str, dict[str, Any]], source: str) -> None:
     sc = s["score"]
     if sc["re_stop"] < sc["re_start"] or sc["re_step"] <= 0:
         bad("[score] need re_start <= re_stop and re_step > 0")
+    n_re = (sc["re_stop"] - sc["re_start"]) / sc["re_step"] + 1
+    if not n_re <= MAX_SCORE_RE:
+        bad(f"[score] re_start..re_stop in steps of re_step gives {n_re:.3g} Reynolds numbers, above the cap "
+            f"of {MAX_SCORE_RE}")
     sim = s["simulate"]
     for a in sim["aero"]:
         if a not in ("paper", "bemt"):
@@ -256,10 +263,12 @@ def load_design(path: str | Path | None) -> DesignConfig:
 
         path = designs_dir() / "paper.toml"
     p = Path(path)
-    if not p.is_file():
+    if not p.exists():
         raise InputError("no such design file", path=p)
+    from airfoil_tool.fileio import read_regular
+
     try:
-        raw = tomllib.loads(p.read_text(encoding="utf-8"))
+        raw = tomllib.loads(read_regular(p, 1 << 20, "design file").decode("utf-8"))
     except UnicodeDecodeError:
         raise InputError("is not UTF-8 text", path=p) from None
     except tomllib.TOMLDecodeError as e:

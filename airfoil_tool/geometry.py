@@ -205,6 +205,8 @@ class Airfoil:
         n = int(n)
         if n < MIN_POINTS:
             raise InputError(f"repanel needs at least {MIN_POINTS} points, got {n}", field="n")
+        if n > MAX_POINTS:
+            raise InputError(f"repanel to {n} points is more than the {MAX_POINTS} a foil may have", field="n")
         sp = self._spline
         s0, s1, sle = sp.s[0], sp.s[-1], sp.s_le
         frac_up = (sle - s0) / (s1 - s0)
@@ -587,6 +589,10 @@ def parse_airfoil(text: str | bytes, path: str = "<string>", name: str | None = 
     return Airfoil(fname, xy, source=str(path) if not str(path).startswith("<") else "")
 
 
+#: the largest coordinate file read [bytes] (100 000 points of text take about 4 MB)
+MAX_COORDINATE_BYTES = 8 << 20
+
+
 def read_airfoil(path) -> Airfoil:
     """Read a Selig or Lednicer ``.dat`` file (format detected by content).
 
@@ -600,15 +606,10 @@ def read_airfoil(path) -> Airfoil:
     UTF-16 content, non-numeric or wrong-count lines, NaN/inf, fewer than 10 points, zero
     chord or area, a self-intersecting outline.
     """
+    from airfoil_tool.fileio import read_regular
+
     p = Path(path)
-    try:
-        data = p.read_bytes()
-    except FileNotFoundError:
-        raise InputError("no such file", path=p) from None
-    except IsADirectoryError:
-        raise InputError("is a directory, not a coordinate file", path=p) from None
-    except OSError as e:
-        raise InputError(f"cannot read: {e.strerror or e}", path=p) from None
+    data = read_regular(p, MAX_COORDINATE_BYTES, "coordinate file")
     return parse_airfoil(data, path=str(p))
 
 
@@ -837,6 +838,10 @@ def blend(a: Airfoil, b: Airfoil, ratio: float, method: str = "arc", points: int
     return out
 
 
+#: the most points a blended or repaneled foil may have
+MAX_POINTS = 20000
+
+
 def check_blend_args(ratio, method: str = "arc", points: int | None = None) -> tuple[float, str]:
     """Check the arguments of :func:`blend`; return the ratio as a float and the method's name.
 
@@ -863,6 +868,8 @@ def check_blend_args(ratio, method: str = "arc", points: int | None = None) -> t
             raise InputError(f"'{points}' is not a whole number of points", field="points") from None
         if n < MIN_POINTS:
             raise InputError(f"{points} points is too few; need at least {MIN_POINTS}", field="points")
+        if n > MAX_POINTS:
+            raise InputError(f"{points} points is more than the {MAX_POINTS} a foil may have", field="points")
     return F, m
 
 

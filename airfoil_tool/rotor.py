@@ -28,6 +28,8 @@ from airfoil_tool.errors import InputError
 #: the paper's chord law: (r_m, chord_m) nodes, linear in between
 DEFAULT_CHORD_LAW = ((0.40, 0.10), (0.45, 0.19), (0.50, 0.285), (0.65, 0.24))
 DEFAULT_STATION_STEP_M = 0.05
+#: the most stations a rotor may have (a planform of 1000 stations takes seconds; more is no design)
+MAX_STATIONS = 2000
 #: stations closer than this to the root or tip are taken as on it
 _R_TOL_M = 1e-9
 
@@ -145,8 +147,8 @@ def default_stations(r_root_m: float, r_tip_m: float, n_stations: int | None = N
         n = max(2, int(round((r_tip_m - r_root_m) / DEFAULT_STATION_STEP_M)) + 1)
     else:
         n = int(n_stations)
-        if n < 1:
-            raise InputError(f"need at least 1 station, got {n_stations}", field="n_stations")
+        if not 1 <= n <= MAX_STATIONS:
+            raise InputError(f"{n_stations} stations: need 1..{MAX_STATIONS}", field="n_stations")
     if n == 1:
         return np.array([0.5 * (r_root_m + r_tip_m)])
     return np.round(np.linspace(r_root_m, r_tip_m, n), 12)
@@ -212,6 +214,9 @@ class Rotor:
         r = np.atleast_1d(np.asarray(self.r_m, dtype=float))
         if r.ndim != 1 or r.size == 0:
             raise InputError("no stations", field="stations_m")
+        if r.size > MAX_STATIONS:
+            raise InputError(f"{r.size} stations, more than the {MAX_STATIONS} a rotor may have",
+                             field="stations_m")
         if not np.all(np.isfinite(r)):
             raise InputError("station radii must be finite", field="stations_m")
         if np.any(np.diff(r) <= 0):

@@ -402,6 +402,10 @@ def _renorm(w: np.ndarray) -> np.ndarray:
     return np.array([w[0], w[1], 0.0]) * (w.sum() / s)
 
 
+#: the most Reynolds numbers one scoring run takes
+MAX_RE_VALUES = 1000
+
+
 def check_res(res: Iterable[float]) -> list[float]:
     """The Reynolds numbers of ``res`` as floats; InputError (field ``res``) when there is none
     or one is not a finite positive number."""
@@ -411,6 +415,9 @@ def check_res(res: Iterable[float]) -> list[float]:
         raise InputError(f"Reynolds numbers {res!r} are not numbers", field="res") from None
     if not out:
         raise InputError("no Reynolds number given", field="res")
+    if len(out) > MAX_RE_VALUES:
+        raise InputError(f"{len(out)} Reynolds numbers, above the cap of {MAX_RE_VALUES} per run "
+                         "(score a coarser grid)", field="res")
     for r in out:
         if not (np.isfinite(r) and r > 0):
             raise InputError(f"Reynolds number {format_re(r)} must be positive", field="res")

@@ -40,6 +40,8 @@ WING_COLUMNS = ["r_m", "V_m_s", "Re", "foil", "alpha_deg", "phi_deg", "pitch_deg
 
 #: the minimum a table must carry (plus one of ``pitch_deg`` / ``alpha_deg``)
 REQUIRED_COLUMNS = ["r_m", "chord_m", "foil"]
+#: the largest wing table read [bytes]
+MAX_TABLE_BYTES = 4 << 20
 _TEXT_COLUMNS = {"foil"}
 
 
@@ -92,13 +94,14 @@ def read_wing_table(path) -> "pd.DataFrame":  # noqa: F821
     """
     import pandas as pd
 
+    from airfoil_tool.fileio import read_regular
+
     p = Path(path)
-    if not p.is_file():
-        raise InputError("no such file", path=p)
+    data = read_regular(p, MAX_TABLE_BYTES, "wing table")
     try:
-        text = p.read_text(encoding="utf-8-sig")
-    except (OSError, UnicodeDecodeError) as e:
-        raise InputError(f"cannot read: {e}", path=p) from None
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError:
+        raise InputError("is not UTF-8 text", path=p) from None
     if p.suffix.lower() == ".json" or text.lstrip().startswith(("{", "[")):
         header, rows = _rows_from_json(text, p)
         hdr_line = None

@@ -236,3 +236,24 @@ def test_invariant_default_run_settles_and_a_short_one_says_it_did_not():
     ok = {c["name"]: c["ok"] for c in short.checks}
     assert not short.steady["settled"] and not ok["steady_altitude"]
     assert any("has not settled" in w for w in short.warnings)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("sig", ["SIGINT", "SIGTERM"])
+def test_e2e_a_signal_stops_any_command_with_one_line_and_exit_130(sig):
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    from conftest import REPO
+
+    env = dict(os.environ, PYTHONPATH=str(REPO))
+    p = subprocess.Popen([sys.executable, "-m", "airfoil_tool", "simulate", "--duration", "1000", "--dt", "0.001"],
+                         cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
+    time.sleep(3.0)
+    p.send_signal(getattr(signal, sig))
+    out, err = p.communicate(timeout=30)
+    assert p.returncode == 130
+    assert err.strip().splitlines()[-1] == "airfoil: interrupted" and "Traceback" not in err

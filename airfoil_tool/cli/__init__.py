@@ -91,8 +91,35 @@ def _show_warning(message, category, filename, lineno, file=None, line=None):
               file=sys.stderr, end="")
 
 
+class _Interrupted(BaseException):
+    """SIGINT or SIGTERM (typer would turn a KeyboardInterrupt into a silent exit 130)."""
+
+
+def _on_signal(signum, frame):
+    import signal
+
+    for s in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(s, signal.SIG_IGN)        # the cleanup that follows is not cut short
+    raise _Interrupted(signum)
+
+
 def main(argv: list[str] | None = None) -> None:
     """Entry point of the ``airfoil`` console script."""
+    import signal
+    import threading
+
+    old = ({s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+           if threading.current_thread() is threading.main_thread() else {})
+    for s in old:
+        signal.signal(s, _on_signal)
+    try:
+        _main(argv)
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h if h is not None else signal.SIG_DFL)
+
+
+def _main(argv: list[str] | None) -> None:
     try:  # typer >= 0.20 vendors click as typer._click; older ones use click itself
         from typer._click import exceptions as click_exc
     except ImportError:  # pragma: no cover
@@ -102,6 +129,9 @@ def main(argv: list[str] | None = None) -> None:
     warnings.simplefilter("default", AirfoilWarning)
     try:
         rv = app(args=argv, standalone_mode=False, prog_name="airfoil")
+    except _Interrupted:
+        print("airfoil: interrupted", file=sys.stderr)
+        sys.exit(130)
     except AirfoilError as e:
         print(f"airfoil: error: {e}", file=sys.stderr)
         sys.exit(e.exit_code)
@@ -127,6 +157,11 @@ def main(argv: list[str] | None = None) -> None:
         sys.exit(130)
     except BrokenPipeError:
         sys.exit(0)
+    except OSError as e:  # the machine, not the input: read-only, full, permission, ...
+        from airfoil_tool.fileio import os_problem
+
+        print(f"airfoil: error: {os_problem(e, e.filename or '', 'failed')}", file=sys.stderr)
+        sys.exit(EXIT_CODES["environment"])
     except Exception as e:  # a bug, not bad input: one line, the traceback on request
         import os
 

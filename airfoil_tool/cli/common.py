@@ -21,6 +21,10 @@ from airfoil_tool.jsonio import dumps_json  # noqa: F401  (the one JSON writer; 
 from airfoil_tool.numfmt import ZERO_TOL, format_number, format_re, format_span  # noqa: F401  (re-exported)
 
 
+#: the most values one START:STOP:STEP grid may give
+MAX_GRID_VALUES = 100000
+
+
 def parse_float(text: str, option: str) -> float:
     """Parse one finite float, or raise an InputError naming ``option``."""
     try:
@@ -59,9 +63,11 @@ def parse_number_list(text: str, option: str) -> list[float]:
             raise InputError(f"step in '{text}' must be positive", option=option)
         if b < a:
             raise InputError(f"STOP < START in '{text}'", option=option)
-        n = int(math.floor((b - a) / step + 1e-9)) + 1
-        if n > 100000:
-            raise InputError(f"'{text}' gives {n} values; too many", option=option)
+        q = (b - a) / step + 1e-9
+        if not (math.isfinite(q) and q + 1 <= MAX_GRID_VALUES):
+            n = f"{math.floor(q) + 1.0:.3g}" if math.isfinite(q) else "more than 1e+308"
+            raise InputError(f"'{text}' gives {n} values, above the cap of {MAX_GRID_VALUES}", option=option)
+        n = int(q) + 1
         return [round(a + i * step, 10) for i in range(n)]
     return [_number(p, option) for p in s.split(",") if p.strip()]
 

@@ -9,6 +9,8 @@ Units are written ``[unit]``. Files are written atomically and never overwrite w
 
 from __future__ import annotations
 
+from airfoil_tool.errors import InputError
+
 from pathlib import Path
 from typing import Mapping
 
@@ -32,7 +34,15 @@ def write_figures(res, vehicle, folder, force: bool = False) -> list[Path]:
 
     plt = _pyplot()
     folder = Path(folder)
-    folder.mkdir(parents=True, exist_ok=True)
+    try:
+        folder.mkdir(exist_ok=True)
+    except FileNotFoundError:
+        raise InputError("its parent folder does not exist (missing folders are not created)",
+                         path=folder) from None
+    except OSError as e:
+        from airfoil_tool.fileio import os_problem
+
+        raise os_problem(e, folder, "cannot make the folder") from None
     h = res.history
     t = h["t_s"].to_numpy()
     s = res.steady

@@ -394,10 +394,12 @@ def load_vehicle(name_or_path: str) -> Vehicle:
             raise InputError(f"unknown vehicle '{text}' (presets: {', '.join(known)}; or give a "
                              f".toml file)", field="vehicle")
         p = cand
-    if not p.is_file():
+    if not p.exists():
         raise InputError("vehicle file not found", path=p)
+    from airfoil_tool.fileio import read_regular
+
     try:
-        doc = tomllib.loads(p.read_text(encoding="utf-8"))
+        doc = tomllib.loads(read_regular(p, 1 << 20, "vehicle file").decode("utf-8"))
     except tomllib.TOMLDecodeError as e:
         raise InputError(f"not valid TOML: {e}", path=p) from None
     except UnicodeDecodeError:
