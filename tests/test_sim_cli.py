@@ -240,7 +240,7 @@ def test_invariant_default_run_settles_and_a_short_one_says_it_did_not():
 
 @pytest.mark.slow
 @pytest.mark.parametrize("sig", ["SIGINT", "SIGTERM"])
-def test_e2e_a_signal_stops_any_command_with_one_line_and_exit_130(sig):
+def test_e2e_a_signal_stops_any_command_with_one_line_and_exit_130(sig, tmp_path):
     import os
     import signal
     import subprocess
@@ -250,10 +250,12 @@ def test_e2e_a_signal_stops_any_command_with_one_line_and_exit_130(sig):
     from conftest import REPO
 
     env = dict(os.environ, PYTHONPATH=str(REPO))
-    p = subprocess.Popen([sys.executable, "-m", "airfoil_tool", "simulate", "--duration", "1000", "--dt", "0.001"],
+    p = subprocess.Popen([sys.executable, "-m", "airfoil_tool", "optimize", "--aero", "paper", "--maxiter", "500",
+                          "--workers", "1", "-o", str(tmp_path / "o")],
                          cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
-    time.sleep(3.0)
+    time.sleep(4.0)
     p.send_signal(getattr(signal, sig))
     out, err = p.communicate(timeout=30)
     assert p.returncode == 130
     assert err.strip().splitlines()[-1] == "airfoil: interrupted" and "Traceback" not in err
+    assert not (tmp_path / "o").exists()
