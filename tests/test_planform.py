@@ -230,3 +230,20 @@ def test_e2e_twist_limit_option_switches_the_limit():
     assert any(r["twist_limited"] for r in on) and not any(r["twist_limited"] for r in off)
     for r in off:  # no limit: pitch = alpha* + phi at every station
         assert r["pitch_deg"] == pytest.approx(r["alpha_deg"] + r["phi_deg"], abs=1e-9)
+
+
+def test_e2e_print_ready_pieces_fit_the_bed_and_are_watertight(tmp_path):
+    import trimesh
+
+    r = invoke("planform", "--omega", "9.27", "--print", "--spar", "3", "--bed", "250x210x210",
+               "-o", str(tmp_path / "w"))
+    assert r.returncode == 0, r.stderr
+    pieces = sorted(tmp_path.glob("w-wing-*.stl"))
+    assert len(pieces) >= 2 and (tmp_path / "w.3mf").exists() and (tmp_path / "w-print.json").exists()
+    for p in pieces:
+        m = trimesh.load(p)
+        assert m.is_watertight and m.body_count == 1
+        ext = np.sort(m.bounds[1] - m.bounds[0])
+        assert np.all(ext <= np.sort([250.0, 210.0, 210.0]) + 1e-6)
+    again = invoke("planform", "--omega", "9.27", "--print", "-o", str(tmp_path / "w"))
+    assert again.returncode == 2 and "exists" in again.stderr

@@ -11,7 +11,8 @@ from airfoil_tool.cli.common import (dumps_json, format_number, format_re, forma
                                      parse_range, parse_weights, print_table, print_warnings)
 from airfoil_tool.errors import InputError
 
-EXPORTS = ("csv", "json", "stl", "obj", "ply", "glb", "png", "svg")
+EXPORTS = ("csv", "json", "stl", "obj", "ply", "glb", "3mf", "png", "svg")
+MESH_FORMATS = ("stl", "obj", "ply", "glb", "3mf")
 
 HELP = """Radial section table of a spinning wing, with pitch from the induced inflow.
 
@@ -82,7 +83,9 @@ FIELDS = {"omega_rad_s": "--omega", "r_root_m": "--r-root", "r_tip_m": "--r-tip"
           "paths": "--polars", "n_wings": "--wings", "rho_kg_m3": "--rho", "mu_Pa_s": "--mu",
           "twist_limit_F": "--twist-limit", "weights": "--weights", "cpmin": "--cpmin",
           "norm": "--norm", "alpha_range_deg": "--alpha", "units": "--units", "winglet_m": "--winglet",
-          "winglet_height_m": "--winglet"}
+          "winglet_height_m": "--winglet", "bed_m": "--bed", "te_min_m": "--te-min", "spar_diameter_m": "--spar",
+          "spar_x_c": "--spar-at", "wall_m": "--wall", "mount": "--mount", "split_r_m": "--split",
+          "mirror": "--mirror"}
 
 
 def planform_cmd(
@@ -128,6 +131,23 @@ def planform_cmd(
     rotor: bool = typer.Option(False, "--rotor", help="Mesh: all --wings wings around the hub axis in one file."),
     render: Optional[Path] = typer.Option(None, "--render", metavar="FILE",
                                           help="Also render the lofted mesh to one shaded .png/.svg picture."),
+    print_ready: bool = typer.Option(False, "--print", help="Also write print-ready pieces: split to fit --bed, "
+                                     "standing on their wide face, trailing edge thickened, optional spar "
+                                     "channel, mount and hollow shell (PREFIX-wing-N.stl, PREFIX.3mf, "
+                                     "PREFIX-print.json)."),
+    bed: str = typer.Option("250x210x210", "--bed", metavar="W,D,H",
+                            help="Printer bed width, depth, height [mm] (250x210x210 or 250,210,210; with --print)."),
+    te_min: float = typer.Option(0.8, "--te-min", metavar="MM",
+                                 help="Least trailing-edge thickness [mm] (with --print)."),
+    spar: Optional[float] = typer.Option(None, "--spar", metavar="MM",
+                                         help="Carbon spar rod diameter [mm]: a channel along the span "
+                                              "(with --print)."),
+    spar_at: float = typer.Option(0.3, "--spar-at", metavar="F",
+                                  help="Spar position, a fraction of the root chord [-] (with --print)."),
+    wall: Optional[float] = typer.Option(None, "--wall", metavar="MM",
+                                         help="Hollow shell of this wall [mm] (with --print; default solid)."),
+    mount: str = typer.Option("none", "--mount", metavar="none|bolts|tab", help="Root mount (with --print)."),
+    mirror: bool = typer.Option(False, "--mirror", help="The wing of the opposite spin direction (with --print)."),
     force: bool = typer.Option(False, "--force", "-f", help="Overwrite existing output files."),
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object: table, totals, inputs, mesh "
                                  "(or null), files, warnings; see docs/schemas/planform.schema.json."),
@@ -137,8 +157,17 @@ def planform_cmd(
 
     units_v = units.strip().lower()
     fmts = _parse_exports(export)
-    want_mesh = render is not None or any(f in fmts for f in ("stl", "obj", "ply", "glb"))
-    if (winglet is not None or rotor or units_v != "mm") and not want_mesh:
+    want_mesh = render is not None or any(f in fmts for f in MESH_FORMATS)
+    job_opts = None
+    if print_ready:
+        with fields_named(FIELDS):
+            from airfoil_tool.fabrication.options import FabricationOptions, parse_bed
+
+            job_opts = FabricationOptions(bed_m=parse_bed(bed), te_min_m=te_min * 1e-3,
+                                          spar_diameter_m=None if spar is None else spar * 1e-3,
+                                          spar_x_c=spar_at, wall_m=None if wall is None else wall * 1e-3,
+                                          mount=mount, mirror=mirror)
+    if (winglet is not None or rotor or units_v != "mm") and not (want_mesh or print_ready):
         raise InputError("only applies to a mesh export (--export stl|obj|ply|glb)",
                          option="--winglet" if winglet is not None else ("--rotor" if rotor else "--units"))
     if out.endswith(("/", "\\")) or not Path(out).name:
@@ -174,6 +203,13 @@ def planform_cmd(
             from airfoil_tool.loft import loft_table
 
             mesh = loft_table(pf.table, units=units_v, winglet_m=winglet, rotor=rotor, n_wings=wings)
+        job = None
+        if job_opts is not None:
+            from airfoil_tool.fabrication.job import fabricate, job_paths
+
+            job = fabricate(pf.table, job_opts, winglet_m=winglet)
+            for p in job_paths(job, out).values():
+                check_writable(p, force)
     doc = pf.to_dict()
     doc["warnings"] = list(warns)
     doc["mesh"] = None
@@ -182,6 +218,16 @@ def planform_cmd(
                        "volume": mesh.volume(), "volume_unit": f"{units_v}^3"}
     doc["files"] = {f: str(p) for f, p in paths.items()}
     written = _write_outputs(pf, doc, mesh, paths, force, omega, units_v)
+    if job is not None:
+        from airfoil_tool.fabrication.job import write_print_job
+
+        try:
+            written += write_print_job(job, out, force=force)
+        except BaseException:
+            for p in written:
+                if not force:
+                    p.unlink(missing_ok=True)
+            raise
     if as_json:
         import sys
 
