@@ -257,8 +257,8 @@ class Evaluator:
         """A wing table (default the vehicle's own wing) on the vehicle as it is, under the same checks."""
         rot = self.table_rotor(table)
         canted = [m.cant_deg for m in self.vehicle.motors if m.cant_deg] or [0.0]
-        values = {**self.ref, "cant_deg": canted[0], "n_wings": rot.n_wings, "r_root_m": rot.r_root_m,
-                  "r_tip_m": rot.r_tip_m}
+        values = {**{k: float("nan") for k in self.ref}, "cant_deg": canted[0], "n_wings": rot.n_wings,
+                  "r_root_m": rot.r_root_m, "r_tip_m": rot.r_tip_m}   # a table has no chord or pitch law
         return self._evaluate(values, lambda: rot)
 
     def vehicle_for(self, values: dict, rotor):
