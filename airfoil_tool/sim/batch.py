@@ -83,8 +83,8 @@ def _table_key(case: SimCase, st: _Settings):
 
         wing_id = ("table", hashlib.sha1(pandas.util.hash_pandas_object(w, index=True).values.tobytes()
                                          + repr(list(w.columns)).encode()).hexdigest())
-    return (wing_id, v.wings.count, v.wings.elements, v.wings.r_tip_m, v.wings.design_omega_rad_s,
-            v.air, st.aero, id(st.polars))
+    # every field of [wings] and [air] (the model is built from them), the model and the polars
+    return (wing_id, repr(v.wings), repr(v.air), st.aero, id(st.polars))
 
 
 def _shared_table(case: SimCase, st: _Settings):
