@@ -275,8 +275,9 @@ def _members(ps):
                                                     "thrust_max_N": m.thrust_max_N, "prop_diameter_m": 0.127}
                                                    for m in c1.motors], "initial": {"altitude_m": 1.5}})
     narrow = paper_table().assign(chord_m=paper_table()["chord_m"] * 0.8)
+    thin_air = vehicle_from_dict({**_doc(v), "initial": {"altitude_m": 0.05}, "air": {"density_kg_m3": 1.0}})
     return v, [(v, paper_table()), (v, narrow), SimCase(c1, paper_table(), spin_rate_rad_s=5.0),
-               (v, paper_table())]
+               (v, paper_table()), (thin_air, paper_table())]
 
 
 def _solo(ps, member, **kw):
@@ -300,6 +301,7 @@ def test_golden_simulate_many_equals_one_at_a_time_runs(ps, executor):
     # the two members that fly the same wing got the same run, and the other wing another one
     assert outs[0].value.history.equals(outs[3].value.history)
     assert not outs[0].value.history.equals(outs[1].value.history)
+    assert not outs[0].value.history.equals(outs[4].value.history)   # same wing, other air
 
 
 def test_robust_simulate_many_reports_a_failing_member_and_runs_the_others(ps):
