@@ -297,7 +297,8 @@ class Evaluator:
         viol: dict[str, float] = {}
         try:
             rotor = make_rotor()
-            model = WingModel(rotor, veh.air, self.section(rotor.foil), spec.aero)
+            model = WingModel(rotor, veh.air, self.section(rotor.foil), spec.aero, swirl=veh.wings.swirl,
+                              paper_wind=veh.wings.paper_wind)
             v = self.vehicle_for(values, rotor)
             mass = v.mass_kg
             t = trim(v, model, xtol_rad_s=1e-4)

@@ -75,7 +75,8 @@ def verify(result, vehicle, polars, duration_s: float = 30.0) -> Verification:
     ev = Evaluator(vehicle, polars, result.spec)
     rot = rotor_of(result.best.values, result.spec)
     v = ev.vehicle_for(result.best.values, rot)
-    model = WingModel(rot, vehicle.air, ev.section(rot.foil), result.spec.aero)
+    model = WingModel(rot, vehicle.air, ev.section(rot.foil), result.spec.aero, swirl=vehicle.wings.swirl,
+                      paper_wind=vehicle.wings.paper_wind)
     t = trim(v, model)
     s = simulate(v, polars=polars, aero=result.spec.aero, duration_s=duration_s, wing_model=model).steady
     return Verification(t.omega_rad_s, s["yaw_rate_rad_s"], t.wing_lift_N, s["wing_lift_N"],

@@ -9,6 +9,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from airfoil_tool.errors import InputError
 from airfoil_tool.polars.model import Polar, PolarSet
 from airfoil_tool.sim import load_vehicle, vehicle_from_dict
 from airfoil_tool.polars.section import SectionPolars
@@ -288,3 +289,42 @@ def test_invariant_spin_rate_loop_reaches_a_reachable_target():
     r = simulate(v, paper_table(), linear_polars(), aero="paper", duration_s=6.0, spin_rate_rad_s=5.0)
     assert r.steady["yaw_rate_rad_s"] == pytest.approx(5.0, abs=0.02)
     assert r.steady["altitude_m"] == pytest.approx(1.5, abs=0.01)
+
+
+def test_golden_paper_model_with_the_resultant_wind_takes_its_dynamic_pressure():
+    # with paper_wind = "resultant" each element's dynamic pressure is 1/2 rho W^2 c with
+    # W^2 = (omega r)^2 + U^2 = (omega r / cos phi)^2; with "omega_r" it is 1/2 rho (omega r)^2 c
+    rotor = wing_rotor(paper_table(), 4, 30)
+    ps = linear_polars()
+    for wind in ("omega_r", "resultant"):
+        wm = WingModel(rotor, Air(), SectionPolars(ps, rotor.foil), "paper", paper_wind=wind)
+        e = wm.solve(9.27, 0.0)
+        V = 9.27 * rotor.r_m
+        W2 = V ** 2 / np.cos(e.phi_rad) ** 2 if wind == "resultant" else V ** 2
+        q = 0.5 * 1.225 * W2 * rotor.chord_m
+        np.testing.assert_allclose(e.dT_dr_N_per_m, q * (e.cl * np.cos(e.phi_rad) - e.cd * np.sin(e.phi_rad)),
+                                   rtol=1e-9)
+        assert e.v_i_m_s == pytest.approx(math.sqrt(e.lift_N / (2 * 1.225 * math.pi * 0.65 ** 2)), abs=1e-5)
+
+
+def test_invariant_vehicle_switches_reach_the_wing_model(tmp_path):
+    from airfoil_tool.polars.formats import load_polar_set
+    from airfoil_tool.sim.run import build_wing_model
+    from airfoil_tool.trim import trim
+
+    src = open(load_vehicle("paper-sim").source).read()
+    p = tmp_path / "v.toml"
+    p.write_text(src.replace("[wings]\n", "[wings]\nswirl = true\npaper_wind = \"resultant\"\n", 1))
+    v, vs = load_vehicle("paper-sim"), load_vehicle(str(p))
+    assert vs.wings.swirl and vs.wings.paper_wind == "resultant"
+    ps = load_polar_set(None)
+    m0, m1 = build_wing_model(v, None, ps, "bemt"), build_wing_model(vs, None, ps, "bemt")
+    assert m1.swirl and not m0.swirl
+    # swirl lowers lift and torque at a given spin alike, so the spin rises at the trim
+    assert m1.solve(9.0).lift_N < 0.8 * m0.solve(9.0).lift_N
+    assert trim(vs, m1).omega_rad_s > 1.05 * trim(v, m0).omega_rad_s
+    bad = tmp_path / "b.toml"
+    bad.write_text(src.replace("[wings]\n", "[wings]\npaper_wind = \"sideways\"\n", 1))
+    with pytest.raises(InputError) as e:
+        load_vehicle(str(bad))
+    assert "paper_wind" in str(e.value)

@@ -6,19 +6,23 @@ spin) of all wings depend only on the spin rate ``omega`` (body z rate) and the 
 ``v_axial`` (body z velocity, + up = climb, which adds to the inflow through the disc). Tilt and
 in-plane velocity are neglected, as in the paper.
 
-``paper`` (the reference model of the paper's simulation)
+``paper`` (the paper's own model; momentum-inconsistent, kept to reproduce the paper)
     One uniform induced velocity ``v_i = sqrt(L / (2 rho pi R_tip^2))`` solved by the paper's
     relaxed fixed-point iteration (relaxation 0.5), scaled per element by ``1 - 0.3 (r/R_tip)^2``;
     ``phi = atan2(v_axial + v_i(r), omega r)`` only rotates lift and drag into thrust and
     tangential force; the angle of attack stays at the table's design alpha; Cl, Cd from the polars
     at ``Re = rho omega r c / mu`` and that alpha, plus induced drag ``Cd_i = Cl^2 / (pi AR e)``
-    with ``AR = 2 r / c`` and ``e = 0.85``. Dynamic pressure uses ``V = omega r`` (paper Eq. lift).
+    with ``AR = 2 r / c`` and ``e = 0.85``. Dynamic pressure uses ``V = omega r`` (paper Eq. lift), or
+    with ``paper_wind="resultant"`` the resultant wind and its Re (as the authors' code does).
     ``dT = q c (Cl cos phi - Cd_tot sin phi)``, ``dQ = r q c (Cl sin phi + Cd_tot cos phi)``.
+    It does not conserve momentum: it spreads one v_i over pi R_tip^2 instead of the swept annulus
+    and scales it down toward the tip (the opposite of a tip loss), and the induced-drag term takes
+    an aspect ratio 2 r / c (about 4.7) where the blade's is about 1.1.
 
 ``bemt`` (default)
     Per-element momentum balance with Prandtl tip and root loss: :func:`airfoil_tool.bem.solve_hover`
     with the geometric pitch held, ``alpha_eff = pitch - phi``, polar lookup at (Re from the
-    relative wind, alpha_eff).
+    relative wind, alpha_eff); with ``swirl=True`` the tangential induction too.
 
 The wings are a :class:`~airfoil_tool.rotor.Rotor` on blade elements (the midpoints of equal
 strips), the air an :class:`~airfoil_tool.rotor.Air`, and both models evaluate the polars through
@@ -47,6 +51,9 @@ PAPER_VI_SHAPE = 0.3      # v_i(r) = v_i (1 - 0.3 (r/R_tip)^2)
 PAPER_RELAX = 0.5
 PAPER_TOL_M_S = 0.01      # the paper's tolerance per step; the table nodes are solved to 1e-6
 MODELS = ("paper", "bemt")
+#: where the ``paper`` model takes its dynamic pressure and Re from: the tangential speed omega r
+#: (the paper's Eq. lift) or the resultant wind sqrt((omega r)^2 + (v_axial + v_i)^2) (the authors' code)
+PAPER_WINDS = ("omega_r", "resultant")
 
 
 def wing_rotor(table, n_wings: int, elements: int = 30, r_tip_m: float | None = None) -> Rotor:
@@ -82,10 +89,14 @@ class WingModel:
     (L, Q, v_i) arrays for many states (used to fill :class:`WingLoadTable`).
     """
 
-    def __init__(self, rotor: Rotor, air: Air, section: "SectionPolars", model: str = "bemt"):  # noqa: F821
+    def __init__(self, rotor: Rotor, air: Air, section: "SectionPolars", model: str = "bemt",  # noqa: F821
+                 *, swirl: bool = False, paper_wind: str = "omega_r"):
         if model not in MODELS:
             raise InputError(f"unknown aero model '{model}' (known: {', '.join(MODELS)})", field="aero")
+        if paper_wind not in PAPER_WINDS:
+            raise InputError(f"'{paper_wind}' is not one of {', '.join(PAPER_WINDS)}", field="paper_wind")
         self.rotor, self.air, self.section, self.model = rotor, air, section, model
+        self.swirl, self.paper_wind = bool(swirl), paper_wind
         if model == "paper" and rotor.alpha_design_rad is None:
             raise InputError("the paper model needs an alpha_deg column in the wing table", field="aero")
         if model == "bemt" and rotor.pitch_rad is None:
@@ -100,23 +111,33 @@ class WingModel:
         va = np.asarray(v_axial, float)[..., None]
         r, c, dr = g.r_m, g.chord_m, g.dr_m
         V = om * r
-        re = self.air.reynolds(V, c)
-        alpha = np.broadcast_to(g.alpha_design_rad, re.shape)
-        co = self.section.evaluate(np.maximum(re, 1.0), alpha)
-        cl, cd, a_ok, r_ok = co.cl, co.cd, co.alpha_ok, co.re_ok
-        cd_tot = cd + cl ** 2 / (math.pi * (2 * r / c) * OSWALD_E)
-        q = 0.5 * rho * V ** 2 * c
         shape = 1.0 - PAPER_VI_SHAPE * (r / g.r_tip_m) ** 2
         area = math.pi * g.r_tip_m ** 2
         B = g.n_wings
+        alpha = np.broadcast_to(g.alpha_design_rad, V.shape)
+        resultant = self.paper_wind == "resultant"
+
+        def coefficients(W):
+            re = self.air.reynolds(W, c)
+            co = self.section.evaluate(np.maximum(re, 1.0), alpha)
+            cd_tot = co.cd + co.cl ** 2 / (math.pi * (2 * r / c) * OSWALD_E)
+            return re, co, cd_tot, 0.5 * rho * W ** 2 * c
+
+        re, co, cd_tot, q = coefficients(V)
+        cl, a_ok, r_ok = co.cl, co.alpha_ok, co.re_ok
         vi = np.zeros(om.shape) if v0 is None else np.broadcast_to(np.asarray(v0, float)[..., None],
                                                                     om.shape).copy()
 
         def loads(vi):
-            phi = np.arctan2(va + vi * shape, V)
-            s, co = np.sin(phi), np.cos(phi)
-            dT = q * (cl * co - cd_tot * s)
-            dQ = q * (cl * s + cd_tot * co) * r
+            nonlocal re, cl, cd_tot, q, a_ok, r_ok
+            U = va + vi * shape
+            if resultant:  # dynamic pressure and Re of the resultant wind (the authors' code)
+                re, co2, cd_tot, q = coefficients(np.sqrt(V ** 2 + U ** 2))
+                cl, a_ok, r_ok = co2.cl, co2.alpha_ok, co2.re_ok
+            phi = np.arctan2(U, V)
+            s, co_ = np.sin(phi), np.cos(phi)
+            dT = q * (cl * co_ - cd_tot * s)
+            dQ = q * (cl * s + cd_tot * co_) * r
             return phi, dT, dQ, B * np.sum(dT * dr, axis=-1, keepdims=True)
 
         active = np.ones(om.shape, dtype=bool)   # each state stops at its own converged step
@@ -136,7 +157,8 @@ class WingModel:
     def _bemt(self, omega, v_axial):
         from airfoil_tool.bem import solve_hover
 
-        return solve_hover(self.rotor, self.air, self.section, omega, v_axial_m_s=v_axial, tol=1e-8)
+        return solve_hover(self.rotor, self.air, self.section, omega, v_axial_m_s=v_axial, tol=1e-8,
+                           swirl=self.swirl)
 
     def solve(self, omega: float, v_axial: float = 0.0) -> ElementLoads:
         """Direct solution at one state (loads of all wings; torque opposes the spin)."""

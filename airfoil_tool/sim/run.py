@@ -158,7 +158,8 @@ def build_wing_model(vehicle, wing, polars, aero: str = "bemt") -> WingModel | N
         if wing_file and e.field in ("foil", "wing"):
             raise e.renamed(path=wing_file, option=None) from None
         raise
-    return WingModel(rotor, vehicle.air, section, aero)
+    return WingModel(rotor, vehicle.air, section, aero, swirl=vehicle.wings.swirl,
+                     paper_wind=vehicle.wings.paper_wind)
 
 
 def simulate(vehicle, wing=None, polars=None, aero: str = "bemt",

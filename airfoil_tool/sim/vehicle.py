@@ -66,7 +66,8 @@ _TOP = {"name": _STR, "description": _STR, "mass_kg": _NUM, "inertia_kg_m2": "in
 _TABLES = {
     "air": {"density_kg_m3": (_NUM, 1.225), "viscosity_Pa_s": (_NUM, 1.81e-5)},
     "wings": {"count": (_INT, 0), "azimuth_deg": (("list", _NUM), None), "table": (_STR, None),
-              "elements": (_INT, 30), "r_tip_m": (_NUM, None), "design_omega_rad_s": (_NUM, 9.27)},
+              "elements": (_INT, 30), "r_tip_m": (_NUM, None), "design_omega_rad_s": (_NUM, 9.27),
+              "swirl": ("boolean", False), "paper_wind": (_STR, "omega_r")},
     "control": {"target_altitude_m": (_NUM, 1.5), "altitude_kp_N_m": (_NUM, 5.0),
                 "altitude_kd_N_s_m": (_NUM, 20.0), "altitude_ki_N_m_s": (_NUM, 0.0),
                 "gain_ramp_s": (_NUM, 3.0), "attitude_kp_Nm_rad": (_NUM, None),
@@ -120,6 +121,8 @@ class WingSpec:
     elements: int = 30
     r_tip_m: float | None = None
     design_omega_rad_s: float = 9.27
+    swirl: bool = False               # bemt: tangential induction (angular momentum)
+    paper_wind: str = "omega_r"       # paper model: q and Re from omega r or the resultant wind
 
 
 @dataclass(frozen=True)
@@ -202,6 +205,8 @@ class Vehicle:
 # --------------------------------------------------------------------------- loading
 
 def _kind_ok(kind, v) -> bool:
+    if kind == "boolean":
+        return isinstance(v, bool)
     if kind == _NUM:
         return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
     if kind == _INT:
@@ -335,6 +340,8 @@ def vehicle_from_dict(doc: dict, path: str | Path | None = None, base: Path | No
     ck = _table(doc, "checks", path)
     if wt["count"] < 0:
         raise InputError("[wings] count: must be >= 0", path=path)
+    if wt["paper_wind"] not in ("omega_r", "resultant"):
+        raise InputError(f"[wings] paper_wind: '{wt['paper_wind']}' is not omega_r or resultant", path=path)
     table = None
     if wt["count"] > 0:
         if not wt["table"]:
@@ -375,7 +382,8 @@ def vehicle_from_dict(doc: dict, path: str | Path | None = None, base: Path | No
         mass_kg=top["mass_kg"], inertia_kg_m2=inertia, motors=tuple(motors),
         wings=WingSpec(count=wt["count"], azimuth_deg=tuple(float(a) for a in az), table=table,
                        elements=wt["elements"], r_tip_m=wt["r_tip_m"],
-                       design_omega_rad_s=wt["design_omega_rad_s"]),
+                       design_omega_rad_s=wt["design_omega_rad_s"], swirl=wt["swirl"],
+                       paper_wind=wt["paper_wind"]),
         control=Control(**ctl), checks=Checks(**ck),
         air=air_v, drag=drag_v,
         gravity_m_s2=top.get("gravity_m_s2", 9.80665), motor_efficiency=pw["motor_efficiency"],
