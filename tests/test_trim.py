@@ -161,3 +161,17 @@ def test_robust_drag_table_of_a_vehicle_file_names_the_key(tmp_path):
     with pytest.raises(InputError) as e:
         load_vehicle(str(p))
     assert "[drag] arm_cd" in str(e.value) and str(p) in str(e.value)
+
+
+def test_invariant_arm_drag_slows_the_simulated_spin_as_it_slows_the_trim(ps):
+    from airfoil_tool.parasitic import ParasiticDrag
+    from airfoil_tool.sim.run import build_wing_model, simulate
+
+    v = load_vehicle("paper-sim")
+    arms = dataclasses.replace(v, drag=ParasiticDrag(arm_count=4, arm_width_m=0.02, arm_r_inner_m=0.05,
+                                                      arm_r_outer_m=0.40, arm_cd=1.2))
+    m = build_wing_model(v, None, ps, "paper")
+    t = trim(arms, m)
+    s = simulate(arms, None, ps, aero="paper", wing_model=m).steady
+    assert t.omega_rad_s < trim(v, m).omega_rad_s
+    assert s["yaw_rate_rad_s"] == pytest.approx(t.omega_rad_s, rel=5e-3)

@@ -207,8 +207,9 @@ class WingLoadTable:
     """
 
     def __init__(self, model: WingModel, d_omega: float = 0.25, d_v: float = 0.1,
-                 omega_max: float = 60.0, v_max: float = 10.0):
+                 omega_max: float = 60.0, v_max: float = 10.0, extra_torque=None):
         self.model = model
+        self.extra_torque = extra_torque   # omega [rad/s] -> drag torque besides the wings [N m]
         self.dw = float(d_omega)
         self.dv = float(d_v)
         self.iw_max = int(math.ceil(omega_max / d_omega))
@@ -245,6 +246,8 @@ class WingLoadTable:
             a = np.array([p[0] for p in need])
             b = np.array([p[1] for p in need])
             L, Q, vi = self.model.solve_many(a * self.dw, b * self.dv)
+            if self.extra_torque is not None:
+                Q = np.atleast_1d(Q) + np.array([self.extra_torque(w) for w in a * self.dw])
             self.node_values[a, b + o] = np.stack([np.atleast_1d(L), np.atleast_1d(Q),
                                                    np.atleast_1d(vi)], axis=-1)
             self.node_solved[a, b + o] = True

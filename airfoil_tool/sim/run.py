@@ -162,6 +162,16 @@ def build_wing_model(vehicle, wing, polars, aero: str = "bemt") -> WingModel | N
                      paper_wind=vehicle.wings.paper_wind)
 
 
+def body_drag_torque(vehicle):
+    """``omega -> Q`` [N m] of the vehicle's arms, hub and winglets (its ``[drag]`` table), or None
+    when it declares none; the wing-load table adds it to the wings' drag torque."""
+    d = vehicle.drag
+    if not (d.arm_count and d.arm_cd and d.arm_width_m) and not d.hub_cd_area_m2 and not d.winglet_cd_area_m2:
+        return None
+    rho, n, tip = vehicle.air.rho_kg_m3, vehicle.wings.count, vehicle.wings.r_tip_m
+    return lambda omega: d.body_torque_Nm(omega, rho, n, tip)
+
+
 def simulate(vehicle, wing=None, polars=None, aero: str = "bemt",
              duration_s: float = DEFAULT_DURATION_S, dt_s: float = 1e-3, progress: Callable | None = None,
              spin_rate_rad_s: float | None = None, record_dt_s: float = 0.01,
@@ -197,7 +207,11 @@ def simulate(vehicle, wing=None, polars=None, aero: str = "bemt",
             model = table.model
         else:
             model = wing_model if wing_model is not None else build_wing_model(vehicle, wing, polars, aero)
-            table = WingLoadTable(model) if model is not None else None
+            table = (WingLoadTable(model, extra_torque=body_drag_torque(vehicle))
+                     if model is not None else None)
+        if vehicle.drag.prop_drag_s_m:
+            warn("the propellers' in-plane drag ([drag] prop_drag_s_m) is balanced by `airfoil trim`; the "
+                 "time-stepped simulation leaves it out")
         if model is not None:
             aero = model.model
         clamped0 = table.clamped if table is not None else 0
