@@ -512,3 +512,23 @@ def test_robust_a_cache_folder_of_another_user_or_writable_by_others_is_not_used
     with collect_warnings() as w:
         formats.load_polars(d)
     assert not w and len(list(cache.iterdir())) == 1       # its own 0700 folder: used
+
+
+def test_golden_xflr5_writer_gives_the_centre_of_pressure_and_no_nan_cdp(tmp_path):
+    import pandas as pd
+
+    from airfoil_tool.polars.formats import read_polar, write_xflr5
+    from airfoil_tool.polars.model import Polar
+
+    a = np.array([0.0, 4.0, 8.0])
+    cl = np.array([0.005, 0.8, 1.2])
+    cm = np.array([-0.05, -0.08, -0.09])
+    p = Polar("flat", 6e4, pd.DataFrame({"alpha_deg": a, "cl": cl, "cd": [0.01, 0.012, 0.02], "cm": cm,
+                                         "cdp": [np.nan] * 3}))
+    out = write_xflr5(p, tmp_path / "f.txt")
+    back = read_polar(out)
+    # XCp = 0.25 - Cm/Cl where Cl is not near zero, 0 there; CDp written as 0, never nan
+    np.testing.assert_allclose(back.data["xcp"], [0.0, 0.25 + 0.08 / 0.8, 0.25 + 0.09 / 1.2], atol=1e-4)
+    np.testing.assert_array_equal(back.data["cdp"], 0.0)
+    rows = [ln.split() for ln in out.read_text().split("-------")[-1].splitlines() if ln.strip()]
+    assert [r[3] for r in rows] == ["0.00000"] * 3                  # CDp, the fourth number

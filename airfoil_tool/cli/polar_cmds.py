@@ -112,8 +112,10 @@ def _status(o) -> str:
     if run is not None and "confidence" in getattr(run, "info", {}) and run.polar is not None:
         import numpy as np
 
-        verb += (f" (conf {np.mean(run.info['confidence']):.2f}, "
-                 f"{int(np.count_nonzero(~run.info['cpmin_reliable']))} Cpmin at 1st station)")
+        n_edge = int(np.count_nonzero(~run.info["cpmin_reliable"]))
+        verb += (f"; NeuralFoil's mean confidence {np.mean(run.info['confidence']):.2f}"
+                 + (f"; at {n_edge} angles Cp,min falls on the first surface station, so it is unreliable there"
+                    if n_edge else ""))
     return verb
 
 

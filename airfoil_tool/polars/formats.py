@@ -792,13 +792,19 @@ def _re_millions(re: float) -> str:
     return f"{re / 1e6:9.3f}"  # pragma: no cover
 
 
+#: below this |Cl| the centre of pressure is not defined and XCp is written as 0
+XCP_MIN_CL = 0.01
+
+
 def format_xflr5(polar: Polar, version: str = "v6.61") -> str:
     """The text of ``polar`` in the XFLR5 v6.61 ``.txt`` export layout.
 
     Rows: alpha CL CD CDp Cm TopXtr BotXtr Cpmin Chinge 0 0 XCp (12 numbers under 10 names,
-    exactly like v6.61; Type 4 adds Re after alpha). NaN is written as ``nan``; missing
-    chinge / xcp are written as 0. Re is printed in millions with 3 decimals (more when
-    needed to be exact).
+    exactly like v6.61; Type 4 adds Re after alpha). NaN is written as ``nan`` except in CDp,
+    where a polar without a pressure-drag split (NeuralFoil) writes 0 (XFLR5's "not computed");
+    a missing chinge is 0. XCp, the centre of pressure [x/c], is the source's when it has one,
+    else ``0.25 - Cm/Cl`` where ``|Cl| >= 0.01`` (0 elsewhere, as XFLR5 writes). Re is printed in
+    millions with 3 decimals (more when needed to be exact).
     """
     t = polar.polar_type if polar.polar_type in _TYPE_LINES else 1
     out = [f"xflr5 {version}", "", f" Calculated polar for: {polar.foil}", "", _TYPE_LINES[t], "",
@@ -813,6 +819,12 @@ def format_xflr5(polar: Polar, version: str = "v6.61") -> str:
         return d[c].to_numpy(dtype=float) if c in d.columns else np.zeros(n)
 
     arr = {c: col(c) for c in DECIMALS}
+    arr["cdp"] = np.where(np.isfinite(arr["cdp"]), arr["cdp"], 0.0)
+    if "xcp" not in d.columns or not np.isfinite(arr["xcp"]).any():
+        cl, cm = arr["cl"], arr["cm"]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            xcp = 0.25 - cm / cl
+        arr["xcp"] = np.where((np.abs(cl) >= XCP_MIN_CL) & np.isfinite(xcp), xcp, 0.0)
     for i in range(n):
         s = " " + _fmt(arr["alpha_deg"][i], "alpha_deg")
         if t == 4:
