@@ -530,5 +530,7 @@ def test_golden_xflr5_writer_gives_the_centre_of_pressure_and_no_nan_cdp(tmp_pat
     # XCp = 0.25 - Cm/Cl where Cl is not near zero, 0 there; CDp written as 0, never nan
     np.testing.assert_allclose(back.data["xcp"], [0.0, 0.25 + 0.08 / 0.8, 0.25 + 0.09 / 1.2], atol=1e-4)
     np.testing.assert_array_equal(back.data["cdp"], 0.0)
-    rows = [ln.split() for ln in out.read_text().split("-------")[-1].splitlines() if ln.strip()]
+    lines = out.read_text().splitlines()
+    start = next(i for i, ln in enumerate(lines) if ln.strip().startswith("-------")) + 1
+    rows = [ln.split() for ln in lines[start:] if ln.strip()]
     assert [r[3] for r in rows] == ["0.00000"] * 3                  # CDp, the fourth number
