@@ -23,9 +23,10 @@ def _pyplot():
 
 
 def _colors(names: Sequence[str]) -> dict:
-    plt = _pyplot()
-    cmap = plt.get_cmap("tab10" if len(names) <= 10 else "tab20")
-    return {n: cmap(i % cmap.N) for i, n in enumerate(sorted(names))}
+    """One colour per foil id, the same in every figure of the toolkit."""
+    from airfoil_tool.plots.palette import foil_colors
+
+    return foil_colors(list(names))
 
 
 def _save(fig, path, force: bool) -> Path:
@@ -45,7 +46,7 @@ def plot_sweep(results, path, force: bool = False, title: str | None = None) -> 
     t = sweep_table(results)
     names = list(dict.fromkeys(t["foil"]))
     col = _colors(names)
-    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8, 7.5), sharex=True, constrained_layout=True)
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(11, 7.5), sharex=True, constrained_layout=True)
     for n in names:
         g = t[t["foil"] == n].sort_values("re")
         ax1.plot(g["re"], g["J"], "o-", ms=4, color=col[n], label=n)
@@ -58,7 +59,7 @@ def plot_sweep(results, path, force: bool = False, title: str | None = None) -> 
     ax2.set_xlabel("Reynolds number Re [-]")
     for ax in (ax1, ax2):
         ax.grid(True, alpha=0.3)
-    ax1.legend(ncol=3, fontsize=8, loc="best")
+    ax1.legend(ncol=3, fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
     ax1.set_title(title or f"J* vs Re, per-Re normalization ({opts.header()})", fontsize=8)
     return _save(fig, path, force)
 
@@ -80,18 +81,23 @@ def plot_comparison(ps, result, path, force: bool = False) -> Path:
     fig, axs = plt.subplots(2, 2, figsize=(11, 8.5), constrained_layout=True)
     (a_cl, a_e), (a_cp, a_pol) = axs
     for n in names:
+        from airfoil_tool.plots.polars import _break_gaps
+
         g = pts[pts["foil"] == n].sort_values("alpha_deg")
         b = best.loc[n]
         c = col[n]
         lab = f"{n} (alpha*={b['alpha_deg']:g}, J*={b['J']:.3f})"
-        a_cl.plot(g["alpha_deg"], g["cl"], "-", color=c, label=lab)
+        a, cl_, cd_, ld, cp = _break_gaps(g["alpha_deg"].to_numpy(float), g["cl"].to_numpy(float),
+                                          g["cd"].to_numpy(float), g["cl_cd"].to_numpy(float),
+                                          g["cpmin"].to_numpy(float))   # never bridge a gap
+        a_cl.plot(a, cl_, "-", color=c, label=lab)
         a_cl.plot([b["alpha_deg"]], [b["cl"]], "*", ms=12, color=c, mec="k")
-        a_e.plot(g["alpha_deg"], g["cl_cd"], "-", color=c)
+        a_e.plot(a, ld, "-", color=c)
         a_e.plot([b["alpha_deg"]], [b["cl_cd"]], "*", ms=12, color=c, mec="k")
         if np.isfinite(g["cpmin"]).any():
-            a_cp.plot(g["alpha_deg"], g["cpmin"], "-", color=c)
+            a_cp.plot(a, cp, "-", color=c)
             a_cp.plot([b["alpha_deg"]], [b["cpmin"]], "*", ms=12, color=c, mec="k")
-        a_pol.plot(g["cd"], g["cl"], "-", color=c)
+        a_pol.plot(cd_, cl_, "-", color=c)
         a_pol.plot([b["cd"]], [b["cl"]], "*", ms=12, color=c, mec="k")
     a_cl.set(xlabel="alpha [deg]", ylabel="Cl [-]")
     a_e.set(xlabel="alpha [deg]", ylabel="Cl/Cd [-]")
@@ -100,7 +106,8 @@ def plot_comparison(ps, result, path, force: bool = False) -> Path:
     a_pol.set(xlabel="Cd [-]", ylabel="Cl [-]")
     for ax in axs.flat:
         ax.grid(True, alpha=0.3)
-    a_cl.legend(fontsize=7, loc="best")
+    fig.legend(*a_cl.get_legend_handles_labels(), fontsize=7, loc="outside lower center",
+               ncol=min(3, max(1, len(names))), frameon=False)
     from airfoil_tool.numfmt import format_re
 
     fig.suptitle(f"Airfoil comparison at Re = {format_re(result.re)} (star = alpha*; {result.options.header()})",
