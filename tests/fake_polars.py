@@ -1,6 +1,7 @@
 """A fast, deterministic stand-in for XFOIL in the scale-out tests: an analytic polar of a foil
 from its coordinates (thin-airfoil lift slope and zero-lift angle from the camber, a parabolic
-drag polar whose profile drag grows with thickness and falls with Re).
+drag polar centred on a design Cl that grows with camber, whose profile drag grows with
+thickness and falls with Re).
 
 ``fake_polar(foil, re, settings)`` has the signature of the polar farm's ``compute``;
 ``fake_envelope_cl_cd`` is the same model evaluated directly (the tests' second method).
@@ -24,7 +25,7 @@ def coefficients(coords, re: float, alpha_deg):
     t, m = shape(coords)
     a = np.radians(np.asarray(alpha_deg, dtype=float))
     cl = 2 * np.pi * (a + 2.0 * m)
-    cd = (0.006 + 0.08 * t * t) * (6e4 / re) ** 0.5 + 0.012 * cl * cl
+    cd = (0.006 + 0.08 * t * t) * (6e4 / re) ** 0.5 + 0.012 * (cl - 8.0 * m) ** 2
     return cl, cd
 
 

@@ -49,7 +49,8 @@ class PolarTask:
 class FarmResult:
     """What :func:`farm_polars` did for one (foil, Re): ``status`` ``stored`` (already in the
     store), ``computed`` (computed now and put in the store) or ``failed`` (``error`` says why);
-    ``path``: the store file (None when failed); ``polar``: the polar with its identity."""
+    ``path``: the store file (None when failed); ``polar``: the polar with its identity, as
+    read back from the store (so a computed and a stored polar carry the same numbers)."""
 
     foil: str
     re: float
@@ -153,7 +154,9 @@ def farm_polars(foils: Mapping[str, object], re_values: Sequence[float], setting
                               converged=len(pol.data), date=today())
             pol = with_record(replace(pol, foil=t.foil_id), rec)
             path = st.put(pol, rec)
-            results[i] = FarmResult(t.foil_id, t.re, t.identity, "computed", path, pol)
+            back = st.get(t.identity)        # the polar as stored: a rerun sees the same numbers
+            results[i] = FarmResult(t.foil_id, t.re, t.identity, "computed", path,
+                                    back[0] if back is not None else pol)
         if on_done is not None:
             on_done(results[i])
 
