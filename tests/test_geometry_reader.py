@@ -138,7 +138,7 @@ def test_robust_unreadable_encoding(tmp_path, content):
 def test_robust_missing_file_and_directory(tmp_path):
     with pytest.raises(InputError, match="no such file"):
         read_airfoil(tmp_path / "nope.dat")
-    with pytest.raises(InputError, match="directory"):
+    with pytest.raises(InputError, match="is a folder, not a coordinate file"):
         read_airfoil(tmp_path)
 
 
@@ -207,3 +207,14 @@ def test_robust_mutated_files_only_toolkit_errors(data):
 def test_robust_random_coordinate_lists_only_toolkit_errors(pts, sep):
     text = "random\n" + "\n".join(f"{x!r}{sep}{y!r}" for x, y in pts)
     _read_or_toolkit_error(text.encode())
+
+
+def test_robust_a_fifo_or_a_device_is_refused_unread(tmp_path):
+    import os
+
+    fifo = tmp_path / "pipe.dat"
+    os.mkfifo(fifo)
+    with pytest.raises(InputError, match="FIFO"):
+        read_airfoil(fifo)          # returns at once: the open never blocks
+    with pytest.raises(InputError, match="device"):
+        read_airfoil("/dev/zero")   # never read until memory runs out
