@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import pytest
 from conftest import run_cli
 from inproc import invoke
 
@@ -37,6 +38,7 @@ def test_e2e_polars_table_and_warnings_on_stderr():
     assert "Traceback" not in r.stderr
 
 
+@pytest.mark.slow
 def test_e2e_polars_plot_writes_a_png(tmp_path):
     out = tmp_path / "p.png"
     r = run_cli("polars", str(FIX), "--plot", str(out), "--re", "45k", "--foils", "franky,franky 2")

@@ -135,6 +135,7 @@ def test_e2e_csv_and_no_overwrite_without_force(tmp_path, polar_dir):
     assert out.read_text() != before
 
 
+@pytest.mark.slow
 def test_e2e_plots_sweep_and_comparison(tmp_path, polar_dir):
     sweep, comp = tmp_path / "sweep.png", tmp_path / "comp.svg"
     r = invoke("score", "--re", "40k:80k:10k", "--polars", polar_dir, "--plot", sweep)

@@ -144,6 +144,7 @@ def test_e2e_json_layout_csv_and_check(tmp_path, polar_dir):
     assert r2.returncode == 2 and "--force" in r2.stderr and csv.read_bytes() == before
 
 
+@pytest.mark.slow
 def test_e2e_plot_writes_four_figures(tmp_path, polar_dir):
     r = invoke("simulate", "--polars", str(polar_dir), "--aero", "bemt", "--duration", "1",
                "--plot", str(tmp_path / "figs"))
