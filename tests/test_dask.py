@@ -244,3 +244,80 @@ def test_e2e_farm_real_xfoil_on_cluster_matches_local(client, tmp_path):
     cambered, symmetric = (r.polar.data.set_index("alpha_deg")["cl"] for r in ra)
     assert abs(symmetric.loc[0.0]) < 0.02                   # a symmetric foil: no lift at 0 deg
     assert (cambered > symmetric).all() and cambered.is_monotonic_increasing
+
+
+class Interrupted(Exception):
+    pass
+
+
+def _interrupt_after(n):
+    seen = []
+
+    def on_done(result):
+        seen.append(result)
+        if len(seen) == n:
+            raise Interrupted()
+    return on_done
+
+
+@pytest.mark.parametrize("kind", ["serial", pytest.param("dask", marks=pytest.mark.dask)])
+def test_robust_interrupted_client_resumes_with_only_missing(kind, tmp_path, request):
+    if kind == "dask":
+        from airfoil_tool.executor_dask import DaskExecutor
+
+        ex = DaskExecutor(request.getfixturevalue("client"))
+    else:
+        ex = SerialExecutor()
+    store = PolarStore(tmp_path)
+    with pytest.raises(Interrupted):
+        farm_polars(FOILS, RES, SETTINGS, executor=ex, store=store,
+                    compute=fake_polars.fake_polar, version="fake-1", on_done=_interrupt_after(2))
+    assert len(store.records()) == 2                  # what had arrived is kept
+    again = _farm(store, ex)
+    assert sorted(r.status for r in again) == ["computed"] * 4 + ["stored"] * 2
+    assert _store_texts(store.root) == _store_texts(_farm_fresh(tmp_path / "fresh"))
+
+
+def _farm_fresh(root):
+    _farm(PolarStore(root), SerialExecutor())
+    return root
+
+
+# --------------------------------------------------------------------------- the CLI
+
+def test_robust_polar_scheduler_option_errors_name_the_option(tmp_path, monkeypatch):
+    from inproc import invoke
+
+    monkeypatch.delenv("AIRFOIL_SCHEDULER", raising=False)
+    r = invoke("polar", "sd7037", "--re", "6e4", "--alpha", "0:2:1", "-o", tmp_path / "o",
+               "--scheduler", "tcp://127.0.0.1:1", "--force")
+    assert r.returncode == 2 and "--scheduler" in r.stderr and "--force" in r.stderr
+    if distributed is None:
+        return
+    r = invoke("polar", "sd7037", "--re", "6e4", "--alpha", "0:2:1", "-o", tmp_path / "o",
+               "--scheduler", "localhost:8786")
+    assert r.returncode == 2 and "--scheduler" in r.stderr
+    assert not (tmp_path / "o").exists()
+
+
+@needs_xfoil
+@pytest.mark.dask
+@pytest.mark.slow
+def test_e2e_polar_command_on_cluster_writes_same_files_as_local(client, tmp_path):
+    from inproc import invoke
+
+    args = ("polar", str(_write_naca(tmp_path)), "--re", "5e4,1e5", "--alpha", "0:4:2")
+    a = invoke(*args, "-o", tmp_path / "a", "--polar-store", tmp_path / "sa",
+               "--scheduler", client.scheduler.address)
+    assert a.returncode == 0, a.stderr
+    assert "copied from the polar store" in a.stdout
+    b = invoke(*args, "-o", tmp_path / "b", "--polar-store", tmp_path / "sb", "--workers", "2")
+    assert b.returncode == 0, b.stderr
+    ta, tb = _store_texts(tmp_path / "a"), _store_texts(tmp_path / "b")
+    assert len(ta) == 2 and ta == tb
+
+
+def _write_naca(tmp_path):
+    from airfoil_tool.geometry import write_selig
+
+    return write_selig(naca4("2412"), tmp_path / "naca2412.dat")

@@ -119,6 +119,42 @@ def _status(o) -> str:
     return verb
 
 
+def _farm_on_cluster(scheduler, loaded, res, settings, store, force, timeout_s,
+                     point_timeout_s) -> None:
+    """With a scheduler (option or ``$AIRFOIL_SCHEDULER``), fill the polar store through the
+    Dask cluster first; the local write then copies the polars from the store."""
+    import os
+    from functools import partial
+
+    from airfoil_tool.executor_dask import SCHEDULER_ENV
+
+    scheduler = scheduler or os.environ.get(SCHEDULER_ENV) or None
+    if scheduler is None:
+        return
+    if force:
+        raise InputError("--force recomputes on this machine, past the polar store the cluster "
+                         "fills; leave one of them out", option="--scheduler")
+    from airfoil_tool.executor_dask import DaskExecutor
+    from airfoil_tool.polars import backends
+    from airfoil_tool.polars.farm import backend_polar, farm_polars
+
+    with fields_named({"scheduler": "--scheduler"}):
+        ex = DaskExecutor(scheduler)
+    backends.check_backend(settings.backend)
+    version = backends.backend_version(settings.backend)
+    with ex:
+        if ex.dashboard_link:
+            print(f"Dask dashboard: {ex.dashboard_link}", file=sys.stderr)
+        bar = progress(total=len(loaded) * len(res), desc=f"{settings.backend} polars on the cluster")
+        try:
+            farm_polars(loaded, res, settings, executor=ex, store=store, version=version,
+                        compute=partial(backend_polar, version=version, timeout_s=timeout_s,
+                                        point_timeout_s=point_timeout_s),
+                        on_done=lambda result: bar.update())
+        finally:
+            bar.close()
+
+
 def polar_cmd(
     foils: List[str] = typer.Argument(..., metavar="FOIL.dat|ID...",
                                       help="Coordinate files or bundled foil ids."),
@@ -150,6 +186,11 @@ def polar_cmd(
         "$XDG_DATA_HOME/airfoil/polars, else ~/.local/share/airfoil/polars)."),
     force: bool = typer.Option(False, "--force", help="Recompute and overwrite polars already on disk "
                                                       "(also those of unknown settings)."),
+    scheduler: Optional[str] = typer.Option(
+        None, "--scheduler", metavar="ADDR",
+        help="Compute the missing polars on a Dask cluster (tcp://HOST:PORT; default "
+             "$AIRFOIL_SCHEDULER) into the polar store, then write them out; needs the dask extra. "
+             "See docs/scale-out.md."),
 ) -> None:
     from airfoil_tool.geometry import load_foil
     from airfoil_tool.polars.identity import PolarSettings
@@ -194,6 +235,9 @@ def polar_cmd(
 
         t0 = time.monotonic()
         try:
+            _farm_on_cluster(scheduler, loaded, res, settings, store, force,
+                             parse_float(timeout, "--timeout"),
+                             parse_float(point_timeout, "--point-timeout"))
             outcomes = write_polars(loaded, res, settings, out, force=force, store=store,
                                     workers=workers, timeout_s=parse_float(timeout, "--timeout"),
                                     point_timeout_s=parse_float(point_timeout, "--point-timeout"),

@@ -61,12 +61,14 @@ class FarmResult:
     error: str | None = None
 
 
-def backend_polar(foil, re: float, settings: PolarSettings, *, version: str | None = None):
+def backend_polar(foil, re: float, settings: PolarSettings, *, version: str | None = None,
+                  timeout_s: float | None = None, point_timeout_s: float | None = None):
     """One polar of ``foil`` at ``re`` with the settings' backend (one process, no pool).
 
     ``version``: the backend version the identity names; EnvironmentProblem when the installed
     one differs (a worker with another XFOIL must not fill the store under this identity).
-    Raises RuntimeError when the run produces no polar."""
+    ``timeout_s`` / ``point_timeout_s``: XFOIL's limits per polar and per point [s] (default:
+    the backend's). Raises RuntimeError when the run produces no polar."""
     from airfoil_tool.polars import backends
     from airfoil_tool.polars.xfoil import PolarJob
 
@@ -75,12 +77,14 @@ def backend_polar(foil, re: float, settings: PolarSettings, *, version: str | No
         if have != version:
             raise EnvironmentProblem(f"this worker has {settings.backend} {have}, the batch asks "
                                      f"for {version}")
+    kw = {k: float(v) for k, v in (("timeout_s", timeout_s), ("point_timeout_s", point_timeout_s))
+          if v is not None}
     [run] = backends.compute_polars([PolarJob(foil, re, settings.alphas_deg)], settings.backend,
                                     ncrit=settings.ncrit, mach=settings.mach,
                                     panels=settings.panels, iterations=settings.iterations,
                                     workers=1, model_size=settings.model_size,
                                     min_confidence=settings.min_confidence,
-                                    xtr=settings.xtr_forced)
+                                    xtr=settings.xtr_forced, **kw)
     if run.polar is None:
         raise RuntimeError(run.error or "no polar")
     return run.polar
