@@ -338,3 +338,31 @@ class _Progress:
         else:
             self.stream.write(f"{self._text()}, {time.monotonic() - self.t0:.0f} s in all\n")
         self.stream.flush()
+
+
+# -- the options every vehicle-level command shares (simulate, trim, stability, optimize) -------
+
+def vehicle_option():
+    """``--vehicle NAME|FILE``: a preset or a vehicle TOML file."""
+    return typer.Option("paper-sim", "--vehicle", metavar="NAME|FILE",
+                        help="Preset name (paper-sim, config-1, config-2) or a vehicle .toml file.")
+
+
+def wing_option():
+    """``--wing FILE``: a wing table replacing the vehicle's."""
+    return typer.Option(None, "--wing", metavar="FILE",
+                        help="Wing table CSV/JSON (from `airfoil planform` or `airfoil measure`) replacing "
+                             "the vehicle's (r_m, chord_m, foil, pitch_deg and/or alpha_deg).")
+
+
+def polars_option():
+    """``--polars PATH`` (repeatable): polar folders or files."""
+    return typer.Option(None, "--polars", metavar="PATH",
+                        help="Polar folder or file (repeatable); default: the bundled data/polars.")
+
+
+def aero_option():
+    """``--aero bemt|paper``: the wing model."""
+    return typer.Option("bemt", "--aero", metavar="bemt|paper",
+                        help="Wing model: bemt (momentum + Prandtl loss, pitch held) or paper (the "
+                             "paper's uniform-inflow model).")

@@ -7,6 +7,7 @@ from typing import List, Optional
 
 import typer
 
+from airfoil_tool.cli.common import aero_option, polars_option, vehicle_option
 from airfoil_tool.errors import InputError
 
 HELP = """Design the wing for the vehicle: search the chord law, pitch law, span, cant, wing count
@@ -29,11 +30,9 @@ FIELDS = {"objective": "--objective", "aero": "--aero", "variables": "--free", "
 
 
 def optimize_cmd(
-    vehicle: str = typer.Option("paper-sim", "--vehicle", metavar="NAME|FILE",
-                                help="Preset (paper-sim, config-1, config-2) or a vehicle .toml file."),
-    polars: Optional[List[str]] = typer.Option(None, "--polars", metavar="PATH",
-                                               help="Polar folder or file (repeatable); default the bundled polars."),
-    aero: str = typer.Option("bemt", "--aero", metavar="bemt|paper", help="Wing model of the trim."),
+    vehicle: str = vehicle_option(),
+    polars: Optional[List[str]] = polars_option(),
+    aero: str = aero_option(),
     objective: str = typer.Option("power_reduction", "--objective", metavar="power_reduction|lift_share|power_total",
                                   help="What to optimize at the trim."),
     free: Optional[str] = typer.Option(None, "--free", metavar="NAME,NAME,...",

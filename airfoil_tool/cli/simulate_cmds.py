@@ -7,6 +7,7 @@ from typing import List, Optional
 
 import typer
 
+from airfoil_tool.cli.common import aero_option, polars_option, vehicle_option, wing_option
 from airfoil_tool.errors import InputError
 
 
@@ -40,17 +41,10 @@ FIELDS = {"duration_s": "--duration", "dt_s": "--dt", "aero": "--aero", "polars"
 
 
 def simulate_cmd(
-    vehicle: str = typer.Option("paper-sim", "--vehicle", metavar="NAME|FILE",
-                                help="Preset name (paper-sim, config-1, config-2) or a vehicle .toml file."),
-    wing: Optional[Path] = typer.Option(None, "--wing", metavar="FILE",
-                                        help="Wing table CSV/JSON (from `airfoil planform`) replacing the "
-                                             "vehicle's (r_m, chord_m, foil, pitch_deg and/or alpha_deg)."),
-    polars: Optional[List[str]] = typer.Option(None, "--polars", metavar="PATH",
-                                               help="Polar folder or file (repeatable); default: the bundled "
-                                                    "data/polars."),
-    aero: str = typer.Option("bemt", "--aero", metavar="bemt|paper",
-                             help="Wing model: bemt (momentum + Prandtl loss, pitch held) or paper (the "
-                                  "paper's uniform-inflow model)."),
+    vehicle: str = vehicle_option(),
+    wing: Optional[Path] = wing_option(),
+    polars: Optional[List[str]] = polars_option(),
+    aero: str = aero_option(),
     duration: Optional[float] = typer.Option(None, "--duration", metavar="S",
                                              help="Simulated time [s]; default 30 s, long enough for "
                                                   "paper-sim's altitude loop to settle."),

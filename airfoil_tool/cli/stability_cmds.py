@@ -7,6 +7,7 @@ from typing import List, Optional
 
 import typer
 
+from airfoil_tool.cli.common import aero_option, polars_option, vehicle_option, wing_option
 from airfoil_tool.errors import InputError
 
 HELP = """Stability of the spinning equilibrium: the closed loop linearized about the trim.
@@ -27,12 +28,10 @@ FIELDS = {"aero": "--aero", "polars": "--polars", "paths": "--polars", "vehicle"
 
 
 def stability_cmd(
-    vehicle: str = typer.Option("paper-sim", "--vehicle", metavar="NAME|FILE",
-                                help="Preset (paper-sim, config-1, config-2) or a vehicle .toml file."),
-    wing: Optional[Path] = typer.Option(None, "--wing", metavar="FILE", help="Wing table replacing the vehicle's."),
-    polars: Optional[List[str]] = typer.Option(None, "--polars", metavar="PATH",
-                                               help="Polar folder or file (repeatable); default the bundled polars."),
-    aero: str = typer.Option("bemt", "--aero", metavar="bemt|paper", help="Wing model of the trim."),
+    vehicle: str = vehicle_option(),
+    wing: Optional[Path] = wing_option(),
+    polars: Optional[List[str]] = polars_option(),
+    aero: str = aero_option(),
     motor_lag: Optional[float] = typer.Option(None, "--motor-lag", metavar="S",
                                               help="First-order motor thrust lag [s] (default the vehicle's, 0)."),
     delay: Optional[float] = typer.Option(None, "--delay", metavar="S",

@@ -7,6 +7,7 @@ from typing import List, Optional
 
 import typer
 
+from airfoil_tool.cli.common import aero_option, polars_option, vehicle_option, wing_option
 from airfoil_tool.errors import InputError
 
 HELP = """The spinning equilibrium without time stepping.
@@ -39,14 +40,10 @@ def _parse_sweep(text: str):
 
 
 def trim_cmd(
-    vehicle: str = typer.Option("paper-sim", "--vehicle", metavar="NAME|FILE",
-                                help="Preset (paper-sim, config-1, config-2) or a vehicle .toml file."),
-    wing: Optional[Path] = typer.Option(None, "--wing", metavar="FILE",
-                                        help="Wing table CSV/JSON replacing the vehicle's."),
-    polars: Optional[List[str]] = typer.Option(None, "--polars", metavar="PATH",
-                                               help="Polar folder or file (repeatable); default the bundled "
-                                                    "data/polars."),
-    aero: str = typer.Option("bemt", "--aero", metavar="bemt|paper", help="Wing model."),
+    vehicle: str = vehicle_option(),
+    wing: Optional[Path] = wing_option(),
+    polars: Optional[List[str]] = polars_option(),
+    aero: str = aero_option(),
     spin_rate: Optional[float] = typer.Option(None, "--spin-rate", metavar="RAD_S",
                                               help="Target spin rate [rad/s]: find the cant that trims there."),
     sweep: Optional[str] = typer.Option(None, "--sweep", metavar="NAME=START:STOP:STEP",
