@@ -30,12 +30,6 @@ NOT_YET = {
     ("polar", "force_short"): "--force has no -f",
     ("polar", "output_option"): "-o/--out has no metavar (DIR)",
     ("polar", "windows_and_grids"): "--alpha says START:STOP:STEP without calling it a grid",
-    ("polars", "no_type_metavars"): "--plot <path>, --re <str>, --foils <list[str]>",
-    ("polars", "numbers_parsed"): "--re is typed str",
-    ("polars", "plot_options"): "--plot has no metavar FILE",
-    ("polars", "semantic_metavars"): "--plot, --re, --foils have no metavar",
-    ("polars", "force_short"): "--force has no -f",
-    ("polars", "json_schema"): "no docs/schemas/polars.schema.json yet",
 }
 
 #: the commands whose main output is a file, a folder or a prefix: -o/--out with this metavar
@@ -331,6 +325,7 @@ RUNS = {
     "trim": [["trim", "--aero", "paper"], ["trim", "--aero", "paper", "--sweep", "cant=20:40:20"],
              ["trim", "--aero", "paper", "--spin-rate", "9"]],
     "flight": [["flight", "tests/bad_inputs/flight_ok.csv", "--vehicle", "config-1"]],
+    "polars": [["polars"], ["polars", "--foils", "sd7037,franky"]],
     "stability": [["stability", "--aero", "paper"],
                   ["stability", "--aero", "paper", "--motor-lag", "0.03", "--sweep", "cant=30:40:10"]],
 }

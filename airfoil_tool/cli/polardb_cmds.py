@@ -7,6 +7,8 @@ from typing import List, Optional
 
 import typer
 
+from airfoil_tool.cli.common import number
+
 from airfoil_tool.errors import InputError, warn
 
 
@@ -21,16 +23,19 @@ def polars_cmd(
     paths: Optional[List[Path]] = typer.Argument(
         None, help="Polar files or folders (read recursively; layout detected by content). "
         "Default: the bundled data/polars."),
-    json_out: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
+    json_out: bool = typer.Option(False, "--json", help="Print one JSON object: polars, failures, plot, "
+                                  "warnings; see docs/schemas/polars.schema.json."),
     plot: Optional[Path] = typer.Option(
-        None, "--plot", help="Write a 4-panel figure (Cl-alpha, Cl-Cd, Cl/Cd-alpha, "
+        None, "--plot", metavar="FILE", help="Write a 4-panel figure (Cl-alpha, Cl-Cd, Cl/Cd-alpha, "
         "Cpmin-alpha) to this file (.png/.pdf/.svg); needs --re."),
-    re: Optional[str] = typer.Option(
-        None, "--re", help="Reynolds number [-] of the plot (e.g. 60000 or 60k); polars "
-        "are interpolated linearly in Re, clamped outside their range."),
+    re: Optional[float] = typer.Option(
+        None, "--re", metavar="RE", parser=number("--re"),
+        help="Reynolds number [-] of the plot (e.g. 60000 or 60k); polars are interpolated linearly in "
+             "Re, clamped outside their range."),
     foils: Optional[List[str]] = typer.Option(
-        None, "--foils", help="Foils to plot (comma-separated or repeated; default all)."),
-    force: bool = typer.Option(False, "--force", help="Overwrite the plot file."),
+        None, "--foils", metavar="ID,ID,...",
+        help="Foils to summarize and plot (comma-separated or repeated; default all)."),
+    force: bool = typer.Option(False, "--force", "-f", help="Overwrite the plot file."),
 ) -> None:
     """Summarize polar files: foil, Re, points, alpha range [deg], max Cl/Cd and its alpha,
     Cl max. Unreadable files are listed as warnings."""
@@ -44,14 +49,11 @@ def polars_cmd(
     if plot is not None and re is None:
         raise InputError("--plot needs --re RE (the Reynolds number of the figure)",
                          option="--plot")
-    if foils and plot is None:
-        raise InputError("--foils is only used with --plot", option="--foils")
     re_val = None
     if re is not None:
-        vals = parse_number_list(re, "--re")
-        if len(vals) != 1 or vals[0] <= 0:
-            raise InputError(f"'{re}' is not one positive Reynolds number", option="--re")
-        re_val = vals[0]
+        if not re > 0:
+            raise InputError(f"'{re:g}' is not a positive Reynolds number", option="--re")
+        re_val = float(re)
     src = list(paths) if paths else [polars_dir()]
     if not paths and not src[0].is_dir():
         raise InputError("the bundled polar folder does not exist yet; give a PATH",
@@ -69,7 +71,12 @@ def polars_cmd(
             where = ", ".join(str(s) for s in src)
             extra = f" ({len(failures)} file(s) could not be read)" if failures else ""
             raise InputError(f"no polar found in {where}{extra}")
-        table = summarize(ps.polars)
+        wanted = _split_foils(foils)
+        if wanted:
+            names = {ps.resolve(f, option="--foils") for f in wanted}
+            table = summarize([p for p in ps.polars if p.foil in names])
+        else:
+            table = summarize(ps.polars)
         plotted = None
         if plot is not None:
             from airfoil_tool.plots.polars import plot_polars
@@ -93,7 +100,7 @@ def polars_cmd(
                      r.alpha_cl_cd_max_deg, r.cl_max, r.alpha_cl_max_deg])
     print_table(rows, ["foil", "type", "Re [-]", "Ncrit", "points", "alpha [deg]",
                        "max Cl/Cd", "at alpha [deg]", "Cl max", "at alpha [deg]"],
-                title=f"{len(table)} polars, {len(ps.foils)} foils")
+                title=f"{len(table)} polars, {table['foil'].nunique() if len(table) else 0} foils")
     if plotted:
         print(f"wrote {plotted}")
 
