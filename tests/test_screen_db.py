@@ -150,3 +150,37 @@ def test_e2e_database_screen_real_xfoil_small(tmp_path):
     # thin cambered beats thin symmetric beats thick symmetric at low Re (known low-Re trend)
     assert list(res.table.sort_values("prescreen_rank")["foil"])[0] == "naca4406"
     assert res.table["foil"][0] == "naca4406" and bool(res.table["confirmed"][0])
+
+
+def test_robust_screen_database_cli_errors_name_the_option(tmp_path):
+    from inproc import invoke
+
+    naca_family(tmp_path, 2)
+    r = invoke("screen", "--database", tmp_path, "--re", "4e4:1e5")
+    assert r.returncode == 2 and "--alpha" in r.stderr
+    r = invoke("screen", "--database", tmp_path, "--re", "4e4:1e5", "--alpha", "0:8",
+               "--polars", tmp_path)
+    assert r.returncode == 2 and "--polars" in r.stderr
+    r = invoke("screen", "--database", tmp_path, "--re", "4e4:1e5", "--alpha", "0:8",
+               "--prescreen", "magic")
+    assert r.returncode == 2 and "--prescreen" in r.stderr
+
+
+@needs_xfoil
+@pytest.mark.slow
+def test_e2e_screen_database_cli_real_xfoil(tmp_path):
+    from inproc import invoke
+
+    db = tmp_path / "db"
+    db.mkdir()
+    for code in ("4406", "0018"):
+        write_selig(naca4(code, n=121), db / f"naca{code}.dat")
+    (db / "broken.dat").write_text("nothing here\n")
+    r = invoke("screen", "--database", db, "--re", "6e4", "--alpha", "2:6", "--keep", "1",
+               "--workers", "2", "-o", tmp_path / "out")
+    assert r.returncode == 0, r.stderr
+    assert "unreadable: broken.dat" in r.stderr
+    with open(tmp_path / "out" / "screen.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert [(x["foil"], x["confirmed"]) for x in rows] == [("naca4406", "True"), ("naca0018", "False")]
+    assert len(list((tmp_path / "out" / "polars").glob("*.txt"))) == 1

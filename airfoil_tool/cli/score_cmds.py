@@ -198,6 +198,22 @@ def screen_cmd(
                                  "rows under results, warnings; see docs/schemas/screen.schema.json."),
     csv: Optional[Path] = typer.Option(None, "--csv", metavar="FILE", help="Also write the table as CSV."),
     force: bool = typer.Option(False, "--force", "-f", help="Overwrite existing output files."),
+    database: Optional[Path] = typer.Option(
+        None, "--database", metavar="DIR",
+        help="Screen every .dat of DIR instead of polars: pre-screen each foil, confirm the best "
+             "--keep (default 5) with XFOIL at full resolution; needs --alpha. See docs/scale-out.md."),
+    prescreen: str = typer.Option("xfoil-coarse", "--prescreen", metavar="KIND",
+                                  help="With --database: xfoil-coarse (2 deg steps, Re at both ends "
+                                       "of the window) or neuralfoil."),
+    out: Optional[Path] = typer.Option(None, "--out", "-o", metavar="DIR",
+                                       help="With --database: write screen.csv, unreadable.csv, "
+                                            "polars/ and screen.png into DIR."),
+    workers: Optional[int] = typer.Option(None, "--workers", metavar="N",
+                                          help="With --database: parallel "
+                                          "processes [-] (default: one per core)."),
+    scheduler: Optional[str] = typer.Option(None, "--scheduler", metavar="ADDR",
+                                            help="With --database: run on a Dask cluster "
+                                                 "(tcp://HOST:PORT; default $AIRFOIL_SCHEDULER)."),
 ) -> None:
     from airfoil_tool import scoring
     from airfoil_tool.errors import collect_warnings, warn
@@ -206,6 +222,10 @@ def screen_cmd(
 
     lo, hi = _parse_re_window(re)
     win = parse_range(alpha, "--alpha") if alpha is not None else None
+    if database is not None:
+        _screen_database(database, (lo, hi), win, keep, min_cl, prescreen, out, workers,
+                         scheduler, force, polars, foils, as_json, csv)
+        return
     foil_ids = parse_id_list(foils, "--foils")
     with fields_named(SCREEN_OPTIONS):
         if csv is not None:
@@ -229,6 +249,59 @@ def screen_cmd(
         from airfoil_tool.fileio import write_text
 
         write_text(csv, df.to_csv(index=False, float_format="%.6g"), force=force)
+
+
+DATABASE_OPTIONS = {"re_range": "--re", "alpha_range_deg": "--alpha", "min_cl": "--min-cl",
+                    "top_k": "--keep", "prescreen": "--prescreen", "workers": "--workers",
+                    "scheduler": "--scheduler", "path": "--out"}
+DATABASE_HEAD = ["rank", "foil", "confirmed", "mean_max_Cl/Cd", "min_max_Cl/Cd", "alpha_peak_deg",
+                 "Re_peak", "prescreen_rank"]
+
+
+def _screen_database(database, envelope, win, keep, min_cl, prescreen, out, workers, scheduler,
+                     force, polars, foils, as_json, csv) -> None:
+    """``airfoil screen --database DIR``: :func:`airfoil_tool.screen_db.screen_database`."""
+    import sys
+
+    from airfoil_tool.cli.common import progress
+
+    for given, flag in ((polars, "--polars"), (foils, "--foils"), (as_json, "--json"), (csv, "--csv")):
+        if given:
+            raise InputError(f"{flag} does not go with --database", option=flag)
+    if win is None:
+        raise InputError("--database needs the angle-of-attack window --alpha MIN:MAX",
+                         option="--alpha")
+    with fields_named(DATABASE_OPTIONS):
+        from airfoil_tool.executor_dask import executor_from
+        from airfoil_tool.screen_db import screen_database, write_screen
+
+        ex = executor_from(workers, scheduler)
+        link = getattr(ex, "dashboard_link", None)
+        if link:
+            print(f"Dask dashboard: {link}", file=sys.stderr)
+        bar = progress(total=0, desc="polars", unit="polars")
+        try:
+            res = screen_database(database, envelope, win, executor=ex, prescreen=prescreen,
+                                  top_k=keep if keep is not None else 5, min_cl=min_cl,
+                                  on_done=lambda r: bar.update())
+        finally:
+            bar.close()
+            if hasattr(ex, "close"):
+                ex.close()
+        if out is not None:
+            write_screen(res, out, force=force)
+    t = res.table
+    rows = [[r.rank, r.foil, "yes" if r.confirmed else "-", r.cl_cd_mean, r.cl_cd_min,
+             r.alpha_peak_deg, r.re_peak, r.prescreen_rank] for r in t.head(20).itertuples(index=False)]
+    print_table(rows, DATABASE_HEAD,
+                title=f"Database screen of {database.name}: {len(t)} foils over "
+                      f"{_envelope(envelope[0], envelope[1], win, min_cl)} (best 20 shown)")
+    for name, why in res.unreadable:
+        print(f"airfoil: unreadable: {name}: {why}", file=sys.stderr)
+    for foil, why in res.failed:
+        print(f"airfoil: no polar: {foil}: {why}", file=sys.stderr)
+    if out is not None:
+        print(f"wrote {out}/screen.csv, unreadable.csv, polars/, screen.png")
 
 
 def register(app: typer.Typer) -> None:
