@@ -228,7 +228,16 @@ def _semantic_checks(s: dict[str, dict[str, Any]], source: str) -> None:
     def bad(msg: str):
         raise InputError(msg, path=source)
 
+    from airfoil_tool.ids import check_id
+
     b = s["blend"]
+    for sec, key, names in (("blend", "names", b["names"]), ("candidates", "foils", s["candidates"]["foils"]),
+                            ("screen", "always_keep", s["screen"]["always_keep"])):
+        for n in names:
+            try:
+                check_id(n)
+            except InputError as e:
+                bad(f"[{sec}] {key}: {e.message}")
     if len(b["names"]) != len(b["ratios"]):
         bad(f"[blend] names has {len(b['names'])} entries but ratios has {len(b['ratios'])}")
     p = s["planform"]

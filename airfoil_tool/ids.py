@@ -16,6 +16,17 @@ from airfoil_tool.errors import InputError
 _DROP = re.compile(r"[\s\-_]+")
 
 
+def check_id(name: str, field: str = "foils") -> str:
+    """``name`` when it can be a foil id: one plain name that may name a file or folder (no path
+    separator, not hidden, not ``.`` or ``..``, no surrounding spaces), so a name from any file or
+    option never becomes a path; else an InputError naming ``field``."""
+    fid = str(name)
+    if (not fid.strip() or fid.startswith(".") or any(c in fid for c in "/\\\0")
+            or fid != fid.strip()):
+        raise InputError(f"foil id '{fid}' is not a plain name (no '/', no leading '.')", field=field)
+    return fid
+
+
 def foil_key(name: str) -> str:
     """Normalized comparison key of a foil name: lowercase, no spaces/hyphens/underscores."""
     return _DROP.sub("", str(name)).lower()

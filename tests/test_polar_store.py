@@ -384,7 +384,7 @@ def test_robust_write_polars_refuses_a_target_that_is_no_file_before_computing(f
 def test_robust_foil_ids_stay_inside_the_output_folder_and_the_store(fake, tmp_path):
     s = PolarSettings(alphas_deg=(0, 1), ncrit=9)
     for fid in ("..", ".", ".hidden", "a/b", " padded"):
-        with pytest.raises(InputError, match="not a plain folder name"):
+        with pytest.raises(InputError, match="not a plain name"):
             S.write_polars({fid: load_foil("sd7037")}, [60000], s, tmp_path / "out",
                            store=tmp_path / "st")
     assert fake.computed == 0 and not (tmp_path / "out").exists()

@@ -185,11 +185,9 @@ class _Request:
 def _check_folder_name(foil_id: str) -> None:
     """A foil id names a folder of its polars: one plain name (no separator, not hidden, not
     ``.`` or ``..``), so nothing is written outside the folder given (InputError, field ``foils``)."""
-    fid = str(foil_id)
-    if (not fid.strip() or fid.startswith(".") or any(c in fid for c in "/\\\0")
-            or fid != fid.strip()):
-        raise InputError(f"foil id '{fid}' is not a plain folder name (no '/', no leading '.')",
-                         field="foils")
+    from airfoil_tool.ids import check_id
+
+    check_id(foil_id, "foils")
 
 
 def _distinct_re(re_values: Sequence[float]) -> list[float]:
