@@ -24,12 +24,6 @@ SCHEMAS = REPO / "docs" / "schemas"
 
 #: (command, rule) pairs that still break the rule, and why; each must still fail its rule
 NOT_YET = {
-    ("polar", "no_type_metavars"): "--re, --alpha, --ncrit, --mach ... have no metavar (typer prints <str>)",
-    ("polar", "semantic_metavars"): "options without metavars; the argument is FOIL.dat|ID...",
-    ("polar", "numbers_parsed"): "--ncrit, --mach, --timeout, --point-timeout, --min-confidence are typed str",
-    ("polar", "force_short"): "--force has no -f",
-    ("polar", "output_option"): "-o/--out has no metavar (DIR)",
-    ("polar", "windows_and_grids"): "--alpha says START:STOP:STEP without calling it a grid",
 }
 
 #: the commands whose main output is a file, a folder or a prefix: -o/--out with this metavar

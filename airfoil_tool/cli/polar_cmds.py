@@ -16,7 +16,7 @@ from typing import List, Optional
 
 import typer
 
-from airfoil_tool.cli.common import parse_float, parse_number_list, print_table, progress
+from airfoil_tool.cli.common import number, parse_float, parse_number_list, print_table, progress
 from airfoil_tool.errors import InputError, fields_named
 
 HELP_POLAR = """Compute polars of airfoils and write them as XFLR5 .txt files into DIR/<foil_id>/.
@@ -25,7 +25,7 @@ FOIL is a coordinate file (Selig or Lednicer) or a bundled foil id (sd7037, fran
 One polar per (foil, Re); alpha is swept from 0 up to the maximum, then (after INIT) from 0
 down to the minimum, one ALFA per point; non-converged points are left out and counted.
 
-Every polar gets a sidecar <stem>.polar.json with its identity: foil geometry hash, Re, Mach,
+Every polar gets a sidecar STEM.polar.json with its identity: foil geometry hash, Re, Mach,
 Ncrit, forced transition, alpha grid, panels, iterations, backend and version, and the attempted
 and converged points. A polar on disk whose sidecar holds the same identity is skipped, one with
 other settings is recomputed, one without a sidecar (unknown settings) is kept unless --force.
@@ -156,36 +156,42 @@ def _farm_on_cluster(scheduler, loaded, res, settings, store, force, timeout_s,
 
 
 def polar_cmd(
-    foils: List[str] = typer.Argument(..., metavar="FOIL.dat|ID...",
+    foils: List[str] = typer.Argument(..., metavar="FOIL...",
                                       help="Coordinate files or bundled foil ids."),
-    re: str = typer.Option(..., "--re", help="Reynolds numbers [-]: list '20000,40k' or START:STOP:STEP "
-                                             "(each within 1000..1e8)."),
-    alpha: str = typer.Option("-4:20:0.5", "--alpha",
-                              help="Angles of attack [deg]: START:STOP:STEP or a list."),
-    ncrit: str = typer.Option("9", "--ncrit", help="e^N transition amplification Ncrit [-] (0 < Ncrit <= 20)."),
-    mach: str = typer.Option("0", "--mach", help="Free-stream Mach number [-] (0 <= Mach < 0.9)."),
-    xtr: str = typer.Option("1,1", "--xtr", help="Forced transition x/c TOP,BOTTOM [-] (1,1 = free)."),
-    backend: str = typer.Option("xfoil", "--backend", help="xfoil or neuralfoil."),
-    panels: str = typer.Option("160", "--panels",
-                               help="XFOIL panel nodes (PPAR N + PANE), or 'raw' for the file's own nodes."),
-    iterations: int = typer.Option(100, "--iter", help="XFOIL viscous iterations per point [-] (1..10000)."),
-    max_points: int = typer.Option(1000, "--max-points",
+    re: str = typer.Option(..., "--re", metavar="RE,RE,...",
+                           help="Reynolds numbers [-]: a list '20000,40k' or a grid START:STOP:STEP "
+                                "(each within 1000..1e8)."),
+    alpha: str = typer.Option("-4:20:0.5", "--alpha", metavar="START:STOP:STEP",
+                              help="Angles of attack [deg]: a grid START:STOP:STEP (STOP included) or a list."),
+    ncrit: float = typer.Option(9.0, "--ncrit", metavar="NCRIT", parser=number("--ncrit"),
+                                help="e^N transition amplification Ncrit [-] (0 < Ncrit <= 20)."),
+    mach: float = typer.Option(0.0, "--mach", metavar="MACH", parser=number("--mach"),
+                               help="Free-stream Mach number [-] (0 <= Mach < 0.9)."),
+    xtr: str = typer.Option("1,1", "--xtr", metavar="TOP,BOTTOM",
+                            help="Forced transition x/c TOP,BOTTOM [-] (1,1 = free)."),
+    backend: str = typer.Option("xfoil", "--backend", metavar="xfoil|neuralfoil", help="Polar backend."),
+    panels: str = typer.Option("160", "--panels", metavar="PANELS",
+                               help="XFOIL panel nodes, a count (PPAR N + PANE) or 'raw' for the file's own nodes [-]."),
+    iterations: int = typer.Option(100, "--iter", metavar="N",
+                                   help="XFOIL viscous iterations per point [-] (1..10000)."),
+    max_points: int = typer.Option(1000, "--max-points", metavar="N",
                                    help="Cap on the angles of attack per polar [-]."),
-    timeout: str = typer.Option("300", "--timeout", help="XFOIL wall-time limit per polar [s]."),
-    point_timeout: str = typer.Option("5", "--point-timeout",
-                                      help="XFOIL: a point unfinished after this long is a hang; "
-                                           "it is skipped and the sweep goes on [s]."),
-    workers: Optional[int] = typer.Option(None, "--workers",
+    timeout: float = typer.Option(300.0, "--timeout", metavar="S", parser=number("--timeout"),
+                                  help="XFOIL wall-time limit per polar [s]."),
+    point_timeout: float = typer.Option(5.0, "--point-timeout", metavar="S", parser=number("--point-timeout"),
+                                        help="XFOIL: a point unfinished after this long is a hang; "
+                                             "it is skipped and the sweep goes on [s]."),
+    workers: Optional[int] = typer.Option(None, "--workers", metavar="N",
                                           help="Parallel XFOIL processes [-] (default: one per core)."),
-    model_size: str = typer.Option("xlarge", "--model-size", help="NeuralFoil model size."),
-    min_confidence: str = typer.Option("0", "--min-confidence",
-                                       help="NeuralFoil: drop points with analysis_confidence below this [0..1]."),
-    out: Path = typer.Option(..., "-o", "--out", help="Output folder DIR (DIR/<foil_id>/*.txt)."),
+    model_size: str = typer.Option("xlarge", "--model-size", metavar="SIZE", help="NeuralFoil model size."),
+    min_confidence: float = typer.Option(0.0, "--min-confidence", metavar="F", parser=number("--min-confidence"),
+                                         help="NeuralFoil: drop points with analysis_confidence below this [-]."),
+    out: Path = typer.Option(..., "-o", "--out", metavar="DIR", help="Output folder DIR (DIR/<foil_id>/*.txt)."),
     polar_store: Optional[Path] = typer.Option(
-        None, "--polar-store", help="Polar store folder (default: $AIRFOIL_POLAR_STORE, else "
+        None, "--polar-store", metavar="DIR", help="Polar store folder (default: $AIRFOIL_POLAR_STORE, else "
         "$XDG_DATA_HOME/airfoil/polars, else ~/.local/share/airfoil/polars)."),
-    force: bool = typer.Option(False, "--force", help="Recompute and overwrite polars already on disk "
-                                                      "(also those of unknown settings)."),
+    force: bool = typer.Option(False, "--force", "-f", help="Recompute and overwrite polars already on disk "
+                                                            "(also those of unknown settings)."),
     scheduler: Optional[str] = typer.Option(
         None, "--scheduler", metavar="ADDR",
         help="Compute the missing polars on a Dask cluster (tcp://HOST:PORT; default "
@@ -201,11 +207,11 @@ def polar_cmd(
         if max_points < 1:
             raise InputError(f"{max_points} must be at least 1", option="--max-points")
         alphas = _parse_alpha(alpha, max_points)
-        settings = PolarSettings(alphas_deg=tuple(alphas), ncrit=parse_float(ncrit, "--ncrit"),
-                                 mach=parse_float(mach, "--mach"), xtr_forced=_parse_xtr(xtr),
+        settings = PolarSettings(alphas_deg=tuple(alphas), ncrit=ncrit,
+                                 mach=mach, xtr_forced=_parse_xtr(xtr),
                                  panels=_parse_panels(panels), iterations=iterations,
                                  backend=backend, model_size=model_size,
-                                 min_confidence=parse_float(min_confidence, "--min-confidence"),
+                                 min_confidence=min_confidence,
                                  max_points=max_points)
         from airfoil_tool.polars.identity import check_reynolds
 
@@ -236,11 +242,11 @@ def polar_cmd(
         t0 = time.monotonic()
         try:
             _farm_on_cluster(scheduler, loaded, res, settings, store, force,
-                             parse_float(timeout, "--timeout"),
-                             parse_float(point_timeout, "--point-timeout"))
+                             float(timeout),
+                             float(point_timeout))
             outcomes = write_polars(loaded, res, settings, out, force=force, store=store,
-                                    workers=workers, timeout_s=parse_float(timeout, "--timeout"),
-                                    point_timeout_s=parse_float(point_timeout, "--point-timeout"),
+                                    workers=workers, timeout_s=float(timeout),
+                                    point_timeout_s=float(point_timeout),
                                     on_plan=plan, on_done=done)
         except KeyboardInterrupt:
             # the runner stopped XFOIL, its temporary folders and Xvfb (SIGINT or SIGTERM);
