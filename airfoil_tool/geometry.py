@@ -30,7 +30,7 @@ from typing import Iterable
 
 import numpy as np
 
-from airfoil_tool.errors import InputError
+from airfoil_tool.errors import InputError, warn
 
 __all__ = [
     "Airfoil",
@@ -498,6 +498,7 @@ def parse_airfoil(text: str | bytes, path: str = "<string>", name: str | None = 
     rows: list[tuple[int, list[float]]] = []      # (1-based line, values)
     blocks: list[int] = []                        # index in rows where a new blank-separated block starts
     blank_before = True
+    mses = False
     for ln, line in enumerate(lines, start=1):
         s = line.strip()
         if not s:
@@ -506,10 +507,20 @@ def parse_airfoil(text: str | bytes, path: str = "<string>", name: str | None = 
         vals = _parse_numbers(s)
         if vals is None or (not rows and len(vals) != 2 and not header):
             if rows:
-                raise InputError(f"'{_short(s)}' is not an 'x y' coordinate pair", path=path, line=ln)
+                rest = [t.strip() for t in lines[ln:] if t.strip()]
+                if any((v := _parse_numbers(t)) is not None and len(v) == 2 for t in rest):
+                    raise InputError(f"'{_short(s)}' is not an 'x y' coordinate pair", path=path, line=ln)
+                warn(f"{path}:{ln}: ignored {1 + len(rest)} line(s) of text after the coordinates")
+                break
             header.append(s)
             blank_before = False
             continue
+        if not rows and len(vals) == 4 and len(header) == 1 and not mses:
+            mses = True          # an MSES blade file: the name, then the grid domain XINL XOUT YBOT YTOP
+            continue
+        if mses and len(vals) == 2 and vals[0] == 999.0 and vals[1] == 999.0:
+            raise InputError("an MSES blade file with several elements; only single-element foils are read",
+                             path=path, line=ln)
         if len(vals) != 2:
             raise InputError(f"expected 2 numbers (x y), found {len(vals)}", path=path, line=ln)
         if not all(math.isfinite(v) for v in vals):
@@ -623,35 +634,55 @@ def _clean_name(s: str) -> str:
 
 
 def _first_self_intersection(xy: np.ndarray) -> tuple[int, int] | None:
-    """First pair (i, j) of non-adjacent segments of the closed polygon that properly cross."""
+    """First pair (i, j), i < j, of non-adjacent segments of the closed polygon that properly cross.
+
+    A sweep in x: segments sorted by their left end; segment a can only meet the segments whose left
+    end lies inside a's x-extent, found by binary search, so an outline of n points costs about
+    O(n log n + n k) with k the few segments sharing an x-interval (upper and lower surface), not
+    O(n^2). The candidate pairs are tested in vectorized chunks with the orientation predicate.
+    """
     n = len(xy)
     p = xy
     q = np.roll(xy, -1, axis=0)            # segment k: p[k] -> q[k]; k = n-1 is the closing one
     seg_len = np.hypot(*(q - p).T)
     scale = max(float(np.ptp(xy[:, 0])), float(np.ptp(xy[:, 1])), 1e-300)
     eps = 1e-12 * scale * scale
+    lo = np.minimum(p[:, 0], q[:, 0])
+    hi = np.maximum(p[:, 0], q[:, 0])
+    order = np.argsort(lo, kind="mergesort")
+    lo_s = lo[order]
+    stop = np.searchsorted(lo_s, hi[order], side="right")      # candidates: order[k+1 : stop[k]]
+    counts = np.maximum(stop - np.arange(n) - 1, 0)
 
     def orient(a, b, c):
         return (b[..., 0] - a[..., 0]) * (c[..., 1] - a[..., 1]) - (b[..., 1] - a[..., 1]) * (c[..., 0] - a[..., 0])
 
-    idx = np.arange(n)
-    chunk = max(1, 4_000_000 // max(n, 1))
-    for start in range(0, n, chunk):
-        i = idx[start:start + chunk, None]
-        j = idx[None, :]
-        pi, qi, pj, qj = p[i], q[i], p[j], q[j]
-        d1 = orient(pi, qi, pj)
-        d2 = orient(pi, qi, qj)
-        d3 = orient(pj, qj, pi)
-        d4 = orient(pj, qj, qi)
-        hit = (((d1 > eps) & (d2 < -eps)) | ((d1 < -eps) & (d2 > eps))) & \
-              (((d3 > eps) & (d4 < -eps)) | ((d3 < -eps) & (d4 > eps)))
-        adjacent = (np.abs(i - j) <= 1) | (np.abs(i - j) == n - 1)
-        hit &= (j > i) & ~adjacent & (seg_len[i] > 0) & (seg_len[j] > 0)
-        if np.any(hit):
-            a, b = np.argwhere(hit)[0]
-            return int(a + start), int(b)
-    return None
+    best = None
+    chunk = 2_000_000
+    k0 = 0
+    while k0 < n:
+        tot = np.cumsum(counts[k0:])
+        k1 = k0 + max(1, int(np.searchsorted(tot, chunk, side="right")))
+        c = counts[k0:k1]
+        if c.sum():
+            ka = np.repeat(np.arange(k0, k1), c)
+            off = np.arange(c.sum()) - np.repeat(np.cumsum(c) - c, c)
+            i = order[ka]
+            j = order[ka + 1 + off]
+            i, j = np.minimum(i, j), np.maximum(i, j)
+            d1 = orient(p[i], q[i], p[j])
+            d2 = orient(p[i], q[i], q[j])
+            d3 = orient(p[j], q[j], p[i])
+            d4 = orient(p[j], q[j], q[i])
+            hit = (((d1 > eps) & (d2 < -eps)) | ((d1 < -eps) & (d2 > eps))) & \
+                  (((d3 > eps) & (d4 < -eps)) | ((d3 < -eps) & (d4 > eps)))
+            adjacent = (np.abs(i - j) <= 1) | (np.abs(i - j) == n - 1)
+            hit &= ~adjacent & (seg_len[i] > 0) & (seg_len[j] > 0)
+            if hit.any():
+                cand = min(zip(i[hit].tolist(), j[hit].tolist()))
+                best = cand if best is None or cand < best else best
+        k0 = k1
+    return best
 
 
 def _start_at_te(xy: np.ndarray) -> np.ndarray:

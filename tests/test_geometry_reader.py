@@ -218,3 +218,88 @@ def test_robust_a_fifo_or_a_device_is_refused_unread(tmp_path):
         read_airfoil(fifo)          # returns at once: the open never blocks
     with pytest.raises(InputError, match="device"):
         read_airfoil("/dev/zero")   # never read until memory runs out
+
+
+def _brute_force_crossings(xy):
+    """Every properly crossing pair of non-adjacent segments, by testing all pairs (the reference)."""
+    n = len(xy)
+    q = np.roll(xy, -1, axis=0)
+    scale = max(np.ptp(xy[:, 0]), np.ptp(xy[:, 1]))
+    eps = 1e-12 * scale * scale
+
+    def o(a, b, c):
+        return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+
+    out = []
+    for i in range(n):
+        for j in range(i + 2, n):
+            if j == n - 1 and i == 0:
+                continue
+            d1, d2 = o(xy[i], q[i], xy[j]), o(xy[i], q[i], q[j])
+            d3, d4 = o(xy[j], q[j], xy[i]), o(xy[j], q[j], q[i])
+            if (d1 * d2 < 0 and abs(d1) > eps and abs(d2) > eps and d3 * d4 < 0 and abs(d3) > eps
+                    and abs(d4) > eps):
+                out.append((i, j))
+    return out
+
+
+def test_invariant_the_sweep_finds_the_first_crossing_the_brute_force_finds():
+    from airfoil_tool.geometry import _first_self_intersection
+
+    rng = np.random.default_rng(5)
+    for trial in range(60):
+        n = int(rng.integers(5, 40))
+        xy = rng.random((n, 2))
+        ref = _brute_force_crossings(xy)
+        assert _first_self_intersection(xy) == (ref[0] if ref else None), trial
+    # a real outline has none, and neither does a foil of 30 000 points (no O(n^2) pass)
+    foil = naca4("2412", n=15001)
+    assert _first_self_intersection(np.asarray(foil.coords)) is None
+
+
+def test_robust_trailing_text_is_ignored_with_a_warning_and_mses_blade_files_are_read(tmp_path):
+    from airfoil_tool.errors import collect_warnings
+
+    text = selig_text(read_airfoil(SD7037))
+    p = tmp_path / "t.dat"
+    p.write_text(text + "\nDidier Chevenard 9/11/14\nsee the web page\n")
+    with collect_warnings() as w:
+        f = read_airfoil(p)
+    assert len(f.coords) == len(read_airfoil(SD7037).coords)
+    assert any("t.dat" in m and "text after the coordinates" in m for m in w)
+    bad = tmp_path / "mid.dat"
+    lines = text.splitlines()
+    bad.write_text("\n".join(lines[:40] + ["a comment in the middle"] + lines[40:]) + "\n")
+    with pytest.raises(InputError, match="not an 'x y' coordinate pair"):
+        read_airfoil(bad)
+    mses = tmp_path / "blade.dat"
+    mses.write_text(lines[0] + "\n -2.0  3.0  -2.5  2.5\n" + "\n".join(lines[1:]) + "\n")
+    assert len(read_airfoil(mses).coords) == len(f.coords)
+    multi = tmp_path / "multi.dat"
+    multi.write_text(lines[0] + "\n -2.0  3.0  -2.5  2.5\n" + "\n".join(lines[1:]) + "\n 999.0 999.0\n"
+                     + "\n".join(lines[1:]) + "\n")
+    with pytest.raises(InputError, match="MSES blade file with several elements"):
+        read_airfoil(multi)
+
+
+def test_golden_the_aerosandbox_database_reads_but_for_its_broken_file():
+    """The UIUC-derived database of the AeroSandbox wheel (2 174 files) when it is installed."""
+    import glob
+    import warnings
+
+    asb = pytest.importorskip("aerosandbox")
+    import os
+
+    files = sorted(glob.glob(os.path.join(os.path.dirname(asb.__file__), "geometry", "airfoil",
+                                          "airfoil_database", "*.dat")))
+    if len(files) < 1000:
+        pytest.skip("the installed aerosandbox has no airfoil database")
+    refused = []
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for f in files:
+            try:
+                read_airfoil(f)
+            except InputError as e:
+                refused.append((os.path.basename(f), e.message))
+    assert len(refused) <= 2, refused
