@@ -47,10 +47,16 @@ _TEXT_COLUMNS = {"foil"}
 
 def _rows_from_csv(text: str, path: Path) -> tuple[list[str], list[tuple[int, list[str]]]]:
     lines = text.splitlines()
-    reader = csv.reader(io.StringIO(text))
+    reader = csv.reader(io.StringIO("\n".join(lines) + "\n", newline=""))   # any line ends
     header: list[str] | None = None
     rows: list[tuple[int, list[str]]] = []
-    for row in reader:
+    while True:
+        try:
+            row = next(reader)
+        except StopIteration:
+            break
+        except csv.Error as e:
+            raise InputError(f"not a readable CSV row ({e})", path=path, line=reader.line_num) from None
         lineno = reader.line_num
         if not row or all(not c.strip() for c in row):
             continue

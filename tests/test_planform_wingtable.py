@@ -72,3 +72,15 @@ def test_robust_bad_tables_name_file_and_line(tmp_path, text, line, what):
 def test_robust_missing_file(tmp_path):
     with pytest.raises(InputError, match="no such file"):
         read_wing_table(tmp_path / "nope.csv")
+
+
+def test_robust_a_wing_table_with_old_mac_line_ends_reads_like_the_original(tmp_path):
+    from conftest import DATA
+
+    from airfoil_tool.wingtable import read_wing_table
+
+    src = DATA / "designs" / "paper-wing.csv"
+    p = tmp_path / "cr.csv"
+    p.write_bytes(src.read_bytes().replace(b"\r\n", b"\n").replace(b"\n", b"\r"))
+    a, b = read_wing_table(src), read_wing_table(p)
+    assert list(a.columns) == list(b.columns) and a.drop(columns=[]).equals(b)
