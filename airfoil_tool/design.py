@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import os
 import shutil
-import tempfile
+
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -625,6 +625,10 @@ def check_outputs(out_dir: str | Path, outputs: Mapping[str, Path], force: bool 
     return out
 
 
+#: name prefix of the scratch folder a design run stages its files in (inside the output folder)
+SCRATCH_PREFIX = ".design-"
+
+
 def write_design(result: DesignResult, out_dir: str | Path, *, force: bool = False) -> dict[str, Path]:
     """Write every file of ``result`` and the report into ``out_dir``; return key -> path.
 
@@ -641,7 +645,10 @@ def write_design(result: DesignResult, out_dir: str | Path, *, force: bool = Fal
         while not made.parent.exists():
             made = made.parent
     out.mkdir(parents=True, exist_ok=True)
-    scratch = Path(tempfile.mkdtemp(prefix=".design-", dir=out))
+    from airfoil_tool.fileio import clean_stale_owned_dirs, make_owned_dir
+
+    clean_stale_owned_dirs(out, SCRATCH_PREFIX)    # left by a run killed with SIGKILL
+    scratch = make_owned_dir(SCRATCH_PREFIX, out)
     try:
         staged = _write_files(result, scratch, plan)
         files = _move_into_place(scratch, out, staged)

@@ -234,3 +234,77 @@ def write_bytes(path: str | os.PathLike, data: bytes, force: bool = False, *,
     with atomic_path(path, force, make_parents=make_parents) as tmp:
         tmp.write_bytes(data)
     return Path(path)
+
+
+# -- folders owned by a running process (temporary run and scratch folders) ----------------------
+
+#: the file in an owned folder that names the owner's pid
+OWNER_MARKER = ".airfoil-owner"
+#: an owned folder whose owner is gone is removed once it has not changed for this long [s]
+STALE_AFTER_S = 300.0
+
+
+def pid_alive(pid: int) -> bool:
+    """True while process ``pid`` runs (or cannot be signalled by this user)."""
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def make_owned_dir(prefix: str, parent: str | os.PathLike | None = None) -> Path:
+    """A fresh folder ``<parent>/<prefix>XXXX`` marked with this process's pid (:data:`OWNER_MARKER`),
+    so that :func:`clean_stale_owned_dirs` can remove it if the process is killed."""
+    import shutil
+    import tempfile
+
+    tmp = Path(tempfile.mkdtemp(prefix=prefix, dir=parent))
+    try:
+        (tmp / OWNER_MARKER).write_text(f"{os.getpid()}\n")
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return tmp
+
+
+def clean_stale_owned_dirs(parent: str | os.PathLike, prefix: str, *,
+                           stale_after_s: float = STALE_AFTER_S) -> list[Path]:
+    """Remove the folders ``<parent>/<prefix>*`` left by processes that are gone (killed with SIGKILL).
+
+    A folder is removed when it belongs to this user, holds an :data:`OWNER_MARKER` naming a pid that
+    no longer runs, and neither the folder nor the marker changed for ``stale_after_s`` seconds.
+    Folders without a marker (not ours) are never touched. Returns the folders removed.
+    """
+    import shutil
+    import time
+
+    base = Path(parent)
+    now = time.time()
+    removed = []
+    try:
+        names = [n for n in os.listdir(base) if n.startswith(prefix)]
+    except OSError:
+        return removed
+    for n in names:
+        d = base / n
+        try:
+            st = os.lstat(d)
+            if not stat.S_ISDIR(st.st_mode) or st.st_uid != os.getuid():
+                continue
+            mst = os.lstat(d / OWNER_MARKER)
+            if not stat.S_ISREG(mst.st_mode) or mst.st_size > 64:
+                continue
+            pid = int((d / OWNER_MARKER).read_text().strip())
+        except (OSError, ValueError):
+            continue
+        if pid_alive(pid) or now - max(st.st_mtime, mst.st_mtime) < stale_after_s:
+            continue
+        shutil.rmtree(d, ignore_errors=True)
+        if not d.exists():
+            removed.append(d)
+    return removed

@@ -492,3 +492,29 @@ def test_invariant_summary_lists_the_claims_and_the_checks(computed, tmp_path, q
     assert "| design_spin | FAIL |" in checks and "[checks] spin_tolerance" in checks
     # the report speaks of this run's numbers only: no figure of the simulator's runs is missing
     assert "sim_compare.png" in md
+
+
+def test_robust_a_scratch_folder_left_by_a_killed_run_is_removed_by_the_next(tmp_path):
+    import os
+    import time
+
+    from airfoil_tool.design import SCRATCH_PREFIX
+    from airfoil_tool.fileio import OWNER_MARKER, STALE_AFTER_S, clean_stale_owned_dirs
+
+    out = tmp_path / "out"
+    out.mkdir()
+    dead = out / f"{SCRATCH_PREFIX}killed"
+    dead.mkdir()
+    (dead / OWNER_MARKER).write_text("999999999\n")          # a pid that does not run
+    (dead / "report.md").write_text("half")
+    alive = out / f"{SCRATCH_PREFIX}running"
+    alive.mkdir()
+    (alive / OWNER_MARKER).write_text(f"{os.getpid()}\n")
+    foreign = out / f"{SCRATCH_PREFIX}noone"                 # no marker: not ours, never touched
+    foreign.mkdir()
+    old = time.time() - 2 * STALE_AFTER_S
+    for d in (dead, alive, foreign):
+        for p in (d, *d.iterdir()):
+            os.utime(p, (old, old))
+    assert clean_stale_owned_dirs(out, SCRATCH_PREFIX) == [dead]
+    assert not dead.exists() and alive.exists() and foreign.exists()

@@ -71,10 +71,8 @@ MAX_RAW_NODES = 360
 
 #: name prefix of the temporary folder of one XFOIL run (in :func:`tempfile.gettempdir`)
 RUN_DIR_PREFIX = "afx"
-#: the file in each run folder that holds the pid of the process that made it
-OWNER_MARKER = ".airfoil-owner"
-#: a run folder whose process is gone is removed by a later run once it is this old [s]
-STALE_AFTER_S = 300.0
+# the owner marker of a run folder and the age after which a later run removes a stale one
+from airfoil_tool.fileio import OWNER_MARKER, STALE_AFTER_S  # noqa: E402,F401
 
 _CONV_FAIL = "VISCAL:  Convergence failed"
 _CPMIN_INV = _re.compile(r"Minimum Inviscid Cp\s*=\s*(\S+)")
@@ -115,64 +113,26 @@ def _death_signal_setter(sig: int):
 
 
 def _alive(pid: int) -> bool:
-    if pid == os.getpid():
-        return True
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
+    from airfoil_tool.fileio import pid_alive
+
+    return pid_alive(pid)
 
 
 def _make_run_dir() -> Path:
     """A fresh temporary folder for one XFOIL run, marked with this process's pid."""
-    tmp = Path(tempfile.mkdtemp(prefix=RUN_DIR_PREFIX))
-    try:
-        (tmp / OWNER_MARKER).write_text(f"{os.getpid()}\n")
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
-    return tmp
+    from airfoil_tool.fileio import make_owned_dir
+
+    return make_owned_dir(RUN_DIR_PREFIX)
 
 
 def clean_stale_run_dirs(root: str | os.PathLike | None = None, *,
                          stale_after_s: float = STALE_AFTER_S) -> list[Path]:
-    """Remove the XFOIL run folders left by processes that are gone (killed with SIGKILL).
-
-    A folder ``<root>/afx*`` (``root``: the system temporary folder) is removed when it belongs to
-    this user, holds an :data:`OWNER_MARKER` naming a pid that no longer runs, and neither the
-    folder nor the marker changed for ``stale_after_s`` seconds. Folders without a marker (not
-    ours) are never touched. Returns the folders removed.
-    """
-    import stat as _stat
+    """Remove the XFOIL run folders ``<root>/afx*`` (``root``: the system temporary folder) left by
+    processes that are gone (:func:`airfoil_tool.fileio.clean_stale_owned_dirs`)."""
+    from airfoil_tool.fileio import clean_stale_owned_dirs
 
     base = Path(root) if root is not None else Path(tempfile.gettempdir())
-    now = time.time()
-    removed = []
-    try:
-        names = [n for n in os.listdir(base) if n.startswith(RUN_DIR_PREFIX)]
-    except OSError:
-        return removed
-    for n in names:
-        d = base / n
-        try:
-            st = os.lstat(d)
-            if not _stat.S_ISDIR(st.st_mode) or st.st_uid != os.getuid():
-                continue
-            mst = os.lstat(d / OWNER_MARKER)
-            if not _stat.S_ISREG(mst.st_mode) or mst.st_size > 64:
-                continue
-            pid = int((d / OWNER_MARKER).read_text().strip())
-        except (OSError, ValueError):
-            continue
-        if _alive(pid) or now - max(st.st_mtime, mst.st_mtime) < stale_after_s:
-            continue
-        shutil.rmtree(d, ignore_errors=True)
-        if not d.exists():
-            removed.append(d)
-    return removed
+    return clean_stale_owned_dirs(base, RUN_DIR_PREFIX, stale_after_s=stale_after_s)
 
 
 @contextlib.contextmanager
