@@ -36,6 +36,7 @@ _NUM = "number"
 _INT = "integer"
 _STR = "string"
 _BOOL = "boolean"
+_BOUNDS = "bounds"
 
 # section -> key -> (kind, default). kind is a scalar kind, or ("list", kind[, length]).
 SCHEMA: dict[str, dict[str, tuple[Any, Any]]] = {
@@ -96,6 +97,17 @@ SCHEMA: dict[str, dict[str, tuple[Any, Any]]] = {
         "aero": (("list", _STR), ["paper", "bemt"]),
         "duration_s": (_NUM, 30.0),
         "dt_s": (_NUM, 1e-3),
+    },
+    "optimize": {                            # airfoil optimize DESIGN.toml (airfoil_tool.optimize)
+        "objective": (_STR, "power_reduction"),
+        "aero": (_STR, "bemt"),
+        "free": (("list", _STR), []),        # empty: the optimizer's default variables
+        "bounds": (_BOUNDS, {}),             # [optimize.bounds] NAME = [MIN, MAX]
+        "foils": (("list", _STR), []),       # empty: the optimizer's default candidates
+        "alpha_margin_deg": (_NUM, 1.0),
+        "popsize": (_INT, 10),
+        "maxiter": (_INT, 30),
+        "seed": (_INT, 1),
     },
     "checks": {                              # the design-point checks (airfoil_tool.design_checks)
         "spin_tolerance": (_NUM, 0.02),      # |flown - design spin| / design spin
@@ -187,6 +199,10 @@ def _check(kind, value, where: str, path: str):
         if not isinstance(value, bool):
             bad(f"expected true or false, got {value!r}")
         return value
+    if kind == _BOUNDS:
+        if not isinstance(value, dict):
+            bad(f"expected a table of NAME = [MIN, MAX], got {value!r}")
+        return {str(k): tuple(_check(("list", _NUM, 2), v, f"{where}.{k}", path)) for k, v in value.items()}
     raise AssertionError(kind)  # pragma: no cover
 
 

@@ -101,14 +101,21 @@ class OptimizeSpec:
                              field="objective")
         if self.aero not in ("bemt", "paper"):
             raise InputError(f"unknown aero model '{self.aero}' (known: bemt, paper)", field="aero")
-        for n in (*self.free, *self.bounds, *self.fixed):
+        for n in (*self.free, *self.fixed):
             if n not in VARIABLES:
                 raise InputError(f"unknown variable '{n}' (known: {', '.join(VARIABLES)})", field="variables")
+        for n in self.bounds:
+            if n not in VARIABLES:
+                raise InputError(f"unknown variable '{n}' (known: {', '.join(VARIABLES)})", field="bounds")
         if not self.free:
             raise InputError("no variable to search", field="variables")
         for n, b in self.bounds.items():
             if not isinstance(b, Bounds):
-                object.__setattr__(self, "bounds", {**self.bounds, n: Bounds(*b)})
+                try:
+                    b = Bounds(*b)
+                except InputError as e:
+                    raise InputError(f"{n}: {e.message}", field="bounds") from None
+                object.__setattr__(self, "bounds", {**self.bounds, n: b})
         if not self.foils:
             raise InputError("the candidate foil list is empty", field="foils")
         for f, lo, hi in (("elements", 4, 200), ("popsize", 4, 200), ("maxiter", 1, 2000)):
@@ -470,3 +477,26 @@ def describe(e: Evaluation) -> dict:
     d = dataclasses.asdict(e)
     d["values"] = {k: (float(v) if not isinstance(v, int) else v) for k, v in e.values.items()}
     return d
+
+
+#: fields of :class:`OptimizeSpec` -> the keys of a design file's ``[optimize]`` section
+OPTIMIZE_KEYS = {"objective": "[optimize] objective", "aero": "[optimize] aero", "variables": "[optimize] free",
+                 "bounds": "[optimize] bounds", "foils": "[optimize] foils",
+                 "alpha_margin_deg": "[optimize] alpha_margin_deg", "popsize": "[optimize] popsize",
+                 "maxiter": "[optimize] maxiter", "seed": "[optimize] seed"}
+
+
+def spec_from_design(cfg) -> OptimizeSpec:
+    """The :class:`OptimizeSpec` of a design file's ``[optimize]`` section (errors name its keys)."""
+    from airfoil_tool.errors import fields_named
+
+    o = cfg["optimize"]
+    kw = {}
+    if o["free"]:
+        kw["free"] = tuple(o["free"])
+    if o["foils"]:
+        kw["foils"] = tuple(o["foils"])
+    with fields_named(OPTIMIZE_KEYS, as_keys=True, path=cfg.label if hasattr(cfg, "label") else cfg.source):
+        return OptimizeSpec(objective=o["objective"], aero=o["aero"], bounds=dict(o["bounds"]),
+                            alpha_margin_deg=o["alpha_margin_deg"], popsize=o["popsize"], maxiter=o["maxiter"],
+                            seed=o["seed"], **kw)

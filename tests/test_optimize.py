@@ -117,3 +117,22 @@ def test_golden_wing_mass_is_the_mass_model_of_the_sections_volume_and_surface(p
     V, A = a * 0.2 ** 2 * 0.2, p * 0.2 * 0.2 + 2 * a * 0.2 ** 2
     expect = 2 * wing_mass(V, A, PrintMaterial(**FLIGHT_WING_MATERIAL)).total_kg
     assert wings_mass_kg(rot) == pytest.approx(expect, rel=1e-12)
+
+
+def test_golden_an_optimize_section_of_a_design_file_is_the_spec_it_says(tmp_path):
+    from airfoil_tool.designcfg import load_design
+    from airfoil_tool.optimize import spec_from_design
+
+    p = tmp_path / "d.toml"
+    p.write_text('[optimize]\nobjective = "lift_share"\naero = "paper"\nfree = ["cant_deg", "pitch_root_deg"]\n'
+                 'foils = ["franky"]\npopsize = 6\nmaxiter = 3\nseed = 7\n'
+                 '[optimize.bounds]\ncant_deg = [20.0, 50.0]\n')
+    s = spec_from_design(load_design(p))
+    assert (s.objective, s.aero, s.free, s.foils, s.popsize, s.maxiter, s.seed) == (
+        "lift_share", "paper", ("cant_deg", "pitch_root_deg"), ("franky",), 6, 3, 7)
+    assert (s.bound("cant_deg").lo, s.bound("cant_deg").hi) == (20.0, 50.0)
+    bad = tmp_path / "b.toml"
+    bad.write_text('[optimize.bounds]\ncant_deg = [50.0, 20.0]\n')
+    with pytest.raises(InputError) as e:
+        spec_from_design(load_design(bad))
+    assert "[optimize] bounds" in str(e.value) and "cant_deg" in str(e.value) and "b.toml" in str(e.value)

@@ -7,7 +7,7 @@ from typing import List, Optional
 
 import typer
 
-from airfoil_tool.cli.common import aero_option, polars_option, vehicle_option
+from airfoil_tool.cli.common import polars_option
 from airfoil_tool.errors import InputError
 
 HELP = """Design the wing for the vehicle: search the chord law, pitch law, span, cant, wing count
@@ -30,26 +30,36 @@ FIELDS = {"objective": "--objective", "aero": "--aero", "variables": "--free", "
 
 
 def optimize_cmd(
-    vehicle: str = vehicle_option(),
+    design: Optional[Path] = typer.Argument(None, metavar="DESIGN",
+                                            help="A design file (TOML): its [optimize] section and its [simulate] "
+                                                 "vehicle (options given on the command line win)."),
+    vehicle: Optional[str] = typer.Option(None, "--vehicle", metavar="NAME|FILE",
+                                          help="Preset name (paper-sim, config-1, config-2) or a vehicle .toml "
+                                               "file (default paper-sim)."),
     polars: Optional[List[str]] = polars_option(),
-    aero: str = aero_option(),
-    objective: str = typer.Option("power_reduction", "--objective", metavar="power_reduction|lift_share|power_total",
-                                  help="What to optimize at the trim."),
+    aero: Optional[str] = typer.Option(None, "--aero", metavar="bemt|paper", help="Wing model (default bemt)."),
+    objective: Optional[str] = typer.Option(None, "--objective", metavar="power_reduction|lift_share|power_total",
+                                            help="What to optimize at the trim (default power_reduction)."),
     free: Optional[str] = typer.Option(None, "--free", metavar="NAME,NAME,...",
-                                       help="Variables to search (default: chord law, pitch law, cant, foils)."),
+                                       help="Variables to search (default: chord law, pitch law, root radius, "
+                                            "cant, foils)."),
     bound: Optional[List[str]] = typer.Option(None, "--bound", metavar="NAME=MIN:MAX",
                                               help="Bounds of a variable (repeatable)."),
     foils: Optional[str] = typer.Option(None, "--foils", metavar="ID,ID,...", help="Candidate foils."),
-    alpha_margin: float = typer.Option(1.0, "--alpha-margin", metavar="DEG",
-                                       help="Stall margin inside each polar's converged range [deg]."),
-    popsize: int = typer.Option(10, "--popsize", metavar="N", help="Population per variable [-]."),
-    maxiter: int = typer.Option(30, "--maxiter", metavar="N", help="Generations [-]."),
-    seed: int = typer.Option(1, "--seed", metavar="N", help="Random seed [-]."),
+    alpha_margin: Optional[float] = typer.Option(None, "--alpha-margin", metavar="DEG",
+                                                 help="Stall margin inside each polar's converged range [deg] "
+                                                      "(default 1)."),
+    popsize: Optional[int] = typer.Option(None, "--popsize", metavar="N", help="Population per variable [-] "
+                                                                               "(default 10)."),
+    maxiter: Optional[int] = typer.Option(None, "--maxiter", metavar="N", help="Generations [-] (default 30)."),
+    seed: Optional[int] = typer.Option(None, "--seed", metavar="N", help="Random seed [-] (default 1)."),
     workers: int = typer.Option(2, "--workers", metavar="N", help="Worker processes [-]."),
     out: Path = typer.Option(Path("optimized"), "-o", "--out", metavar="DIR", help="Output folder."),
     force: bool = typer.Option(False, "--force", "-f", help="Overwrite existing output files."),
     as_json: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
 ) -> None:
+    import dataclasses
+
     from airfoil_tool.cli.common import parse_id_list, parse_range, print_json, print_table, progress
     from airfoil_tool.errors import collect_warnings, fields_named
 
@@ -59,35 +69,46 @@ def optimize_cmd(
         if not eq:
             raise InputError(f"'{b}' is not NAME=MIN:MAX", option="--bound")
         bounds[name.strip()] = parse_range(rng, "--bound")
-    with fields_named(FIELDS), collect_warnings() as warns:
+    with collect_warnings() as warns:
         from airfoil_tool import optimize as O
         from airfoil_tool.optimize_report import OUTPUTS, verify, write_optimize
         from airfoil_tool.polars.formats import load_polar_set
         from airfoil_tool.sim import load_vehicle
 
-        kw = {}
-        if free is not None:
-            kw["free"] = tuple(parse_id_list(free, "--free"))
-        if foils is not None:
-            kw["foils"] = tuple(parse_id_list(foils, "--foils"))
-        spec = O.OptimizeSpec(objective=objective, aero=aero, bounds=bounds, alpha_margin_deg=alpha_margin,
-                              popsize=popsize, maxiter=maxiter, seed=seed, **kw)
-        veh = load_vehicle(vehicle)
-        ps = load_polar_set(polars)
-        for f in spec.foils:
-            ps.resolve(f, field="foils")
-        from airfoil_tool.fileio import check_writable
+        base = O.OptimizeSpec()
+        veh_name = "paper-sim"
+        if design is not None:
+            from airfoil_tool.designcfg import load_design
 
-        if out.exists() and not out.is_dir():
-            raise InputError("exists and is not a folder", option="--out")
-        for name in OUTPUTS:
-            if out.is_dir():
-                check_writable(out / name, force)
-        bar = progress(total=spec.maxiter, desc="optimize", unit="generation")
-        res = O.optimize(veh, ps, spec, workers=max(1, workers), progress=lambda g, s: bar.update(1))
-        bar.close()
-        ver = verify(res, veh, ps) if res.best.feasible else None
-        paths = write_optimize(res, veh, ps, out, force=force, verification=ver) if res.best.feasible else {}
+            cfg = load_design(design)
+            base = O.spec_from_design(cfg)
+            veh_name = cfg["simulate"]["vehicle"]
+        with fields_named(FIELDS):
+            over = {k: v for k, v in (("objective", objective), ("aero", aero), ("alpha_margin_deg", alpha_margin),
+                                      ("popsize", popsize), ("maxiter", maxiter), ("seed", seed)) if v is not None}
+            if free is not None:
+                over["free"] = tuple(parse_id_list(free, "--free"))
+            if foils is not None:
+                over["foils"] = tuple(parse_id_list(foils, "--foils"))
+            if bounds:
+                over["bounds"] = {**base.bounds, **bounds}
+            spec = dataclasses.replace(base, **over) if over else base
+            veh = load_vehicle(vehicle if vehicle is not None else veh_name)
+            ps = load_polar_set(polars)
+            for f in spec.foils:
+                ps.resolve(f, field="foils")
+            from airfoil_tool.fileio import check_writable
+
+            if out.exists() and not out.is_dir():
+                raise InputError("exists and is not a folder", option="--out")
+            for name in OUTPUTS:
+                if out.is_dir():
+                    check_writable(out / name, force)
+            bar = progress(total=spec.maxiter, desc="optimize", unit="generation")
+            res = O.optimize(veh, ps, spec, workers=max(1, workers), progress=lambda g, s: bar.update(1))
+            bar.close()
+            ver = verify(res, veh, ps) if res.best.feasible else None
+            paths = write_optimize(res, veh, ps, out, force=force, verification=ver) if res.best.feasible else {}
     b, r = res.best, res.reference
     if as_json:
         from airfoil_tool.optimize import describe
