@@ -308,3 +308,18 @@ def clean_stale_owned_dirs(parent: str | os.PathLike, prefix: str, *,
         if not d.exists():
             removed.append(d)
     return removed
+
+
+@contextlib.contextmanager
+def all_or_none(*paths):
+    """Outputs of one command, written all or none: the files among ``paths`` (None skipped) that did
+    not exist when the block began are removed again when it fails; files that existed (replaced
+    with ``--force``) are left as they are."""
+    before = {Path(p): os.path.lexists(p) for p in paths if p is not None}
+    try:
+        yield
+    except BaseException:
+        for p, existed in before.items():
+            if not existed and p.is_file():
+                p.unlink(missing_ok=True)
+        raise

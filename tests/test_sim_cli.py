@@ -260,3 +260,17 @@ def test_e2e_a_signal_stops_any_command_with_one_line_and_exit_130(sig, tmp_path
     assert p.returncode == 130
     assert err.strip().splitlines()[-1] == "airfoil: interrupted" and "Traceback" not in err
     assert not (tmp_path / "o").exists()
+
+
+def test_robust_two_outputs_are_written_all_or_none(tmp_path, polar_dir, monkeypatch):
+    from airfoil_tool.plots import sim as sim_plots
+
+    def broken(*a, **k):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(sim_plots, "write_figures", broken)
+    csv = tmp_path / "h.csv"
+    r = invoke("simulate", "--polars", str(polar_dir), "--aero", "paper", "--duration", "0.2",
+               "--csv", str(csv), "--plots", str(tmp_path / "figs"))
+    assert r.returncode == 3 and "no space left" in r.stderr
+    assert not csv.exists()          # the first output is taken back when the second fails

@@ -161,6 +161,15 @@ def score_cmd(
                     for r in results]
             print_table(rows, ["Re", "winner", "alpha*_deg", "J*"], title="\nWinner per Re")
 
+    from airfoil_tool.fileio import all_or_none
+
+    with all_or_none(csv, plot):
+        _write_score_outputs(ps, results, study, opts, pre, csv, plot, force)
+
+
+def _write_score_outputs(ps, results, study, opts, pre, csv, plot, force) -> None:
+    from airfoil_tool import scoring
+
     if csv is not None:
         from airfoil_tool.fileio import write_text
 

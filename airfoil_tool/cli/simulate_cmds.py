@@ -120,13 +120,16 @@ def simulate_cmd(
                        spin_rate_rad_s=spin_rate)
         tick(n_steps)  # the simulator reports in blocks of steps; the run is complete
         bar.close()
-        if csv is not None:
-            with atomic_path(csv, force) as tmp:
-                res.history.to_csv(tmp, index=False, float_format="%.6g")
-        if plot is not None:
-            from airfoil_tool.plots.sim import write_figures
+        from airfoil_tool.fileio import all_or_none
 
-            write_figures(res, veh, plot, force=force)
+        with all_or_none(csv, *plot_files):
+            if csv is not None:
+                with atomic_path(csv, force) as tmp:
+                    res.history.to_csv(tmp, index=False, float_format="%.6g")
+            if plot is not None:
+                from airfoil_tool.plots import sim as sim_plots
+
+                sim_plots.write_figures(res, veh, plot, force=force)
     all_warn = list(dict.fromkeys(list(warns) + res.warnings))
     bad = failed(res.checks)
     if as_json:
