@@ -184,7 +184,11 @@ def _check(kind, value, where: str, path: str):
     if kind == _NUM:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             bad(f"expected a number, got {value!r}")
-        if not math.isfinite(value):
+        try:
+            finite = math.isfinite(value)
+        except OverflowError:
+            bad(f"the number {str(value)[:12]}... ({len(str(value))} digits) is too large")
+        if not finite:
             bad(f"expected a finite number, got {value!r}")
         return float(value)
     if kind == _INT:
@@ -269,6 +273,8 @@ def _semantic_checks(s: dict[str, dict[str, Any]], source: str) -> None:
         bad(f"[score] re_start..re_stop in steps of re_step gives {n_re:.3g} Reynolds numbers, above the cap "
             f"of {MAX_SCORE_RE}")
     sim = s["simulate"]
+    if not sim["aero"]:
+        bad("[simulate] aero: give at least one aero model (paper, bemt)")
     for a in sim["aero"]:
         if a not in ("paper", "bemt"):
             bad(f"[simulate] aero: '{a}' is not one of paper, bemt")

@@ -102,6 +102,9 @@ class ScoreOptions:
             raise InputError(f"weights {w} are not numbers", field="weights") from None
         if not all(np.isfinite(wf)):
             raise InputError(f"weights {w} are not all finite", field="weights")
+        if any(x < 0 for x in wf):
+            raise InputError(f"weights {','.join(f'{x:g}' for x in wf)}: each must be >= 0 (a negative "
+                             "weight rewards the opposite of its term)", field="weights")
         if sum(wf) <= 0:
             raise InputError(f"weights {','.join(f'{x:g}' for x in wf)} sum to {sum(wf):g}; "
                              "the sum must be positive", field="weights")
@@ -404,6 +407,8 @@ def _renorm(w: np.ndarray) -> np.ndarray:
 
 #: the most Reynolds numbers one scoring run takes
 MAX_RE_VALUES = 1000
+#: the Reynolds numbers a score or screen accepts (those of a polar, :mod:`airfoil_tool.polars.identity`)
+RE_MIN, RE_MAX = 1e3, 1e8
 
 
 def check_res(res: Iterable[float]) -> list[float]:
@@ -421,6 +426,8 @@ def check_res(res: Iterable[float]) -> list[float]:
     for r in out:
         if not (np.isfinite(r) and r > 0):
             raise InputError(f"Reynolds number {format_re(r)} must be positive", field="res")
+        if not RE_MIN <= r <= RE_MAX:
+            raise InputError(f"Reynolds number {format_re(r)} is outside {RE_MIN:g}..{RE_MAX:g}", field="res")
     return out
 
 
@@ -547,6 +554,9 @@ def screen(ps, re_range: tuple[float, float], alpha_range_deg: tuple[float, floa
     lo, hi = (float(re_range[0]), float(re_range[1]))
     if not (np.isfinite(hi) and lo > 0 and hi >= lo):
         raise InputError(f"bad Reynolds window {format_span(lo, hi, re=True)} (need 0 < MIN <= MAX)",
+                         field="re_range")
+    if lo < RE_MIN or hi > RE_MAX:
+        raise InputError(f"Reynolds window {format_span(lo, hi, re=True)} is outside {RE_MIN:g}..{RE_MAX:g}",
                          field="re_range")
     if alpha_range_deg is not None:
         a0, a1 = (float(x) for x in alpha_range_deg)

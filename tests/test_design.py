@@ -163,7 +163,8 @@ def test_robust_bad_planform_value_names_design_file_and_key_and_writes_nothing(
 @pytest.mark.parametrize("text, key, needle", [
     ("[blend]\nratios = [1.5, 0.2]\n", "[blend] ratios", "outside [0, 1]"),
     ("[blend]\nmethod = \"arc\"\nratios = [0.26, -0.1]\n", "[blend] ratios", "outside [0, 1]"),
-    ("[score]\nweights = [0.5, -0.5, 0.0]\n", "[score] weights", "sum to 0"),
+    ("[score]\nweights = [0.0, 0.0, 0.0]\n", "[score] weights", "sum to 0"),
+    ("[score]\nweights = [0.5, -0.5, 0.0]\n", "[score] weights", "must be >= 0"),
 ])
 def test_robust_values_checked_by_a_stage_name_the_key(tmp_path, text, key, needle):
     p = tmp_path / "d.toml"
