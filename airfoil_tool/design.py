@@ -612,8 +612,17 @@ def check_outputs(out_dir: str | Path, outputs: Mapping[str, Path], force: bool 
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
         raise InputError("exists and is not a folder", path=out)
+    if out.is_symlink() and not force:
+        raise InputError("is a link to another folder; give the folder itself (or --force)", path=out)
     if not out.is_dir():
         return out
+    for rel in outputs.values():             # nothing written through a link out of the folder
+        sub = out
+        for part in Path(rel).parts[:-1]:
+            sub = sub / part
+            if sub.is_symlink() and not force:
+                raise InputError(f"{sub.relative_to(out).as_posix()} is a link out of the folder; the design "
+                                 "writes only inside the folder it is given (or --force)", path=out)
     there = [rel for rel in outputs.values() if (out / rel).exists()]
     dirs = [rel for rel in there if (out / rel).is_dir()]
     if dirs:

@@ -519,3 +519,18 @@ def test_robust_a_scratch_folder_left_by_a_killed_run_is_removed_by_the_next(tmp
             os.utime(p, (old, old))
     assert clean_stale_owned_dirs(out, SCRATCH_PREFIX) == [dead]
     assert not dead.exists() and alive.exists() and foreign.exists()
+
+
+def test_robust_a_linked_subfolder_of_the_output_is_refused(tmp_path):
+    from airfoil_tool.design import check_outputs, design_outputs
+    from airfoil_tool.designcfg import load_design
+
+    out, elsewhere = tmp_path / "out", tmp_path / "elsewhere"
+    out.mkdir()
+    elsewhere.mkdir()
+    (out / "foils").symlink_to(elsewhere)
+    outputs = design_outputs(load_design(None))
+    assert any(Path(p).parts[0] == "foils" for p in outputs.values())
+    with pytest.raises(InputError, match="link out of the folder"):
+        check_outputs(out, outputs)
+    assert list(elsewhere.iterdir()) == []
