@@ -15,6 +15,7 @@ tests that need it skip cleanly when it is absent (a user's clone does not have 
 
 from __future__ import annotations
 
+import base64
 import os
 import shutil
 import subprocess
@@ -88,3 +89,23 @@ def run_cli(*args: str, cwd: Path | None = None, timeout: float = 300, input: st
 @pytest.fixture
 def cli():
     return run_cli
+
+
+#: a 1x1 PNG
+PNG_1PX = base64.b64decode("iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAYAAAAfFcSJAAAADUlEQVR42mNk+M9QDwADhgGAWjR9awAAAABJRU5ErkJggg==")
+
+
+@pytest.fixture
+def quick_figures(monkeypatch):
+    """Replace the design's figure writers by ones that write a 1x1 PNG (a test of the write step's
+    bookkeeping or of a command's checks, not of the drawings)."""
+    def one(path, *a, **k):
+        Path(path).write_bytes(PNG_1PX)
+        return Path(path)
+
+    monkeypatch.setattr("airfoil_tool.plots.geometry.plot_outlines", lambda foils, path, **k: one(path))
+    monkeypatch.setattr("airfoil_tool.plots.scoring.plot_sweep", lambda r, path, **k: one(path))
+    monkeypatch.setattr("airfoil_tool.plots.polars.plot_polars", lambda ps, re, path, **k: one(path))
+    monkeypatch.setattr("airfoil_tool.plots.planform.plot_planform", lambda pf, path, **k: one(path))
+    monkeypatch.setattr("airfoil_tool.plots.planform.render_mesh", lambda m, path, **k: one(path))
+    monkeypatch.setattr("airfoil_tool.plots.sim.plot_runs", lambda runs, vehicle, path, **k: one(path))

@@ -7,7 +7,6 @@ tests stay in the fast tier; the whole default design through the real CLI is in
 from __future__ import annotations
 
 import ast
-import base64
 import sys
 from pathlib import Path
 
@@ -26,8 +25,6 @@ else:  # pragma: no cover
 
 REPO = Path(__file__).resolve().parents[1]
 VEHICLES = REPO / "data" / "vehicles"
-PNG = base64.b64decode(
-    "iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAYAAAAfFcSJAAAADUlEQVR42mNk+M9QDwADhgGAWjR9awAAAABJRU5ErkJggg==")
 
 SMALL = """
 [planform]
@@ -66,22 +63,6 @@ def computed(tmp_path_factory):
     finally:
         os.chdir(here)
     return d, cfg, res
-
-
-@pytest.fixture
-def quick_figures(monkeypatch):
-    """Replace the figure writers by ones that write a 1x1 PNG (the write step's bookkeeping is
-    under test, not the drawings)."""
-    def one(path, *a, **k):
-        Path(path).write_bytes(PNG)
-        return Path(path)
-
-    monkeypatch.setattr("airfoil_tool.plots.geometry.plot_outlines", lambda foils, path, **k: one(path))
-    monkeypatch.setattr("airfoil_tool.plots.scoring.plot_sweep", lambda r, path, **k: one(path))
-    monkeypatch.setattr("airfoil_tool.plots.polars.plot_polars", lambda ps, re, path, **k: one(path))
-    monkeypatch.setattr("airfoil_tool.plots.planform.plot_planform", lambda pf, path, **k: one(path))
-    monkeypatch.setattr("airfoil_tool.plots.planform.render_mesh", lambda m, path, **k: one(path))
-    monkeypatch.setattr("airfoil_tool.plots.sim.plot_runs", lambda runs, vehicle, path, **k: one(path))
 
 
 # ------------------------------------------------------------------------ rotor from vehicle

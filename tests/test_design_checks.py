@@ -183,25 +183,6 @@ duration_s = 0.1
 """
 
 
-@pytest.fixture
-def quick_figures(monkeypatch):
-    """Figure writers that write a 1x1 PNG (the command's checks and exit status are under test)."""
-    import base64
-
-    png = base64.b64decode("iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAYAAAAfFcSJAAAADUlEQVR42mNk+M9QDwADhgGAWjR9awAAAABJRU5ErkJggg==")
-
-    def one(path, *a, **k):
-        Path(path).write_bytes(png)
-        return Path(path)
-
-    monkeypatch.setattr("airfoil_tool.plots.geometry.plot_outlines", lambda foils, path, **k: one(path))
-    monkeypatch.setattr("airfoil_tool.plots.scoring.plot_sweep", lambda r, path, **k: one(path))
-    monkeypatch.setattr("airfoil_tool.plots.polars.plot_polars", lambda ps, re, path, **k: one(path))
-    monkeypatch.setattr("airfoil_tool.plots.planform.plot_planform", lambda pf, path, **k: one(path))
-    monkeypatch.setattr("airfoil_tool.plots.planform.render_mesh", lambda m, path, **k: one(path))
-    monkeypatch.setattr("airfoil_tool.plots.sim.plot_runs", lambda runs, vehicle, path, **k: one(path))
-
-
 def test_e2e_no_match_spin_runs_the_open_chain_exits_1_and_says_why(tmp_path, quick_figures):
     from inproc import invoke
 
