@@ -17,6 +17,7 @@ import math
 from pathlib import Path
 from typing import Mapping, Sequence
 
+from airfoil_tool.numfmt import format_check
 from airfoil_tool.report import Figure, Section, Table
 
 
@@ -451,8 +452,8 @@ def _simulation(res, files) -> Section:
 # ------------------------------------------------------------------------------- 8: checks
 
 def _checks(res) -> Section:
-    dp = [[c.name, "pass" if c.ok else "FAIL", _fmt_check(c.value, c.unit),
-           _fmt_check(c.limit, c.unit, signed=False), c.key, c.text] for c in res.design_checks]
+    dp = [[c.name, "pass" if c.ok else "FAIL", format_check(c.value, c.unit, sep=" "),
+           format_check(c.limit, c.unit, signed=False, sep=" "), c.key, c.text] for c in res.design_checks]
     labels = list(res.sims)
     names: list[str] = []
     for r in res.sims.values():
@@ -477,20 +478,6 @@ def _checks(res) -> Section:
     return Section("8. Design checks", paras, [
         Table(["design-point check", "result", "value", "limit", "key", "what was compared"], dp),
         Table(["simulator check"] + [h for lb in labels for h in (lb, "value")] + ["limit"], rows)])
-
-
-def _fmt_check(v, unit: str, signed: bool = True) -> str:
-    try:
-        v = float(v)
-    except (TypeError, ValueError):
-        return str(v)
-    if not math.isfinite(v):
-        return "-"
-    if unit == "-":
-        return f"{100 * v:+.2f} %" if signed else f"{100 * v:.2f} %"
-    if unit == "passes":
-        return f"{v:.0f}"
-    return f"{v:.3f} {unit}"
 
 
 # -------------------------------------------------------------------------- 9: vs the paper

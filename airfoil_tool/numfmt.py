@@ -25,7 +25,7 @@ from typing import Any
 ZERO_TOL = 1e-9
 
 
-def _clean_exponent(text: str) -> str:
+def clean_exponent(text: str) -> str:
     """``1.81e-05`` -> ``1.81e-5``, ``2e+04`` -> ``2e4``."""
     if "e" not in text:
         return text
@@ -75,10 +75,29 @@ def format_number(v: Any, digits: int = 4) -> str:
         return "0"
     if f.is_integer() and abs(f) >= 1000:
         return str(int(f))
-    return _clean_exponent(f"{f:.{digits}g}")
+    return clean_exponent(f"{f:.{digits}g}")
 
 
 def format_span(lo: Any, hi: Any, *, re: bool = False, digits: int = 4) -> str:
     """``LO..HI`` in the style of :func:`format_re` (``re=True``) or :func:`format_number`."""
     f = format_re if re else (lambda x: format_number(x, digits))
     return f"{f(lo)}..{f(hi)}"
+
+
+def format_check(v: Any, unit: str, *, signed: bool = True, sep: str = "") -> str:
+    """A design check's number in its unit: a relative difference (unit ``-``) as ``+0.70%``,
+    a count of ``passes`` as an integer, anything else as ``0.123deg``; ``sep`` goes between
+    the number and its unit. Missing or non-finite values print as ``-``."""
+    if v is None:
+        return "-"
+    try:
+        f = float(v)
+    except (TypeError, ValueError):
+        return str(v)
+    if not math.isfinite(f):
+        return "-"
+    if unit == "-":
+        return f"{100 * f:+.2f}{sep}%" if signed else f"{100 * f:.2f}{sep}%"
+    if unit == "passes":
+        return f"{f:.0f}"
+    return f"{f:.3f}{sep}{unit}"

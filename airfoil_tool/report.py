@@ -18,8 +18,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Sequence
 
-#: magnitudes below this print as 0 (round-off, e.g. a closed trailing edge's 1e-14 gap)
-ZERO_TOL = 1e-9
+from airfoil_tool.numfmt import ZERO_TOL, clean_exponent
 
 
 @dataclass
@@ -71,20 +70,11 @@ def _cell(v: Any) -> str:
         if abs(v) < ZERO_TOL:
             return "0"
         if abs(v) >= 1000:
-            return f"{v:.0f}" if abs(v) < 1e7 else _exp(f"{v:.4g}")
+            return f"{v:.0f}" if abs(v) < 1e7 else clean_exponent(f"{v:.4g}")
         if abs(v) < 1e-3:
-            return _exp(f"{v:.3g}")
+            return clean_exponent(f"{v:.3g}")
         return f"{v:.4g}"
     return str(v)
-
-
-def _exp(text: str) -> str:
-    """``1.81e-05`` -> ``1.81e-5``."""
-    if "e" not in text:
-        return text
-    m, e = text.split("e")
-    sign = "-" if e.startswith("-") else ""
-    return f"{m}e{sign}{e.lstrip('+-').lstrip('0') or '0'}"
 
 
 def _relative(path: Path, base: Path) -> Path:

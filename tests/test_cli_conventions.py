@@ -265,6 +265,16 @@ def test_golden_table_cells_print_by_the_rule(v, text):
     assert format_number(v) == text
 
 
+@pytest.mark.parametrize("v,unit,signed,sep,text", [
+    (0.007, "-", True, "", "+0.70%"), (0.05, "-", False, " ", "5.00 %"), (-0.0123, "-", True, "", "-1.23%"),
+    (3.0, "passes", True, "", "3"), (0.1234, "deg", True, "", "0.123deg"), (2.5, "N", True, " ", "2.500 N"),
+    (None, "-", True, "", "-"), (float("nan"), "deg", True, "", "-"), ("n/a", "deg", True, "", "n/a")])
+def test_golden_design_check_numbers_print_in_their_unit(v, unit, signed, sep, text):
+    from airfoil_tool.numfmt import format_check
+
+    assert format_check(v, unit, signed=signed, sep=sep) == text
+
+
 def test_e2e_tables_show_no_round_off_and_no_plus_exponents():
     # a closed trailing edge computes to ~1e-14 of chord: the table says 0
     r = invoke("info", "naca4412", "franky")

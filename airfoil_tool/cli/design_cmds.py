@@ -70,6 +70,7 @@ def design_cmd(
     import sys
 
     from airfoil_tool.cli.common import dumps_json, print_table, print_warnings
+    from airfoil_tool.numfmt import format_check
     from airfoil_tool.design import run_design
     from airfoil_tool.designcfg import load_design
     from airfoil_tool.errors import collect_warnings
@@ -114,8 +115,8 @@ def design_cmd(
         print_table(rows, ["run", "spin_rad_s", "wing_lift_N", "lift_%W", "power_W", "reduction_%", "checks"],
                     title=f"design '{cfg['design']['name']}' -> {out}")
         typer.echo("")
-        print_table([[c.name, "pass" if c.ok else "FAIL", _value(c.value, c.unit),
-                      _value(c.limit, c.unit, signed=False), c.key] for c in res.design_checks],
+        print_table([[c.name, "pass" if c.ok else "FAIL", format_check(c.value, c.unit),
+                      format_check(c.limit, c.unit, signed=False), c.key] for c in res.design_checks],
                     ["design_point_check", "result", "value", "limit", "key"],
                     title=f"design point ({res.flown_label} against the design)")
         typer.echo(f"report: {files['report_md']} and {files['report_html']}")
@@ -128,20 +129,6 @@ def design_cmd(
             typer.echo("airfoil: check failed: " + "; ".join(other), err=True)
     if failed:
         raise typer.Exit(1)
-
-
-def _value(v: float, unit: str, signed: bool = True) -> str:
-    """A check's number in its unit: a relative difference as ``+0.70%``, passes as a count,
-    angles as ``0.123deg``."""
-    import math
-
-    if v is None or (isinstance(v, float) and not math.isfinite(v)):
-        return "-"
-    if unit == "-":
-        return f"{100 * v:+.2f}%" if signed else f"{100 * v:.2f}%"
-    if unit == "passes":
-        return f"{v:.0f}"
-    return f"{v:.3f}{unit}"
 
 
 def register(app: typer.Typer) -> None:
