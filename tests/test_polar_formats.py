@@ -225,14 +225,21 @@ def test_invariant_write_read_round_trip_exact_to_printed_precision(tmp_path_fac
         assert all(math.isclose(g, e, abs_tol=0) or (g == 0 and e == 0) for g, e in zip(got, exp)), c
 
 
-def test_invariant_parse_cache_gives_the_same_polars_and_sees_changed_files(tmp_path, monkeypatch):
+@pytest.fixture
+def parse_cache(tmp_path, monkeypatch):
+    """The polar parse cache switched on, in a fresh folder of this test's own (not made yet)."""
+    cache = tmp_path / "cache"
+    monkeypatch.setenv("AIRFOIL_CACHE", str(cache))
+    monkeypatch.delenv("AIRFOIL_NO_CACHE", raising=False)
+    return cache
+
+
+def test_invariant_parse_cache_gives_the_same_polars_and_sees_changed_files(tmp_path, monkeypatch, parse_cache):
     import pandas as pd
 
     from airfoil_tool.polars.formats import load_polars, write_xflr5, xflr5_filename
     from airfoil_tool.polars.model import Polar
 
-    monkeypatch.setenv("AIRFOIL_CACHE", str(tmp_path / "cache"))
-    monkeypatch.delenv("AIRFOIL_NO_CACHE", raising=False)
     d = tmp_path / "p"
     p = Polar(foil="f1", re=6e4, data=pd.DataFrame({"alpha_deg": [0.0, 1.0], "cl": [0.3, 0.4],
                                                     "cd": [0.02, 0.021], "cpmin": [-0.5, -0.6]}))
@@ -255,12 +262,10 @@ def test_invariant_parse_cache_gives_the_same_polars_and_sees_changed_files(tmp_
     assert list(fourth.polars[0].data.cl) == [0.5, 0.6]
 
 
-def test_invariant_parse_cache_written_under_one_reader_code_is_not_used_under_another(tmp_path, monkeypatch):
+def test_invariant_parse_cache_written_under_one_reader_code_is_not_used_under_another(tmp_path, monkeypatch, parse_cache):
     from airfoil_tool.polars import formats
     from airfoil_tool.polars.model import Polar
 
-    monkeypatch.setenv("AIRFOIL_CACHE", str(tmp_path / "cache"))
-    monkeypatch.delenv("AIRFOIL_NO_CACHE", raising=False)
     d = tmp_path / "p"
     d.mkdir()
     p = Polar(foil="f1", re=6e4, data=pd.DataFrame({"alpha_deg": [0.0, 1.0], "cl": [0.3, 0.4],
@@ -450,14 +455,12 @@ class _Planted:
         return (Path.touch, (Path(self.marker),))
 
 
-def test_robust_a_pickle_planted_in_the_cache_folder_is_never_loaded(tmp_path, monkeypatch):
+def test_robust_a_pickle_planted_in_the_cache_folder_is_never_loaded(tmp_path, parse_cache):
     import pickle
 
     from airfoil_tool.polars import formats
 
-    cache = tmp_path / "cache"
-    monkeypatch.setenv("AIRFOIL_CACHE", str(cache))
-    monkeypatch.delenv("AIRFOIL_NO_CACHE", raising=False)
+    cache = parse_cache
     d = tmp_path / "p"
     d.mkdir()
     import shutil
@@ -480,16 +483,14 @@ def test_robust_a_pickle_planted_in_the_cache_folder_is_never_loaded(tmp_path, m
         assert sorted(z.files) == ["index", "values"] and z["values"].dtype == np.float64
 
 
-def test_robust_a_cache_folder_of_another_user_or_writable_by_others_is_not_used(tmp_path, monkeypatch):
+def test_robust_a_cache_folder_of_another_user_or_writable_by_others_is_not_used(tmp_path, monkeypatch, parse_cache):
     import os
     import shutil
 
     from airfoil_tool.errors import collect_warnings
     from airfoil_tool.polars import formats
 
-    cache = tmp_path / "cache"
-    monkeypatch.setenv("AIRFOIL_CACHE", str(cache))
-    monkeypatch.delenv("AIRFOIL_NO_CACHE", raising=False)
+    cache = parse_cache
     d = tmp_path / "p"
     d.mkdir()
     shutil.copy(SD7037_60K, d)
