@@ -13,7 +13,6 @@ import io
 import json
 import re
 from functools import lru_cache
-from pathlib import Path
 
 import pytest
 

@@ -18,7 +18,6 @@ Tiers: a derandomized smoke run of 120 examples in the default tier; 1500 random
 from __future__ import annotations
 
 import contextlib
-import os
 import re
 import signal
 import warnings

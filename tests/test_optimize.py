@@ -3,7 +3,6 @@ reproducible, infeasible problems say so, and its Pareto front is not dominated.
 
 from __future__ import annotations
 
-import math
 
 import numpy as np
 import pytest

@@ -17,9 +17,9 @@ import pytest
 
 from conftest import DATA
 
-from airfoil_tool.errors import AirfoilWarning, InputError, collect_warnings
+from airfoil_tool.errors import InputError, collect_warnings
 from airfoil_tool.geometry import Airfoil, blend, load_foil, naca4, read_airfoil, write_selig
-from airfoil_tool.polars import Polar, load_polars, write_xflr5, xflr5_filename
+from airfoil_tool.polars import Polar, load_polars, write_xflr5
 from airfoil_tool.polars import identity as I
 from airfoil_tool.polars.identity import (PolarIdentity, PolarRecord, PolarSettings, geometry_hash,
                                           read_record, sidecar_path, text_sha256, write_record)

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import os
 import shutil
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -17,7 +16,7 @@ import pytest
 from conftest import DATA, needs_xfoil
 
 from airfoil_tool.errors import EnvironmentProblem, InputError
-from airfoil_tool.geometry import Airfoil, load_foil, read_airfoil
+from airfoil_tool.geometry import Airfoil, load_foil
 from airfoil_tool.polars import backends, read_polar
 from airfoil_tool.polars import store as S
 from airfoil_tool.polars.identity import (PolarRecord, PolarSettings, alpha_grid, read_record,

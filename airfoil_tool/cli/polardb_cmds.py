@@ -39,7 +39,7 @@ def polars_cmd(
 ) -> None:
     """Summarize polar files: foil, Re, points, alpha range [deg], max Cl/Cd and its alpha,
     Cl max. Unreadable files are listed as warnings."""
-    from airfoil_tool.cli.common import parse_number_list, print_json, print_table
+    from airfoil_tool.cli.common import print_json, print_table
     from airfoil_tool.errors import collect_warnings
     from airfoil_tool.paths import polars_dir
     from airfoil_tool.polars import load_polars, summarize

@@ -17,7 +17,6 @@ the identity); it raises when the run fails.
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass, replace
 from functools import partial
 from pathlib import Path

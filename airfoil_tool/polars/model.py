@@ -366,7 +366,6 @@ class PolarSet:
     def _bracket(self, g: _FoilGrid, re: np.ndarray):
         """Indices (j0, j1) and weights w with value = (1-w) v[j0] + w v[j1]."""
         R = g.re
-        n = len(R)
         re = np.asarray(re, dtype=float)
         if re.size == 0:
             z = np.zeros(re.shape, dtype=np.intp)

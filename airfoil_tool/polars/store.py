@@ -34,7 +34,7 @@ from airfoil_tool.errors import EnvironmentProblem, InputError, warn
 from airfoil_tool.ids import foil_key
 from airfoil_tool.polars.identity import (PolarIdentity, PolarRecord, PolarSettings,
                                           check_reynolds, geometry_hash, read_record,
-                                          sidecar_path, text_sha256, today, write_record)
+                                          text_sha256, today, write_record)
 from airfoil_tool.polars.model import Polar, PolarSet
 
 #: what a provenance entry's ``origin`` can be

@@ -37,7 +37,6 @@ seconds. Coefficients are XFOIL's (chord-normalised).
 from __future__ import annotations
 
 import contextlib
-import math
 import os
 import re as _re
 import select
@@ -55,7 +54,7 @@ from typing import Callable, Iterable, Sequence
 
 import numpy as np
 
-from airfoil_tool.errors import EnvironmentProblem, InputError, SolverError
+from airfoil_tool.errors import EnvironmentProblem, InputError
 from airfoil_tool.polars.identity import analysis_coordinates, check_reynolds, coordinate_lines
 
 INSTALL_HINT = "sudo apt-get install xfoil xvfb xauth"

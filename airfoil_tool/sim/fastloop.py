@@ -56,7 +56,7 @@ _jit = numba.njit(cache=True, nogil=True)
 @_jit
 def _deriv(s, Fx, Fy, Fz, Mx, My, Mz, body, out):
     """RigidBody.deriv: ``body`` = (m, g, I[9], Iinv[9]) row-major."""
-    x, y, z, u, v, w = s[0], s[1], s[2], s[3], s[4], s[5]
+    u, v, w = s[3], s[4], s[5]
     qw, qx, qy, qz, p, q, r = s[6], s[7], s[8], s[9], s[10], s[11], s[12]
     m = body[0]
     g = body[1]
