@@ -6,7 +6,6 @@ every file has been checked)."""
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -176,7 +175,3 @@ def write_optimize(result, vehicle, polars, out_dir, *, force: bool = False,
                    verification.worst_relative_difference if verification else None}
     write_text(paths["summary.json"], dumps_json(summary) + "\n", force=force)
     return paths
-
-
-def _finite(x) -> bool:
-    return isinstance(x, (int, float)) and math.isfinite(x)
