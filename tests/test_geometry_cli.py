@@ -106,3 +106,21 @@ def test_e2e_plot_writes_png_and_svg_and_checks_the_extension(tmp_path):
     assert r.returncode == 0 and b"<svg" in svg.read_bytes()[:2000]
     _one_line_error(invoke("plot", "franky", "-o", tmp_path / "shapes.jpgx"), "option --out", "shapes.jpgx")
     assert sorted(p.name for p in tmp_path.iterdir()) == ["shapes.png", "shapes.svg"]
+
+
+def test_robustness_plot_of_sixty_foils_keeps_every_legend_row_on_the_figure(tmp_path):
+    import shutil
+
+    files = []
+    for i in range(60):
+        files.append(tmp_path / f"f{i:02d}.dat")
+        shutil.copy(COORDS / "sd7037.dat", files[-1])
+    png = tmp_path / "many.png"
+    r = invoke("plot", *files, "-o", png)
+    assert r.returncode == 0 and r.stderr == "", r.stderr      # no layout warning leaks out
+    from PIL import Image
+
+    few = tmp_path / "few.png"
+    assert invoke("plot", *files[:2], "-o", few).returncode == 0
+    h_many, h_few = Image.open(png).size[1], Image.open(few).size[1]
+    assert h_many > 4 * h_few / 2        # the figure grows with its legend instead of squashing the axes

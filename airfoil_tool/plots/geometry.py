@@ -5,6 +5,9 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Sequence
 
+#: height of one legend row below the outlines [inch]; the figure grows with the legend
+LEGEND_ROW_IN = 0.18
+
 
 def plot_outlines(foils: Sequence, path, labels: Sequence[str] | None = None, camber: bool = True,
                   title: str | None = None, dpi: int = 150, force: bool = False) -> Path:
@@ -25,7 +28,9 @@ def plot_outlines(foils: Sequence, path, labels: Sequence[str] | None = None, ca
     import numpy as np
 
     labels = list(labels) if labels is not None else [f.name for f in foils]
-    fig, ax = plt.subplots(figsize=(10, 3.6), layout="constrained")
+    ncol = 1 if len(foils) <= 8 else 2
+    rows = -(-len(foils) // ncol)
+    fig, ax = plt.subplots(figsize=(10, 3.0 + LEGEND_ROW_IN * rows), layout="constrained")
     xs = 0.5 * (1.0 - np.cos(np.linspace(0.0, np.pi, 201)))
     for i, (f, lab) in enumerate(zip(foils, labels)):
         color = f"C{i % 10}"
@@ -41,7 +46,7 @@ def plot_outlines(foils: Sequence, path, labels: Sequence[str] | None = None, ca
     ax.set_xlabel("x/c [-]")
     ax.set_ylabel("y/c [-]")
     ax.grid(True, lw=0.3, alpha=0.6)
-    ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.22), fontsize=8, ncol=1, frameon=False)
+    fig.legend(loc="outside lower center", fontsize=8, ncol=ncol, frameon=False)
     if title:
         ax.set_title(title)
     return save_figure(fig, path, force=force, dpi=dpi)
