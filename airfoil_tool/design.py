@@ -41,7 +41,7 @@ from typing import TYPE_CHECKING, Callable, Mapping, Sequence
 import numpy as np
 
 from airfoil_tool.designcfg import DesignConfig
-from airfoil_tool.errors import InputError, fields_named, warn
+from airfoil_tool.errors import InputError, SolverError, fields_named, warn
 from airfoil_tool.ids import foil_key
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -302,6 +302,15 @@ def _polar_set(cfg: DesignConfig, foils: dict, progress: Callable[[int, int], No
              f"({', '.join(sorted({p.foil for p in made}))})")
     for p in g.failed:
         warn(f"polar of {p.foil} at Re {p.re:g} failed: {p.error}")
+    have = {foil_key(f) for f in g.polars.foils}
+    for fid in foils:
+        lost = [p for p in g.failed if foil_key(p.foil) == foil_key(fid)]
+        if lost and foil_key(fid) not in have:
+            key = "[blend] names" if fid in cfg["blend"]["names"] else "[candidates] foils"
+            why = "; ".join(f"Re {p.re:g}: {p.error}" for p in lost[:3])
+            more = f" and {len(lost) - 3} more" if len(lost) > 3 else ""
+            raise SolverError(f"{key}: no polar of '{fid}' could be computed with {settings.backend} "
+                              f"({why}{more})", path=cfg.source)
     return g.polars, g.runs, g.provenance
 
 

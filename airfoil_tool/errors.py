@@ -82,7 +82,10 @@ class EnvironmentProblem(AirfoilError):
 
 
 class SolverError(AirfoilError):
-    """An external solver (XFOIL) or a numerical solve failed as a whole."""
+    """An external solver (XFOIL, a slicer) or a numerical solve failed as a whole: the run
+    completed but gave no usable result, exit status 1 as for a failed check."""
+
+    exit_code = EXIT_CODES["check_failed"]
 
 
 class AirfoilWarning(UserWarning):

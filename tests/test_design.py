@@ -515,3 +515,37 @@ def test_robust_a_linked_subfolder_of_the_output_is_refused(tmp_path):
     with pytest.raises(InputError, match="link out of the folder"):
         check_outputs(out, outputs)
     assert list(elsewhere.iterdir()) == []
+
+
+def test_robust_a_new_blend_whose_polars_all_fail_is_named_with_the_solver_reason(tmp_path, monkeypatch):
+    from airfoil_tool.errors import SolverError
+    from airfoil_tool.polars import backends
+    from airfoil_tool.polars.xfoil import PolarRun
+
+    p = tmp_path / "d.toml"
+    p.write_text('[blend]\nnames = ["franky-41"]\nratios = [0.41]\n[candidates]\n'
+                 'foils = ["sd7037", "franky-41"]\n[polars]\nre = [60000, 90000]\n'
+                 + SMALL.format(vehicle="paper-sim", planform="n_stations = 6"))
+    cfg = load_design(p)
+    asked = []
+
+    def failing(jobs, backend, **kw):
+        asked.extend((j.foil.name, j.re) for j in jobs)
+        return [PolarRun(j.foil.name, j.re, None, len(j.alphas_deg), 0.1, "no point converged (0/49)",
+                         tag=j.tag) for j in jobs]
+
+    monkeypatch.setattr(backends, "check_backend", lambda backend: None)
+    monkeypatch.setattr(backends, "compute_polars", failing)
+    out = tmp_path / "out"
+    with pytest.raises(SolverError) as e:
+        D.run_design(cfg, out)
+    msg = str(e.value)
+    assert sorted(asked) == [("franky-41", 60000.0), ("franky-41", 90000.0)]
+    assert msg.startswith(f"{p}: [blend] names: no polar of 'franky-41'")
+    assert "Re 60000: no point converged (0/49)" in msg and "unknown foil" not in msg
+    assert not out.exists()
+    from inproc import invoke
+
+    r = invoke("design", p, "--out", out)      # a polar that failed as a whole: exit 1, one line
+    assert r.returncode == 1 and not out.exists(), r.stderr
+    assert r.stderr.strip().splitlines()[-1].startswith(f"airfoil: error: {p}: [blend] names: no polar")
