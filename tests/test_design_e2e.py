@@ -132,3 +132,140 @@ def test_e2e_open_chain_fails_the_spin_check_and_exits_1(tmp_path):
     assert doc["spin_match"] is None and "design point: design_spin" in doc["failed_checks"]
     spin = next(c for c in doc["design_checks"] if c["name"] == "design_spin")
     assert spin["value"] < -0.15 and "[planform] match_spin = false" in spin["text"]
+
+
+# ------------------------------------------------------------------- signals
+
+QUICK = """
+[planform]
+n_stations = 6
+match_spin = false
+[simulate]
+aero = ["paper"]
+duration_s = 0.5
+"""
+
+NEW_BLEND = """
+[blend]
+names = ["franky-43"]
+ratios = [0.43]
+[candidates]
+foils = ["sd7037", "franky-43"]
+[polars]
+re = [30000, 60000, 90000]
+alpha_deg = [-4.0, 20.0, 0.1]
+workers = 2
+""" + QUICK
+
+
+def _start_design(tmp_path, toml: str, ready):
+    """``airfoil design`` as a subprocess with a private TMPDIR, once ``ready(pid, out)`` holds."""
+    import os
+    import subprocess
+    import sys
+    import time
+
+    from conftest import REPO
+
+    (tmp_path / "d.toml").write_text(toml)
+    tmpdir = tmp_path / "tmp"
+    tmpdir.mkdir(exist_ok=True)
+    env = dict(os.environ, TMPDIR=str(tmpdir), PYTHONPATH=str(REPO),
+               AIRFOIL_POLAR_STORE=str(tmp_path / "store"))
+    out = tmp_path / "out"
+    p = subprocess.Popen([sys.executable, "-m", "airfoil_tool", "design", "d.toml", "--out", "out"],
+                         cwd=tmp_path, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < 300 and p.poll() is None:
+        if ready(p.pid, out):
+            return p, out, tmpdir
+        time.sleep(0.02)
+    p.kill()
+    pytest.fail(f"design never reached the state to interrupt: {p.communicate()[1][-2000:]}")
+
+
+def _writing(pid, out):
+    """The design is moving files: its scratch folder exists in the output folder."""
+    return out.is_dir() and any(n.name.startswith(".design-") for n in out.iterdir())
+
+
+def _two_xfoils(pid, out):
+    from procs import children
+
+    kids = children(pid)
+    return sum(n == "xfoil" for _, n in kids) >= 2 and any(n == "Xvfb" for _, n in kids)
+
+
+@pytest.mark.parametrize("signum", ["SIGINT", "SIGTERM"])
+def test_e2e_signal_while_design_writes_leaves_no_output_folder(tmp_path, signum):
+    import signal
+
+    p, out, tmpdir = _start_design(tmp_path, QUICK, _writing)
+    p.send_signal(getattr(signal, signum))
+    _, err = p.communicate(timeout=60)
+    assert p.returncode == 130 and err.strip().splitlines()[-1] == "airfoil: interrupted", err[-2000:]
+    assert not out.exists()                  # the folder it made is gone, with its scratch files
+    assert list(tmpdir.iterdir()) == []
+
+
+@needs_xfoil
+@pytest.mark.parametrize("signum", ["SIGINT", "SIGTERM"])
+def test_e2e_signal_while_design_computes_polars_stops_xfoil_and_xvfb(tmp_path, signum):
+    import signal
+    import time
+
+    from procs import alive, children
+
+    p, out, tmpdir = _start_design(tmp_path, NEW_BLEND, _two_xfoils)
+    kids = children(p.pid)
+    t0 = time.monotonic()
+    p.send_signal(getattr(signal, signum))
+    _, err = p.communicate(timeout=30)
+    assert p.returncode == 130 and time.monotonic() - t0 < 5, err[-2000:]
+    assert err.strip().splitlines()[-1] == "airfoil: interrupted"
+    time.sleep(0.3)
+    assert [k for k in kids if alive(k[0])] == []
+    assert list(tmpdir.iterdir()) == [] and not out.exists()
+
+
+def test_e2e_sigkill_while_design_writes_leaves_a_marked_scratch_the_next_run_removes(tmp_path):
+    import os
+    import signal
+    import time
+
+    from airfoil_tool.fileio import OWNER_MARKER, STALE_AFTER_S
+
+    p, out, _ = _start_design(tmp_path, QUICK, _writing)
+    p.send_signal(signal.SIGKILL)
+    p.wait(30)
+    left = [d for d in out.iterdir() if d.name.startswith(".design-")]
+    assert left and all((d / OWNER_MARKER).read_text().strip() == str(p.pid) for d in left)
+    old = time.time() - 2 * STALE_AFTER_S                 # as if minutes had passed
+    for d in left:
+        for f in [*d.rglob("*"), d]:
+            os.utime(f, (old, old), follow_symlinks=False)
+    r = run_cli("design", tmp_path / "d.toml", "--out", out, "--force", timeout=600)
+    assert r.returncode in (0, 1), r.stderr[-2000:]     # the short open chain may fail its checks
+    assert not [d for d in out.iterdir() if d.name.startswith(".design-")]
+    assert (out / "report.html").is_file()
+
+
+@needs_xfoil
+def test_e2e_sigkill_while_design_computes_polars_takes_xfoil_and_xvfb_along(tmp_path):
+    import signal
+    import time
+
+    from airfoil_tool.fileio import OWNER_MARKER
+    from procs import alive, children
+
+    p, out, tmpdir = _start_design(tmp_path, NEW_BLEND, _two_xfoils)
+    kids = children(p.pid)
+    p.send_signal(signal.SIGKILL)
+    p.wait(30)
+    t0 = time.monotonic()
+    while [k for k in kids if alive(k[0])] and time.monotonic() - t0 < 10:
+        time.sleep(0.05)
+    assert [k for k in kids if alive(k[0])] == []
+    left = list(tmpdir.iterdir())          # removed by the next run once stale (test_xfoil)
+    assert all((d / OWNER_MARKER).read_text().strip() == str(p.pid) for d in left)
+    assert not out.exists()

@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 
 from conftest import REPO, needs_xfoil, run_cli
+from procs import alive, children
 
 from airfoil_tool.errors import EnvironmentProblem
 from airfoil_tool.geometry import naca4, write_selig
@@ -329,15 +330,6 @@ time.sleep(120)
 '''
 
 
-def _alive(pid: int) -> bool:
-    """True while ``pid`` runs (a zombie waiting to be reaped does not run)."""
-    try:
-        with open(f"/proc/{pid}/stat") as fh:
-            return fh.read().rsplit(")", 1)[1].split()[0] != "Z"
-    except OSError:
-        return False
-
-
 @pytest.fixture
 def sleeper_xfoil(tmp_path, monkeypatch):
     if shutil.which("Xvfb") is None:
@@ -378,7 +370,7 @@ def test_robust_interrupted_batch_kills_xfoil_at_once_and_removes_its_folders(sl
     pids = [int(p.name) for p in piddir.iterdir()]
     assert len(pids) == 2                                # the third never started
     time.sleep(0.2)
-    assert not [p for p in pids if _alive(p)]
+    assert not [p for p in pids if alive(p)]
     assert list(tmp.iterdir()) == []                     # run folders removed
     assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL    # handler given back
 
@@ -422,20 +414,6 @@ def test_invariant_every_run_folder_is_marked_with_its_process(sleeper_xfoil):
     shutil.rmtree(d)
 
 
-def _children(pid: int) -> list[tuple[int, str]]:
-    out = []
-    for d in Path("/proc").iterdir():
-        if d.name.isdigit():
-            try:
-                st = (d / "stat").read_text()
-            except OSError:
-                continue
-            name, rest = st.split("(", 1)[1].rsplit(")", 1)
-            if int(rest.split()[1]) == pid:
-                out.append((int(d.name), name))
-    return out
-
-
 def _start_polar(tmp_path: Path):
     """``airfoil polar`` of two foils on a fine grid (2 workers), once both XFOILs run."""
     import time
@@ -450,7 +428,7 @@ def _start_polar(tmp_path: Path):
                          text=True)
     t0 = time.monotonic()
     while time.monotonic() - t0 < 60:
-        kids = _children(p.pid)
+        kids = children(p.pid)
         if sum(n == "xfoil" for _, n in kids) >= 2 and any(n == "Xvfb" for _, n in kids):
             return p, kids, tmpdir
         time.sleep(0.05)
@@ -473,7 +451,7 @@ def test_e2e_signal_stops_polar_its_xfoils_xvfb_and_temp_folders(tmp_path, signu
     assert p.returncode == 130 and time.monotonic() - t0 < 5
     assert err.strip().splitlines()[-1] == "airfoil: interrupted"
     time.sleep(0.3)
-    assert [k for k in kids if _alive(k[0])] == []
+    assert [k for k in kids if alive(k[0])] == []
     assert list(tmpdir.iterdir()) == []
 
 
@@ -487,9 +465,9 @@ def test_e2e_sigkill_takes_xfoil_and_xvfb_along_and_the_next_run_cleans_up(tmp_p
     p.send_signal(signal.SIGKILL)
     p.wait(30)
     t0 = time.monotonic()
-    while [k for k in kids if _alive(k[0])] and time.monotonic() - t0 < 10:
+    while [k for k in kids if alive(k[0])] and time.monotonic() - t0 < 10:
         time.sleep(0.05)
-    assert [k for k in kids if _alive(k[0])] == []        # PR_SET_PDEATHSIG took them along
+    assert [k for k in kids if alive(k[0])] == []        # PR_SET_PDEATHSIG took them along
     left = list(tmpdir.iterdir())
     assert left and all((d / X.OWNER_MARKER).read_text().strip() == str(p.pid) for d in left)
     old = time.time() - 2 * X.STALE_AFTER_S                # as if minutes had passed
