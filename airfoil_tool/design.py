@@ -583,10 +583,17 @@ def _loft(cfg: DesignConfig, pf, foils: dict):
 
 # -------------------------------------------------------------------------------- write
 
-def design_outputs(cfg: DesignConfig, computed_polars: Sequence["PolarProvenance"] = ()) -> dict[str, Path]:
+#: the keys of the figures a design draws (left out with ``figures=False``)
+FIGURE_KEYS = ("blend_shapes", "score_plot", "score_plot_other", "polar_comparison", "wing_png",
+               "wing_render", "sim_compare")
+
+
+def design_outputs(cfg: DesignConfig, computed_polars: Sequence["PolarProvenance"] = (), *,
+                   figures: bool = True) -> dict[str, Path]:
     """Every file :func:`write_design` writes for ``cfg``: key -> path relative to the output
     folder. ``computed_polars``: the provenance of the polars computed in the run; each is copied
-    with its sidecar to ``polars/<foil>/`` (keys ``polar_<foil>_<Re>`` and ``..._sidecar``)."""
+    with its sidecar to ``polars/<foil>/`` (keys ``polar_<foil>_<Re>`` and ``..._sidecar``).
+    Without ``figures`` the PNG figures (:data:`FIGURE_KEYS`) are left out."""
     from airfoil_tool.polars.identity import sidecar_path
     from airfoil_tool.polars.store import polar_filename
 
@@ -612,6 +619,8 @@ def design_outputs(cfg: DesignConfig, computed_polars: Sequence["PolarProvenance
     out["sim_compare"] = Path("sim_compare.png")
     out["report_md"] = Path("report.md")
     out["report_html"] = Path("report.html")
+    if not figures:
+        out = {k: v for k, v in out.items() if k not in FIGURE_KEYS}
     return out
 
 
@@ -647,15 +656,19 @@ def check_outputs(out_dir: str | Path, outputs: Mapping[str, Path], force: bool 
 SCRATCH_PREFIX = ".design-"
 
 
-def write_design(result: DesignResult, out_dir: str | Path, *, force: bool = False) -> dict[str, Path]:
+def write_design(result: DesignResult, out_dir: str | Path, *, force: bool = False,
+                 figures: bool = True) -> dict[str, Path]:
     """Write every file of ``result`` and the report into ``out_dir``; return key -> path.
+
+    The figures are drawn in parallel worker processes (:func:`airfoil_tool.plots.parallel.draw_figures`);
+    without ``figures`` none is drawn and the report has tables only.
 
     Every output path is checked first (:func:`check_outputs`): an existing one is refused unless
     ``force``, and then nothing is written. The files are written into a scratch folder inside
     ``out_dir`` and moved into place at the end; if anything fails, the files of this run are
     removed and files it replaced are put back (a folder this call created is removed).
     """
-    plan = design_outputs(result.config, result.computed_polars)
+    plan = design_outputs(result.config, result.computed_polars, figures=figures)
     out = check_outputs(out_dir, plan, force)
     made = None   # the outermost folder this call creates
     if not out.exists():
@@ -688,7 +701,8 @@ def _write_files(res: DesignResult, root: Path, plan: dict[str, Path]) -> dict[s
     from airfoil_tool.jsonio import dumps_json
     from airfoil_tool.loft import write_mesh
     from airfoil_tool.plots.geometry import plot_outlines
-    from airfoil_tool.plots.planform import plot_planform
+    from airfoil_tool.plots.parallel import draw_figures
+    from airfoil_tool.plots.planform import plot_planform, render_mesh
     from airfoil_tool.plots.polars import plot_polars
     from airfoil_tool.plots.scoring import plot_sweep
     from airfoil_tool.plots.sim import plot_runs
@@ -708,35 +722,37 @@ def _write_files(res: DesignResult, root: Path, plan: dict[str, Path]) -> dict[s
         write_bytes(P[key + "_sidecar"], sidecar_path(prov.source).read_bytes())
         write_bytes(P[key], Path(prov.source).read_bytes())
     b = cfg["blend"]
-    plot_outlines([*res.parents, *res.blends.values()], P["blend_shapes"],
-                  labels=[b["parent_a"], b["parent_b"], *res.blends], title="Parents and blends")
+    opts = res.score_options
+    pf = res.planform
+    mid = min(res.scores, key=lambda r: abs(r.re - 60000.0))
+    stars = {str(b.foil): float(b.alpha_deg) for b in mid.best.itertuples(index=False)}
+    figures = {   # slowest first: the pool hands them out in this order
+        "sim_compare": lambda: plot_runs(res.sims, res.vehicle, P["sim_compare"],
+                                         design_omega_rad_s=pf.totals["omega_rad_s"]),
+        "blend_shapes": lambda: plot_outlines([*res.parents, *res.blends.values()], P["blend_shapes"],
+                                              labels=[b["parent_a"], b["parent_b"], *res.blends],
+                                              title="Parents and blends"),
+        "score_plot": lambda: plot_sweep(list(res.scores), P["score_plot"], title=f"J* vs Re ({opts.header()})"),
+        "score_plot_other": lambda: plot_sweep(list(res.scores_other), P["score_plot_other"],
+                                               title=f"J* vs Re ({_other_sense(opts).header()})"),
+        "polar_comparison": lambda: plot_polars(
+            res.polarset, mid.re, P["polar_comparison"], foils=list(res.shortlist), marks=stars,
+            title=f"Shortlisted foils at Re = {mid.re:.0f} (star: alpha*, Cp,min {opts.cpmin})"),
+        "wing_png": lambda: plot_planform(pf, P["wing_png"]),
+        "wing_render": lambda: render_mesh(res.mesh, P["wing_render"]),
+    }
     write_text(P["screen"], res.screen.to_csv(index=False))
     write_text(P["score_json"], dumps_json([r.to_dict() for r in res.scores]) + "\n")
     write_text(P["score_csv"], scoring.sweep_table(list(res.scores)).to_csv(index=False))
-    opts = res.score_options
-    plot_sweep(list(res.scores), P["score_plot"], title=f"J* vs Re ({opts.header()})")
-    plot_sweep(list(res.scores_other), P["score_plot_other"], title=f"J* vs Re ({_other_sense(opts).header()})")
-    mid = min(res.scores, key=lambda r: abs(r.re - 60000.0))
-    stars = {str(b.foil): float(b.alpha_deg) for b in mid.best.itertuples(index=False)}
-    plot_polars(res.polarset, mid.re, P["polar_comparison"], foils=list(res.shortlist), marks=stars,
-                title=f"Shortlisted foils at Re = {mid.re:.0f} (star: alpha*, Cp,min {opts.cpmin})")
-    pf = res.planform
     write_wing_table(pf.table, P["wing_csv"])
     write_text(P["wing_json"], dumps_json(pf.to_dict()) + "\n")
-    plot_planform(pf, P["wing_png"])
     write_mesh(res.mesh, P["wing_stl"])
-    written = set(plan)
-    try:
-        from airfoil_tool.plots.planform import render_mesh
-
-        render_mesh(res.mesh, P["wing_render"])
-    except ImportError:  # pragma: no cover - renderer not available
-        written.discard("wing_render")
     for label, r in res.sims.items():
         tag = _tag(label)
         write_text(P[f"sim_{tag}_json"], dumps_json(r.to_json()) + "\n")
         write_text(P[f"sim_{tag}_csv"], r.history.to_csv(index=False))
-    plot_runs(res.sims, res.vehicle, P["sim_compare"], design_omega_rad_s=pf.totals["omega_rad_s"])
+    draw_figures([job for key, job in figures.items() if key in plan])
+    written = set(plan)
     rel = {k: plan[k] for k in plan if k in written}
     sections = build_sections(res, {k: root / v for k, v in rel.items()})
     write_report(root, f"airfoil design: {cfg['design']['name']}", sections, force=False)
@@ -779,15 +795,15 @@ def _move_into_place(scratch: Path, out: Path, staged: dict[str, Path]) -> dict[
     return {k: out / rel for k, rel in staged.items()}
 
 
-def run_design(cfg: DesignConfig, out_dir: str | Path, *, force: bool = False,
+def run_design(cfg: DesignConfig, out_dir: str | Path, *, force: bool = False, figures: bool = True,
                progress: Progress | None = None, log: Log | None = None) -> tuple[DesignResult, dict[str, Path]]:
     """Check, compute and write the design of ``cfg`` into ``out_dir``; returns the result and
     key -> path of every file written.
 
     The output files known from ``cfg`` alone are checked before the computation starts, so an
-    existing one is refused at once.
+    existing one is refused at once. Without ``figures`` no PNG is drawn (batch runs).
     """
     vehicle = design_vehicle(cfg)
-    check_outputs(out_dir, design_outputs(cfg), force)
+    check_outputs(out_dir, design_outputs(cfg, figures=figures), force)
     result = compute_design(cfg, vehicle, progress=progress, log=log)
-    return result, write_design(result, out_dir, force=force)
+    return result, write_design(result, out_dir, force=force, figures=figures)

@@ -10,7 +10,8 @@ peak resident memory read from the child's own rusage (``os.wait4``). Run on dem
 Goals: CLI start-up < 0.3 s; scoring 12 Re x 10 foils < 1 s; planform + STL for 30
 stations < 1 s; simulation >= 12 simulated s per wall s (30 s in < 2.5 s); the whole simulate
 process with the compiled engine >= 1.5x the Python engine's; 100 designs through planform and a
-30 s simulate in one batch < 15 s on 2 cores; whole design < 60 s. The in-process loop figures
+30 s simulate in one batch < 15 s on 2 cores; whole design < 5 s (figures drawn in parallel
+workers; ``--no-figures`` for batch runs). The in-process loop figures
 (compiled against Python) are in ``bench/bench_sim.py``.
 Figures are printed, never asserted.
 """
@@ -122,8 +123,16 @@ def main() -> None:
                      "median_wall_s": cl["per_design_s"], "runs": cl["designs_run"], "peak_mib": float("nan")})
         rows.append(ratio("  CLI loop / one batch", rows[-1], batch, "estimated_total"))
     if not a.quick:
-        rows.append(bench("airfoil design (bundled data, all polars present)",
-                          lambda d: ["design", "--out", str(d / "design")], 3))
+        serial = ("import sys, airfoil_tool.plots.parallel as P; P.default_figure_workers = lambda n: 1; "
+                  "from airfoil_tool.cli import main; main(sys.argv[1:])")
+        one_by_one = bench("airfoil design, figures drawn one by one (the serial path)", None, 3,
+                           argv_fn=lambda d: ["-c", serial, "design", "--out", str(d / "design")])
+        design = bench("airfoil design (bundled data, all polars present)",
+                       lambda d: ["design", "--out", str(d / "design")], 3)
+        bare = bench("airfoil design --no-figures", lambda d: ["design", "--out", str(d / "design"),
+                                                               "--no-figures"], 3)
+        rows += [one_by_one, design, ratio("  figures one by one / in parallel workers", one_by_one, design),
+                 bare, ratio("  figures one by one / --no-figures", one_by_one, bare)]
     w = max(len(r["name"]) for r in rows)
     print(f"{'figure':<{w}}  {'value':>10}  {'unit':<4}  {'median wall s':>13}  {'runs':>4}  {'peak MiB':>8}")
     print(f"{'-' * w}  {'-' * 10}  {'-' * 4}  {'-' * 13}  {'-' * 4}  {'-' * 8}")

@@ -176,6 +176,20 @@ def test_invariant_every_planned_output_is_written_and_nothing_else(computed, tm
     assert all(files[k] == tmp_path / "out" / plan[k] for k in plan)
 
 
+def test_invariant_no_figures_writes_the_same_data_files_and_no_png(computed, tmp_path, quick_figures):
+    _, cfg, res = computed
+    full = D.write_design(res, tmp_path / "full")
+    bare = D.write_design(res, tmp_path / "bare", figures=False)
+    assert set(full) - set(bare) == set(D.FIGURE_KEYS) and set(bare) <= set(full)
+    a, b = listing(tmp_path / "full"), listing(tmp_path / "bare")
+    assert not [k for k in b if k.endswith(".png")]
+    for k in b:
+        if not k.startswith("report."):
+            assert a[k] == b[k], k
+    md = b["report.md"].decode()
+    assert ".png" not in md and "## " in md and "data:image" not in b["report.html"].decode()
+
+
 @pytest.mark.parametrize("existing", ["wing.csv", "foils/franky.dat", "sim_compare.png", "report.md"])
 def test_robust_design_refuses_any_existing_output_and_writes_nothing(computed, tmp_path, existing):
     _, cfg, res = computed

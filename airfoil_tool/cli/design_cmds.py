@@ -66,6 +66,9 @@ def design_cmd(
         help="Redesign the wing at the spin rate the vehicle reaches (bemt) until both agree (the "
              "default, [planform] match_spin = true); --no-match-spin runs the paper's open chain, "
              "whose wing then fails the design-spin check."),
+    figures: bool = typer.Option(True, "--figures/--no-figures",
+                                 help="Draw the PNG figures (in parallel worker processes); --no-figures "
+                                      "writes the data files and a report with tables only (batch runs)."),
 ) -> None:
     import sys
 
@@ -86,7 +89,7 @@ def design_cmd(
     bars = _progress(quiet or as_json)
     try:
         with collect_warnings() as warns:
-            res, files = run_design(cfg, out, force=force, progress=bars, log=log)
+            res, files = run_design(cfg, out, force=force, figures=figures, progress=bars, log=log)
     finally:
         bars.close()
     failed = res.failed_checks

@@ -1,0 +1,92 @@
+"""Several figures drawn at once, each in a forked worker process.
+
+matplotlib draws one figure on one core; a design's seven figures cost several seconds of
+rendering, text layout and PNG encoding. :func:`draw_figures` runs independent figure jobs (each a
+callable that writes its own file) in a pool of forked workers, so they share the parent's loaded
+modules and data without pickling them. Where ``fork`` does not exist, or with one core or one
+job, the jobs run one after another in this process.
+
+Workers ignore SIGINT (the parent handles it and stops the pool) and die with the parent
+(``PR_SET_PDEATHSIG`` on Linux), so an interrupted or killed run leaves no drawing process behind.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import sys
+from typing import Callable, Sequence
+
+#: the jobs of the pool being run; forked workers inherit them and are told only an index
+_JOBS: list[Callable[[], object]] = []
+
+
+def _worker_init() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGKILL), 0, 0, 0)  # PR_SET_PDEATHSIG
+        except (OSError, AttributeError):  # pragma: no cover
+            pass
+
+
+def _run(i: int):
+    """Run job ``i``; None when it succeeded, else what is needed to raise its error here."""
+    try:
+        _JOBS[i]()
+        return None
+    except Exception as e:   # sent back to the parent, which raises it
+        from airfoil_tool.errors import AirfoilError
+
+        if isinstance(e, AirfoilError):
+            return ("airfoil", type(e).__name__, e.message, e.path, e.field)
+        if isinstance(e, OSError):     # the machine (disk full, permission): kept an OSError
+            return ("os", e.errno, e.strerror or str(e), e.filename, None)
+        return ("other", type(e).__name__, str(e), None, None)
+
+
+def _raise(outcome) -> None:
+    from airfoil_tool import errors
+
+    kind, name, message, path, field = outcome
+    if kind == "os":
+        raise OSError(name, message, path) if path is not None else OSError(name, message)
+    cls = getattr(errors, name, None) if kind == "airfoil" else None
+    if isinstance(cls, type) and issubclass(cls, errors.AirfoilError):
+        raise cls(message, path=path, field=field)
+    raise RuntimeError(f"drawing a figure failed: {name}: {message}")
+
+
+def default_figure_workers(n_jobs: int) -> int:
+    """Worker processes for ``n_jobs`` figures: one per core, at most one per job."""
+    return max(1, min(n_jobs, os.cpu_count() or 1))
+
+
+def draw_figures(jobs: Sequence[Callable[[], object]], workers: int | None = None) -> None:
+    """Run the figure ``jobs`` (callables that each write one file), ``workers`` at a time.
+
+    Jobs are handed out in the given order (put the slowest first). The first job that raised is
+    raised here, after every job has finished; an :class:`~airfoil_tool.errors.AirfoilError` keeps
+    its type, message, path and field.
+    """
+    global _JOBS
+    jobs = list(jobs)
+    n = default_figure_workers(len(jobs)) if workers is None else max(1, int(workers))
+    import multiprocessing as mp
+
+    if n <= 1 or len(jobs) <= 1 or "fork" not in mp.get_all_start_methods():
+        for job in jobs:
+            job()
+        return
+    _JOBS = jobs
+    try:
+        with mp.get_context("fork").Pool(n, initializer=_worker_init) as pool:
+            outcomes = pool.map(_run, range(len(jobs)), chunksize=1)
+    finally:
+        _JOBS = []
+    for o in outcomes:
+        if o is not None:
+            _raise(o)
