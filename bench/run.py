@@ -12,7 +12,8 @@ stations < 1 s; simulation >= 12 simulated s per wall s (30 s in < 2.5 s); the w
 process with the compiled engine >= 1.5x the Python engine's; 100 designs through planform and a
 30 s simulate in one batch < 15 s on 2 cores; whole design < 5 s (figures drawn in parallel
 workers; ``--no-figures`` for batch runs). The in-process loop figures
-(compiled against Python) are in ``bench/bench_sim.py``.
+(compiled against Python) are in ``bench/bench_sim.py``; the optimizer's evaluations per second
+(against a 30 s simulate per candidate) in ``bench/bench_optimize.py``.
 Figures are printed, never asserted.
 """
 
