@@ -44,12 +44,13 @@ from airfoil_tool.designcfg import DesignConfig
 from airfoil_tool.errors import InputError, SolverError, fields_named, warn
 from airfoil_tool.ids import foil_key
 
-if TYPE_CHECKING:  # pragma: no cover
+if TYPE_CHECKING:
     import pandas as pd
 
     from airfoil_tool.design_checks import DesignCheck, SpinMatch
     from airfoil_tool.geometry import Airfoil
     from airfoil_tool.loft import WingMesh
+    from airfoil_tool.optimize_report import SearchOutcome
     from airfoil_tool.planform import Planform
     from airfoil_tool.polars.model import PolarSet
     from airfoil_tool.polars.store import PolarProvenance
@@ -101,7 +102,8 @@ class DesignResult:
     spin_match: the spin-matching loop (:class:`~airfoil_tool.design_checks.SpinMatch`; None when
     ``[planform] match_spin`` is false); design_checks: the design-point checks of the flown
     design (:mod:`airfoil_tool.design_checks`); flown_label: the run they judge;
-    timings_s: wall time per stage [s].
+    timings_s: wall time per stage [s]; optimized: the vehicle-level search of ``[optimize]``
+    beside the chain (:class:`~airfoil_tool.optimize_report.SearchOutcome`; None unless asked for).
     """
 
     config: DesignConfig
@@ -127,6 +129,7 @@ class DesignResult:
     design_checks: tuple["DesignCheck", ...] = ()
     flown_label: str = ""
     timings_s: dict[str, float] = field(default_factory=dict)
+    optimized: "SearchOutcome | None" = None
 
     @property
     def computed_polars(self) -> list["PolarProvenance"]:
@@ -148,7 +151,8 @@ class DesignResult:
         for label, r in self.sims.items():
             if label.startswith("design"):
                 out += [f"{label}: {c['name']}" for c in r.checks if not c["ok"]]
-        return out + [f"design point: {c.name}" for c in self.design_checks if not c.ok]
+        out += [f"design point: {c.name}" for c in self.design_checks if not c.ok]
+        return out + (self.optimized.failed_checks if self.optimized is not None else [])
 
 
 # --------------------------------------------------------------------------------- check
@@ -442,7 +446,7 @@ def _tag(label: str) -> str:
 
 # ------------------------------------------------------------------------------ compute
 
-def compute_design(cfg: DesignConfig, vehicle: "Vehicle | None" = None, *,
+def compute_design(cfg: DesignConfig, vehicle: "Vehicle | None" = None, *, optimize: bool = False,
                    progress: Progress | None = None, log: Log | None = None) -> DesignResult:
     """Run the design chain of ``cfg`` and return every result; no file is written.
 
@@ -452,6 +456,8 @@ def compute_design(cfg: DesignConfig, vehicle: "Vehicle | None" = None, *,
     simulation; ``total`` is 0 while unknown); ``log(line)`` receives one line per finished
     stage. No file is written in any output folder; polars it has to compute are kept in the
     polar store (:mod:`airfoil_tool.polars.store`), so a later design does not compute them again.
+    With ``optimize`` the vehicle-level search of ``[optimize]`` runs last on the same vehicle and
+    polars (:func:`airfoil_tool.optimize_report.run_search`), with the chain's wing in its comparison.
     """
     from airfoil_tool import scoring
     from airfoil_tool.ids import resolve_foil
@@ -460,6 +466,11 @@ def compute_design(cfg: DesignConfig, vehicle: "Vehicle | None" = None, *,
         vehicle = design_vehicle(cfg)
     n_wings = _check(cfg, vehicle)
     opts = _score_options(cfg)
+    spec = None
+    if optimize:
+        from airfoil_tool.optimize import spec_from_design
+
+        spec = spec_from_design(cfg)
     say = log or (lambda s: None)
     timings: dict[str, float] = {}
     t0 = time.perf_counter()
@@ -480,6 +491,12 @@ def compute_design(cfg: DesignConfig, vehicle: "Vehicle | None" = None, *,
     ps, runs, provenance = _polar_set(cfg, foils, (lambda d, n: progress("polars", d, n)) if progress else None)
     with fields_named(KEYS["screen"], as_keys=True, path=cfg.source):
         study = [resolve_foil(fid, ps.foils, field="foils") for fid in foils]
+    if spec is not None:
+        from airfoil_tool.optimize import OPTIMIZE_KEYS
+
+        with fields_named(OPTIMIZE_KEYS, as_keys=True, path=cfg.source):
+            for f in spec.foils:
+                ps.resolve(f, field="foils")
     lap("polars")
     say(f"polars: {len(ps.polars)} polars for {len(study)} foils "
         f"({sum(p.origin == 'computed' for p in provenance)} computed now)")
@@ -555,6 +572,24 @@ def compute_design(cfg: DesignConfig, vehicle: "Vehicle | None" = None, *,
     for c in checks:
         if not c.ok:
             say(f"design point: {c.name} failed: {c.text}")
+    lap("checks")
+
+    # 8. the search at the vehicle level, beside the chain
+    searched = None
+    if spec is not None:
+        from airfoil_tool.optimize import OPTIMIZE_KEYS
+        from airfoil_tool.optimize_report import run_search
+
+        cb = (lambda g, _s: progress("optimize", g, spec.maxiter)) if progress else None
+        with fields_named(OPTIMIZE_KEYS, as_keys=True, path=cfg.source):
+            searched = run_search(vehicle, ps, spec, workers=cfg["optimize"]["workers"], progress=cb,
+                                  design_table=pf.table)
+        lap("optimize")
+        b, own = searched.result.best, searched.design_wing
+        say(f"optimize ({spec.aero}, {spec.objective}): {searched.result.n_evaluations} trims; "
+            + (f"winner {100 * b.reduction:.1f} % power reduction at {b.omega_rad_s:.3f} rad/s"
+               if b.feasible else "no feasible design")
+            + (f"; the design wing {100 * own.reduction:.1f} %" if own is not None and own.feasible else ""))
 
     return DesignResult(config=cfg, vehicle=vehicle, n_wings=n_wings, rho_kg_m3=vehicle.density_kg_m3,
                         mu_Pa_s=vehicle.viscosity_Pa_s, parents=parents, blends=blends, foils=foils,
@@ -562,7 +597,7 @@ def compute_design(cfg: DesignConfig, vehicle: "Vehicle | None" = None, *,
                         shortlist=tuple(shortlist), score_options=opts, scores=tuple(scores),
                         scores_other=tuple(scores_other), planform=pf, mesh=mesh, sims=sims,
                         spin_match=spin_match, design_checks=checks, flown_label=label,
-                        timings_s=timings)
+                        timings_s=timings, optimized=searched)
 
 
 def _loft(cfg: DesignConfig, pf, foils: dict):
@@ -589,11 +624,12 @@ FIGURE_KEYS = ("blend_shapes", "score_plot", "score_plot_other", "polar_comparis
 
 
 def design_outputs(cfg: DesignConfig, computed_polars: Sequence["PolarProvenance"] = (), *,
-                   figures: bool = True) -> dict[str, Path]:
+                   figures: bool = True, optimized: bool = False) -> dict[str, Path]:
     """Every file :func:`write_design` writes for ``cfg``: key -> path relative to the output
     folder. ``computed_polars``: the provenance of the polars computed in the run; each is copied
     with its sidecar to ``polars/<foil>/`` (keys ``polar_<foil>_<Re>`` and ``..._sidecar``).
-    Without ``figures`` the PNG figures (:data:`FIGURE_KEYS`) are left out."""
+    Without ``figures`` the PNG figures (:data:`FIGURE_KEYS`) are left out. With ``optimized`` the
+    search's files go to ``optimized/`` (keys ``optimized_<file>``)."""
     from airfoil_tool.polars.identity import sidecar_path
     from airfoil_tool.polars.store import polar_filename
 
@@ -619,9 +655,19 @@ def design_outputs(cfg: DesignConfig, computed_polars: Sequence["PolarProvenance
     out["sim_compare"] = Path("sim_compare.png")
     out["report_md"] = Path("report.md")
     out["report_html"] = Path("report.html")
+    if optimized:
+        from airfoil_tool.optimize_report import FIGURES, OUTPUTS
+
+        for name in OUTPUTS:
+            if figures or name not in FIGURES:
+                out[_optimized_key(name)] = Path("optimized") / name
     if not figures:
         out = {k: v for k, v in out.items() if k not in FIGURE_KEYS}
     return out
+
+
+def _optimized_key(name: str) -> str:
+    return "optimized_" + name.replace(".", "_")
 
 
 def check_outputs(out_dir: str | Path, outputs: Mapping[str, Path], force: bool = False) -> Path:
@@ -668,7 +714,9 @@ def write_design(result: DesignResult, out_dir: str | Path, *, force: bool = Fal
     ``out_dir`` and moved into place at the end; if anything fails, the files of this run are
     removed and files it replaced are put back (a folder this call created is removed).
     """
-    plan = design_outputs(result.config, result.computed_polars, figures=figures)
+    found = result.optimized
+    plan = design_outputs(result.config, result.computed_polars, figures=figures,
+                          optimized=found is not None and found.result.best.feasible)
     out = check_outputs(out_dir, plan, force)
     made = None   # the outermost folder this call creates
     if not out.exists():
@@ -752,6 +800,13 @@ def _write_files(res: DesignResult, root: Path, plan: dict[str, Path]) -> dict[s
         write_text(P[f"sim_{tag}_json"], dumps_json(r.to_json()) + "\n")
         write_text(P[f"sim_{tag}_csv"], r.history.to_csv(index=False))
     draw_figures([job for key, job in figures.items() if key in plan])
+    found = res.optimized
+    if found is not None and found.result.best.feasible:
+        from airfoil_tool.optimize_report import write_optimize
+
+        write_optimize(found.result, res.vehicle, res.polarset, root / "optimized",
+                       verification=found.verification, design_wing=found.design_wing,
+                       figures="optimized_pareto_png" in plan)
     written = set(plan)
     rel = {k: plan[k] for k in plan if k in written}
     sections = build_sections(res, {k: root / v for k, v in rel.items()})
@@ -796,6 +851,7 @@ def _move_into_place(scratch: Path, out: Path, staged: dict[str, Path]) -> dict[
 
 
 def run_design(cfg: DesignConfig, out_dir: str | Path, *, force: bool = False, figures: bool = True,
+               optimize: bool = False,
                progress: Progress | None = None, log: Log | None = None) -> tuple[DesignResult, dict[str, Path]]:
     """Check, compute and write the design of ``cfg`` into ``out_dir``; returns the result and
     key -> path of every file written.
@@ -804,6 +860,6 @@ def run_design(cfg: DesignConfig, out_dir: str | Path, *, force: bool = False, f
     existing one is refused at once. Without ``figures`` no PNG is drawn (batch runs).
     """
     vehicle = design_vehicle(cfg)
-    check_outputs(out_dir, design_outputs(cfg, figures=figures), force)
-    result = compute_design(cfg, vehicle, progress=progress, log=log)
+    check_outputs(out_dir, design_outputs(cfg, figures=figures, optimized=optimize), force)
+    result = compute_design(cfg, vehicle, optimize=optimize, progress=progress, log=log)
     return result, write_design(result, out_dir, force=force, figures=figures)

@@ -103,6 +103,8 @@ def build_sections(res, files: Mapping[str, Path]) -> list[Section]:
     out.append(_simulation(res, files))
     out.append(_checks(res))
     out.append(_against_paper(res, claims))
+    if res.optimized is not None:
+        out.append(_optimized(res, files))
     tm = res.timings_s
     out.append(Section("Run", [", ".join(f"{k} {v:.2f} s" for k, v in tm.items())
                                + f"; total {sum(tm.values()):.1f} s (computation; writing the files "
@@ -572,3 +574,51 @@ def _against_paper(res, claims) -> Section:
         "the total thrust magnitude, not the vertical thrust it names; ours does the same. docs/validation.md "
         "goes through every number of the paper."],
         [Table(headers, rows)])
+
+
+# ------------------------------------------------------------------------------- 10: optimized
+
+def _optimized(res, files) -> Section:
+    """The vehicle-level search beside the chain: every wing on the same vehicle, model and checks."""
+    from airfoil_tool.optimize_report import VERIFY_TOLERANCE, compare_rows
+
+    found = res.optimized
+    r, b = found.result, found.result.best
+    spec = r.spec
+    rows = [[c["design"], "yes" if c["feasible"] else "no", c["omega_rad_s"], 100 * c["wing_lift_fraction"],
+             c["total_W"], 100 * c["reduction"], c["mass_kg"], c["violations"] or "-"]
+            for c in compare_rows(r, found.design_wing)]
+    paras = [
+        f"Objective `{spec.objective}` at the trim under the `{spec.aero}` model on `{res.vehicle.name}` "
+        f"(`[optimize]`): {r.n_evaluations} trims in {r.wall_s:.0f} s, seed {spec.seed}, variables "
+        + ", ".join(f"`{n}`" for n in spec.free) + ". Every wing below is trimmed on the same vehicle with the "
+        "same checks (spin band, stall margin, Re coverage, motor margins, arm and mass); `design wing` is "
+        "this chain's J-designed wing, which the section score picks without looking at the vehicle's "
+        "lift-to-torque balance."]
+    if b.feasible:
+        v = b.values
+        fi, fo = spec.foils[int(round(v["foil_inner"]))], spec.foils[int(round(v["foil_outer"]))]
+        paras.append(
+            f"The winner: chord {v['chord_root_m']:.3f} / {v['chord_max_m']:.3f} / {v['chord_tip_m']:.3f} m "
+            f"(root / max at {v['r_chord_max']:.2f} of the span / tip), root pitch {v['pitch_root_deg']:.1f} deg with "
+            f"{v['twist_deg']:.1f} deg linear and {v['twist_quadratic_deg']:.1f} deg quadratic twist, "
+            f"r_root {v['r_root_m']:.3f} m, cant {v['cant_deg']:.1f} deg, {int(round(v['n_wings']))} wings, "
+            f"{fi} inboard and {fo} outboard; its files are in `optimized/`.")
+        ver = found.verification
+        if ver is not None:
+            ok = "within" if ver.worst_relative_difference <= VERIFY_TOLERANCE else "OUTSIDE"
+            paras.append(f"Flown for 30 s the winner settles at {ver.sim_omega_rad_s:.3f} rad/s, "
+                         f"{ver.sim_lift_N:.3f} N of wing lift and {ver.sim_total_W:.2f} W, "
+                         f"{100 * ver.worst_relative_difference:.2f} % from its trim ({ok} the "
+                         f"{100 * VERIFY_TOLERANCE:g} % tolerance).")
+    else:
+        paras.append("No candidate met every constraint: " + "; ".join(found.failed_checks) + ".")
+    figs = []
+    for key, caption in (("optimized_pareto_png", "Lift share against total power of the feasible candidates "
+                                                  "(Pareto front)"),
+                         ("optimized_convergence_png", "The best score per generation")):
+        if key in files:
+            figs.append(Figure(files[key], caption))
+    return Section("10. Optimized for the vehicle", paras,
+                   [Table(["wing", "feasible", "spin [rad/s]", "lift [% W]", "power [W]", "reduction [%]",
+                           "mass [kg]", "violated"], rows)], figs)

@@ -108,6 +108,7 @@ SCHEMA: dict[str, dict[str, tuple[Any, Any]]] = {
         "popsize": (_INT, 10),
         "maxiter": (_INT, 30),
         "seed": (_INT, 1),
+        "workers": (_INT, 2),                # worker processes of the search (design --optimize)
     },
     "checks": {                              # the design-point checks (airfoil_tool.design_checks)
         "spin_tolerance": (_NUM, 0.02),      # |flown - design spin| / design spin
@@ -282,6 +283,8 @@ def _semantic_checks(s: dict[str, dict[str, Any]], source: str) -> None:
         bad("[simulate] duration_s and dt_s must be > 0")
     if not s["candidates"]["foils"]:
         bad("[candidates] foils is empty")
+    if not 1 <= s["optimize"]["workers"] <= 64:
+        bad("[optimize] workers must be a whole number 1..64")
     for key, value in s["checks"].items():
         if not isinstance(value, bool) and not value > 0:
             bad(f"[checks] {key} must be > 0")

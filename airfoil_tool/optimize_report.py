@@ -82,10 +82,53 @@ def verify(result, vehicle, polars, duration_s: float = 30.0) -> Verification:
                         t.power["total_W"], s["power"]["total_W"], bool(s["settled"]))
 
 
-def compare_rows(result) -> list[dict]:
-    """The winner beside the reference (the paper's wing on the same vehicle, same model, same checks)."""
+@dataclass(frozen=True)
+class SearchOutcome:
+    """A search with its checks: the result, the winner's 30 s flight (None when no candidate was
+    feasible) and, when given, the design chain's own wing evaluated by the same trim and checks."""
+
+    result: object
+    verification: Verification | None
+    design_wing: object | None = None
+
+    @property
+    def failed_checks(self) -> list[str]:
+        """``"optimize: ..."`` for a search without a feasible winner, or a winner whose 30 s flight
+        differs from its trim by more than :data:`VERIFY_TOLERANCE`."""
+        b = self.result.best
+        if not b.feasible:
+            worst = max(b.violations.items(), key=lambda kv: kv[1])[0] if b.violations else b.reason
+            return [f"optimize: no feasible design (least-violated constraint: {worst})"]
+        v = self.verification
+        if v is not None and v.worst_relative_difference > VERIFY_TOLERANCE:
+            return [f"optimize: the winner's 30 s flight differs from its trim by "
+                    f"{100 * v.worst_relative_difference:.2f} %"]
+        return []
+
+
+#: the largest relative difference between the winner's trim and its 30 s flight [-]
+VERIFY_TOLERANCE = 0.01
+
+
+def run_search(vehicle, polars, spec, *, workers: int = 1, progress=None, design_table=None) -> SearchOutcome:
+    """Search (:func:`airfoil_tool.optimize.optimize`), fly the winner for 30 s (:func:`verify`) and,
+    with ``design_table`` (a wing table), evaluate that wing on the same vehicle, model and checks."""
+    from airfoil_tool.optimize import Evaluator, optimize
+
+    res = optimize(vehicle, polars, spec, workers=workers, progress=progress)
+    ver = verify(res, vehicle, polars) if res.best.feasible else None
+    own = None
+    if design_table is not None:
+        own = Evaluator(vehicle, polars, spec).evaluate_table(design_table)
+    return SearchOutcome(res, ver, own)
+
+
+def compare_rows(result, design_wing=None) -> list[dict]:
+    """The winner beside the reference (the paper's wing on the same vehicle, same model, same checks),
+    the further wings of the search (the built wing) and ``design_wing`` (an Evaluation) when given."""
     out = []
-    for label, e in (("paper wing", result.reference), *result.others.items(), ("optimized", result.best)):
+    extra = (("design wing", design_wing),) if design_wing is not None else ()
+    for label, e in (("paper wing", result.reference), *result.others.items(), *extra, ("optimized", result.best)):
         out.append({"design": label, "feasible": e.feasible, "mass_kg": e.mass_kg, "omega_rad_s": e.omega_rad_s,
                     "wing_lift_fraction": e.wing_lift_fraction, "total_W": e.total_W, "reduction": e.reduction,
                     "violations": ";".join(sorted(e.violations)),
@@ -127,9 +170,16 @@ def _vehicle_toml(vehicle, values: dict, wing_file: str, mass_kg: float) -> str:
     return "# The vehicle with the cant and wings found by airfoil optimize.\n" + src
 
 
+#: the figures among :data:`OUTPUTS` (left out with ``figures=False``)
+FIGURES = ("pareto.png", "convergence.png")
+
+
 def write_optimize(result, vehicle, polars, out_dir, *, force: bool = False,
-                   verification: Verification | None = None) -> dict[str, Path]:
-    """Write every output into ``out_dir`` (refusing existing files without ``force``)."""
+                   verification: Verification | None = None, design_wing=None,
+                   figures: bool = True) -> dict[str, Path]:
+    """Write every output into ``out_dir`` (refusing existing files without ``force``); without
+    ``figures`` the two PNG figures (:data:`FIGURES`) are not drawn. ``design_wing``: an Evaluation
+    added to the comparison."""
     import pandas as pd
 
     from airfoil_tool.fileio import check_writable, write_text
@@ -139,7 +189,7 @@ def write_optimize(result, vehicle, polars, out_dir, *, force: bool = False,
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
         raise InputError("exists and is not a folder", path=out)
-    paths = {name: out / name for name in OUTPUTS}
+    paths = {name: out / name for name in OUTPUTS if figures or name not in FIGURES}
     for p in paths.values():
         check_writable(p, force) if out.is_dir() else None
     out.mkdir(parents=True, exist_ok=True)
@@ -162,11 +212,13 @@ def write_optimize(result, vehicle, polars, out_dir, *, force: bool = False,
     write_text(paths["history.csv"], pd.DataFrame(result.history, columns=["generation", "best_score",
                                                                            "best_objective"]).to_csv(index=False),
                force=force)
-    write_text(paths["compare.csv"], pd.DataFrame(compare_rows(result)).to_csv(index=False), force=force)
-    from airfoil_tool.plots.optimize import plot_convergence, plot_pareto
+    write_text(paths["compare.csv"], pd.DataFrame(compare_rows(result, design_wing)).to_csv(index=False),
+               force=force)
+    if figures:
+        from airfoil_tool.plots.optimize import plot_convergence, plot_pareto
 
-    plot_pareto(result, paths["pareto.png"], force=force)
-    plot_convergence(result, paths["convergence.png"], force=force)
+        plot_pareto(result, paths["pareto.png"], force=force)
+        plot_convergence(result, paths["convergence.png"], force=force)
     summary = {"objective": result.spec.objective, "aero": result.spec.aero, "best": describe(b),
                "reference": describe(result.reference), "evaluations": result.n_evaluations,
                "wall_s": result.wall_s, "free": list(result.spec.free), "seed": result.spec.seed,

@@ -563,3 +563,55 @@ def test_robust_a_new_blend_whose_polars_all_fail_is_named_with_the_solver_reaso
     r = invoke("design", p, "--out", out)      # a polar that failed as a whole: exit 1, one line
     assert r.returncode == 1 and not out.exists(), r.stderr
     assert r.stderr.strip().splitlines()[-1].startswith(f"airfoil: error: {p}: [blend] names: no polar")
+
+
+OPTIMIZE = """
+[optimize]
+aero = "paper"
+free = ["cant_deg", "pitch_root_deg"]
+popsize = 4
+maxiter = 1
+workers = 1
+"""
+
+
+@pytest.mark.slow
+def test_e2e_design_optimize_reports_a_winner_its_files_describe_and_its_flight_confirms(tmp_path):
+    import json
+
+    import jsonschema
+
+    from inproc import invoke
+    from airfoil_tool.optimize import Evaluator, spec_from_design
+    from airfoil_tool.polars.formats import load_polar_set
+    from airfoil_tool.sim import load_vehicle
+    from airfoil_tool.wingtable import read_wing_table
+
+    p = tmp_path / "d.toml"
+    p.write_text(SMALL.format(vehicle="paper-sim", planform="n_stations = 6") + OPTIMIZE)
+    r = invoke("design", p, "--out", tmp_path / "out", "--optimize", "--json")
+    assert r.returncode in (0, 1), r.stderr
+    doc = json.loads(r.stdout)
+    schema = json.loads((REPO / "docs" / "schemas" / "design.schema.json").read_text())
+    assert list(jsonschema.Draft202012Validator(schema).iter_errors(doc)) == []
+    o = doc["optimized"]
+    rows = {c["design"]: c for c in o["compare"]}
+    assert set(rows) >= {"paper wing", "design wing", "optimized"} and rows["optimized"]["feasible"]
+    assert not [f for f in doc["failed_checks"] if f.startswith("optimize")]
+    # the winner's 30 s flight (a time-stepped run, not the trim) lands on its trim
+    assert o["verification_worst_relative_difference"] < 0.01
+    # the written wing table is the winner: trimmed again from the file it gives the same spin and power
+    cfg = load_design(p)
+    ev = Evaluator(load_vehicle("paper-sim"), load_polar_set(None), spec_from_design(cfg))
+    back = ev.evaluate_table(read_wing_table(tmp_path / "out" / "optimized" / "wing.csv"))
+    cant = o["best"]["values"]["cant_deg"]
+    again = ev.evaluate({**o["best"]["values"], "cant_deg": cant})
+    assert again.omega_rad_s == pytest.approx(rows["optimized"]["omega_rad_s"], rel=1e-9)
+    assert ev.evaluate_table(read_wing_table(tmp_path / "out" / "wing.csv")).omega_rad_s == \
+        pytest.approx(rows["design wing"]["omega_rad_s"], rel=1e-9)
+    assert back.total_W == pytest.approx(rows["optimized"]["total_W"], rel=0.02)
+    # the winner is at least as good as the paper's wing under the same model and checks
+    assert rows["optimized"]["reduction"] >= rows["paper wing"]["reduction"] - 1e-9
+    md = (tmp_path / "out" / "report.md").read_text()
+    assert "## 10. Optimized for the vehicle" in md and "| design wing | yes |" in md
+    assert (tmp_path / "out" / "optimized" / "pareto.png").is_file()

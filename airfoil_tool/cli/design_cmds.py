@@ -19,8 +19,13 @@ output lands in DIR as CSV, JSON, PNG and STL. With no DESIGN file it runs the p
 (data/designs/paper.toml). Everything is checked and computed before the first file is written;
 a file already in DIR is refused unless --force.
 
+With --optimize the vehicle-level search of the design file's [optimize] section runs last on the
+same vehicle and polars; the report compares its winner with the paper's wing, the built wing and
+this chain's wing under the same trim and checks, and its files land in DIR/optimized/.
+
 Exit status: 0 all checks pass; 1 a check failed (a design-point check, a simulator check of the
-design wing, or a spin-matching loop that did not converge); 2 bad input; 3 environment.
+design wing, a spin-matching loop that did not converge, or with --optimize no feasible winner or a
+winner whose 30 s flight leaves its trim by more than 1 %); 2 bad input; 3 environment.
 """
 
 
@@ -66,6 +71,10 @@ def design_cmd(
         help="Redesign the wing at the spin rate the vehicle reaches (bemt) until both agree (the "
              "default, [planform] match_spin = true); --no-match-spin runs the paper's open chain, "
              "whose wing then fails the design-spin check."),
+    optimize: bool = typer.Option(False, "--optimize",
+                                  help="Also search the wing and cant for the vehicle ([optimize]: objective at "
+                                       "the trim, spin band, stall margin, motor margins, mass) and report the "
+                                       "winner beside the chain's wing; files in DIR/optimized/."),
     figures: bool = typer.Option(True, "--figures/--no-figures",
                                  help="Draw the PNG figures (in parallel worker processes); --no-figures "
                                       "writes the data files and a report with tables only (batch runs)."),
@@ -89,7 +98,8 @@ def design_cmd(
     bars = _progress(quiet or as_json)
     try:
         with collect_warnings() as warns:
-            res, files = run_design(cfg, out, force=force, figures=figures, progress=bars, log=log)
+            res, files = run_design(cfg, out, force=force, figures=figures, optimize=optimize,
+                                    progress=bars, log=log)
     finally:
         bars.close()
     failed = res.failed_checks
@@ -105,6 +115,7 @@ def design_cmd(
             "simulations": {k: {"steady": r.steady, "checks": r.checks} for k, r in res.sims.items()},
             "failed_checks": failed, "files": {k: str(v) for k, v in files.items()},
             "timings_s": res.timings_s, "warnings": list(warns),
+            "optimized": _optimized_json(res.optimized),
         }
         sys.stdout.write(dumps_json(doc) + "\n")
     else:
@@ -132,6 +143,19 @@ def design_cmd(
             typer.echo("airfoil: check failed: " + "; ".join(other), err=True)
     if failed:
         raise typer.Exit(1)
+
+
+def _optimized_json(found):
+    """The search of ``design --optimize`` as JSON (None without it)."""
+    if found is None:
+        return None
+    from airfoil_tool.optimize import describe
+    from airfoil_tool.optimize_report import compare_rows
+
+    r, v = found.result, found.verification
+    return {"best": describe(r.best), "compare": compare_rows(r, found.design_wing),
+            "evaluations": r.n_evaluations, "wall_s": r.wall_s,
+            "verification_worst_relative_difference": v.worst_relative_difference if v else None}
 
 
 def register(app: typer.Typer) -> None:

@@ -71,7 +71,7 @@ def optimize_cmd(
         bounds[name.strip()] = parse_range(rng, "--bound")
     with collect_warnings() as warns:
         from airfoil_tool import optimize as O
-        from airfoil_tool.optimize_report import OUTPUTS, verify, write_optimize
+        from airfoil_tool.optimize_report import OUTPUTS, run_search, write_optimize
         from airfoil_tool.polars.formats import load_polar_set
         from airfoil_tool.sim import load_vehicle
 
@@ -105,9 +105,9 @@ def optimize_cmd(
                 if out.is_dir():
                     check_writable(out / name, force)
             bar = progress(total=spec.maxiter, desc="optimize", unit="generation")
-            res = O.optimize(veh, ps, spec, workers=max(1, workers), progress=lambda g, s: bar.update(1))
+            found = run_search(veh, ps, spec, workers=max(1, workers), progress=lambda g, s: bar.update(1))
             bar.close()
-            ver = verify(res, veh, ps) if res.best.feasible else None
+            res, ver = found.result, found.verification
             paths = write_optimize(res, veh, ps, out, force=force, verification=ver) if res.best.feasible else {}
     b, r = res.best, res.reference
     if as_json:
