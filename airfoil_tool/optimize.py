@@ -346,18 +346,6 @@ class Evaluator:
                           p["total_W"], p["reduction"], mass_kg=mass)
 
 
-_WORKER: Evaluator | None = None
-
-
-def _init_worker(vehicle, polars, spec):
-    global _WORKER
-    _WORKER = Evaluator(vehicle, polars, spec)
-
-
-def _score_in_worker(x):
-    return _WORKER(x)
-
-
 @dataclass
 class OptimizeResult:
     """The search and its winner."""
@@ -384,9 +372,15 @@ class OptimizeResult:
         return front
 
 
-def optimize(vehicle, polars, spec: OptimizeSpec, *, workers: int = 1,
+def optimize(vehicle, polars, spec: OptimizeSpec, *, workers: int = 1, executor=None,
              progress: Callable[[int, float], None] | None = None) -> OptimizeResult:
-    """Run the search (see the module docstring); ``progress(generation, best_score)``."""
+    """Run the search (see the module docstring); ``progress(generation, best_score)``.
+
+    Each generation's candidates are trimmed through ``executor`` (:mod:`airfoil_tool.executor`;
+    default :func:`~airfoil_tool.executor_dask.executor_from` of ``workers``: local processes, or
+    the Dask cluster of ``$AIRFOIL_SCHEDULER``). The evaluator goes to each worker once per
+    generation; the answer does not depend on the executor (the population is updated once per
+    generation, in order)."""
     from scipy.optimize import differential_evolution, minimize
 
     t0 = time.perf_counter()
@@ -403,16 +397,14 @@ def optimize(vehicle, polars, spec: OptimizeSpec, *, workers: int = 1,
     bounds = [(ev.spec.bound(n).lo, ev.spec.bound(n).hi) for n in spec.free]
     integrality = [VARIABLES[n][3] for n in spec.free]
     history: list = []
-    pool = None
-    mapper = map
-    if workers > 1:
-        from concurrent.futures import ProcessPoolExecutor
+    if executor is None:
+        from airfoil_tool.executor_dask import executor_from
 
-        pool = ProcessPoolExecutor(max_workers=workers, initializer=_init_worker,
-                                   initargs=(vehicle, polars, spec))
+        executor = executor_from(workers)
+    from airfoil_tool.executor import map_values
 
-        def mapper(fn, xs):  # noqa: F811
-            return list(pool.map(_score_in_worker, list(xs), chunksize=4))
+    def mapper(fn, xs):
+        return map_values(executor, ev, list(xs))
 
     def callback(intermediate_result=None, *a, **k):
         x = getattr(intermediate_result, "x", intermediate_result)
@@ -421,14 +413,10 @@ def optimize(vehicle, polars, spec: OptimizeSpec, *, workers: int = 1,
         if progress is not None:
             progress(len(history), e.score)
 
-    try:
-        res = differential_evolution(ev, bounds, seed=spec.seed, popsize=spec.popsize, maxiter=spec.maxiter,
-                                     integrality=integrality, polish=False, tol=1e-6, mutation=(0.5, 1.0),
-                                     recombination=0.8, init="sobol", updating="deferred",
-                                     workers=mapper, callback=callback)
-    finally:
-        if pool is not None:
-            pool.shutdown()
+    res = differential_evolution(ev, bounds, seed=spec.seed, popsize=spec.popsize, maxiter=spec.maxiter,
+                                 integrality=integrality, polish=False, tol=1e-6, mutation=(0.5, 1.0),
+                                 recombination=0.8, init="sobol", updating="deferred",
+                                 workers=mapper, callback=callback)
     best = ev.evaluate(ev.values(res.x))
     n_eval = int(res.nfev)
     if spec.polish and best.feasible:

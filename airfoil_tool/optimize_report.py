@@ -110,12 +110,14 @@ class SearchOutcome:
 VERIFY_TOLERANCE = 0.01
 
 
-def run_search(vehicle, polars, spec, *, workers: int = 1, progress=None, design_table=None) -> SearchOutcome:
-    """Search (:func:`airfoil_tool.optimize.optimize`), fly the winner for 30 s (:func:`verify`) and,
-    with ``design_table`` (a wing table), evaluate that wing on the same vehicle, model and checks."""
+def run_search(vehicle, polars, spec, *, workers: int = 1, executor=None, progress=None,
+               design_table=None) -> SearchOutcome:
+    """Search (:func:`airfoil_tool.optimize.optimize`, on ``executor`` or ``workers`` local processes),
+    fly the winner for 30 s (:func:`verify`) and, with ``design_table`` (a wing table), evaluate that
+    wing on the same vehicle, model and checks."""
     from airfoil_tool.optimize import Evaluator, optimize
 
-    res = optimize(vehicle, polars, spec, workers=workers, progress=progress)
+    res = optimize(vehicle, polars, spec, workers=workers, executor=executor, progress=progress)
     ver = verify(res, vehicle, polars) if res.best.feasible else None
     own = None
     if design_table is not None:

@@ -286,31 +286,43 @@ def _scaled_model(wing_model, chord_scale: float = 1.0, pitch_offset_deg: float 
     return WingModel(rot, wing_model.air, wing_model.section, wing_model.model)
 
 
-def sweep(vehicle, wing_model, name: str, values) -> list[tuple[float, Trim]]:
+def _sweep_point(vehicle, wing_model, name: str, v: float) -> Trim:
+    """The trim at one value ``v`` of the swept quantity ``name`` (see :func:`sweep`)."""
+    if name == "cant":
+        return trim(with_cant(vehicle, v), wing_model)
+    if name == "spin-rate":
+        return trim_cant(vehicle, wing_model, v)
+    if name == "mass":
+        return trim(dataclasses.replace(vehicle, mass_kg=v), wing_model)
+    if name == "chord-scale":
+        return trim(vehicle, _scaled_model(wing_model, chord_scale=v))
+    return trim(vehicle, _scaled_model(wing_model, pitch_offset_deg=v))
+
+
+def sweep(vehicle, wing_model, name: str, values, executor=None) -> list[tuple[float, Trim]]:
     """Trim at every value of one quantity (:data:`SWEEPS`): ``cant`` [deg] of the canted motors,
     ``spin-rate`` [rad/s] (the cant is trimmed), ``mass`` [kg], ``chord-scale`` [-] of every chord,
-    ``pitch-offset`` [deg] added to every section's pitch (and design alpha)."""
+    ``pitch-offset`` [deg] added to every section's pitch (and design alpha).
+
+    Every value is checked before any trim. The trims run through ``executor``
+    (:mod:`airfoil_tool.executor`; default: one after another in this process), in the order of
+    ``values`` whatever order they finish in; a trim that raises is raised here (the first in
+    order)."""
+    import functools
+
+    from airfoil_tool.executor import SerialExecutor, map_values
+
     if name not in SWEEPS:
         raise InputError(f"unknown sweep '{name}' (known: {', '.join(SWEEPS)})", field="sweep")
-    out = []
-    for v in values:
-        v = float(v)
-        if name == "cant":
-            t = trim(with_cant(vehicle, v), wing_model)
-        elif name == "spin-rate":
-            t = trim_cant(vehicle, wing_model, v)
-        elif name == "mass":
-            if not v > 0:
-                raise InputError(f"mass {v:g} kg must be > 0", field="sweep")
-            t = trim(dataclasses.replace(vehicle, mass_kg=v), wing_model)
-        elif name == "chord-scale":
-            if not v > 0:
-                raise InputError(f"chord scale {v:g} must be > 0", field="sweep")
-            t = trim(vehicle, _scaled_model(wing_model, chord_scale=v))
-        else:
-            t = trim(vehicle, _scaled_model(wing_model, pitch_offset_deg=v))
-        out.append((v, t))
-    return out
+    vals = [float(v) for v in values]
+    for v in vals:
+        if name == "mass" and not v > 0:
+            raise InputError(f"mass {v:g} kg must be > 0", field="sweep")
+        if name == "chord-scale" and not v > 0:
+            raise InputError(f"chord scale {v:g} must be > 0", field="sweep")
+    ex = executor if executor is not None else SerialExecutor()
+    trims = map_values(ex, functools.partial(_sweep_point, vehicle, wing_model, name), vals)
+    return list(zip(vals, trims))
 
 
 SWEEP_COLUMNS = ["value", "ok", "omega_rad_s", "cant_deg", "wing_lift_N", "wing_lift_fraction",

@@ -52,10 +52,12 @@ def test_golden_variables_build_the_chord_and_pitch_laws_they_name():
 
 
 @pytest.mark.slow
-def test_invariant_a_seeded_search_is_reproducible_and_its_front_is_not_dominated(ps):
+def test_invariant_a_seeded_search_is_reproducible_on_any_executor_and_its_front_is_not_dominated(ps):
+    from airfoil_tool.executor import LocalExecutor, SerialExecutor
+
     v = load_vehicle("paper-sim")
-    a = optimize(v, ps, OptimizeSpec(**FAST, seed=3))
-    b = optimize(v, ps, OptimizeSpec(**FAST, seed=3))
+    a = optimize(v, ps, OptimizeSpec(**FAST, seed=3), executor=SerialExecutor())
+    b = optimize(v, ps, OptimizeSpec(**FAST, seed=3), executor=LocalExecutor(2))
     assert a.best.values == b.best.values and a.best.score == b.best.score
     front = a.pareto()
     assert front

@@ -175,3 +175,19 @@ def test_invariant_arm_drag_slows_the_simulated_spin_as_it_slows_the_trim(ps):
     s = simulate(arms, None, ps, aero="paper", wing_model=m).steady
     assert t.omega_rad_s < trim(v, m).omega_rad_s
     assert s["yaw_rate_rad_s"] == pytest.approx(t.omega_rad_s, rel=5e-3)
+
+
+def test_golden_a_cant_sweep_on_two_worker_processes_is_the_closed_form_in_order():
+    from airfoil_tool.executor import LocalExecutor
+
+    v = load_vehicle("paper-sim")
+    a, b = 0.06, 0.015
+    cants = [50.0, 10.0, 30.0, 20.0, 40.0]          # out of order: the answer keeps this order
+    got = sweep(v, QuadraticWing(a, b), "cant", cants, executor=LocalExecutor(2))
+    assert [c for c, _ in got] == cants
+    for c, t in got:
+        g = allocation(with_cant(v, c)).g_arm_m
+        assert t.ok and t.omega_rad_s == pytest.approx(math.sqrt(v.weight_N * g / (a * g + b)), rel=1e-8)
+    with pytest.raises(InputError) as e:              # every value is checked before any trim runs
+        sweep(v, QuadraticWing(a, b), "mass", [0.8, -1.0], executor=LocalExecutor(2))
+    assert e.value.field == "sweep" and "-1" in e.value.message

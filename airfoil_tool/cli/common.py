@@ -366,3 +366,17 @@ def aero_option():
     return typer.Option("bemt", "--aero", metavar="bemt|paper",
                         help="Wing model: bemt (momentum + Prandtl loss, pitch held) or paper (the "
                              "paper's uniform-inflow model).")
+
+
+def workers_option(default: int | None = 1, what: str = "the batch"):
+    """``--workers N``: worker processes on this machine for ``what``."""
+    return typer.Option(default, "--workers", metavar="N",
+                        help=f"Worker processes on this machine for {what} [-]"
+                             + (" (default: every CPU)." if default is None else f" (default {default})."))
+
+
+def scheduler_option(what: str = "the batch"):
+    """``--scheduler ADDR``: a Dask scheduler that runs the batch instead of local workers."""
+    return typer.Option(None, "--scheduler", metavar="ADDR",
+                        help=f"Run {what} on a Dask cluster (tcp://HOST:PORT; default $AIRFOIL_SCHEDULER); "
+                             "needs the dask extra. See docs/scale-out.md.")

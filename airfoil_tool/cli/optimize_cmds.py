@@ -7,7 +7,7 @@ from typing import List, Optional
 
 import typer
 
-from airfoil_tool.cli.common import polars_option
+from airfoil_tool.cli.common import polars_option, scheduler_option, workers_option
 from airfoil_tool.errors import InputError
 
 HELP = """Design the wing for the vehicle: search the chord law, pitch law, span, cant, wing count
@@ -26,7 +26,7 @@ Example: airfoil optimize --vehicle paper-sim -o best
 FIELDS = {"objective": "--objective", "aero": "--aero", "variables": "--free", "foils": "--foils",
           "bounds": "--bound", "popsize": "--popsize", "maxiter": "--maxiter", "seed": "--seed",
           "alpha_margin_deg": "--alpha-margin", "vehicle": "--vehicle", "polars": "--polars", "paths": "--polars",
-          "elements": "--elements"}
+          "elements": "--elements", "workers": "--workers", "scheduler": "--scheduler"}
 
 
 def optimize_cmd(
@@ -53,7 +53,8 @@ def optimize_cmd(
                                                                                "(default 10)."),
     maxiter: Optional[int] = typer.Option(None, "--maxiter", metavar="N", help="Generations [-] (default 30)."),
     seed: Optional[int] = typer.Option(None, "--seed", metavar="N", help="Random seed [-] (default 1)."),
-    workers: int = typer.Option(2, "--workers", metavar="N", help="Worker processes [-]."),
+    workers: int = workers_option(2, "the trims of each generation"),
+    scheduler: Optional[str] = scheduler_option("the trims of each generation"),
     out: Path = typer.Option(Path("optimized"), "-o", "--out", metavar="DIR", help="Output folder."),
     force: bool = typer.Option(False, "--force", "-f", help="Overwrite existing output files."),
     as_json: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
@@ -105,7 +106,10 @@ def optimize_cmd(
                 if out.is_dir():
                     check_writable(out / name, force)
             bar = progress(total=spec.maxiter, desc="optimize", unit="generation")
-            found = run_search(veh, ps, spec, workers=max(1, workers), progress=lambda g, s: bar.update(1))
+            from airfoil_tool.executor_dask import executor_from
+
+            ex = executor_from(workers, scheduler)
+            found = run_search(veh, ps, spec, executor=ex, progress=lambda g, s: bar.update(1))
             bar.close()
             res, ver = found.result, found.verification
             paths = write_optimize(res, veh, ps, out, force=force, verification=ver) if res.best.feasible else {}

@@ -7,7 +7,8 @@ from typing import List, Optional
 
 import typer
 
-from airfoil_tool.cli.common import aero_option, polars_option, vehicle_option, wing_option
+from airfoil_tool.cli.common import (aero_option, polars_option, scheduler_option, vehicle_option, wing_option,
+                                     workers_option)
 from airfoil_tool.errors import InputError
 
 HELP = """The spinning equilibrium without time stepping.
@@ -24,7 +25,7 @@ Example: airfoil trim --vehicle paper-sim --sweep cant=10:70:5 --plot cant.png
 
 FIELDS = {"aero": "--aero", "polars": "--polars", "paths": "--polars", "vehicle": "--vehicle",
           "spin_rate_rad_s": "--spin-rate", "sweep": "--sweep", "cant_deg": "--sweep", "wing": "--wing",
-          "path": "--plot"}
+          "path": "--plot", "workers": "--workers", "scheduler": "--scheduler"}
 
 ROW_HEADERS = ["value", "ok", "omega_rad_s", "cant_deg", "wing_lift_N", "lift_%W", "thrust_max_N",
                "total_W", "reduction_%"]
@@ -52,6 +53,8 @@ def trim_cmd(
     plot: Optional[Path] = typer.Option(None, "--plot", metavar="FILE",
                                         help="Figure of the sweep (.png, .svg or .pdf)."),
     csv: Optional[Path] = typer.Option(None, "--csv", metavar="FILE", help="Sweep table as CSV (SI columns)."),
+    workers: int = workers_option(1, "the trims of a sweep"),
+    scheduler: Optional[str] = scheduler_option("the trims of a sweep"),
     as_json: bool = typer.Option(False, "--json", help="Print the results as JSON."),
     force: bool = typer.Option(False, "--force", "-f", help="Overwrite existing output files."),
 ) -> None:
@@ -62,6 +65,8 @@ def trim_cmd(
         raise InputError("give --spin-rate or --sweep, not both", option="--sweep")
     if plot is not None and sweep is None:
         raise InputError("draws a sweep: give --sweep too", option="--plot")
+    if scheduler is not None and sweep is None:
+        raise InputError("runs the trims of a sweep: give --sweep too", option="--scheduler")
     sweep_def = _parse_sweep(sweep) if sweep is not None else None
     for p in (plot, csv):
         if p is not None:
@@ -83,7 +88,9 @@ def trim_cmd(
         ps = load_polar_set(polars) if veh.wings.count else None
         model = build_wing_model(veh, wing_df, ps, aero)
         if sweep_def is not None:
-            results = T.sweep(veh, model, *sweep_def)
+            from airfoil_tool.executor_dask import executor_from
+
+            results = T.sweep(veh, model, *sweep_def, executor=executor_from(workers, scheduler))
         elif spin_rate is not None:
             results = [(spin_rate, T.trim_cant(veh, model, spin_rate))]
         else:
