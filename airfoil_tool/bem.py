@@ -220,6 +220,42 @@ def swirl_ratio(rotor: Rotor, phi_rad, F, cl, cd) -> np.ndarray:
     return np.clip(np.nan_to_num(x, nan=0.0, posinf=np.inf, neginf=-np.inf), -lim, lim)
 
 
+def hover_inflow_rad(cl, cd, solidity):
+    """The inflow angle [rad] of a blade element in hover without loss or swirl, from its section
+    coefficients alone.
+
+    With ``v_axial = 0``, ``F = 1`` and no swirl the residual's root obeys
+    ``sin^2 phi = (sigma / 4) (Cl cos phi - Cd sin phi)``, ``sigma = B c / (2 pi r)`` the local
+    solidity; the left side grows and the right side falls with ``phi`` on ``(0, pi/2)``, so for
+    ``Cl > 0`` the root is unique there (found by bisection to 1e-13 rad). NaN where ``Cl <= 0`` or
+    ``solidity <= 0``. Arrays broadcast.
+    """
+    cl, cd, sig = np.broadcast_arrays(np.asarray(cl, float), np.asarray(cd, float),
+                                      np.asarray(solidity, float))
+    ok = (cl > 0) & (sig > 0) & np.isfinite(cl) & np.isfinite(cd)
+    lo, hi = np.zeros(cl.shape), np.full(cl.shape, 0.5 * np.pi)
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        g = np.sin(mid) ** 2 - 0.25 * sig * (cl * np.cos(mid) - cd * np.sin(mid))
+        lo, hi = np.where(g < 0, mid, lo), np.where(g < 0, hi, mid)
+    return np.where(ok, 0.5 * (lo + hi), np.nan)
+
+
+def lift_to_torque_merit(cl, cd, solidity):
+    """``r dL/dQ`` [-] of a blade element in hover at its own inflow angle (:func:`hover_inflow_rad`):
+    ``(Cl cos phi - Cd sin phi) / (Cl sin phi + Cd cos phi)``.
+
+    On a vehicle whose yaw torque comes from canted motors the wings' share of the weight at trim
+    grows with the rotor's lift-to-torque ratio (``L/W = rho_LQ g / (1 + rho_LQ g)``, docs/trim.md),
+    so this is a section's merit for that vehicle, where Cl/Cd is the merit of a wing in translation.
+    It falls as Cl rises (a larger Cl tilts the wind by a larger inflow angle). NaN where the
+    inflow angle is.
+    """
+    phi = hover_inflow_rad(cl, cd, solidity)
+    s, c = np.sin(phi), np.cos(phi)
+    return (cl * c - cd * s) / (cl * s + cd * c)
+
+
 def residual(phi_rad, prob: _Problem):
     """``(g, F, cl, cd, alpha, x)`` at inflow angles ``phi_rad`` (shape (..., m, n)); see the module
     docstring for ``g``; ``x`` is the swirl ratio (0 without swirl)."""

@@ -315,3 +315,22 @@ def test_invariant_swirl_satisfies_both_momentum_balances_in_climb():
         np.testing.assert_allclose((4 * np.pi * R ** 2 * RHO * res.F * U * w_t)[ok],
                                    (4 * res.dQ_dr_Nm_per_m)[ok], rtol=1e-6)
         np.testing.assert_allclose(np.arctan2(U, 9.27 * R - w_t), res.phi_rad, atol=1e-10)
+
+
+def test_golden_hover_element_closed_form_is_the_bem_root_without_losses_and_its_merit_is_r_dl_dq():
+    from airfoil_tool.bem import hover_inflow_rad, lift_to_torque_merit
+
+    cl, cd = 1.1, 0.03
+
+    def section(re, alpha):
+        return np.full(np.shape(alpha), cl), np.full(np.shape(alpha), cd)
+
+    res = solve_hover(ROTOR, Air(), section, 9.27, alpha_rad=np.radians(6.0), tip_loss=False, root_loss=False,
+                      re_speed="omega_r")
+    sigma = 4 * C / (2 * np.pi * R)
+    np.testing.assert_allclose(hover_inflow_rad(cl, cd, sigma), res.phi_rad, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(lift_to_torque_merit(cl, cd, sigma), R * res.dT_dr_N_per_m / res.dQ_dr_Nm_per_m,
+                               rtol=1e-8)
+    # more lift coefficient tilts the wind further: a lower merit at the same Cd
+    assert lift_to_torque_merit(1.5, cd, 0.3) < lift_to_torque_merit(0.8, cd, 0.3)
+    assert np.isnan(hover_inflow_rad(-0.2, cd, 0.3)) and np.isnan(lift_to_torque_merit(0.5, cd, 0.0))

@@ -76,7 +76,7 @@ def test_e2e_database_screen_ranks_like_the_model_and_lists_bad_files(tmp_path):
     assert len(t) == 60 and list(t["rank"]) == list(range(1, 61))
     by_pre = t.sort_values("prescreen_rank")
     assert sorted(by_pre["foil"]) == sorted(order)
-    assert by_pre["prescreen_cl_cd_mean"].to_numpy() == pytest.approx(
+    assert by_pre["prescreen_merit"].to_numpy() == pytest.approx(
         [merit[f] for f in by_pre["foil"]], rel=TOL)
     assert_descending([merit[f] for f in by_pre["foil"]])
     assert order[0] == by_pre["foil"].iloc[0] and order[-1] == by_pre["foil"].iloc[-1]
@@ -184,3 +184,53 @@ def test_e2e_screen_database_cli_real_xfoil(tmp_path):
         rows = list(csv.DictReader(f))
     assert [(x["foil"], x["confirmed"]) for x in rows] == [("naca4406", "True"), ("naca0018", "False")]
     assert len(list((tmp_path / "out" / "polars").glob("*.txt"))) == 1
+
+
+def _hand_polars():
+    import pandas as pd
+
+    from airfoil_tool.polars.model import Polar, PolarSet
+
+    def pol(foil, alpha, cl, cd):
+        return Polar(foil=foil, re=50e3, data=pd.DataFrame({"alpha_deg": alpha, "cl": cl, "cd": cd}))
+
+    # A: the better Cl/Cd (25) at a high Cl; B: a lower Cl/Cd (20) at a low Cl
+    return PolarSet([pol("A", [0.0, 4.0, 8.0], [0.4, 1.0, 1.4], [0.05, 0.04, 0.056]),
+                     pol("B", [0.0, 4.0, 8.0], [0.1, 0.5, 0.9], [0.03, 0.025, 0.06])])
+
+
+def _merit_by_hand(cl, cd, sigma):
+    """r dL/dQ at the hover inflow angle, the angle solved with brentq (not the library's bisection)."""
+    import math
+
+    from scipy.optimize import brentq
+
+    phi = brentq(lambda p: math.sin(p) ** 2 - sigma / 4 * (cl * math.cos(p) - cd * math.sin(p)), 1e-12, math.pi / 2)
+    return (cl * math.cos(phi) - cd * math.sin(phi)) / (cl * math.sin(phi) + cd * math.cos(phi))
+
+
+@pytest.mark.parametrize("sigma", [0.1, 0.363])
+def test_golden_lift_to_torque_ranking_is_the_hand_merit_and_reverses_the_cl_cd_order(sigma):
+    from airfoil_tool.screen_db import rank_polars
+
+    ps = _hand_polars()
+    by_clcd = rank_polars(ps, (50e3, 50e3), (0.0, 8.0), rank_by="clcd")
+    by_lq = rank_polars(ps, (50e3, 50e3), (0.0, 8.0), rank_by="lq", solidity=sigma)
+    assert list(by_clcd["foil"]) == ["A", "B"] and by_clcd["merit"].tolist() == pytest.approx([25.0, 20.0])
+    want = {f: max(_merit_by_hand(cl, cd, sigma) for cl, cd in pts) for f, pts in
+            {"A": [(0.4, 0.05), (1.0, 0.04), (1.4, 0.056)], "B": [(0.1, 0.03), (0.5, 0.025), (0.9, 0.06)]}.items()}
+    assert dict(zip(by_lq["foil"], by_lq["merit"])) == pytest.approx(want, rel=1e-9)
+    assert list(by_lq["foil"]) == sorted(want, key=want.get, reverse=True) == ["B", "A"]
+    assert list(by_lq["rank"]) == [1, 2]
+
+
+def test_robust_rankings_refuse_an_unknown_merit_and_a_bad_solidity():
+    from airfoil_tool.errors import InputError
+    from airfoil_tool.screen_db import rank_polars
+
+    with pytest.raises(InputError) as e:
+        rank_polars(_hand_polars(), (50e3, 50e3), None, rank_by="ld")
+    assert e.value.field == "rank_by"
+    with pytest.raises(InputError) as e:
+        rank_polars(_hand_polars(), (50e3, 50e3), None, rank_by="lq", solidity=0.0)
+    assert e.value.field == "solidity"

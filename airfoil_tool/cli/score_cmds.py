@@ -39,10 +39,12 @@ SCORE_OPTIONS = {"res": "--re", "re": "--re", "weights": "--weights", "norm": "-
 #: library field -> option of `airfoil screen`
 SCREEN_OPTIONS = {"re_range": "--re", "alpha_range_deg": "--alpha", "min_cl": "--min-cl",
                   "k": "--keep", "n_re": "--n-re", "foils": "--foils", "ps": "--polars",
-                  "paths": "--polars"}
+                  "paths": "--polars", "rank_by": "--rank", "solidity": "--solidity"}
 
+#: what the screen's title says it ranks by
+RANK_TITLES = {"clcd": "max Cl/Cd", "j": "J* (the J-score at alpha*)", "lq": "max r dL/dQ (hovering element)"}
 HEAD = ["foil", "alpha*_deg", "Cl", "Cd", "Cl/Cd", "Cpmin", "J*", "flags"]
-SCREEN_HEAD = ["rank", "foil", "mean_max_Cl/Cd", "min_max_Cl/Cd", "peak_Cl/Cd", "alpha_peak_deg",
+SCREEN_HEAD = ["rank", "foil", "merit", "mean_max_Cl/Cd", "min_max_Cl/Cd", "peak_Cl/Cd", "alpha_peak_deg",
                "Re_peak", "Re_ok", "kept"]
 
 
@@ -63,7 +65,9 @@ def _rows(best):
 
 
 def _print_screen(df, header: str, file=None) -> None:
-    rows = [[r.rank, r.foil, r.cl_cd_mean, r.cl_cd_min, r.cl_cd_peak, r.alpha_peak_deg,
+    if "merit" not in df.columns:        # the paper's screen: the merit is the mean best Cl/Cd
+        df = df.assign(merit=df["cl_cd_mean"])
+    rows = [[r.rank, r.foil, r.merit, r.cl_cd_mean, r.cl_cd_min, r.cl_cd_peak, r.alpha_peak_deg,
              format_re(r.re_peak), f"{r.n_re_ok}/{r.n_re}", bool(r.kept)]
             for r in df.itertuples(index=False)]
     print_table(rows, SCREEN_HEAD, title=header, file=file)
@@ -223,8 +227,15 @@ def screen_cmd(
     scheduler: Optional[str] = typer.Option(None, "--scheduler", metavar="ADDR",
                                             help="With --database: run on a Dask cluster "
                                                  "(tcp://HOST:PORT; default $AIRFOIL_SCHEDULER)."),
+    rank: str = typer.Option("clcd", "--rank", metavar="clcd|j|lq",
+                             help="Merit to rank by: clcd, the best Cl/Cd (the paper's screen); j, the "
+                                  "J-score at alpha*; lq, the best lift-to-torque ratio r dL/dQ of a "
+                                  "hovering blade element (what the vehicle's trim rewards)."),
+    solidity: Optional[float] = typer.Option(None, "--solidity", metavar="SIGMA",
+                                             help="Local solidity B c / (2 pi r) [-] of --rank lq (default "
+                                                  "0.363: the paper's 4 wings at their 0.285 m chord, "
+                                                  "r = 0.50 m)."),
 ) -> None:
-    from airfoil_tool import scoring
     from airfoil_tool.errors import collect_warnings, warn
     from airfoil_tool.fileio import check_writable
     from airfoil_tool.polars.formats import load_polar_set
@@ -233,8 +244,11 @@ def screen_cmd(
     win = parse_range(alpha, "--alpha") if alpha is not None else None
     if database is not None:
         _screen_database(database, (lo, hi), win, keep, min_cl, prescreen, out, workers,
-                         scheduler, force, polars, foils, as_json, csv)
+                         scheduler, force, polars, foils, as_json, csv, rank, solidity)
         return
+    from airfoil_tool.screen_db import PAPER_SOLIDITY, rank_polars
+
+    sigma = PAPER_SOLIDITY if solidity is None else solidity
     foil_ids = parse_id_list(foils, "--foils")
     with fields_named(SCREEN_OPTIONS):
         if csv is not None:
@@ -243,16 +257,17 @@ def screen_cmd(
         try:
             with collect_warnings() as caught:
                 ps = load_polar_set(polars)
-                df = scoring.screen(ps, (lo, hi), win, min_cl=min_cl, k=keep, foils=foil_ids, n_re=n_re)
+                df = rank_polars(ps, (lo, hi), win, min_cl, n_re, rank, sigma, k=keep, foils=foil_ids)
         finally:  # also when the run stops on an error
             for m in caught:
                 warn(m)
     if as_json:
         print_json({"re_range": [lo, hi], "alpha_range_deg": list(win) if win else None, "min_cl": min_cl,
                     "keep": keep, "n_re": int(df["n_re"].iloc[0]) if len(df) else n_re,
+                    "rank_by": rank, "solidity": sigma,
                     "results": df.to_dict(orient="records"), "warnings": list(caught)})
     else:
-        _print_screen(df, f"Screening by max Cl/Cd over {_envelope(lo, hi, win, min_cl)} "
+        _print_screen(df, f"Screening by {RANK_TITLES[rank]} over {_envelope(lo, hi, win, min_cl)} "
                       f"({df['n_re'].iloc[0]} samples)" + (f": keep best {keep}" if keep else ""))
     if csv is not None:
         from airfoil_tool.fileio import write_text
@@ -262,13 +277,14 @@ def screen_cmd(
 
 DATABASE_OPTIONS = {"re_range": "--re", "alpha_range_deg": "--alpha", "min_cl": "--min-cl",
                     "top_k": "--keep", "prescreen": "--prescreen", "workers": "--workers",
-                    "scheduler": "--scheduler", "path": "--out"}
-DATABASE_HEAD = ["rank", "foil", "confirmed", "mean_max_Cl/Cd", "min_max_Cl/Cd", "alpha_peak_deg",
+                    "scheduler": "--scheduler", "path": "--out", "rank_by": "--rank",
+                    "solidity": "--solidity"}
+DATABASE_HEAD = ["rank", "foil", "confirmed", "merit", "mean_max_Cl/Cd", "min_max_Cl/Cd", "alpha_peak_deg",
                  "Re_peak", "prescreen_rank"]
 
 
 def _screen_database(database, envelope, win, keep, min_cl, prescreen, out, workers, scheduler,
-                     force, polars, foils, as_json, csv) -> None:
+                     force, polars, foils, as_json, csv, rank="clcd", solidity=None) -> None:
     """``airfoil screen --database DIR``: :func:`airfoil_tool.screen_db.screen_database`."""
     import sys
 
@@ -282,7 +298,7 @@ def _screen_database(database, envelope, win, keep, min_cl, prescreen, out, work
                          option="--alpha")
     with fields_named(DATABASE_OPTIONS):
         from airfoil_tool.executor_dask import executor_from
-        from airfoil_tool.screen_db import screen_database, write_screen
+        from airfoil_tool.screen_db import PAPER_SOLIDITY, screen_database, write_screen
 
         ex = executor_from(workers, scheduler)
         link = getattr(ex, "dashboard_link", None)
@@ -292,7 +308,8 @@ def _screen_database(database, envelope, win, keep, min_cl, prescreen, out, work
         try:
             res = screen_database(database, envelope, win, executor=ex, prescreen=prescreen,
                                   top_k=keep if keep is not None else 5, min_cl=min_cl,
-                                  on_done=lambda r: bar.update())
+                                  on_done=lambda r: bar.update(), rank_by=rank,
+                                  solidity=PAPER_SOLIDITY if solidity is None else solidity)
         finally:
             bar.close()
             if hasattr(ex, "close"):
@@ -300,7 +317,7 @@ def _screen_database(database, envelope, win, keep, min_cl, prescreen, out, work
         if out is not None:
             write_screen(res, out, force=force)
     t = res.table
-    rows = [[r.rank, r.foil, "yes" if r.confirmed else "-", r.cl_cd_mean, r.cl_cd_min,
+    rows = [[r.rank, r.foil, "yes" if r.confirmed else "-", r.merit, r.cl_cd_mean, r.cl_cd_min,
              r.alpha_peak_deg, r.re_peak, r.prescreen_rank] for r in t.head(20).itertuples(index=False)]
     print_table(rows, DATABASE_HEAD,
                 title=f"Database screen of {database.name}: {len(t)} foils over "
