@@ -217,7 +217,7 @@ def _check(cfg: DesignConfig, vehicle: "Vehicle") -> int:
     _rotor(cfg, n_wings)
     _air(vehicle)
     _score_options(cfg)
-    _polar_settings(cfg)
+    polar_settings(cfg)
     return n_wings
 
 
@@ -258,7 +258,7 @@ def _foils(cfg: DesignConfig):
     return (a, bb), blends, foils
 
 
-def _polar_settings(cfg: DesignConfig):
+def polar_settings(cfg: DesignConfig):
     """The polar request of ``[polars]``: alpha grid, Ncrit, backend."""
     from airfoil_tool.polars.identity import PolarSettings
 
@@ -284,7 +284,7 @@ def _polar_set(cfg: DesignConfig, foils: dict, progress: Callable[[int, int], No
     from airfoil_tool.polars.store import PolarSource, bundled_source, gather_polars
 
     pc = cfg["polars"]
-    settings = _polar_settings(cfg)
+    settings = polar_settings(cfg)
     sources = [bundled_source()] if bundled_source().path.exists() else []
     for extra in pc["paths"]:
         sources.append(PolarSource(cfg.base_dir / extra, "user", trust_unknown=True))
@@ -466,7 +466,7 @@ def compute_design(cfg: DesignConfig, vehicle: "Vehicle | None" = None, *, optim
         vehicle = design_vehicle(cfg)
     n_wings = _check(cfg, vehicle)
     opts = _score_options(cfg)
-    spec = None
+    spec = grid = None
     if optimize:
         from airfoil_tool.optimize import spec_from_design
 
@@ -497,6 +497,20 @@ def compute_design(cfg: DesignConfig, vehicle: "Vehicle | None" = None, *, optim
         with fields_named(OPTIMIZE_KEYS, as_keys=True, path=cfg.source):
             for f in spec.foils:
                 ps.resolve(f, field="foils")
+        from airfoil_tool.blend_grid import grid_of_design
+
+        made: list = []
+
+        def grid_done(run):
+            made.append(run)
+            if progress is not None:
+                progress("blend grid", len(made), 0)
+
+        grid = grid_of_design(cfg, on_done=grid_done)
+        if grid is not None:
+            say(f"blend grid: {len(grid.ratios)} blends of {grid.parents[0]} and {grid.parents[1]}, "
+                f"{grid.computed} polars computed in {grid.wall_s:.1f} s"
+                + (f", {len(grid.failed)} failed" if grid.failed else ""))
     lap("polars")
     say(f"polars: {len(ps.polars)} polars for {len(study)} foils "
         f"({sum(p.origin == 'computed' for p in provenance)} computed now)")
@@ -583,7 +597,7 @@ def compute_design(cfg: DesignConfig, vehicle: "Vehicle | None" = None, *, optim
         cb = (lambda g, _s: progress("optimize", g, spec.maxiter)) if progress else None
         with fields_named(OPTIMIZE_KEYS, as_keys=True, path=cfg.source):
             searched = run_search(vehicle, ps, spec, workers=cfg["optimize"]["workers"], progress=cb,
-                                  design_table=pf.table)
+                                  design_table=pf.table, grid=grid, foils=foils)
         lap("optimize")
         b, own = searched.result.best, searched.design_wing
         say(f"optimize ({spec.aero}, {spec.objective}): {searched.result.n_evaluations} trims; "
@@ -602,15 +616,10 @@ def compute_design(cfg: DesignConfig, vehicle: "Vehicle | None" = None, *, optim
 
 def _loft(cfg: DesignConfig, pf, foils: dict):
     """The loft of the wing table, with the design's own blends as sections."""
-    from airfoil_tool.loft import default_foil_coords, loft_table
+    from airfoil_tool.loft import foil_coords_from, loft_table
 
     p = cfg["planform"]
-    by_key = {foil_key(k): np.asarray(f.coords) for k, f in foils.items()}
-
-    def coords(fid: str):
-        hit = by_key.get(foil_key(fid))
-        return hit if hit is not None else default_foil_coords(fid)
-
+    coords = foil_coords_from(foils)
     with fields_named(KEYS["loft"], as_keys=True, path=cfg.source):
         return loft_table(pf.table, units=p["units"], winglet_m=p["winglet_height_m"] or None,
                           foil_coords=coords)
@@ -806,7 +815,8 @@ def _write_files(res: DesignResult, root: Path, plan: dict[str, Path]) -> dict[s
 
         write_optimize(found.result, res.vehicle, res.polarset, root / "optimized",
                        verification=found.verification, design_wing=found.design_wing,
-                       figures="optimized_pareto_png" in plan)
+                       figures="optimized_pareto_png" in plan,
+                       foils={**res.foils, **(found.grid.foils if found.grid is not None else {})})
     written = set(plan)
     rel = {k: plan[k] for k in plan if k in written}
     sections = build_sections(res, {k: root / v for k, v in rel.items()})

@@ -595,6 +595,12 @@ def _optimized(res, files) -> Section:
         "same checks (spin band, stall margin, Re coverage, motor margins, arm and mass); `design wing` is "
         "this chain's J-designed wing, which the section score picks without looking at the vehicle's "
         "lift-to-torque balance."]
+    g = found.grid
+    if g is not None:
+        paras.append(f"The candidate foils include a grid of {len(g.ratios)} blends of {g.parents[0]} and "
+                     f"{g.parents[1]} ({', '.join(f'{100 * x:g} %' for x in g.ratios)} of {g.parents[0]}); "
+                     f"{g.computed} of their polars were computed in this run ({g.wall_s:.1f} s), the rest "
+                     "came from the polar store.")
     if b.feasible:
         v = b.values
         fi, fo = spec.foils[int(round(v["foil_inner"]))], spec.foils[int(round(v["foil_outer"]))]

@@ -109,6 +109,8 @@ SCHEMA: dict[str, dict[str, tuple[Any, Any]]] = {
         "maxiter": (_INT, 30),
         "seed": (_INT, 1),
         "workers": (_INT, 2),                # worker processes of the search (design --optimize)
+        "blend": (("list", _STR), []),       # two parents: their blend grid joins the candidate foils
+        "blend_ratios": (("list", _NUM), []),  # the grid's weights of the first parent (empty: 0.1..0.9)
     },
     "checks": {                              # the design-point checks (airfoil_tool.design_checks)
         "spin_tolerance": (_NUM, 0.02),      # |flown - design spin| / design spin
@@ -283,8 +285,25 @@ def _semantic_checks(s: dict[str, dict[str, Any]], source: str) -> None:
         bad("[simulate] duration_s and dt_s must be > 0")
     if not s["candidates"]["foils"]:
         bad("[candidates] foils is empty")
-    if not 1 <= s["optimize"]["workers"] <= 64:
+    o = s["optimize"]
+    if not 1 <= o["workers"] <= 64:
         bad("[optimize] workers must be a whole number 1..64")
+    if o["blend"] and len(o["blend"]) != 2:
+        bad(f"[optimize] blend: give two parent foils, not {len(o['blend'])}")
+    if o["blend_ratios"] and not o["blend"]:
+        bad("[optimize] blend_ratios: give the two parents in [optimize] blend too")
+    if o["blend"]:
+        from airfoil_tool.blend_grid import check_ratios
+
+        try:
+            check_ratios(o["blend_ratios"] or (0.5,))
+        except InputError as e:
+            bad(f"[optimize] blend_ratios: {e.message}")
+        for n in o["blend"]:
+            try:
+                check_id(n)
+            except InputError as e:
+                bad(f"[optimize] blend: {e.message}")
     for key, value in s["checks"].items():
         if not isinstance(value, bool) and not value > 0:
             bad(f"[checks] {key} must be > 0")

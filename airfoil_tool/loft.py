@@ -511,6 +511,21 @@ def loft_table(table, **kw) -> WingMesh:
                          list(t["foil"]), **kw)
 
 
+def foil_coords_from(foils) -> Callable[[str], np.ndarray]:
+    """A ``foil_coords`` lookup that answers from ``foils`` (id -> Airfoil, matched by the foil-id
+    rule of :mod:`airfoil_tool.ids`) first, then as :func:`default_foil_coords`: for wings whose
+    sections include foils that are not bundled (a design's blends, a blend grid)."""
+    from airfoil_tool.ids import foil_key
+
+    by_key = {foil_key(k): np.asarray(f.coords, dtype=float) for k, f in dict(foils).items()}
+
+    def coords(fid: str) -> np.ndarray:
+        hit = by_key.get(foil_key(fid))
+        return hit if hit is not None else default_foil_coords(fid)
+
+    return coords
+
+
 def default_foil_coords(foil_id: str) -> np.ndarray:
     """Coordinates of a foil: a coordinate file, or a bundled foil by the one foil-id rule of
     :mod:`airfoil_tool.ids` (exact normalized key: ``'naca4412-modified'`` is not ``naca4412``).

@@ -188,19 +188,22 @@ def rotor_of(values: dict, spec: OptimizeSpec):
 _SECTION_SHAPE: dict[str, tuple[float, float]] = {}
 
 
-def section_shape(foil_id: str) -> tuple[float, float]:
-    """(area / chord^2, perimeter / chord) of a bundled foil's outline."""
-    hit = _SECTION_SHAPE.get(foil_id)
+def section_shape(foil_id: str, coords: Callable[[str], np.ndarray] | None = None) -> tuple[float, float]:
+    """(area / chord^2, perimeter / chord) of a foil's outline: a bundled foil's (cached), or the
+    outline ``coords(foil_id)`` gives (:func:`airfoil_tool.loft.foil_coords_from`)."""
+    hit = _SECTION_SHAPE.get(foil_id) if coords is None else None
     if hit is None:
-        from airfoil_tool.geometry import load_foil
+        from airfoil_tool.loft import default_foil_coords
 
-        xy = np.asarray(load_foil(foil_id).coords, float)
+        xy = np.asarray((coords or default_foil_coords)(foil_id), float)
         closed = np.vstack([xy, xy[:1]])
         seg = np.hypot(*np.diff(closed, axis=0).T)
         x, y = closed[:, 0], closed[:, 1]
         area = 0.5 * abs(np.sum(x[:-1] * y[1:] - x[1:] * y[:-1]))
         chord = float(xy[:, 0].max() - xy[:, 0].min())
-        hit = _SECTION_SHAPE[foil_id] = (area / chord ** 2, float(seg.sum()) / chord)
+        hit = (area / chord ** 2, float(seg.sum()) / chord)
+        if coords is None:
+            _SECTION_SHAPE[foil_id] = hit
     return hit
 
 
@@ -208,13 +211,13 @@ def section_shape(foil_id: str) -> tuple[float, float]:
 FLIGHT_WING_MATERIAL = dict(infill=0.0, perimeters=1)
 
 
-def wings_mass_kg(rotor) -> float:
+def wings_mass_kg(rotor, coords: Callable[[str], np.ndarray] | None = None) -> float:
     """Mass of all the rotor's wings [kg]: :func:`airfoil_tool.mass.wing_mass` of each wing's volume
-    ``sum(a_f c^2 dr)`` and surface ``sum(p_f c dr)`` (section area and perimeter ratios of its foils),
-    printed as :data:`FLIGHT_WING_MATERIAL`."""
+    ``sum(a_f c^2 dr)`` and surface ``sum(p_f c dr)`` (section area and perimeter ratios of its foils,
+    :func:`section_shape` with ``coords``), printed as :data:`FLIGHT_WING_MATERIAL`."""
     from airfoil_tool.mass import PrintMaterial, wing_mass
 
-    shapes = np.array([section_shape(f) for f in rotor.foil])
+    shapes = np.array([section_shape(f, coords) for f in rotor.foil])
     c, dr = rotor.chord_m, rotor.dr_m
     volume = float(np.sum(shapes[:, 0] * c * c * dr))
     area = float(np.sum(shapes[:, 1] * c * dr)) + 2.0 * shapes[0, 0] * c[0] ** 2
@@ -224,10 +227,13 @@ def wings_mass_kg(rotor) -> float:
 class Evaluator:
     """Evaluates candidates of one spec on one vehicle (picklable: rebuilt in each worker)."""
 
-    def __init__(self, vehicle, polars, spec: OptimizeSpec):
+    def __init__(self, vehicle, polars, spec: OptimizeSpec, foils=None):
+        from airfoil_tool.loft import foil_coords_from
         from airfoil_tool.stability import AttitudeLoop, spin_limit
 
         self.vehicle, self.polars, self.spec = vehicle, polars, spec
+        self.foils = dict(foils or {})          # id -> Airfoil of candidates that are not bundled
+        self.coords = foil_coords_from(self.foils) if self.foils else None
         self.ref = reference_values(spec, vehicle)
         self.own_rotor = self.table_rotor(None)
         self.ref_wing_mass_kg = wings_mass_kg(self.own_rotor) if self.own_rotor is not None else 0.0
@@ -274,7 +280,7 @@ class Evaluator:
         from airfoil_tool.trim import with_cant
 
         veh = self.vehicle
-        mass = veh.mass_kg - self.ref_wing_mass_kg + wings_mass_kg(rotor)
+        mass = veh.mass_kg - self.ref_wing_mass_kg + wings_mass_kg(rotor, self.coords)
         n = rotor.n_wings
         wings = dataclasses.replace(veh.wings, count=n, azimuth_deg=tuple(360.0 * k / n for k in range(n)),
                                     r_tip_m=rotor.r_tip_m)
@@ -360,6 +366,7 @@ class OptimizeResult:
     wall_s: float = 0.0
     message: str = ""
     others: dict = field(default_factory=dict)         # label -> Evaluation of further wings (the built wing)
+    foils: dict = field(default_factory=dict)          # id -> Airfoil of candidates that are not bundled
 
     def pareto(self) -> list[Evaluation]:
         """Feasible evaluations not dominated in (lift share up, total power down)."""
@@ -372,7 +379,7 @@ class OptimizeResult:
         return front
 
 
-def optimize(vehicle, polars, spec: OptimizeSpec, *, workers: int = 1, executor=None,
+def optimize(vehicle, polars, spec: OptimizeSpec, *, workers: int = 1, executor=None, foils=None,
              progress: Callable[[int, float], None] | None = None) -> OptimizeResult:
     """Run the search (see the module docstring); ``progress(generation, best_score)``.
 
@@ -380,11 +387,12 @@ def optimize(vehicle, polars, spec: OptimizeSpec, *, workers: int = 1, executor=
     default :func:`~airfoil_tool.executor_dask.executor_from` of ``workers``: local processes, or
     the Dask cluster of ``$AIRFOIL_SCHEDULER``). The evaluator goes to each worker once per
     generation; the answer does not depend on the executor (the population is updated once per
-    generation, in order)."""
+    generation, in order). ``foils``: id -> Airfoil of candidate foils that are not bundled (a blend
+    grid), for their section shapes."""
     from scipy.optimize import differential_evolution, minimize
 
     t0 = time.perf_counter()
-    ev = Evaluator(vehicle, polars, spec)
+    ev = Evaluator(vehicle, polars, spec, foils)
     ref = ev.evaluate_table() if ev.own_rotor is not None else ev.evaluate(ev.ref)
     others = {}
     from airfoil_tool.paths import designs_dir
@@ -443,7 +451,7 @@ def optimize(vehicle, polars, spec: OptimizeSpec, *, workers: int = 1, executor=
     samples = _samples(ev, spec, bounds, integrality)
     return OptimizeResult(spec, best, ref, history, samples + pop + cants + [best, ref],
                           n_eval + len(pop) + len(cants) + len(samples), time.perf_counter() - t0, str(res.message),
-                          others)
+                          others, dict(foils or {}))
 
 
 def _samples(ev: Evaluator, spec, bounds, integrality, n: int = 64) -> list[Evaluation]:

@@ -21,7 +21,7 @@ def winner_vehicle(result, vehicle, polars):
     """The vehicle flying the winner (its cant, wings and their mass), as the search flew it."""
     from airfoil_tool.optimize import Evaluator, rotor_of
 
-    ev = Evaluator(vehicle, polars, result.spec)
+    ev = Evaluator(vehicle, polars, result.spec, result.foils)
     return ev.vehicle_for(result.best.values, rotor_of(result.best.values, result.spec))
 
 
@@ -71,7 +71,7 @@ def verify(result, vehicle, polars, duration_s: float = 30.0) -> Verification:
     from airfoil_tool.sim.run import simulate
     from airfoil_tool.trim import trim
 
-    ev = Evaluator(vehicle, polars, result.spec)
+    ev = Evaluator(vehicle, polars, result.spec, result.foils)
     rot = rotor_of(result.best.values, result.spec)
     v = ev.vehicle_for(result.best.values, rot)
     model = WingModel(rot, vehicle.air, ev.section(rot.foil), result.spec.aero, swirl=vehicle.wings.swirl,
@@ -90,6 +90,7 @@ class SearchOutcome:
     result: object
     verification: Verification | None
     design_wing: object | None = None
+    grid: object | None = None          # the BlendGrid added to the candidate foils, if any
 
     @property
     def failed_checks(self) -> list[str]:
@@ -111,18 +112,31 @@ VERIFY_TOLERANCE = 0.01
 
 
 def run_search(vehicle, polars, spec, *, workers: int = 1, executor=None, progress=None,
-               design_table=None) -> SearchOutcome:
+               design_table=None, grid=None, foils=None) -> SearchOutcome:
     """Search (:func:`airfoil_tool.optimize.optimize`, on ``executor`` or ``workers`` local processes),
     fly the winner for 30 s (:func:`verify`) and, with ``design_table`` (a wing table), evaluate that
-    wing on the same vehicle, model and checks."""
+    wing on the same vehicle, model and checks. ``grid``: a :class:`~airfoil_tool.blend_grid.BlendGrid`
+    whose blends join the candidate foils (and their polars the polar set), so the search picks the
+    blend ratio of each span segment. ``foils``: id -> Airfoil of further sections that are not
+    bundled (a design's own blends in ``design_table``)."""
     from airfoil_tool.optimize import Evaluator, optimize
 
-    res = optimize(vehicle, polars, spec, workers=workers, executor=executor, progress=progress)
+    if grid is not None:
+        import dataclasses as _dc
+
+        from airfoil_tool.polars.model import PolarSet
+
+        known = set(spec.foils)
+        spec = _dc.replace(spec, foils=tuple(spec.foils) + tuple(f for f in grid.ids if f not in known))
+        polars = PolarSet(list(polars.polars) + list(grid.polars.polars))
+
+    foils = {**(foils or {}), **(grid.foils if grid is not None else {})}
+    res = optimize(vehicle, polars, spec, workers=workers, executor=executor, foils=foils, progress=progress)
     ver = verify(res, vehicle, polars) if res.best.feasible else None
     own = None
     if design_table is not None:
-        own = Evaluator(vehicle, polars, spec).evaluate_table(design_table)
-    return SearchOutcome(res, ver, own)
+        own = Evaluator(vehicle, polars, spec, foils).evaluate_table(design_table)
+    return SearchOutcome(res, ver, own, grid)
 
 
 def compare_rows(result, design_wing=None) -> list[dict]:
@@ -178,10 +192,11 @@ FIGURES = ("pareto.png", "convergence.png")
 
 def write_optimize(result, vehicle, polars, out_dir, *, force: bool = False,
                    verification: Verification | None = None, design_wing=None,
-                   figures: bool = True) -> dict[str, Path]:
+                   figures: bool = True, foils=None) -> dict[str, Path]:
     """Write every output into ``out_dir`` (refusing existing files without ``force``); without
     ``figures`` the two PNG figures (:data:`FIGURES`) are not drawn. ``design_wing``: an Evaluation
-    added to the comparison."""
+    added to the comparison; ``foils``: id -> Airfoil of sections that are not bundled (a blend grid)
+    for the loft."""
     import pandas as pd
 
     from airfoil_tool.fileio import check_writable, write_text
@@ -203,9 +218,9 @@ def write_optimize(result, vehicle, polars, out_dir, *, force: bool = False,
     write_text(paths["vehicle.toml"], _vehicle_toml(vehicle, b.values, "wing.csv",
                                                      winner_vehicle(result, vehicle, polars).mass_kg), force=force)
     write_text(paths["optimized.toml"], _toml(b.values, result.spec, vehicle.name), force=force)
-    from airfoil_tool.loft import loft_table, write_mesh
+    from airfoil_tool.loft import foil_coords_from, loft_table, write_mesh
 
-    write_mesh(loft_table(table), paths["wing.stl"], force=force)
+    write_mesh(loft_table(table, foil_coords=foil_coords_from(foils or {})), paths["wing.stl"], force=force)
     front = result.pareto()
     write_text(paths["pareto.csv"], pd.DataFrame([{"wing_lift_fraction": e.wing_lift_fraction,
                                                    "total_W": e.total_W, "reduction": e.reduction,

@@ -55,13 +55,22 @@ def optimize_cmd(
     seed: Optional[int] = typer.Option(None, "--seed", metavar="N", help="Random seed [-] (default 1)."),
     workers: int = workers_option(2, "the trims of each generation"),
     scheduler: Optional[str] = scheduler_option("the trims of each generation"),
+    blend: Optional[str] = typer.Option(None, "--blend", metavar="A,B",
+                                        help="Add a grid of blends of foils A and B to the candidates (the "
+                                             "blend ratio becomes a variable); their polars are computed once "
+                                             "with XFOIL into the polar store."),
+    blend_ratios: Optional[str] = typer.Option(None, "--blend-ratios", metavar="LIST|START:STOP:STEP",
+                                               help="The grid's weights of A [-] (default 0.1:0.9:0.1)."),
     out: Path = typer.Option(Path("optimized"), "-o", "--out", metavar="DIR", help="Output folder."),
     force: bool = typer.Option(False, "--force", "-f", help="Overwrite existing output files."),
     as_json: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
 ) -> None:
     import dataclasses
 
-    from airfoil_tool.cli.common import parse_id_list, parse_range, print_json, print_table, progress
+    import sys
+
+    from airfoil_tool.cli.common import (parse_id_list, parse_number_list, parse_range, print_json, print_table,
+                                         progress)
     from airfoil_tool.errors import collect_warnings, fields_named
 
     bounds = {}
@@ -105,14 +114,30 @@ def optimize_cmd(
             for name in OUTPUTS:
                 if out.is_dir():
                     check_writable(out / name, force)
+            from airfoil_tool.blend_grid import grid_of_design
+            from airfoil_tool.designcfg import load_design as _load
+
+            if blend_ratios is not None and blend is None:
+                raise InputError("sets the grid of --blend: give --blend A,B too", option="--blend-ratios")
+            parents = parse_id_list(blend, "--blend") if blend is not None else None
+            ratios = parse_number_list(blend_ratios, "--blend-ratios") if blend_ratios is not None else None
+            gbar = progress(total=0, desc="blend grid", unit="polars")
+            with fields_named({"parents": "--blend", "ratios": "--blend-ratios"}):
+                grid = grid_of_design(cfg if design is not None else _load(None), parents, ratios,
+                                      on_done=lambda run: gbar.update(1))
+            gbar.close()
+            if grid is not None:
+                print(f"blend grid: {len(grid.ratios)} blends of {grid.parents[0]} and {grid.parents[1]}, "
+                      f"{grid.computed} polars computed in {grid.wall_s:.1f} s", file=sys.stderr)
             bar = progress(total=spec.maxiter, desc="optimize", unit="generation")
             from airfoil_tool.executor_dask import executor_from
 
             ex = executor_from(workers, scheduler)
-            found = run_search(veh, ps, spec, executor=ex, progress=lambda g, s: bar.update(1))
+            found = run_search(veh, ps, spec, executor=ex, progress=lambda g, s: bar.update(1), grid=grid)
             bar.close()
             res, ver = found.result, found.verification
-            paths = write_optimize(res, veh, ps, out, force=force, verification=ver) if res.best.feasible else {}
+            paths = write_optimize(res, veh, ps, out, force=force, verification=ver,
+                                   foils=grid.foils if grid is not None else None) if res.best.feasible else {}
     b, r = res.best, res.reference
     if as_json:
         from airfoil_tool.optimize import describe
@@ -122,8 +147,6 @@ def optimize_cmd(
                         ver.worst_relative_difference if ver else None,
                     "files": {k: str(v) for k, v in paths.items()}, "warnings": list(warns)})
     else:
-        import sys
-
         for w in warns:
             print(f"airfoil: warning: {w}", file=sys.stderr)
         print(f"optimize {spec.objective} of {veh.name} under {spec.aero}: {res.n_evaluations} trims in "
@@ -141,8 +164,6 @@ def optimize_cmd(
         for p in paths.values():
             print(f"wrote {p}")
     if not b.feasible:
-        import sys
-
         worst = max(b.violations.items(), key=lambda kv: kv[1])[0] if b.violations else b.reason
         print(f"airfoil: no feasible design found; the least-violated constraint of the best candidate: {worst}",
               file=sys.stderr)
