@@ -458,6 +458,27 @@ def test_golden_progress_in_a_log_prints_a_line_per_slow_unit_and_one_per_interv
         "simulate: 320/320 (100 %), 20 s", "simulate: 320/320 (100 %), 20 s in all"]
 
 
+def test_golden_a_batch_in_a_log_counts_failed_and_running_tasks_and_its_time_left(monkeypatch):
+    from airfoil_tool.cli import common
+
+    clock = _Clock()
+    monkeypatch.setattr(common.time, "monotonic", clock)
+    out = io.StringIO()
+    bar = common.progress(total=10, desc="polars", unit="polars", interval_s=5.0, stream=out, workers=4)
+    for dt, bad in ((6.0, 0), (6.0, 1), (6.0, 0)):   # 3 of 10 in 18 s: 6 s each, 7 left -> 42 s
+        clock.t += dt
+        bar.update(failed=bad)
+    for _ in range(7):
+        clock.t += 6.0
+        bar.update()
+    bar.close()
+    lines = out.getvalue().splitlines()
+    assert lines[0] == "polars: 1/10 polars (10 %), 4 running, 6 s, ETA 54 s"
+    assert lines[2] == "polars: 3/10 polars (30 %), 1 failed, 4 running, 18 s, ETA 42 s"
+    assert lines[8] == "polars: 9/10 polars (90 %), 1 failed, 1 running, 54 s, ETA 6 s"
+    assert lines[-1] == "polars: 10/10 polars (100 %), 1 failed, 60 s in all"
+
+
 def test_robust_short_work_in_a_log_stays_silent_and_disable_prints_nothing(monkeypatch):
     from airfoil_tool.cli import common
 

@@ -260,7 +260,7 @@ LOG_INTERVAL_S = 5.0
 
 
 def progress(iterable=None, total: int | None = None, desc: str = "", disable: bool | None = None,
-             *, unit: str = "", interval_s: float | None = None, stream=None):
+             *, unit: str = "", interval_s: float | None = None, stream=None, workers: int | None = None):
     """Progress of ``total`` units of work on stderr (no dependency).
 
     On a terminal: one bar redrawn in place. In a log or CI (stderr not a TTY): a line
@@ -270,12 +270,17 @@ def progress(iterable=None, total: int | None = None, desc: str = "", disable: b
     line was printed, so a short run stays silent. ``interval_s`` defaults to
     :data:`LOG_INTERVAL_S`. ``disable=True`` prints nothing; ``total`` may be set later
     (``bar.total = n``).
+
+    A batch of tasks (``workers`` given: the processes running them, 0 when unknown) also shows
+    how many failed (``update(failed=1)``), how many are running (``min(workers, total - done)``)
+    and the time left at the rate so far:
+    ``polars: 12/40 polars (30 %), 1 failed, 2 running, 31 s, ETA 72 s``.
     """
-    return _Progress(iterable, total, desc, disable, unit, interval_s, stream)
+    return _Progress(iterable, total, desc, disable, unit, interval_s, stream, workers)
 
 
 class _Progress:
-    def __init__(self, iterable, total, desc, disable, unit, interval_s, stream):
+    def __init__(self, iterable, total, desc, disable, unit, interval_s, stream, workers=None):
         self.iterable = iterable
         self.total = total if total is not None else (len(iterable) if hasattr(iterable, "__len__") else None)
         self.desc = desc
@@ -288,6 +293,8 @@ class _Progress:
         self.t0 = self.last = time.monotonic()
         self.lines = 0
         self.closed = False
+        self.workers = workers
+        self.failed = 0
 
     def __iter__(self):
         for x in self.iterable:
@@ -304,27 +311,44 @@ class _Progress:
     def _text(self) -> str:
         unit = f" {self.unit}" if self.unit else ""
         if self.total:
-            return f"{self.desc}: {self.n}/{self.total}{unit} ({100.0 * min(1.0, self.n / self.total):.0f} %)"
-        return f"{self.desc}: {self.n}{unit} done"
+            return (f"{self.desc}: {self.n}/{self.total}{unit} ({100.0 * min(1.0, self.n / self.total):.0f} %)"
+                    + self._counts())
+        return f"{self.desc}: {self.n}{unit} done" + self._counts()
 
-    def update(self, k: int = 1) -> None:
+    def _counts(self) -> str:
+        """``, F failed, R running`` of a batch (nothing for other work)."""
+        if self.workers is None:
+            return ""
+        out = f", {self.failed} failed" if self.failed else ""
+        if self.workers and self.total and self.n < self.total:
+            out += f", {min(self.workers, self.total - self.n)} running"
+        return out
+
+    def _eta(self, now: float) -> str:
+        """``, ETA T s`` of a batch once a task has finished (nothing when unknown or done)."""
+        if self.workers is None or not self.total or not 0 < self.n < self.total:
+            return ""
+        return f", ETA {(now - self.t0) / self.n * (self.total - self.n):.0f} s"
+
+    def update(self, k: int = 1, failed: int = 0) -> None:
         self.n += k
+        self.failed += failed
         if self.disable or self.closed or k <= 0:
             return
+        now = time.monotonic()
         if self.tty:
             if self.total:
                 bar = "#" * int(30 * min(1.0, self.n / self.total))
-                self.stream.write(f"\r{self.desc} [{bar:<30}] {self.n}/{self.total}")
+                self.stream.write(f"\r{self.desc} [{bar:<30}] {self.n}/{self.total}{self._counts()}{self._eta(now)}")
             else:
-                self.stream.write(f"\r{self.desc} {self.n}")
+                self.stream.write(f"\r{self.desc} {self.n}{self._counts()}")
             self.stream.flush()
             self.lines = 1
             return
-        now = time.monotonic()
         if now - self.last >= self.interval_s:
             self.last = now
             self.lines += 1
-            self.stream.write(f"{self._text()}, {now - self.t0:.0f} s\n")
+            self.stream.write(f"{self._text()}, {now - self.t0:.0f} s{self._eta(now)}\n")
             self.stream.flush()
 
     def close(self) -> None:

@@ -145,12 +145,13 @@ def _farm_on_cluster(scheduler, loaded, res, settings, store, force, timeout_s,
     with ex:
         if ex.dashboard_link:
             print(f"Dask dashboard: {ex.dashboard_link}", file=sys.stderr)
-        bar = progress(total=len(loaded) * len(res), desc=f"{settings.backend} polars on the cluster")
+        bar = progress(total=len(loaded) * len(res), desc=f"{settings.backend} polars on the cluster",
+                       unit="polars", workers=0)
         try:
             farm_polars(loaded, res, settings, executor=ex, store=store, version=version,
                         compute=partial(backend_polar, version=version, timeout_s=timeout_s,
                                         point_timeout_s=point_timeout_s),
-                        on_done=lambda result: bar.update())
+                        on_done=lambda result: bar.update(failed=int(result.polar is None)))
         finally:
             bar.close()
 
@@ -230,14 +231,17 @@ def polar_cmd(
         store = PolarStore(polar_store)
 
         lock = threading.Lock()
-        bar = progress(total=0, desc=f"{settings.backend} polars")
+        from airfoil_tool.executor import default_workers
+
+        bar = progress(total=0, desc=f"{settings.backend} polars", unit="polars",
+                       workers=workers or default_workers())
 
         def plan(n: int) -> None:
             bar.total = n
 
         def done(run) -> None:
             with lock:
-                bar.update()
+                bar.update(failed=int(run.polar is None))
 
         t0 = time.monotonic()
         try:

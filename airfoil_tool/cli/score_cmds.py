@@ -304,11 +304,11 @@ def _screen_database(database, envelope, win, keep, min_cl, prescreen, out, work
         link = getattr(ex, "dashboard_link", None)
         if link:
             print(f"Dask dashboard: {link}", file=sys.stderr)
-        bar = progress(total=0, desc="polars", unit="polars")
+        bar = progress(total=0, desc="polars", unit="polars", workers=getattr(ex, "workers", 0) or 0)
         try:
             res = screen_database(database, envelope, win, executor=ex, prescreen=prescreen,
                                   top_k=keep if keep is not None else 5, min_cl=min_cl,
-                                  on_done=lambda r: bar.update(), rank_by=rank,
+                                  on_done=lambda r: bar.update(failed=int(r.polar is None)), rank_by=rank,
                                   solidity=PAPER_SOLIDITY if solidity is None else solidity)
         finally:
             bar.close()
