@@ -150,6 +150,37 @@ def test_golden_altitude_step_matches_a_second_integrator(engine):
         assert z == pytest.approx(float(sol.sol(t)[0]), abs=2e-5)
 
 
+@pytest.mark.parametrize("engine", ENGINES)
+def test_golden_altitude_step_with_motor_lag_matches_a_second_integrator(engine):
+    # the vertical force lags the altitude loop's demand: tau T' = u - T, T(0) = u(0) = m g
+    from scipy.integrate import solve_ivp
+
+    tau = 0.08
+    v = wingless(initial={"altitude_m": 1.0}, control={"motor_time_constant_s": tau})
+    r = simulate(v, duration_s=8.0, engine=engine)
+    kp, kd, m = 5.0, 20.0, 0.8
+
+    def f(t, y):
+        x = min(max(t / 3.0, 0.0), 1.0)
+        s = x * x * (3 - 2 * x)
+        u = m * G + s * (kp * (1.5 - y[0]) - kd * y[1])
+        return [y[1], (y[2] - m * G) / m, (u - y[2]) / tau]
+
+    sol = solve_ivp(f, (0, 8.0), [1.0, 0.0, m * G], rtol=1e-10, atol=1e-12, dense_output=True)
+    h = r.history
+    for t in (2.0, 5.0, 8.0):
+        z = float(h.loc[(h["t_s"] - t).abs().idxmin(), "z_m"])
+        assert z == pytest.approx(float(sol.sol(t)[0]), abs=2e-5)
+        fz = float(h.loc[(h["t_s"] - t).abs().idxmin(), "motor_thrust_vertical_N"])
+        assert fz == pytest.approx(float(sol.sol(t)[2]), abs=1e-4)
+
+
+def test_robust_a_delay_off_the_time_step_is_rounded_with_a_warning():
+    v = wingless(initial={"altitude_m": 1.5}, control={"control_delay_s": 0.0123})
+    r = simulate(v, duration_s=0.1, engine="python")
+    assert any("12 steps" in w for w in r.warnings)
+
+
 def test_invariant_controller_holds_altitude_after_a_step():
     v = wingless(initial={"altitude_m": 1.0},
                  control={"altitude_kp_N_m": 20.0, "altitude_kd_N_s_m": 8.0, "gain_ramp_s": 0.5})

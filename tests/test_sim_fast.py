@@ -122,6 +122,19 @@ def test_golden_compiled_spin_rate_loop_and_saturation_equal_the_python_loop(ps)
 
 
 @needs_numba
+@pytest.mark.parametrize("lag,delay", [(0.04, 0.0), (0.0, 0.015), (0.04, 0.015)])
+def test_golden_compiled_loop_with_motor_lag_and_delay_equals_the_python_loop(ps, lag, delay):
+    v = paper_sim(control={"motor_time_constant_s": lag, "control_delay_s": delay, "gain_ramp_s": 1.0})
+    a = simulate(v, paper_table(), ps, aero="paper", duration_s=2.0, engine="compiled")
+    b = simulate(v, paper_table(), ps, aero="paper", duration_s=2.0, engine="python")
+    assert_same_run(a, b)
+    # the motor dynamics are really on: the run differs from the one without them
+    c = simulate(paper_sim(control={"gain_ramp_s": 1.0}), paper_table(), ps, aero="paper", duration_s=2.0,
+                 engine="python")
+    assert np.max(np.abs(b.history["z_m"].to_numpy() - c.history["z_m"].to_numpy())) > 1e-4
+
+
+@needs_numba
 def test_golden_compiled_loop_equals_the_python_loop_on_an_asymmetric_vehicle(ps):
     # motors off their symmetric places, products of inertia, an altitude integral term: every
     # term of the body, the attitude loop and the allocation is exercised (roll, pitch, x, y move)

@@ -107,3 +107,66 @@ def test_robust_bad_lag_delay_values_are_refused():
     with pytest.raises(InputError) as e:
         AttitudeLoop.of(v, delay_s=float("nan"))
     assert e.value.field == "delay_s"
+
+
+def _spinning_test_vehicle(omega_rad_s, lag_s, delay_s):
+    """paper-sim's body and controller with no wings and no yaw torque (cant 0, no reaction), so it
+    keeps spinning at ``omega_rad_s``; the attitude loop does not depend on the cant."""
+    from airfoil_tool.sim import vehicle_from_dict
+
+    from test_sim import _doc
+
+    v = load_vehicle("paper-sim")
+    doc = {**_doc(v), "wings": {"count": 0},
+           "motors": [{"position_m": list(m.position_m), "cant_deg": 0.0, "reaction_torque_m": 0.0,
+                       "thrust_max_N": 4.0, "prop_diameter_m": 0.1} for m in v.motors],
+           "control": {"gain_ramp_s": 0.0, "motor_time_constant_s": lag_s, "control_delay_s": delay_s},
+           "initial": {"altitude_m": v.control.target_altitude_m, "yaw_rate_rad_s": omega_rad_s}}
+    return vehicle_from_dict(doc)
+
+
+def _exact_delay_root(loop, omega, s0, delay_s):
+    """Root near ``s0`` of the attitude loop's characteristic function with a pure delay
+    ``exp(-s T)`` (no Pade), in the complex form nu = n_x + i n_y, w = p + i q (axisymmetric body):
+    (s + iW) nu = i w,  I s w = i (Izz - I) W w + exp(-s T) / (1 + s tau) (i KP nu - KD w)."""
+    I = 0.5 * (loop.Ixx + loop.Iyy)
+    a = (loop.Izz - I) / I
+
+    def F(s):
+        G = np.exp(-s * delay_s) / (1 + s * loop.tau_m_s)
+        w = (s + 1j * omega) / 1j
+        return s * w - 1j * a * omega * w - G * (1j * loop.kp_Nm_rad - loop.kd_Nm_s_rad * w) / I
+
+    s = complex(s0)
+    for _ in range(60):
+        d = (F(s + 1e-7) - F(s - 1e-7)) / 2e-7
+        s -= F(s) / d
+    return s
+
+
+@pytest.mark.parametrize("omega", [8.0, 11.0])
+def test_golden_slow_mode_with_motor_lag_and_delay_matches_a_perturbed_simulator_run(omega):
+    # 40 ms motor lag and 15 ms delay: the slow attitude mode is lightly damped at 8 rad/s and
+    # unstable at 11 rad/s. The simulator's controller is sampled every dt and held over the step,
+    # which adds dt/2 to the delay: the analytic loop with T_d + dt/2 must predict the run.
+    from airfoil_tool.sim.run import integrate
+    from airfoil_tool.stability import _quat_from_tilt
+
+    lag, delay, dt = 0.040, 0.015, 1e-3
+    v = _spinning_test_vehicle(omega, lag, delay)
+    loop = AttitudeLoop.of(v, delay_s=delay + 0.5 * dt)
+    slow = max(modes(attitude_matrix(loop, omega)), key=lambda x: x.re)
+    s0 = [0.0, 0.0, v.control.target_altitude_m, 0.0, 0.0, 0.0, *_quat_from_tilt(0.0, 1e-3),
+          0.0, 0.0, omega]
+    cols, _ = integrate(v, None, 6.0, dt, engine="python", state0=s0)
+    t = cols["t_s"]
+    tilt = np.hypot(np.radians(cols["roll_deg"]), np.radians(cols["pitch_deg"]))
+    late = t > 2.0                                   # the fast mode (about -3.5 1/s) has died out
+    rate = np.polyfit(t[late], np.log(tilt[late]), 1)[0]
+    assert rate == pytest.approx(slow.re, rel=0.02)
+    # a second reference: the root of the loop with a pure delay (no Pade approximant)
+    exact = _exact_delay_root(loop, omega, complex(slow.re, -slow.im), delay + 0.5 * dt)
+    assert rate == pytest.approx(exact.real, rel=0.01)
+    # the lag and delay matter: without them the same run would decay far faster
+    assert max(m.re for m in modes(attitude_matrix(AttitudeLoop.of(v, tau_m_s=0.0, delay_s=0.0),
+                                                   omega))) < slow.re - 0.5

@@ -14,7 +14,8 @@
   thrust (different cants or arms), else an InputError.
 * Allocation: per-motor thrusts ``f = B+ d`` where the rows of B map unit thrusts to
   (F_z, M_x, M_y[, M_z]) in the body frame and B+ is the minimum-norm pseudo-inverse; then each
-  f_i is clipped to [thrust_min_N, thrust_max_N]. Thrust is commanded directly (no motor lag).
+  f_i is clipped to [thrust_min_N, thrust_max_N]. These are thrust commands; the motor lag and
+  command delay between them and the thrust acting on the body are :mod:`airfoil_tool.sim.motors`.
 """
 
 from __future__ import annotations

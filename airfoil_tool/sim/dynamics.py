@@ -106,17 +106,26 @@ class RigidBody:
         return [dx, dy, dz, du, dv, dw, dqw, dqx, dqy, dqz, dp, dq, dr]
 
     def step(self, s: Sequence[float], dt: float,
-             loads: Callable[[Sequence[float]], Sequence[float]]) -> list:
-        """One classical RK4 step of length ``dt``; ``loads(state)`` is called at each stage."""
+             loads: Callable[..., Sequence[float]], staged: bool = False) -> list:
+        """One classical RK4 step of length ``dt``; ``loads(state)`` is called at each stage.
+
+        ``staged``: ``loads(state, i)`` is called with the stage number ``i`` (0..3, at the times
+        0, dt/2, dt/2, dt into the step), for loads that change in time within the step (a lagging
+        motor's thrust)."""
         f = self.deriv
-        k1 = f(s, loads(s))
+        if staged:
+            l1, l2, l3, l4 = (lambda st: loads(st, 0)), (lambda st: loads(st, 1)), \
+                (lambda st: loads(st, 2)), (lambda st: loads(st, 3))
+        else:
+            l1 = l2 = l3 = l4 = loads
+        k1 = f(s, l1(s))
         h2 = 0.5 * dt
         s2 = [a + h2 * b for a, b in zip(s, k1)]
-        k2 = f(s2, loads(s2))
+        k2 = f(s2, l2(s2))
         s3 = [a + h2 * b for a, b in zip(s, k2)]
-        k3 = f(s3, loads(s3))
+        k3 = f(s3, l3(s3))
         s4 = [a + dt * b for a, b in zip(s, k3)]
-        k4 = f(s4, loads(s4))
+        k4 = f(s4, l4(s4))
         h6 = dt / 6.0
         out = [a + h6 * (b + 2.0 * (c + d) + e) for a, b, c, d, e in zip(s, k1, k2, k3, k4)]
         n = math.sqrt(out[6] ** 2 + out[7] ** 2 + out[8] ** 2 + out[9] ** 2)

@@ -262,13 +262,39 @@ def _command(t, s, wing_lift, wing_torque, dt, ctl, integ, P, ydir, mzu, fmin, f
 
 
 @_jit
+def _motor_loads(f, Fu, Mu, mzc_u, mzr_u, out):
+    """Controller.motor_loads into ``out`` = (Fx, Fy, Fz, Mx, My, Mz, mz_canted, mz_reaction)."""
+    Fx = 0.0; Fy = 0.0; Fz = 0.0; Mx = 0.0; My = 0.0; Mz = 0.0; mzc = 0.0; mzr = 0.0
+    for i in range(f.shape[0]):
+        fi = f[i]
+        Fx += fi * Fu[i, 0]; Fy += fi * Fu[i, 1]; Fz += fi * Fu[i, 2]
+        Mx += fi * Mu[i, 0]; My += fi * Mu[i, 1]; Mz += fi * Mu[i, 2]
+        mzc += fi * mzc_u[i]; mzr += fi * mzr_u[i]
+    out[0] = Fx; out[1] = Fy; out[2] = Fz; out[3] = Mx; out[4] = My; out[5] = Mz
+    out[6] = mzc; out[7] = mzr
+
+
+@_jit
+def _stage(held, hd, w, lag, out):
+    """The motor loads at one RK4 stage: ``held + w hd`` with a lagging thrust, else ``held``."""
+    if lag:
+        for j in range(6):
+            out[j] = held[j] + w * hd[j]
+    else:
+        for j in range(6):
+            out[j] = held[j]
+
+
+@_jit
 def run_steps(k0, k_stop, n_steps, dt, rec_every, look, s, integ, counters, body, ctl, P, ydir,
               mzu, fmin, fmax, Fu, Mu, mzc_u, mzr_u, has_table, tab, coef, filled, stamp, stamp_id,
-              req, nreq, rec, frec):
+              req, nreq, rec, frec, lag, wts, nd, motor, buf):
     """Steps ``k0 <= k < k_stop`` of the loop of ``run._integrate_python``.
 
-    ``s`` (13), ``integ`` (1) and ``counters`` (saturated steps, clamped evaluations) hold the
-    state at the start of step ``k0`` and are advanced in place, one committed step at a time.
+    ``s`` (13), ``integ`` (1), ``counters`` (saturated steps, clamped evaluations), ``motor`` (the
+    lagging thrusts, with ``lag``) and ``buf`` (``nd`` delayed commands) hold the state at the start
+    of step ``k0`` and are advanced in place, one committed step at a time. ``wts``: the lag's
+    weights at the four RK4 stages (:func:`airfoil_tool.sim.motors.lag_weights`).
     Real run (``look`` False): records every ``rec_every`` steps into ``rec``/``frec`` and returns
     ``(DONE, k_stop, -1)`` or ``(MISS, k, cell)`` with the flat index of the missing cell and the
     state still that of the start of step ``k``. Look-ahead (``look`` True): works on the given
@@ -279,7 +305,13 @@ def run_steps(k0, k_stop, n_steps, dt, rec_every, look, s, integ, counters, body
     """
     nm = fmin.shape[0]
     f = np.empty(nm)
+    u = np.empty(nm)
+    dif = np.empty(nm)
     held = np.empty(6)
+    hd = np.zeros(6)
+    m8 = np.empty(8)
+    mrec = np.empty(8)
+    st6 = np.empty(6)
     tabv = np.empty(3)
     cnt = np.zeros(1, dtype=np.int64)
     k1 = np.empty(13); k2 = np.empty(13); k3 = np.empty(13); k4 = np.empty(13)
@@ -305,56 +337,77 @@ def run_steps(k0, k_stop, n_steps, dt, rec_every, look, s, integ, counters, body
             Mzw = 0.0
             vi = 0.0
         sat = _command(t, s, L, Mzw, dt, ctl, ig, P, ydir, mzu, fmin, fmax, f)
-        Fx = 0.0; Fy = 0.0; Fz = 0.0; Mx = 0.0; My = 0.0; Mz = 0.0; mzc = 0.0; mzr = 0.0
+        if k == 0:
+            for i in range(nm):
+                motor[i] = f[i]
+                for j in range(nd):
+                    buf[j, i] = f[i]
+        slot = k % nd if nd > 0 else 0
         for i in range(nm):
-            fi = f[i]
-            Fx += fi * Fu[i, 0]; Fy += fi * Fu[i, 1]; Fz += fi * Fu[i, 2]
-            Mx += fi * Mu[i, 0]; My += fi * Mu[i, 1]; Mz += fi * Mu[i, 2]
-            mzc += fi * mzc_u[i]; mzr += fi * mzr_u[i]
-        held[0] = Fx; held[1] = Fy; held[2] = Fz; held[3] = Mx; held[4] = My; held[5] = Mz
+            u[i] = buf[slot, i] if nd > 0 else f[i]
+        if lag:
+            _motor_loads(motor, Fu, Mu, mzc_u, mzr_u, mrec)
+            _motor_loads(u, Fu, Mu, mzc_u, mzr_u, m8)
+            for j in range(6):
+                held[j] = m8[j]
+            for i in range(nm):
+                dif[i] = motor[i] - u[i]
+            _motor_loads(dif, Fu, Mu, mzc_u, mzr_u, m8)
+            for j in range(6):
+                hd[j] = m8[j]
+            fa = motor
+        else:
+            _motor_loads(u, Fu, Mu, mzc_u, mzr_u, mrec)
+            for j in range(6):
+                held[j] = mrec[j]
+            fa = u
         if k == n_steps:
             if not look and k % rec_every == 0:
-                _record(rec, frec, k // rec_every, t, s, L, Mzw, vi, f, held, mzc, mzr)
+                _record(rec, frec, k // rec_every, t, s, L, Mzw, vi, fa, mrec, mrec[6], mrec[7])
             counters[0] += 1 if sat else 0
             counters[1] = cnt[0]
             integ[0] = ig[0]
             return DONE, k + 1, -1
         # RK4 (RigidBody.step) with the wing loads at every stage
+        _stage(held, hd, wts[0], lag, st6)
         if has_table:
             miss = _table(s[12], s[5], tab, coef, filled, look, stamp, stamp_id, req, nreq, cnt, last, tabv)
             if miss >= 0:
                 return MISS, k, miss
-            _deriv(s, held[0], held[1], held[2] + tabv[0], held[3], held[4], held[5] + tabv[1], body, k1)
+            _deriv(s, st6[0], st6[1], st6[2] + tabv[0], st6[3], st6[4], st6[5] + tabv[1], body, k1)
         else:
-            _deriv(s, held[0], held[1], held[2], held[3], held[4], held[5], body, k1)
+            _deriv(s, st6[0], st6[1], st6[2], st6[3], st6[4], st6[5], body, k1)
         h2 = 0.5 * dt
         for a in range(13):
             s2[a] = s[a] + h2 * k1[a]
+        _stage(held, hd, wts[1], lag, st6)
         if has_table:
             miss = _table(s2[12], s2[5], tab, coef, filled, look, stamp, stamp_id, req, nreq, cnt, last, tabv)
             if miss >= 0:
                 return MISS, k, miss
-            _deriv(s2, held[0], held[1], held[2] + tabv[0], held[3], held[4], held[5] + tabv[1], body, k2)
+            _deriv(s2, st6[0], st6[1], st6[2] + tabv[0], st6[3], st6[4], st6[5] + tabv[1], body, k2)
         else:
-            _deriv(s2, held[0], held[1], held[2], held[3], held[4], held[5], body, k2)
+            _deriv(s2, st6[0], st6[1], st6[2], st6[3], st6[4], st6[5], body, k2)
         for a in range(13):
             s3[a] = s[a] + h2 * k2[a]
+        _stage(held, hd, wts[2], lag, st6)
         if has_table:
             miss = _table(s3[12], s3[5], tab, coef, filled, look, stamp, stamp_id, req, nreq, cnt, last, tabv)
             if miss >= 0:
                 return MISS, k, miss
-            _deriv(s3, held[0], held[1], held[2] + tabv[0], held[3], held[4], held[5] + tabv[1], body, k3)
+            _deriv(s3, st6[0], st6[1], st6[2] + tabv[0], st6[3], st6[4], st6[5] + tabv[1], body, k3)
         else:
-            _deriv(s3, held[0], held[1], held[2], held[3], held[4], held[5], body, k3)
+            _deriv(s3, st6[0], st6[1], st6[2], st6[3], st6[4], st6[5], body, k3)
         for a in range(13):
             s4[a] = s[a] + dt * k3[a]
+        _stage(held, hd, wts[3], lag, st6)
         if has_table:
             miss = _table(s4[12], s4[5], tab, coef, filled, look, stamp, stamp_id, req, nreq, cnt, last, tabv)
             if miss >= 0:
                 return MISS, k, miss
-            _deriv(s4, held[0], held[1], held[2] + tabv[0], held[3], held[4], held[5] + tabv[1], body, k4)
+            _deriv(s4, st6[0], st6[1], st6[2] + tabv[0], st6[3], st6[4], st6[5] + tabv[1], body, k4)
         else:
-            _deriv(s4, held[0], held[1], held[2], held[3], held[4], held[5], body, k4)
+            _deriv(s4, st6[0], st6[1], st6[2], st6[3], st6[4], st6[5], body, k4)
         h6 = dt / 6.0
         for a in range(13):
             o[a] = s[a] + h6 * (k1[a] + 2.0 * (k2[a] + k3[a]) + k4[a])
@@ -362,9 +415,15 @@ def run_steps(k0, k_stop, n_steps, dt, rec_every, look, s, integ, counters, body
         o[6] /= nq; o[7] /= nq; o[8] /= nq; o[9] /= nq
         # the step is complete: record its start, then commit
         if not look and k % rec_every == 0:
-            _record(rec, frec, k // rec_every, t, s, L, Mzw, vi, f, held, mzc, mzr)
+            _record(rec, frec, k // rec_every, t, s, L, Mzw, vi, fa, mrec, mrec[6], mrec[7])
         for a in range(13):
             s[a] = o[a]
+        if nd > 0:
+            for i in range(nm):
+                buf[slot, i] = f[i]
+        if lag:
+            for i in range(nm):
+                motor[i] = u[i] + (motor[i] - u[i]) * wts[3]
         if s[2] < 0.0:
             s[2] = 0.0
             if s[5] < 0.0:
@@ -434,18 +493,20 @@ def body_array(body) -> np.ndarray:
                      *[x for row in body.Iinv for x in row]], dtype=float)
 
 
-def integrate_compiled(vehicle, table, duration_s, dt, spin_rate, record_dt, progress):
+def integrate_compiled(vehicle, table, duration_s, dt, spin_rate, record_dt, progress, state0=None):
     """The compiled counterpart of ``run._integrate_python``: same arguments; returns
     ``(records, thrusts, info)``, one row per record instant: ``records`` has the columns of
     :data:`airfoil_tool.sim.run.HISTORY_COLUMNS` in order, ``thrusts`` one per motor."""
     from airfoil_tool.errors import AirfoilError
     from airfoil_tool.sim.control import Controller
     from airfoil_tool.sim.dynamics import RigidBody, initial_state
+    from airfoil_tool.sim.motors import delay_steps, lag_weights
 
     body = body_array(RigidBody(vehicle.mass_kg, vehicle.inertia_kg_m2, vehicle.gravity_m_s2))
     ctl = Controller(vehicle, spin_rate)
     carr = controller_arrays(ctl)
-    s = np.array(initial_state(vehicle.initial_altitude_m, vehicle.initial_yaw_rate_rad_s), dtype=float)
+    s = np.array(state0 if state0 is not None
+                 else initial_state(vehicle.initial_altitude_m, vehicle.initial_yaw_rate_rad_s), dtype=float)
     n_steps = int(round(duration_s / dt))
     rec_every = max(1, int(round(record_dt / dt)))
     nm = ctl.n
@@ -466,15 +527,21 @@ def integrate_compiled(vehicle, table, duration_s, dt, spin_rate, record_dt, pro
     req = np.zeros((LOOKAHEAD_CELLS, 2), dtype=np.int64)
     nreq = np.zeros(1, dtype=np.int64)
     stamp_id = 0
+    tau = vehicle.control.motor_time_constant_s
+    nd = delay_steps(vehicle.control.control_delay_s, dt)
+    wts = np.array(lag_weights(tau, dt), dtype=float)
+    motor = np.zeros(nm)
+    buf = np.zeros((max(nd, 1), nm))
 
-    def run(k0, k_stop, look, s_, integ_, counters_):
+    def run(k0, k_stop, look, s_, integ_, counters_, motor_, buf_):
         return run_steps(k0, k_stop, n_steps, dt, rec_every, look, s_, integ_, counters_, body,
-                         *carr, has_table, tab, coef, filled, stamp, stamp_id, req, nreq, rec, frec)
+                         *carr, has_table, tab, coef, filled, stamp, stamp_id, req, nreq, rec, frec,
+                         tau > 0, wts, nd, motor_, buf_)
 
     k = 0
     while k <= n_steps:
         k_stop = n_steps + 1 if progress is None else min(n_steps + 1, (k // 1000 + 1) * 1000)
-        status, k_new, cell = run(k, k_stop, False, s, integ, counters)
+        status, k_new, cell = run(k, k_stop, False, s, integ, counters, motor, buf)
         if status == MISS:
             i, jj = divmod(int(cell), filled.shape[1])
             j = jj - table.jv_max
@@ -484,7 +551,7 @@ def integrate_compiled(vehicle, table, duration_s, dt, spin_rate, record_dt, pro
             stamp_id += 1
             nreq[0] = 0
             run(k_new, min(n_steps + 1, k_new + LOOKAHEAD_STEPS), True, s.copy(), integ.copy(),
-                counters.copy())
+                counters.copy(), motor.copy(), buf.copy())
             ahead = [(int(a), int(b)) for a, b in req[:nreq[0]]]
             try:
                 table.fill([(i, j)] + ahead)
@@ -510,4 +577,5 @@ def warm() -> None:
     run_steps(0, 0, 0, 1e-3, 1, False, np.zeros(13), f.copy(), np.zeros(2, dtype=np.int64),
               np.zeros(20), np.zeros(12), m2, f, f, f, f, m2, m2, f, f, False, np.zeros(4),
               np.zeros((1, 1, 12)), np.ones((1, 1), dtype=bool), np.zeros((1, 1), dtype=np.int64), 0,
-              np.zeros((1, 2), dtype=np.int64), i, np.zeros((1, N_RECORD)), np.zeros((1, 1)))
+              np.zeros((1, 2), dtype=np.int64), i, np.zeros((1, N_RECORD)), np.zeros((1, 1)),
+              False, np.zeros(4), 0, f.copy(), np.zeros((1, 1)))

@@ -1,7 +1,8 @@
 """``simulate``: couple the rigid body, the wing model, the controller and the power budget.
 
 Time stepping: fixed-step RK4 (``dt_s``, 1 ms by default). The controller runs once per step and its
-motor thrusts are held over the step (a 1 kHz digital controller, thrust commanded directly); the
+motor thrust commands are held over the step (a 1 kHz digital controller); the motors follow them
+with the vehicle's lag and delay (:mod:`airfoil_tool.sim.motors`; none by default); the
 wing loads are re-evaluated at every RK stage from the cached (omega, v_axial) table
 (:class:`~airfoil_tool.sim.aero.WingLoadTable`), so the free dynamics stay 4th order. A simple ground
 keeps z >= 0 (the vehicle starts at rest near the ground). History is recorded every
@@ -31,6 +32,7 @@ from airfoil_tool.sim.aero import MODELS, WingLoadTable, WingModel, derive_pitch
 from airfoil_tool.sim.checks import run_checks
 from airfoil_tool.sim.control import Controller
 from airfoil_tool.sim.dynamics import RigidBody, initial_state
+from airfoil_tool.sim.motors import delay_steps, lag_weights
 from airfoil_tool.sim.power import power_budget
 
 STEADY_FRACTION = 0.15
@@ -242,14 +244,15 @@ def simulate(vehicle, wing=None, polars=None, aero: str = "bemt",
 
 def integrate(vehicle, table: WingLoadTable | None, duration_s: float, dt_s: float = 1e-3,
               spin_rate_rad_s: float | None = None, record_dt_s: float = 0.01,
-              progress: Callable | None = None, engine: str = "auto"):
+              progress: Callable | None = None, engine: str = "auto", state0=None):
     """Time-step ``vehicle`` (see the module docstring); no pandas.
 
     Returns ``(columns, info)``: ``columns`` maps each :data:`HISTORY_COLUMNS` name, then
     ``f1_N .. fn_N``, to a 1-D array (one value per record instant); ``info`` has ``steps``,
     ``saturated_steps``, ``final_state`` (13 floats), ``table_nodes``, ``table_solves`` (batched
     solves that filled the table), ``table_fill_s`` (their wall time), ``loop_s`` (the rest of
-    the wall time) and ``engine``. ``engine``: see :func:`resolve_engine`.
+    the wall time) and ``engine``. ``engine``: see :func:`resolve_engine`. ``state0``: the 13 state
+    floats to start from (:mod:`airfoil_tool.sim.dynamics`; default: the vehicle's ``[initial]``).
     """
     import time
 
@@ -260,13 +263,13 @@ def integrate(vehicle, table: WingLoadTable | None, duration_s: float, dt_s: flo
         from airfoil_tool.sim.fastloop import integrate_compiled
 
         rec, frec, info = integrate_compiled(vehicle, table, duration_s, dt_s, spin_rate_rad_s,
-                                             record_dt_s, progress)
+                                             record_dt_s, progress, state0)
         cols = {name: rec[:, c].copy() for c, name in enumerate(HISTORY_COLUMNS)}
         for i in range(frec.shape[1]):
             cols[f"f{i + 1}_N"] = frec[:, i].copy()
     else:
         cols, info = _integrate_python(vehicle, table, duration_s, dt_s, spin_rate_rad_s,
-                                       record_dt_s, progress)
+                                       record_dt_s, progress, state0)
     fill = (table.fill_s - fill0) if table is not None else 0.0
     info.update(engine=engine, table_nodes=table.n_nodes if table is not None else 0,
                 table_solves=table.solves if table is not None else 0, table_fill_s=fill,
@@ -274,20 +277,33 @@ def integrate(vehicle, table: WingLoadTable | None, duration_s: float, dt_s: flo
     return cols, info
 
 
-def _integrate_python(vehicle, table, duration_s, dt, spin_rate, record_dt, progress):
-    """The reference loop in plain Python floats (RigidBody.step, Controller.command)."""
+def _integrate_python(vehicle, table, duration_s, dt, spin_rate, record_dt, progress, state0=None):
+    """The reference loop in plain Python floats (RigidBody.step, Controller.command), with the
+    motor lag and command delay of :mod:`airfoil_tool.sim.motors`."""
     body = RigidBody(vehicle.mass_kg, vehicle.inertia_kg_m2, vehicle.gravity_m_s2)
     ctl = Controller(vehicle, spin_rate)
-    s = initial_state(vehicle.initial_altitude_m, vehicle.initial_yaw_rate_rad_s)
+    s = (list(map(float, state0)) if state0 is not None
+         else initial_state(vehicle.initial_altitude_m, vehicle.initial_yaw_rate_rad_s))
     n_steps = int(round(duration_s / dt))
     rec_every = max(1, int(round(record_dt / dt)))
     nm = len(vehicle.motors)
+    tau = vehicle.control.motor_time_constant_s
+    nd = delay_steps(vehicle.control.control_delay_s, dt)
+    lag = tau > 0
+    wts = lag_weights(tau, dt)
     held = [0.0] * 6
+    held_d = [0.0] * 6
     step = body.step
     cols = {k: [] for k in HISTORY_COLUMNS}
     fcols = [[] for _ in range(nm)]
 
-    if table is not None:
+    if lag:
+        def loads(st, i):
+            w = wts[i]
+            L, Mz = (table(st[12], st[5])[:2] if table is not None else (0.0, 0.0))
+            return (held[0] + w * held_d[0], held[1] + w * held_d[1], held[2] + w * held_d[2] + L,
+                    held[3] + w * held_d[3], held[4] + w * held_d[4], held[5] + w * held_d[5] + Mz)
+    elif table is not None:
         def loads(st):
             L, Mz, _ = table(st[12], st[5])
             return (held[0], held[1], held[2] + L, held[3], held[4], held[5] + Mz)
@@ -295,6 +311,7 @@ def _integrate_python(vehicle, table, duration_s, dt, spin_rate, record_dt, prog
         def loads(st):
             return held
 
+    motor = buf = None
     for k in range(n_steps + 1):
         t = k * dt
         if table is not None:
@@ -302,8 +319,23 @@ def _integrate_python(vehicle, table, duration_s, dt, spin_rate, record_dt, prog
         else:
             L = Mzw = vi = 0.0
         f = ctl.command(t, s, L, Mzw, dt)
-        m, mzc, mzr = ctl.motor_loads(f)
-        held[:] = m
+        if k == 0:
+            motor = list(f)
+            buf = [list(f) for _ in range(nd)]
+        if nd:
+            u = buf[k % nd]
+            buf[k % nd] = f
+        else:
+            u = f
+        if lag:
+            fa = motor
+            m, mzc, mzr = ctl.motor_loads(fa)
+            held[:] = ctl.motor_loads(u)[0]
+            held_d[:] = ctl.motor_loads([motor[i] - u[i] for i in range(nm)])[0]
+        else:
+            fa = u
+            m, mzc, mzr = ctl.motor_loads(fa)
+            held[:] = m
         if k % rec_every == 0:
             qw, qx, qy, qz = s[6], s[7], s[8], s[9]
             r20 = 2 * (qx * qz - qw * qy); r21 = 2 * (qy * qz + qw * qx)
@@ -317,15 +349,17 @@ def _integrate_python(vehicle, table, duration_s, dt, spin_rate, record_dt, prog
             c["yaw_rate_rad_s"].append(s[12]); c["p_rad_s"].append(s[10]); c["q_rad_s"].append(s[11])
             c["wing_lift_N"].append(L); c["wing_drag_torque_Nm"].append(-Mzw)
             c["wing_induced_velocity_m_s"].append(vi)
-            c["motor_thrust_total_N"].append(sum(f))
+            c["motor_thrust_total_N"].append(sum(fa))
             c["motor_thrust_vertical_N"].append(r20 * m[0] + r21 * m[1] + r22 * m[2])
             c["motor_yaw_torque_Nm"].append(m[5]); c["motor_yaw_canted_Nm"].append(mzc)
             c["motor_yaw_reaction_Nm"].append(mzr); c["residual_torque_Nm"].append(m[5] + Mzw)
             for i in range(nm):
-                fcols[i].append(f[i])
+                fcols[i].append(fa[i])
         if k == n_steps:
             break
-        s = step(s, dt, loads)
+        s = step(s, dt, loads, lag)
+        if lag:
+            motor = [u[i] + (motor[i] - u[i]) * wts[3] for i in range(nm)]
         if s[2] < 0.0:  # ground: no penetration, no downward velocity
             s[2] = 0.0
             if s[5] < 0.0:

@@ -89,7 +89,7 @@ _MOTOR = {"position_m": (("list", _NUM, 3), "required"), "cant_deg": (_NUM, 0.0)
 
 @dataclass(frozen=True)
 class Motor:
-    """One rotor. Thrust is commanded directly (no motor dynamics), in [thrust_min_N, thrust_max_N]."""
+    """One rotor, thrust commanded in [thrust_min_N, thrust_max_N] (its lag and delay: ``[control]``)."""
     position_m: tuple[float, float, float]
     cant_deg: float
     cant_sense: int
