@@ -77,25 +77,41 @@ class Controller:
         if np.linalg.matrix_rank(B, tol=1e-9 * max(1.0, np.abs(B).max())) < 3:
             raise InputError(f"vehicle '{v.name}' has no independent vertical force, roll and pitch "
                              f"authority (need 3 or more motors at distinct places)")
-        self.P = np.linalg.pinv(B).tolist()
-        self.yaw_dir = None
-        if spin_rate_rad_s is not None:
-            # yaw acts only in the null space of (F_z, M_x, M_y): it never disturbs them
-            mz = np.array([mm[2] for mm in M], float)
-            _, sv, vt = np.linalg.svd(B)
-            N = vt[3:].T if vt.shape[0] > 3 else np.zeros((len(M), 0))
-            d = N @ (N.T @ mz) if N.size else np.zeros(len(M))
-            gain = float(mz @ d)
-            if not gain > 1e-9 * max(1.0, float(np.abs(mz).max()) ** 2):
-                raise InputError(f"vehicle '{v.name}' has no yaw torque independent of thrust "
-                                 f"(all motors share one cant and arm)", field="spin_rate_rad_s")
-            self.yaw_dir = (d / gain).tolist()   # thrust change per N m of extra yaw torque
-            self.mz_unit = mz.tolist()
+        self.B = B
+        self.P, self.yaw_dir, self.mz_unit = self.allocation([1.0] * len(M))
+        if spin_rate_rad_s is not None and self.yaw_dir is None:
+            raise InputError(f"vehicle '{v.name}' has no yaw torque independent of thrust "
+                             f"(all motors share one cant and arm)", field="spin_rate_rad_s")
         self.fmin = [mo.thrust_min_N for mo in v.motors]
         self.fmax = [mo.thrust_max_N for mo in v.motors]
         self.n = len(v.motors)
         self.integral = 0.0
         self.saturated = 0
+
+    def allocation(self, effectiveness):
+        """``(P, yaw_dir, mz_unit)`` for motors that deliver ``effectiveness[i]`` times their thrust
+        command (1 = healthy, 0 = lost): the minimum-norm pseudo-inverse of ``B diag(effectiveness)``
+        (a lost motor's column is zero, so it gets no command and the others solve F_z, M_x, M_y), and
+        the yaw direction in that matrix's null space (``None`` without spin regulation or when no
+        yaw torque is left independent of the other three: the yaw is then free)."""
+        g = np.asarray(effectiveness, float)
+        B = self.B * g
+        on = g > 0
+        P = np.zeros((len(g), 3))
+        P[on] = np.linalg.pinv(B[:, on])
+        P = P.tolist()
+        if self.spin_ref is None:
+            return P, None, None
+        # yaw acts only in the null space of (F_z, M_x, M_y): it never disturbs them
+        mz = np.array([mm[2] for mm in self.M_unit], float) * g
+        _, sv, vt = np.linalg.svd(B)
+        rank = int(np.sum(sv > 1e-9 * max(1.0, float(sv.max()))))
+        N = vt[rank:].T
+        d = N @ (N.T @ mz) if N.size else np.zeros(len(g))
+        gain = float(mz @ d)
+        if not gain > 1e-9 * max(1.0, float(np.abs(mz).max()) ** 2):
+            return P, None, None
+        return P, (d / gain).tolist(), mz.tolist()   # thrust change per N m of extra yaw torque
 
     def command(self, t: float, s, wing_lift: float, wing_torque: float, dt: float):
         """Per-motor thrusts (N) for state ``s`` at time ``t``; updates the integrator by ``dt``."""

@@ -275,6 +275,19 @@ def _motor_loads(f, Fu, Mu, mzc_u, mzr_u, out):
 
 
 @_jit
+def _effectiveness(at_s, fade_s, remaining, t):
+    """airfoil_tool.sim.events.effectiveness of one motor loss at time ``t``."""
+    if t < at_s:
+        return 1.0
+    if fade_s <= 0.0 or t >= at_s + fade_s:
+        return remaining
+    x = 10.0 * (t - at_s) / fade_s - 5.0
+    lo = 1.0 / (1.0 + math.exp(5.0))
+    S = (1.0 / (1.0 + math.exp(-x)) - lo) / (1.0 - 2.0 * lo)
+    return remaining + (1.0 - remaining) * (1.0 - S)
+
+
+@_jit
 def _stage(held, hd, w, lag, out):
     """The motor loads at one RK4 stage: ``held + w hd`` with a lagging thrust, else ``held``."""
     if lag:
@@ -288,13 +301,19 @@ def _stage(held, hd, w, lag, out):
 @_jit
 def run_steps(k0, k_stop, n_steps, dt, rec_every, look, s, integ, counters, body, ctl, P, ydir,
               mzu, fmin, fmax, Fu, Mu, mzc_u, mzr_u, has_table, tab, coef, filled, stamp, stamp_id,
-              req, nreq, rec, frec, lag, wts, nd, motor, buf):
+              req, nreq, rec, frec, lag, wts, nd, motor, buf, ep_t, ep_P, ep_y, ep_mzu, ep_yaw, zs_t,
+              zs_z, loss, gust, t_event):
     """Steps ``k0 <= k < k_stop`` of the loop of ``run._integrate_python``.
 
     ``s`` (13), ``integ`` (1), ``counters`` (saturated steps, clamped evaluations), ``motor`` (the
     lagging thrusts, with ``lag``) and ``buf`` (``nd`` delayed commands) hold the state at the start
     of step ``k0`` and are advanced in place, one committed step at a time. ``wts``: the lag's
-    weights at the four RK4 stages (:func:`airfoil_tool.sim.motors.lag_weights`).
+    weights at the four RK4 stages (:func:`airfoil_tool.sim.motors.lag_weights`). Events
+    (:mod:`airfoil_tool.sim.events`): allocation epochs from ``ep_t`` (``ep_P``, ``ep_y``, ``ep_mzu``,
+    ``ep_yaw`` replace ``P``, ``ydir``, ``mzu`` and the yaw flag), the altitude reference ``zs_z``
+    from ``zs_t``, motor losses ``loss`` rows (motor index, at_s, fade_s, remaining), gust torques
+    ``gust`` rows (at_s, duration_s, world torque); ``counters[2]`` counts the saturated steps from
+    ``t_event`` on.
     Real run (``look`` False): records every ``rec_every`` steps into ``rec``/``frec`` and returns
     ``(DONE, k_stop, -1)`` or ``(MISS, k, cell)`` with the flat index of the missing cell and the
     state still that of the start of step ``k``. Look-ahead (``look`` True): works on the given
@@ -312,6 +331,14 @@ def run_steps(k0, k_stop, n_steps, dt, rec_every, look, s, integ, counters, body
     m8 = np.empty(8)
     mrec = np.empty(8)
     st6 = np.empty(6)
+    g = np.ones(nm)
+    ug = np.empty(nm)
+    fa = np.empty(nm)
+    cl = ctl.copy()
+    n_ep = ep_t.shape[0]
+    n_zs = zs_t.shape[0]
+    n_loss = loss.shape[0]
+    n_gust = gust.shape[0]
     tabv = np.empty(3)
     cnt = np.zeros(1, dtype=np.int64)
     k1 = np.empty(13); k2 = np.empty(13); k3 = np.empty(13); k4 = np.empty(13)
@@ -323,6 +350,14 @@ def run_steps(k0, k_stop, n_steps, dt, rec_every, look, s, integ, counters, body
     k_seen = k0
     for k in range(k0, k_stop):
         t = k * dt
+        e = 0
+        while e + 1 < n_ep and t >= ep_t[e + 1]:
+            e += 1
+        cl[11] = ep_yaw[e]
+        zi = 0
+        while zi + 1 < n_zs and t >= zs_t[zi + 1]:
+            zi += 1
+        cl[2] = zs_z[zi]
         cnt[0] = counters[1]
         ig[0] = integ[0]
         if has_table:
@@ -336,7 +371,7 @@ def run_steps(k0, k_stop, n_steps, dt, rec_every, look, s, integ, counters, body
             L = 0.0
             Mzw = 0.0
             vi = 0.0
-        sat = _command(t, s, L, Mzw, dt, ctl, ig, P, ydir, mzu, fmin, fmax, f)
+        sat = _command(t, s, L, Mzw, dt, cl, ig, ep_P[e], ep_y[e], ep_mzu[e], fmin, fmax, f)
         if k == 0:
             for i in range(nm):
                 motor[i] = f[i]
@@ -345,26 +380,49 @@ def run_steps(k0, k_stop, n_steps, dt, rec_every, look, s, integ, counters, body
         slot = k % nd if nd > 0 else 0
         for i in range(nm):
             u[i] = buf[slot, i] if nd > 0 else f[i]
+        for i in range(nm):
+            ug[i] = u[i]
+        if n_loss > 0:
+            for i in range(nm):
+                g[i] = 1.0
+            for j in range(n_loss):
+                mi = int(loss[j, 0])
+                g[mi] *= _effectiveness(loss[j, 1], loss[j, 2], loss[j, 3], t)
+            for i in range(nm):
+                ug[i] = g[i] * u[i]
         if lag:
-            _motor_loads(motor, Fu, Mu, mzc_u, mzr_u, mrec)
-            _motor_loads(u, Fu, Mu, mzc_u, mzr_u, m8)
+            for i in range(nm):
+                fa[i] = g[i] * motor[i] if n_loss > 0 else motor[i]
+            _motor_loads(fa, Fu, Mu, mzc_u, mzr_u, mrec)
+            _motor_loads(ug, Fu, Mu, mzc_u, mzr_u, m8)
             for j in range(6):
                 held[j] = m8[j]
             for i in range(nm):
-                dif[i] = motor[i] - u[i]
+                dif[i] = fa[i] - ug[i]
             _motor_loads(dif, Fu, Mu, mzc_u, mzr_u, m8)
             for j in range(6):
                 hd[j] = m8[j]
-            fa = motor
         else:
-            _motor_loads(u, Fu, Mu, mzc_u, mzr_u, mrec)
+            for i in range(nm):
+                fa[i] = ug[i]
+            _motor_loads(fa, Fu, Mu, mzc_u, mzr_u, mrec)
             for j in range(6):
                 held[j] = mrec[j]
-            fa = u
+        for j in range(n_gust):
+            if gust[j, 0] <= t < gust[j, 0] + gust[j, 1]:
+                qw, qx, qy, qz = s[6], s[7], s[8], s[9]
+                R00 = 1 - 2 * (qy * qy + qz * qz); R01 = 2 * (qx * qy - qw * qz); R02 = 2 * (qx * qz + qw * qy)
+                R10 = 2 * (qx * qy + qw * qz); R11 = 1 - 2 * (qx * qx + qz * qz); R12 = 2 * (qy * qz - qw * qx)
+                R20 = 2 * (qx * qz - qw * qy); R21 = 2 * (qy * qz + qw * qx); R22 = 1 - 2 * (qx * qx + qy * qy)
+                M0 = gust[j, 2]; M1 = gust[j, 3]; M2 = gust[j, 4]
+                held[3] += R00 * M0 + R10 * M1 + R20 * M2
+                held[4] += R01 * M0 + R11 * M1 + R21 * M2
+                held[5] += R02 * M0 + R12 * M1 + R22 * M2
         if k == n_steps:
             if not look and k % rec_every == 0:
                 _record(rec, frec, k // rec_every, t, s, L, Mzw, vi, fa, mrec, mrec[6], mrec[7])
             counters[0] += 1 if sat else 0
+            counters[2] += 1 if (sat and t >= t_event) else 0
             counters[1] = cnt[0]
             integ[0] = ig[0]
             return DONE, k + 1, -1
@@ -429,6 +487,7 @@ def run_steps(k0, k_stop, n_steps, dt, rec_every, look, s, integ, counters, body
             if s[5] < 0.0:
                 s[5] = 0.0
         counters[0] += 1 if sat else 0
+        counters[2] += 1 if (sat and t >= t_event) else 0
         counters[1] = cnt[0]
         integ[0] = ig[0]
         if look:
@@ -493,7 +552,31 @@ def body_array(body) -> np.ndarray:
                      *[x for row in body.Iinv for x in row]], dtype=float)
 
 
-def integrate_compiled(vehicle, table, duration_s, dt, spin_rate, record_dt, progress, state0=None):
+def event_arrays(ctl, events) -> tuple:
+    """The kernel's view of ``events`` for controller ``ctl``: ``(ep_t, ep_P, ep_y, ep_mzu, ep_yaw,
+    zs_t, zs_z, loss, gust, t_event)`` (see :func:`run_steps`)."""
+    from airfoil_tool.sim.events import allocation_epochs, altitude_schedule, first_time, gusts, losses
+
+    n = ctl.n
+    eps = [(t0, ctl.allocation(g)) for t0, g in allocation_epochs(events, n)]
+    ep_t = np.array([t0 for t0, _ in eps], dtype=float)
+    ep_P = np.array([a[0] for _, a in eps], dtype=float).reshape(len(eps), n, 3)
+    ep_y = np.array([a[1] if a[1] is not None else [0.0] * n for _, a in eps], dtype=float)
+    ep_mzu = np.array([a[2] if a[2] is not None else [0.0] * n for _, a in eps], dtype=float)
+    ep_yaw = np.array([1.0 if a[1] is not None else 0.0 for _, a in eps], dtype=float)
+    zs = altitude_schedule(events, ctl.z_ref)
+    zs_t = np.array([t0 for t0, _ in zs], dtype=float)
+    zs_z = np.array([z for _, z in zs], dtype=float)
+    loss = np.array([[e.motor - 1, e.at_s, e.fade_s, e.remaining] for e in losses(events)],
+                    dtype=float).reshape(-1, 4)
+    gust = np.array([[e.at_s, e.duration_s, *e.torque_N_m] for e in gusts(events)],
+                    dtype=float).reshape(-1, 5)
+    t0 = first_time(events)
+    return ep_t, ep_P, ep_y, ep_mzu, ep_yaw, zs_t, zs_z, loss, gust, math.inf if t0 is None else float(t0)
+
+
+def integrate_compiled(vehicle, table, duration_s, dt, spin_rate, record_dt, progress, state0=None,
+                       events=()):
     """The compiled counterpart of ``run._integrate_python``: same arguments; returns
     ``(records, thrusts, info)``, one row per record instant: ``records`` has the columns of
     :data:`airfoil_tool.sim.run.HISTORY_COLUMNS` in order, ``thrusts`` one per motor."""
@@ -513,7 +596,7 @@ def integrate_compiled(vehicle, table, duration_s, dt, spin_rate, record_dt, pro
     rec = np.zeros((n_steps // rec_every + 1, N_RECORD))
     frec = np.zeros((rec.shape[0], nm))
     integ = np.zeros(1)
-    counters = np.zeros(2, dtype=np.int64)
+    counters = np.zeros(3, dtype=np.int64)
     has_table = table is not None
     if has_table:
         tab = np.array([table.dw, table.dv, table.iw_max, table.jv_max], dtype=float)
@@ -532,11 +615,12 @@ def integrate_compiled(vehicle, table, duration_s, dt, spin_rate, record_dt, pro
     wts = np.array(lag_weights(tau, dt), dtype=float)
     motor = np.zeros(nm)
     buf = np.zeros((max(nd, 1), nm))
+    ev = event_arrays(ctl, events)
 
     def run(k0, k_stop, look, s_, integ_, counters_, motor_, buf_):
         return run_steps(k0, k_stop, n_steps, dt, rec_every, look, s_, integ_, counters_, body,
                          *carr, has_table, tab, coef, filled, stamp, stamp_id, req, nreq, rec, frec,
-                         tau > 0, wts, nd, motor_, buf_)
+                         tau > 0, wts, nd, motor_, buf_, *ev)
 
     k = 0
     while k <= n_steps:
@@ -564,7 +648,8 @@ def integrate_compiled(vehicle, table, duration_s, dt, spin_rate, record_dt, pro
         k = k_new
     if has_table:
         table.clamped = int(counters[1])
-    info = {"steps": n_steps, "saturated_steps": int(counters[0]), "final_state": s.tolist()}
+    info = {"steps": n_steps, "saturated_steps": int(counters[0]), "final_state": s.tolist(),
+            "saturated_after_event_steps": int(counters[2])}
     return rec, frec, info
 
 
@@ -574,8 +659,10 @@ def warm() -> None:
     at once."""
     f, i = np.zeros(1), np.zeros(1, dtype=np.int64)
     m2 = np.zeros((1, 3))
-    run_steps(0, 0, 0, 1e-3, 1, False, np.zeros(13), f.copy(), np.zeros(2, dtype=np.int64),
+    run_steps(0, 0, 0, 1e-3, 1, False, np.zeros(13), f.copy(), np.zeros(3, dtype=np.int64),
               np.zeros(20), np.zeros(12), m2, f, f, f, f, m2, m2, f, f, False, np.zeros(4),
               np.zeros((1, 1, 12)), np.ones((1, 1), dtype=bool), np.zeros((1, 1), dtype=np.int64), 0,
               np.zeros((1, 2), dtype=np.int64), i, np.zeros((1, N_RECORD)), np.zeros((1, 1)),
-              False, np.zeros(4), 0, f.copy(), np.zeros((1, 1)))
+              False, np.zeros(4), 0, f.copy(), np.zeros((1, 1)), np.full(1, -np.inf), np.zeros((1, 1, 3)),
+              m2[:, :1].copy(), m2[:, :1].copy(), f.copy(), np.full(1, -np.inf), f.copy(),
+              np.zeros((0, 4)), np.zeros((0, 5)), np.inf)

@@ -31,7 +31,9 @@ from airfoil_tool.errors import EnvironmentProblem, InputError, collect_warnings
 from airfoil_tool.sim.aero import MODELS, WingLoadTable, WingModel, derive_pitch, wing_rotor
 from airfoil_tool.sim.checks import run_checks
 from airfoil_tool.sim.control import Controller
-from airfoil_tool.sim.dynamics import RigidBody, initial_state
+from airfoil_tool.sim.dynamics import RigidBody, initial_state, rotation
+from airfoil_tool.sim.events import (allocation_epochs, altitude_schedule, effectiveness, first_time, gusts,
+                                     losses, summarize)
 from airfoil_tool.sim.motors import delay_steps, lag_weights
 from airfoil_tool.sim.power import power_budget
 
@@ -178,7 +180,7 @@ def simulate(vehicle, wing=None, polars=None, aero: str = "bemt",
              duration_s: float = DEFAULT_DURATION_S, dt_s: float = 1e-3, progress: Callable | None = None,
              spin_rate_rad_s: float | None = None, record_dt_s: float = 0.01,
              wing_model: WingModel | None = None, max_steps: int = MAX_STEPS,
-             engine: str = "auto", table: WingLoadTable | None = None) -> SimResult:
+             engine: str = "auto", table: WingLoadTable | None = None, events=()) -> SimResult:
     """Simulate spinning hover of ``vehicle`` (see the module docstring).
 
     ``wing``: a wing table (DataFrame) replacing the vehicle's; ``wing_model``: a built
@@ -186,6 +188,8 @@ def simulate(vehicle, wing=None, polars=None, aero: str = "bemt",
     ``table``: a :class:`WingLoadTable` of that model to reuse (its solved nodes are kept, so
     runs of one wing share them). ``progress(k)`` is called with the number of steps done every
     1000 steps. ``engine``: ``auto``, ``compiled`` or ``python`` (:func:`resolve_engine`).
+    ``events``: events besides the vehicle's ``[[events]]`` (:mod:`airfoil_tool.sim.events`); with
+    any, ``steady["events"]`` is :func:`airfoil_tool.sim.events.summarize` of the run.
     """
     import time
 
@@ -217,8 +221,15 @@ def simulate(vehicle, wing=None, polars=None, aero: str = "bemt",
         if model is not None:
             aero = model.model
         clamped0 = table.clamped if table is not None else 0
+        all_events = tuple(vehicle.events) + tuple(events)
+        for e in all_events:
+            if getattr(e, "motor", 1) > len(vehicle.motors):
+                raise InputError(f"motor {e.motor} is not a motor of this vehicle (1..{len(vehicle.motors)})",
+                                 field="motor")
+            if e.at_s > duration_s:
+                warn(f"the {e.kind} event at {e.at_s:g} s is after the end of the run ({duration_s:g} s)")
         cols, info = integrate(vehicle, table, duration_s, dt_s, spin_rate_rad_s, record_dt_s,
-                               progress, engine)
+                               progress, engine, events=all_events)
         import pandas as pd
 
         hist = pd.DataFrame(cols)
@@ -229,6 +240,11 @@ def simulate(vehicle, wing=None, polars=None, aero: str = "bemt",
         if (hist["yaw_rate_rad_s"] < -0.05).any():
             warn("the vehicle spun backwards (omega < 0): wing loads use |omega| there")
         steady, elements = _steady(vehicle, hist, model, duration_s)
+        if all_events:
+            steady["events"] = summarize(vehicle, hist, all_events, STEADY_FRACTION,
+                                         info["saturated_after_event_steps"] * dt_s)
+            if not steady["events"]["recovered"]:
+                warn(f"the vehicle did not recover from the events: {steady['events']['reason']}")
         checks = run_checks(vehicle, hist, steady, elements, duration_s)
         settled = {c["name"]: c["ok"] for c in checks}
         steady["settled"] = bool(settled.get("steady_spin") and settled.get("steady_altitude"))
@@ -244,7 +260,7 @@ def simulate(vehicle, wing=None, polars=None, aero: str = "bemt",
 
 def integrate(vehicle, table: WingLoadTable | None, duration_s: float, dt_s: float = 1e-3,
               spin_rate_rad_s: float | None = None, record_dt_s: float = 0.01,
-              progress: Callable | None = None, engine: str = "auto", state0=None):
+              progress: Callable | None = None, engine: str = "auto", state0=None, events=()):
     """Time-step ``vehicle`` (see the module docstring); no pandas.
 
     Returns ``(columns, info)``: ``columns`` maps each :data:`HISTORY_COLUMNS` name, then
@@ -253,6 +269,8 @@ def integrate(vehicle, table: WingLoadTable | None, duration_s: float, dt_s: flo
     solves that filled the table), ``table_fill_s`` (their wall time), ``loop_s`` (the rest of
     the wall time) and ``engine``. ``engine``: see :func:`resolve_engine`. ``state0``: the 13 state
     floats to start from (:mod:`airfoil_tool.sim.dynamics`; default: the vehicle's ``[initial]``).
+    ``events``: :mod:`airfoil_tool.sim.events` objects (``info["saturated_after_event_steps"]``
+    counts the saturated steps from the first one on).
     """
     import time
 
@@ -263,13 +281,13 @@ def integrate(vehicle, table: WingLoadTable | None, duration_s: float, dt_s: flo
         from airfoil_tool.sim.fastloop import integrate_compiled
 
         rec, frec, info = integrate_compiled(vehicle, table, duration_s, dt_s, spin_rate_rad_s,
-                                             record_dt_s, progress, state0)
+                                             record_dt_s, progress, state0, events)
         cols = {name: rec[:, c].copy() for c, name in enumerate(HISTORY_COLUMNS)}
         for i in range(frec.shape[1]):
             cols[f"f{i + 1}_N"] = frec[:, i].copy()
     else:
         cols, info = _integrate_python(vehicle, table, duration_s, dt_s, spin_rate_rad_s,
-                                       record_dt_s, progress, state0)
+                                       record_dt_s, progress, state0, events)
     fill = (table.fill_s - fill0) if table is not None else 0.0
     info.update(engine=engine, table_nodes=table.n_nodes if table is not None else 0,
                 table_solves=table.solves if table is not None else 0, table_fill_s=fill,
@@ -277,11 +295,20 @@ def integrate(vehicle, table: WingLoadTable | None, duration_s: float, dt_s: flo
     return cols, info
 
 
-def _integrate_python(vehicle, table, duration_s, dt, spin_rate, record_dt, progress, state0=None):
+def _integrate_python(vehicle, table, duration_s, dt, spin_rate, record_dt, progress, state0=None,
+                      events=()):
     """The reference loop in plain Python floats (RigidBody.step, Controller.command), with the
-    motor lag and command delay of :mod:`airfoil_tool.sim.motors`."""
+    motor lag and command delay of :mod:`airfoil_tool.sim.motors` and the ``events``
+    (:mod:`airfoil_tool.sim.events`)."""
     body = RigidBody(vehicle.mass_kg, vehicle.inertia_kg_m2, vehicle.gravity_m_s2)
     ctl = Controller(vehicle, spin_rate)
+    epochs = [(t0, ctl.allocation(g)) for t0, g in allocation_epochs(events, len(vehicle.motors))]
+    zsched = altitude_schedule(events, ctl.z_ref)
+    loss_list, gust_list = losses(events), gusts(events)
+    t_event = first_time(events)
+    t_event = math.inf if t_event is None else t_event
+    ep = zp = 0
+    sat_after = 0
     s = (list(map(float, state0)) if state0 is not None
          else initial_state(vehicle.initial_altitude_m, vehicle.initial_yaw_rate_rad_s))
     n_steps = int(round(duration_s / dt))
@@ -314,11 +341,20 @@ def _integrate_python(vehicle, table, duration_s, dt, spin_rate, record_dt, prog
     motor = buf = None
     for k in range(n_steps + 1):
         t = k * dt
+        while ep + 1 < len(epochs) and t >= epochs[ep + 1][0]:
+            ep += 1
+            ctl.P, ctl.yaw_dir, ctl.mz_unit = epochs[ep][1]
+        while zp + 1 < len(zsched) and t >= zsched[zp + 1][0]:
+            zp += 1
+            ctl.z_ref = zsched[zp][1]
         if table is not None:
             L, Mzw, vi = table(s[12], s[5])
         else:
             L = Mzw = vi = 0.0
+        sat0 = ctl.saturated
         f = ctl.command(t, s, L, Mzw, dt)
+        if t >= t_event and ctl.saturated > sat0:
+            sat_after += 1
         if k == 0:
             motor = list(f)
             buf = [list(f) for _ in range(nd)]
@@ -327,15 +363,27 @@ def _integrate_python(vehicle, table, duration_s, dt, spin_rate, record_dt, prog
             buf[k % nd] = f
         else:
             u = f
+        ug = u
+        if loss_list:   # what the motors deliver: g_i times their own (lagging) thrust
+            g = [1.0] * nm
+            for e in loss_list:
+                g[e.motor - 1] *= effectiveness(e, t)
+            ug = [g[i] * u[i] for i in range(nm)]
         if lag:
-            fa = motor
+            fa = [g[i] * motor[i] for i in range(nm)] if loss_list else motor
             m, mzc, mzr = ctl.motor_loads(fa)
-            held[:] = ctl.motor_loads(u)[0]
-            held_d[:] = ctl.motor_loads([motor[i] - u[i] for i in range(nm)])[0]
+            held[:] = ctl.motor_loads(ug)[0]
+            held_d[:] = ctl.motor_loads([fa[i] - ug[i] for i in range(nm)])[0]
         else:
-            fa = u
+            fa = ug
             m, mzc, mzr = ctl.motor_loads(fa)
             held[:] = m
+        for e in gust_list:   # a world-frame torque, into the body frame: R^T M
+            if e.at_s <= t < e.at_s + e.duration_s:
+                R = rotation(s)
+                Mw = e.torque_N_m
+                for a in range(3):
+                    held[3 + a] += R[0][a] * Mw[0] + R[1][a] * Mw[1] + R[2][a] * Mw[2]
         if k % rec_every == 0:
             qw, qx, qy, qz = s[6], s[7], s[8], s[9]
             r20 = 2 * (qx * qz - qw * qy); r21 = 2 * (qy * qz + qw * qx)
@@ -369,7 +417,8 @@ def _integrate_python(vehicle, table, duration_s, dt, spin_rate, record_dt, prog
     out = {k: np.array(v, dtype=float) for k, v in cols.items()}
     for i in range(nm):
         out[f"f{i + 1}_N"] = np.array(fcols[i], dtype=float)
-    info = {"steps": n_steps, "saturated_steps": ctl.saturated, "final_state": list(s)}
+    info = {"steps": n_steps, "saturated_steps": ctl.saturated, "final_state": list(s),
+            "saturated_after_event_steps": sat_after}
     return out, info
 
 

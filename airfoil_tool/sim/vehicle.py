@@ -30,6 +30,8 @@ unless marked *required*; unknown keys and wrong types are an :class:`InputError
     [power]    motor_efficiency = 0.65
     [checks]   max_spin_rate_rad_s = 10, max_altitude_error_m = 0.05, thrust_margin = 0.10,
                max_mass_kg = 1.0, max_arm_m = 0.65
+    [[events]] kind = "motor_loss" (motor, at_s, fade_s = 0, remaining = 0), "altitude_step" (at_s,
+               target_m) or "gust_torque" (at_s, duration_s, torque_N_m): :mod:`airfoil_tool.sim.events`
     [drag]     drag torque besides the wings (all 0 = off; :mod:`airfoil_tool.parasitic`): arm_count,
                arm_width_m, arm_r_inner_m, arm_r_outer_m, arm_cd, hub_cd_area_m2, hub_radius_m,
                winglet_cd_area_m2, prop_drag_s_m
@@ -45,6 +47,7 @@ from typing import Any
 
 from airfoil_tool.errors import InputError, fields_named
 from airfoil_tool.paths import designs_dir, vehicles_dir
+from airfoil_tool.sim.events import parse_events
 from airfoil_tool.parasitic import ParasiticDrag
 from airfoil_tool.rotor import Air
 
@@ -62,7 +65,7 @@ _NUM, _INT, _STR = "number", "integer", "string"
 _TOP = {"name": _STR, "description": _STR, "mass_kg": _NUM, "inertia_kg_m2": "inertia",
         "gravity_m_s2": _NUM, "estimates": ("list", _STR),
         "air": "table", "motors": "motors", "wings": "table", "control": "table",
-        "initial": "table", "power": "table", "checks": "table", "drag": "table"}
+        "initial": "table", "power": "table", "checks": "table", "drag": "table", "events": "events"}
 _TABLES = {
     "air": {"density_kg_m3": (_NUM, 1.225), "viscosity_Pa_s": (_NUM, 1.81e-5)},
     "wings": {"count": (_INT, 0), "azimuth_deg": (("list", _NUM), None), "table": (_STR, None),
@@ -173,6 +176,7 @@ class Vehicle:
     description: str = ""
     estimates: tuple[str, ...] = ()
     source: str = ""
+    events: tuple = ()               # [[events]] (airfoil_tool.sim.events)
 
     @property
     def density_kg_m3(self) -> float:
@@ -294,7 +298,7 @@ def vehicle_from_dict(doc: dict, path: str | Path | None = None, base: Path | No
             raise InputError(f"{k}: required key is missing", path=path)
     top = {}
     for k, kind in _TOP.items():
-        if k in doc and kind not in ("table", "motors", "inertia"):
+        if k in doc and kind not in ("table", "motors", "inertia", "events"):
             top[k] = _check("", k, kind, doc[k], path)
     if top["mass_kg"] <= 0:
         raise InputError("mass_kg: must be positive", path=path)
@@ -388,7 +392,8 @@ def vehicle_from_dict(doc: dict, path: str | Path | None = None, base: Path | No
         air=air_v, drag=drag_v,
         gravity_m_s2=top.get("gravity_m_s2", 9.80665), motor_efficiency=pw["motor_efficiency"],
         initial_altitude_m=ini["altitude_m"], initial_yaw_rate_rad_s=ini["yaw_rate_rad_s"],
-        estimates=tuple(top.get("estimates", ())), source=str(path) if path else "")
+        estimates=tuple(top.get("estimates", ())), source=str(path) if path else "",
+        events=parse_events(doc["events"], len(motors), path) if "events" in doc else ())
 
 
 def load_vehicle(name_or_path: str) -> Vehicle:
