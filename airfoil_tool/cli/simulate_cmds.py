@@ -37,7 +37,20 @@ def _steady_rows(r):
 #: library fields -> the options of this command
 FIELDS = {"duration_s": "--duration", "dt_s": "--dt", "aero": "--aero", "polars": "--polars",
           "paths": "--polars", "spin_rate_rad_s": "--spin-rate", "wing": "--wing",
-          "max_spin_rate_rad_s": "--max-spin-rate", "vehicle": "--vehicle"}
+          "max_spin_rate_rad_s": "--max-spin-rate", "vehicle": "--vehicle", "motor": "--fail-motor",
+          "at_s": "--at", "fade_s": "--fade", "remaining": "--remaining", "waypoints": "--waypoints"}
+
+
+def _event_rows(e):
+    yes = lambda b: "yes" if b else "no"  # noqa: E731
+    return [("first event at", e["first_at_s"], "s"), ("altitude loss", e["altitude_loss_m"], "m"),
+            ("largest shortfall below the reference", e["altitude_shortfall_max_m"], "m"),
+            ("tilt max", e["tilt_max_deg"], "deg"), ("tilt mean", e["tilt_mean_deg"], "deg"),
+            ("tilt at the end", e["tilt_end_deg"], "deg"), ("horizontal drift", e["drift_m"], "m"),
+            ("horizontal drift max", e["drift_max_m"], "m"), ("thrust saturated", e["saturation_s"], "s"),
+            ("spin rate at the event", e["spin_start_rad_s"], "rad/s"),
+            ("spin rate at the end", e["spin_end_rad_s"], "rad/s"),
+            ("spin bounded", yes(e["spin_bounded"]), "-"), ("recovered", yes(e["recovered"]), "-")]
 
 
 def simulate_cmd(
@@ -65,6 +78,18 @@ def simulate_cmd(
     force: bool = typer.Option(False, "--force", "-f", help="Overwrite existing output files."),
     plot_old: Optional[Path] = typer.Option(None, "--plot", hidden=True,
                                             help="Deprecated spelling of --plots."),
+    fail_motor: Optional[int] = typer.Option(None, "--fail-motor", metavar="N",
+                                             help="Lose motor N (1..n, the vehicle file's [[motors]] "
+                                                  "order) at --at; the controller drops it from its "
+                                                  "allocation."),
+    at: Optional[float] = typer.Option(None, "--at", metavar="S", help="Time of the motor loss [s]."),
+    fade: float = typer.Option(0.0, "--fade", metavar="S",
+                               help="Duration of the motor's logistic fade [s] (0 = at once)."),
+    remaining: float = typer.Option(0.0, "--remaining", metavar="FRACTION",
+                                    help="Fraction of its thrust the motor keeps (0 = full loss)."),
+    waypoints: Optional[Path] = typer.Option(None, "--waypoints", metavar="FILE",
+                                             help="Fly these points: a CSV with columns x_m, y_m, z_m, "
+                                                  "hold_s (the default --duration is their total hold)."),
 ) -> None:
     """Simulate spinning hover: rigid body, canted motors, BEMT wings, altitude control, power budget."""
     import dataclasses
@@ -91,8 +116,16 @@ def simulate_cmd(
     from airfoil_tool.sim.checks import failed
     from airfoil_tool.sim.run import DEFAULT_DURATION_S, simulate
 
+    if (fail_motor is None) != (at is None):
+        raise InputError("give the motor and the time of its loss together",
+                         option="--fail-motor" if fail_motor is None else "--at")
     with fields_named(FIELDS), collect_warnings() as warns:
         veh = load_vehicle(vehicle)
+        events = ()
+        if fail_motor is not None:
+            from airfoil_tool.sim.events import motor_loss
+
+            events = (motor_loss(fail_motor, at, fade, remaining, len(veh.motors)),)
         if max_spin_rate is not None:
             veh = dataclasses.replace(
                 veh, checks=dataclasses.replace(veh.checks, max_spin_rate_rad_s=max_spin_rate))
@@ -106,8 +139,13 @@ def simulate_cmd(
         from airfoil_tool.polars.formats import load_polar_set
 
         ps = load_polar_set(polars) if veh.wings.count else None
+        wps = ()
+        if waypoints is not None:
+            from airfoil_tool.sim.waypoints import read_waypoints, total_s
+
+            wps = read_waypoints(waypoints)
         if duration is None:
-            duration = DEFAULT_DURATION_S
+            duration = total_s(wps) if wps else DEFAULT_DURATION_S
         n_steps = int(round(duration / dt)) if dt > 0 else 0
         bar = progress(total=n_steps, desc="simulate", unit="steps", disable=n_steps < 1000)
         done = [0]
@@ -117,7 +155,7 @@ def simulate_cmd(
             done[0] = k
 
         res = simulate(veh, wing_df, ps, aero=aero, duration_s=duration, dt_s=dt, progress=tick,
-                       spin_rate_rad_s=spin_rate)
+                       spin_rate_rad_s=spin_rate, events=events, waypoints=wps)
         tick(n_steps)  # the simulator reports in blocks of steps; the run is complete
         bar.close()
         from airfoil_tool.fileio import all_or_none
@@ -144,6 +182,18 @@ def simulate_cmd(
               f"(steady = mean of the last 15 %)")
         print_table(_steady_rows(res), ["quantity", "steady", "unit"])
         print()
+        if "waypoints" in res.steady:
+            print_table([(w["leg"], w["x_m"], w["y_m"], w["z_m"], w["start_s"], w["rms_error_m"],
+                          w["max_error_m"], w["end_error_m"], w["reach_s"]) for w in res.steady["waypoints"]],
+                        ["leg", "x_m", "y_m", "z_m", "start_s", "rms_error_m", "max_error_m",
+                         "end_error_m", "reach_s"], title="waypoints (error = distance to the leg's point)")
+            print()
+        if "events" in res.steady:
+            ev = res.steady["events"]
+            print_table(_event_rows(ev), ["after_the_events", "value", "unit"], title="events")
+            if ev["reason"]:
+                print(f"not recovered: {ev['reason']}")
+            print()
         print_table([(c["name"], "ok" if c["ok"] else "FAIL", c["value"], c["limit"])
                      for c in res.checks], ["check", "result", "value", "limit"], title="checks")
         if csv is not None:

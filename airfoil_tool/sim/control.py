@@ -12,6 +12,9 @@
 * Yaw: not regulated by default. ``spin_rate`` adds a P loop on the spin rate with the wing drag
   torque fed forward; it needs a vehicle whose motors can make yaw torque independently of
   thrust (different cants or arms), else an InputError.
+* Position (only when a run flies waypoints, :mod:`airfoil_tool.sim.waypoints`): the world vertical
+  in the attitude error is replaced by the desired thrust axis ``d ~ (a_x, a_y, g)``,
+  ``a = s(t) (KP_pos (p_ref - p) - KD_pos v)`` capped at ``g tan(max_tilt)``; ``e = R^T (b3 x d)``.
 * Allocation: per-motor thrusts ``f = B+ d`` where the rows of B map unit thrusts to
   (F_z, M_x, M_y[, M_z]) in the body frame and B+ is the minimum-norm pseudo-inverse; then each
   f_i is clipped to [thrust_min_N, thrust_max_N]. These are thrust commands; the motor lag and
@@ -20,6 +23,7 @@
 
 from __future__ import annotations
 
+import math
 
 import numpy as np
 
@@ -85,6 +89,11 @@ class Controller:
         self.fmin = [mo.thrust_min_N for mo in v.motors]
         self.fmax = [mo.thrust_max_N for mo in v.motors]
         self.n = len(v.motors)
+        # position loop (off unless a run flies waypoints: pos_on, x_ref, y_ref)
+        self.pos_on = False
+        self.x_ref = self.y_ref = 0.0
+        self.kp_pos, self.kd_pos = c.position_kp_1_s2, c.position_kd_1_s
+        self.a_max = self.g * math.tan(math.radians(c.max_tilt_deg))
         self.integral = 0.0
         self.saturated = 0
 
@@ -135,8 +144,24 @@ class Controller:
         r10 = 2 * (qx * qy + qw * qz)
         r01 = 2 * (qx * qy - qw * qz)
         r11 = 1 - 2 * (qx * qx + qz * qz)
-        ebx = r00 * ex_w + r10 * ey_w
-        eby = r01 * ex_w + r11 * ey_w
+        if self.pos_on:
+            # position loop: the thrust axis to steer to, d ~ (a_x, a_y, g) (module docstring)
+            vx = r00 * u + r01 * v + r02 * w
+            vy = r10 * u + r11 * v + r12 * w
+            ax = sr * (self.kp_pos * (self.x_ref - s[0]) - self.kd_pos * vx)
+            ay = sr * (self.kp_pos * (self.y_ref - s[1]) - self.kd_pos * vy)
+            ah = math.sqrt(ax * ax + ay * ay)
+            if ah > self.a_max:
+                ax *= self.a_max / ah
+                ay *= self.a_max / ah
+            nrm = math.sqrt(ax * ax + ay * ay + self.g * self.g)
+            dx, dy, dz = ax / nrm, ay / nrm, self.g / nrm
+            ex_w, ey_w, ez_w = r12 * dz - r22 * dy, r22 * dx - r02 * dz, r02 * dy - r12 * dx
+            ebx = r00 * ex_w + r10 * ey_w + r20 * ez_w
+            eby = r01 * ex_w + r11 * ey_w + r21 * ez_w
+        else:
+            ebx = r00 * ex_w + r10 * ey_w
+            eby = r01 * ex_w + r11 * ey_w
         Mx = self.kp_att * ebx - self.kd_att * s[10]
         My = self.kp_att * eby - self.kd_att * s[11]
         n = self.n

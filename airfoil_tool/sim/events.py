@@ -183,11 +183,20 @@ def allocation_epochs(events, n_motors: int) -> list[tuple[float, list[float]]]:
     return out
 
 
-def altitude_schedule(events, z0_m: float) -> list[tuple[float, float]]:
-    """``[(t_from_s, z_ref_m), ...]`` in time order, the first from ``-inf`` at ``z0_m``."""
-    out = [(-math.inf, float(z0_m))]
-    for e in sorted((e for e in events if isinstance(e, AltitudeStep)), key=lambda e: e.at_s):
-        out.append((e.at_s, e.target_m))
+def reference_schedule(events, waypoints, z0_m: float) -> list[tuple[float, float, float, float]]:
+    """``[(t_from_s, x_ref_m, y_ref_m, z_ref_m), ...]`` in time order, the first from ``-inf``
+    at ``(0, 0, z0_m)``: each waypoint's leg (:mod:`airfoil_tool.sim.waypoints`) sets the whole
+    reference, an altitude step its height."""
+    from airfoil_tool.sim.waypoints import leg_starts
+
+    changes = [(t0, (w.x_m, w.y_m, w.z_m)) for t0, w in zip(leg_starts(waypoints), waypoints)]
+    changes += [(e.at_s, (None, None, e.target_m)) for e in events if isinstance(e, AltitudeStep)]
+    changes.sort(key=lambda c: c[0])
+    cur = (0.0, 0.0, float(z0_m))
+    out = [(-math.inf, *cur)]
+    for t0, (x, y, z) in changes:
+        cur = (cur[0] if x is None else x, cur[1] if y is None else y, z)
+        out.append((t0, *cur))
     return out
 
 
@@ -213,7 +222,7 @@ def _tilt_deg(hist) -> np.ndarray:
     return np.degrees(np.arccos(np.clip(np.cos(r) * np.cos(p), -1.0, 1.0)))
 
 
-def summarize(vehicle, hist, events, steady_fraction: float, saturated_s: float) -> dict:
+def summarize(vehicle, hist, events, steady_fraction: float, saturated_s: float, waypoints=()) -> dict:
     """What the run did after its first event (the ``events`` block of ``simulate --json``).
 
     ``altitude_loss_m``: altitude at the event minus the lowest altitude after it,
@@ -240,9 +249,9 @@ def summarize(vehicle, hist, events, steady_fraction: float, saturated_s: float)
     win = t >= (1.0 - steady_fraction) * dur - 1e-12
     if not win.any():
         win[-1] = True
-    zref = [zr for tt, zr in altitude_schedule(events, vehicle.control.target_altitude_m) if tt <= dur][-1]
-    zs = altitude_schedule(events, vehicle.control.target_altitude_m)
-    zr_t = np.array([[zr for tt, zr in zs if tt <= ti][-1] for ti in t])
+    sched = reference_schedule(events, waypoints, vehicle.control.target_altitude_m)
+    zref = [r[3] for r in sched if r[0] <= dur][-1]
+    zr_t = np.array([[r[3] for r in sched if r[0] <= ti][-1] for ti in t])
     drift = np.hypot(x[after] - x[i0], y[after] - y[i0])
     yaw = hist["yaw_rate_rad_s"].to_numpy()
     yw = yaw[win]

@@ -205,7 +205,7 @@ def _smoothstep(x):
 def _command(t, s, wing_lift, wing_torque, dt, ctl, integ, P, ydir, mzu, fmin, fmax, f):
     """Controller.command into ``f``; ``integ[0]`` is the altitude integral (updated). Returns
     True when a thrust was clipped. ``ctl`` = (m, g, z_ref, kp, kd, ki, t_ramp, kp_att, kd_att,
-    kp_spin, spin_ref, has_yaw)."""
+    kp_spin, spin_ref, has_yaw, pos_on, kp_pos, kd_pos, a_max, x_ref, y_ref)."""
     qw, qx, qy, qz = s[6], s[7], s[8], s[9]
     r02 = 2 * (qx * qz + qw * qy)
     r12 = 2 * (qy * qz - qw * qx)
@@ -225,8 +225,27 @@ def _command(t, s, wing_lift, wing_torque, dt, ctl, integ, P, ydir, mzu, fmin, f
     r10 = 2 * (qx * qy + qw * qz)
     r01 = 2 * (qx * qy - qw * qz)
     r11 = 1 - 2 * (qx * qx + qz * qz)
-    ebx = r00 * ex_w + r10 * ey_w
-    eby = r01 * ex_w + r11 * ey_w
+    if ctl[12] != 0.0:
+        vx = r00 * u + r01 * v + r02 * w
+        vy = r10 * u + r11 * v + r12 * w
+        ax = sr * (ctl[13] * (ctl[16] - s[0]) - ctl[14] * vx)
+        ay = sr * (ctl[13] * (ctl[17] - s[1]) - ctl[14] * vy)
+        ah = math.sqrt(ax * ax + ay * ay)
+        if ah > ctl[15]:
+            ax *= ctl[15] / ah
+            ay *= ctl[15] / ah
+        nrm = math.sqrt(ax * ax + ay * ay + ctl[1] * ctl[1])
+        dx = ax / nrm
+        dy = ay / nrm
+        dz = ctl[1] / nrm
+        ex_w = r12 * dz - r22 * dy
+        ey_w = r22 * dx - r02 * dz
+        ez_w = r02 * dy - r12 * dx
+        ebx = r00 * ex_w + r10 * ey_w + r20 * ez_w
+        eby = r01 * ex_w + r11 * ey_w + r21 * ez_w
+    else:
+        ebx = r00 * ex_w + r10 * ey_w
+        eby = r01 * ex_w + r11 * ey_w
     Mx = ctl[7] * ebx - ctl[8] * s[10]
     My = ctl[7] * eby - ctl[8] * s[11]
     n = f.shape[0]
@@ -357,7 +376,9 @@ def run_steps(k0, k_stop, n_steps, dt, rec_every, look, s, integ, counters, body
         zi = 0
         while zi + 1 < n_zs and t >= zs_t[zi + 1]:
             zi += 1
-        cl[2] = zs_z[zi]
+        cl[16] = zs_z[zi, 0]
+        cl[17] = zs_z[zi, 1]
+        cl[2] = zs_z[zi, 2]
         cnt[0] = counters[1]
         ig[0] = integ[0]
         if has_table:
@@ -535,7 +556,8 @@ def controller_arrays(ctl) -> tuple:
     n = ctl.n
     has_yaw = ctl.yaw_dir is not None
     c = np.array([ctl.m, ctl.g, ctl.z_ref, ctl.kp, ctl.kd, ctl.ki, ctl.t_ramp, ctl.kp_att,
-                  ctl.kd_att, ctl.kp_spin, ctl.spin_ref if has_yaw else 0.0, 1.0 if has_yaw else 0.0],
+                  ctl.kd_att, ctl.kp_spin, ctl.spin_ref if has_yaw else 0.0, 1.0 if has_yaw else 0.0,
+                  1.0 if ctl.pos_on else 0.0, ctl.kp_pos, ctl.kd_pos, ctl.a_max, ctl.x_ref, ctl.y_ref],
                  dtype=float)
     return (c, np.array(ctl.P, dtype=float).reshape(n, 3),
             np.array(ctl.yaw_dir if has_yaw else [0.0] * n, dtype=float),
@@ -552,10 +574,10 @@ def body_array(body) -> np.ndarray:
                      *[x for row in body.Iinv for x in row]], dtype=float)
 
 
-def event_arrays(ctl, events) -> tuple:
-    """The kernel's view of ``events`` for controller ``ctl``: ``(ep_t, ep_P, ep_y, ep_mzu, ep_yaw,
-    zs_t, zs_z, loss, gust, t_event)`` (see :func:`run_steps`)."""
-    from airfoil_tool.sim.events import allocation_epochs, altitude_schedule, first_time, gusts, losses
+def event_arrays(ctl, events, waypoints=()) -> tuple:
+    """The kernel's view of ``events`` and ``waypoints`` for controller ``ctl``: ``(ep_t, ep_P, ep_y,
+    ep_mzu, ep_yaw, zs_t, zs_z, loss, gust, t_event)`` (see :func:`run_steps`)."""
+    from airfoil_tool.sim.events import allocation_epochs, first_time, gusts, losses, reference_schedule
 
     n = ctl.n
     eps = [(t0, ctl.allocation(g)) for t0, g in allocation_epochs(events, n)]
@@ -564,9 +586,9 @@ def event_arrays(ctl, events) -> tuple:
     ep_y = np.array([a[1] if a[1] is not None else [0.0] * n for _, a in eps], dtype=float)
     ep_mzu = np.array([a[2] if a[2] is not None else [0.0] * n for _, a in eps], dtype=float)
     ep_yaw = np.array([1.0 if a[1] is not None else 0.0 for _, a in eps], dtype=float)
-    zs = altitude_schedule(events, ctl.z_ref)
-    zs_t = np.array([t0 for t0, _ in zs], dtype=float)
-    zs_z = np.array([z for _, z in zs], dtype=float)
+    zs = reference_schedule(events, waypoints, ctl.z_ref)
+    zs_t = np.array([r[0] for r in zs], dtype=float)
+    zs_z = np.array([r[1:] for r in zs], dtype=float).reshape(-1, 3)
     loss = np.array([[e.motor - 1, e.at_s, e.fade_s, e.remaining] for e in losses(events)],
                     dtype=float).reshape(-1, 4)
     gust = np.array([[e.at_s, e.duration_s, *e.torque_N_m] for e in gusts(events)],
@@ -576,7 +598,7 @@ def event_arrays(ctl, events) -> tuple:
 
 
 def integrate_compiled(vehicle, table, duration_s, dt, spin_rate, record_dt, progress, state0=None,
-                       events=()):
+                       events=(), waypoints=()):
     """The compiled counterpart of ``run._integrate_python``: same arguments; returns
     ``(records, thrusts, info)``, one row per record instant: ``records`` has the columns of
     :data:`airfoil_tool.sim.run.HISTORY_COLUMNS` in order, ``thrusts`` one per motor."""
@@ -615,7 +637,9 @@ def integrate_compiled(vehicle, table, duration_s, dt, spin_rate, record_dt, pro
     wts = np.array(lag_weights(tau, dt), dtype=float)
     motor = np.zeros(nm)
     buf = np.zeros((max(nd, 1), nm))
-    ev = event_arrays(ctl, events)
+    ctl.pos_on = bool(waypoints)
+    carr = controller_arrays(ctl)
+    ev = event_arrays(ctl, events, waypoints)
 
     def run(k0, k_stop, look, s_, integ_, counters_, motor_, buf_):
         return run_steps(k0, k_stop, n_steps, dt, rec_every, look, s_, integ_, counters_, body,
@@ -660,9 +684,9 @@ def warm() -> None:
     f, i = np.zeros(1), np.zeros(1, dtype=np.int64)
     m2 = np.zeros((1, 3))
     run_steps(0, 0, 0, 1e-3, 1, False, np.zeros(13), f.copy(), np.zeros(3, dtype=np.int64),
-              np.zeros(20), np.zeros(12), m2, f, f, f, f, m2, m2, f, f, False, np.zeros(4),
+              np.zeros(20), np.zeros(18), m2, f, f, f, f, m2, m2, f, f, False, np.zeros(4),
               np.zeros((1, 1, 12)), np.ones((1, 1), dtype=bool), np.zeros((1, 1), dtype=np.int64), 0,
               np.zeros((1, 2), dtype=np.int64), i, np.zeros((1, N_RECORD)), np.zeros((1, 1)),
               False, np.zeros(4), 0, f.copy(), np.zeros((1, 1)), np.full(1, -np.inf), np.zeros((1, 1, 3)),
-              m2[:, :1].copy(), m2[:, :1].copy(), f.copy(), np.full(1, -np.inf), f.copy(),
+              m2[:, :1].copy(), m2[:, :1].copy(), f.copy(), np.full(1, -np.inf), np.zeros((1, 3)),
               np.zeros((0, 4)), np.zeros((0, 5)), np.inf)

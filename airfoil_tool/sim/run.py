@@ -32,8 +32,8 @@ from airfoil_tool.sim.aero import MODELS, WingLoadTable, WingModel, derive_pitch
 from airfoil_tool.sim.checks import run_checks
 from airfoil_tool.sim.control import Controller
 from airfoil_tool.sim.dynamics import RigidBody, initial_state, rotation
-from airfoil_tool.sim.events import (allocation_epochs, altitude_schedule, effectiveness, first_time, gusts,
-                                     losses, summarize)
+from airfoil_tool.sim.events import (allocation_epochs, effectiveness, first_time, gusts, losses,
+                                     reference_schedule, summarize)
 from airfoil_tool.sim.motors import delay_steps, lag_weights
 from airfoil_tool.sim.power import power_budget
 
@@ -180,7 +180,8 @@ def simulate(vehicle, wing=None, polars=None, aero: str = "bemt",
              duration_s: float = DEFAULT_DURATION_S, dt_s: float = 1e-3, progress: Callable | None = None,
              spin_rate_rad_s: float | None = None, record_dt_s: float = 0.01,
              wing_model: WingModel | None = None, max_steps: int = MAX_STEPS,
-             engine: str = "auto", table: WingLoadTable | None = None, events=()) -> SimResult:
+             engine: str = "auto", table: WingLoadTable | None = None, events=(),
+             waypoints=()) -> SimResult:
     """Simulate spinning hover of ``vehicle`` (see the module docstring).
 
     ``wing``: a wing table (DataFrame) replacing the vehicle's; ``wing_model``: a built
@@ -190,6 +191,8 @@ def simulate(vehicle, wing=None, polars=None, aero: str = "bemt",
     1000 steps. ``engine``: ``auto``, ``compiled`` or ``python`` (:func:`resolve_engine`).
     ``events``: events besides the vehicle's ``[[events]]`` (:mod:`airfoil_tool.sim.events`); with
     any, ``steady["events"]`` is :func:`airfoil_tool.sim.events.summarize` of the run.
+    ``waypoints``: fly these points (:mod:`airfoil_tool.sim.waypoints`); ``steady["waypoints"]`` is
+    the tracking error of each leg (:func:`airfoil_tool.sim.waypoints.tracking`).
     """
     import time
 
@@ -229,7 +232,7 @@ def simulate(vehicle, wing=None, polars=None, aero: str = "bemt",
             if e.at_s > duration_s:
                 warn(f"the {e.kind} event at {e.at_s:g} s is after the end of the run ({duration_s:g} s)")
         cols, info = integrate(vehicle, table, duration_s, dt_s, spin_rate_rad_s, record_dt_s,
-                               progress, engine, events=all_events)
+                               progress, engine, events=all_events, waypoints=tuple(waypoints))
         import pandas as pd
 
         hist = pd.DataFrame(cols)
@@ -240,9 +243,16 @@ def simulate(vehicle, wing=None, polars=None, aero: str = "bemt",
         if (hist["yaw_rate_rad_s"] < -0.05).any():
             warn("the vehicle spun backwards (omega < 0): wing loads use |omega| there")
         steady, elements = _steady(vehicle, hist, model, duration_s)
+        if waypoints:
+            from airfoil_tool.sim.waypoints import tracking, total_s
+
+            steady["waypoints"] = tracking(hist, waypoints)
+            if total_s(waypoints) > duration_s + 1e-9:
+                warn(f"the run ({duration_s:g} s) ends before the last waypoint's hold "
+                     f"({total_s(waypoints):g} s)")
         if all_events:
             steady["events"] = summarize(vehicle, hist, all_events, STEADY_FRACTION,
-                                         info["saturated_after_event_steps"] * dt_s)
+                                         info["saturated_after_event_steps"] * dt_s, waypoints)
             if not steady["events"]["recovered"]:
                 warn(f"the vehicle did not recover from the events: {steady['events']['reason']}")
         checks = run_checks(vehicle, hist, steady, elements, duration_s)
@@ -260,7 +270,8 @@ def simulate(vehicle, wing=None, polars=None, aero: str = "bemt",
 
 def integrate(vehicle, table: WingLoadTable | None, duration_s: float, dt_s: float = 1e-3,
               spin_rate_rad_s: float | None = None, record_dt_s: float = 0.01,
-              progress: Callable | None = None, engine: str = "auto", state0=None, events=()):
+              progress: Callable | None = None, engine: str = "auto", state0=None, events=(),
+              waypoints=()):
     """Time-step ``vehicle`` (see the module docstring); no pandas.
 
     Returns ``(columns, info)``: ``columns`` maps each :data:`HISTORY_COLUMNS` name, then
@@ -270,7 +281,8 @@ def integrate(vehicle, table: WingLoadTable | None, duration_s: float, dt_s: flo
     the wall time) and ``engine``. ``engine``: see :func:`resolve_engine`. ``state0``: the 13 state
     floats to start from (:mod:`airfoil_tool.sim.dynamics`; default: the vehicle's ``[initial]``).
     ``events``: :mod:`airfoil_tool.sim.events` objects (``info["saturated_after_event_steps"]``
-    counts the saturated steps from the first one on).
+    counts the saturated steps from the first one on); ``waypoints``: points for the position loop
+    to fly (:mod:`airfoil_tool.sim.waypoints`).
     """
     import time
 
@@ -281,13 +293,13 @@ def integrate(vehicle, table: WingLoadTable | None, duration_s: float, dt_s: flo
         from airfoil_tool.sim.fastloop import integrate_compiled
 
         rec, frec, info = integrate_compiled(vehicle, table, duration_s, dt_s, spin_rate_rad_s,
-                                             record_dt_s, progress, state0, events)
+                                             record_dt_s, progress, state0, events, waypoints)
         cols = {name: rec[:, c].copy() for c, name in enumerate(HISTORY_COLUMNS)}
         for i in range(frec.shape[1]):
             cols[f"f{i + 1}_N"] = frec[:, i].copy()
     else:
         cols, info = _integrate_python(vehicle, table, duration_s, dt_s, spin_rate_rad_s,
-                                       record_dt_s, progress, state0, events)
+                                       record_dt_s, progress, state0, events, waypoints)
     fill = (table.fill_s - fill0) if table is not None else 0.0
     info.update(engine=engine, table_nodes=table.n_nodes if table is not None else 0,
                 table_solves=table.solves if table is not None else 0, table_fill_s=fill,
@@ -296,14 +308,15 @@ def integrate(vehicle, table: WingLoadTable | None, duration_s: float, dt_s: flo
 
 
 def _integrate_python(vehicle, table, duration_s, dt, spin_rate, record_dt, progress, state0=None,
-                      events=()):
+                      events=(), waypoints=()):
     """The reference loop in plain Python floats (RigidBody.step, Controller.command), with the
     motor lag and command delay of :mod:`airfoil_tool.sim.motors` and the ``events``
-    (:mod:`airfoil_tool.sim.events`)."""
+    (:mod:`airfoil_tool.sim.events`), flying the ``waypoints`` (:mod:`airfoil_tool.sim.waypoints`)."""
     body = RigidBody(vehicle.mass_kg, vehicle.inertia_kg_m2, vehicle.gravity_m_s2)
     ctl = Controller(vehicle, spin_rate)
+    ctl.pos_on = bool(waypoints)
     epochs = [(t0, ctl.allocation(g)) for t0, g in allocation_epochs(events, len(vehicle.motors))]
-    zsched = altitude_schedule(events, ctl.z_ref)
+    zsched = reference_schedule(events, waypoints, ctl.z_ref)
     loss_list, gust_list = losses(events), gusts(events)
     t_event = first_time(events)
     t_event = math.inf if t_event is None else t_event
@@ -346,7 +359,7 @@ def _integrate_python(vehicle, table, duration_s, dt, spin_rate, record_dt, prog
             ctl.P, ctl.yaw_dir, ctl.mz_unit = epochs[ep][1]
         while zp + 1 < len(zsched) and t >= zsched[zp + 1][0]:
             zp += 1
-            ctl.z_ref = zsched[zp][1]
+            _, ctl.x_ref, ctl.y_ref, ctl.z_ref = zsched[zp]
         if table is not None:
             L, Mzw, vi = table(s[12], s[5])
         else:

@@ -25,7 +25,8 @@ unless marked *required*; unknown keys and wrong types are an :class:`InputError
                altitude_ki_N_m_s = 0, gain_ramp_s = 3 (smoothstep ramp of the altitude PID gains),
                attitude_kp_Nm_rad, attitude_kd_Nm_s_rad, spin_kp_Nm_s_rad (for --spin-rate),
                motor_time_constant_s = 0 (first-order thrust lag), control_delay_s = 0 (command delay;
-               both seen by ``airfoil stability``)
+               both seen by ``airfoil stability``), position_kp_1_s2 = 0.5, position_kd_1_s = 1.2,
+               max_tilt_deg = 15 (the position loop of ``simulate --waypoints``)
     [initial]  altitude_m = 0.05, yaw_rate_rad_s = 0
     [power]    motor_efficiency = 0.65
     [checks]   max_spin_rate_rad_s = 10, max_altitude_error_m = 0.05, thrust_margin = 0.10,
@@ -75,7 +76,9 @@ _TABLES = {
                 "altitude_kd_N_s_m": (_NUM, 20.0), "altitude_ki_N_m_s": (_NUM, 0.0),
                 "gain_ramp_s": (_NUM, 3.0), "attitude_kp_Nm_rad": (_NUM, None),
                 "attitude_kd_Nm_s_rad": (_NUM, None), "spin_kp_Nm_s_rad": (_NUM, None),
-                "motor_time_constant_s": (_NUM, 0.0), "control_delay_s": (_NUM, 0.0)},
+                "motor_time_constant_s": (_NUM, 0.0), "control_delay_s": (_NUM, 0.0),
+                "position_kp_1_s2": (_NUM, 0.5), "position_kd_1_s": (_NUM, 1.2),
+                "max_tilt_deg": (_NUM, 15.0)},
     "initial": {"altitude_m": (_NUM, 0.05), "yaw_rate_rad_s": (_NUM, 0.0)},
     "power": {"motor_efficiency": (_NUM, 0.65)},
     "drag": {"arm_count": (_INT, 0), "arm_width_m": (_NUM, 0.0), "arm_r_inner_m": (_NUM, 0.0),
@@ -140,6 +143,9 @@ class Control:
     spin_kp_Nm_s_rad: float | None = None       # default: I_zz * 5 1/s
     motor_time_constant_s: float = 0.0          # first-order thrust lag of the motors (0 = none)
     control_delay_s: float = 0.0                # delay between measurement and thrust command (0 = none)
+    position_kp_1_s2: float = 0.5               # waypoints: a_des = KP (p_ref - p) - KD v [1/s^2]
+    position_kd_1_s: float = 1.2                # [1/s]
+    max_tilt_deg: float = 15.0                  # cap of the commanded tilt (|a_des| <= g tan(cap))
 
 
 @dataclass(frozen=True)
@@ -360,10 +366,12 @@ def vehicle_from_dict(doc: dict, path: str | Path | None = None, base: Path | No
         raise InputError(f"[wings] elements: {wt['elements']} is outside 2..{MAX_ELEMENTS}", path=path)
     for k in ("altitude_kp_N_m", "altitude_kd_N_s_m", "altitude_ki_N_m_s", "gain_ramp_s",
               "attitude_kp_Nm_rad", "attitude_kd_Nm_s_rad", "spin_kp_Nm_s_rad", "motor_time_constant_s",
-              "control_delay_s"):
+              "control_delay_s", "position_kp_1_s2", "position_kd_1_s"):
         if ctl[k] is not None and ctl[k] < 0:
             raise InputError(f"[control] {k}: {ctl[k]:g} must be >= 0 (a negative gain destabilizes "
                              "the loop)", path=path)
+    if not 0 < ctl["max_tilt_deg"] < 90:
+        raise InputError(f"[control] max_tilt_deg: {ctl['max_tilt_deg']:g} deg is outside (0, 90)", path=path)
     if ini["altitude_m"] < 0:
         raise InputError(f"[initial] altitude_m: {ini['altitude_m']:g} m is below the ground (z = 0)",
                          path=path)
