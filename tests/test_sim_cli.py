@@ -274,3 +274,32 @@ def test_robust_two_outputs_are_written_all_or_none(tmp_path, polar_dir, monkeyp
                "--csv", str(csv), "--plots", str(tmp_path / "figs"))
     assert r.returncode == 3 and "no space left" in r.stderr
     assert not csv.exists()          # the first output is taken back when the second fails
+
+
+def test_e2e_a_motor_failure_and_waypoints_reach_the_json_and_the_table(tmp_path):
+    veh = tmp_path / "bare.toml"
+    motors = "".join(f"\n[[motors]]\nposition_m = [{0.4 * math.cos(math.radians(a)):.6f}, "
+                     f"{0.4 * math.sin(math.radians(a)):.6f}, 0.0]\ncant_deg = 44.0\nthrust_max_N = 8.0\n"
+                     f"prop_diameter_m = 0.1\n" for a in (45, 135, 225, 315))
+    veh.write_text('name = "bare"\nmass_kg = 0.8\ninertia_kg_m2 = [0.0319, 0.032, 0.0598]\n'
+                   '[initial]\naltitude_m = 1.5\n' + motors +
+                   '\n[[events]]\nkind = "gust_torque"\nat_s = 0.5\nduration_s = 0.1\ntorque_N_m = [0.05, 0, 0]\n')
+    wp = tmp_path / "w.csv"
+    wp.write_text("x_m,y_m,z_m,hold_s\n0,0,1.5,1\n0.5,0,1.5,2\n")
+    r = invoke("simulate", "--vehicle", str(veh), "--fail-motor", "3", "--at", "1", "--fade", "0.1",
+               "--waypoints", str(wp), "--json")
+    assert r.returncode == 0, r.stderr
+    out = json.loads(r.stdout)
+    assert out["duration_s"] == 3.0                       # the waypoints' total hold
+    ev = out["steady"]["events"]
+    assert [e["kind"] for e in ev["events"]] == ["gust_torque", "motor_loss"]
+    assert ev["events"][1] == {"kind": "motor_loss", "motor": 3, "at_s": 1.0, "fade_s": 0.1, "remaining": 0.0}
+    assert ev["first_at_s"] == 0.5
+    assert not ev["spin_bounded"] and not ev["recovered"]  # canted, wingless: the spin keeps growing
+    assert [leg["leg"] for leg in out["steady"]["waypoints"]] == [1, 2]
+    assert any("did not recover" in w for w in out["warnings"])
+    from test_cli_conventions import _validator
+
+    _validator("simulate").validate(out)
+    t = invoke("simulate", "--vehicle", str(veh), "--fail-motor", "3", "--at", "1", "--duration", "2")
+    assert t.returncode == 0 and "recovered" in t.stdout and "not recovered: " in t.stdout
