@@ -161,3 +161,13 @@ def test_robust_events_in_a_vehicle_file_are_checked_naming_event_and_key():
         with pytest.raises(InputError) as e:
             parse_events([raw], 4, path="v.toml")
         assert f"[[events]] #1 {key}" in str(e.value) and "v.toml" in str(e.value)
+
+
+def test_golden_the_example_scenario_file_loses_motor_1_at_10_s():
+    from airfoil_tool.paths import vehicles_dir
+
+    v = load_vehicle(str(vehicles_dir() / "examples" / "paper-sim-motor-loss.toml"))
+    assert [(e.kind, e.motor, e.at_s, e.fade_s, e.remaining) for e in v.events] == \
+        [("motor_loss", 1, 10.0, 0.2, 0.0)]
+    base = load_vehicle("paper-sim")
+    assert v.motors == base.motors and v.wings.count == base.wings.count
