@@ -398,11 +398,14 @@ def run_steps(k0, k_stop, n_steps, dt, rec_every, look, s, integ, counters, body
                 motor[i] = f[i]
                 for j in range(nd):
                     buf[j, i] = f[i]
+        # the delayed command uc, what the motors deliver of it ucg, and the thrusts acting (fs)
         slot = k % nd if nd > 0 else 0
-        for i in range(nm):
-            u[i] = buf[slot, i] if nd > 0 else f[i]
-        for i in range(nm):
-            ug[i] = u[i]
+        uc = f
+        if nd > 0:
+            for i in range(nm):
+                u[i] = buf[slot, i]
+            uc = u
+        ucg = uc
         if n_loss > 0:
             for i in range(nm):
                 g[i] = 1.0
@@ -410,23 +413,24 @@ def run_steps(k0, k_stop, n_steps, dt, rec_every, look, s, integ, counters, body
                 mi = int(loss[j, 0])
                 g[mi] *= _effectiveness(loss[j, 1], loss[j, 2], loss[j, 3], t)
             for i in range(nm):
-                ug[i] = g[i] * u[i]
+                ug[i] = g[i] * uc[i]
+            ucg = ug
         if lag:
             for i in range(nm):
                 fa[i] = g[i] * motor[i] if n_loss > 0 else motor[i]
-            _motor_loads(fa, Fu, Mu, mzc_u, mzr_u, mrec)
-            _motor_loads(ug, Fu, Mu, mzc_u, mzr_u, m8)
+            fs = fa
+            _motor_loads(fs, Fu, Mu, mzc_u, mzr_u, mrec)
+            _motor_loads(ucg, Fu, Mu, mzc_u, mzr_u, m8)
             for j in range(6):
                 held[j] = m8[j]
             for i in range(nm):
-                dif[i] = fa[i] - ug[i]
+                dif[i] = fs[i] - ucg[i]
             _motor_loads(dif, Fu, Mu, mzc_u, mzr_u, m8)
             for j in range(6):
                 hd[j] = m8[j]
         else:
-            for i in range(nm):
-                fa[i] = ug[i]
-            _motor_loads(fa, Fu, Mu, mzc_u, mzr_u, mrec)
+            fs = ucg
+            _motor_loads(fs, Fu, Mu, mzc_u, mzr_u, mrec)
             for j in range(6):
                 held[j] = mrec[j]
         for j in range(n_gust):
@@ -441,52 +445,64 @@ def run_steps(k0, k_stop, n_steps, dt, rec_every, look, s, integ, counters, body
                 held[5] += R02 * M0 + R12 * M1 + R22 * M2
         if k == n_steps:
             if not look and k % rec_every == 0:
-                _record(rec, frec, k // rec_every, t, s, L, Mzw, vi, fa, mrec, mrec[6], mrec[7])
+                _record(rec, frec, k // rec_every, t, s, L, Mzw, vi, fs, mrec, mrec[6], mrec[7])
             counters[0] += 1 if sat else 0
             counters[2] += 1 if (sat and t >= t_event) else 0
             counters[1] = cnt[0]
             integ[0] = ig[0]
             return DONE, k + 1, -1
         # RK4 (RigidBody.step) with the wing loads at every stage
-        _stage(held, hd, wts[0], lag, st6)
+        hs = held
+        if lag:
+            _stage(held, hd, wts[0], lag, st6)
+            hs = st6
         if has_table:
             miss = _table(s[12], s[5], tab, coef, filled, look, stamp, stamp_id, req, nreq, cnt, last, tabv)
             if miss >= 0:
                 return MISS, k, miss
-            _deriv(s, st6[0], st6[1], st6[2] + tabv[0], st6[3], st6[4], st6[5] + tabv[1], body, k1)
+            _deriv(s, hs[0], hs[1], hs[2] + tabv[0], hs[3], hs[4], hs[5] + tabv[1], body, k1)
         else:
-            _deriv(s, st6[0], st6[1], st6[2], st6[3], st6[4], st6[5], body, k1)
+            _deriv(s, hs[0], hs[1], hs[2], hs[3], hs[4], hs[5], body, k1)
         h2 = 0.5 * dt
         for a in range(13):
             s2[a] = s[a] + h2 * k1[a]
-        _stage(held, hd, wts[1], lag, st6)
+        hs = held
+        if lag:
+            _stage(held, hd, wts[1], lag, st6)
+            hs = st6
         if has_table:
             miss = _table(s2[12], s2[5], tab, coef, filled, look, stamp, stamp_id, req, nreq, cnt, last, tabv)
             if miss >= 0:
                 return MISS, k, miss
-            _deriv(s2, st6[0], st6[1], st6[2] + tabv[0], st6[3], st6[4], st6[5] + tabv[1], body, k2)
+            _deriv(s2, hs[0], hs[1], hs[2] + tabv[0], hs[3], hs[4], hs[5] + tabv[1], body, k2)
         else:
-            _deriv(s2, st6[0], st6[1], st6[2], st6[3], st6[4], st6[5], body, k2)
+            _deriv(s2, hs[0], hs[1], hs[2], hs[3], hs[4], hs[5], body, k2)
         for a in range(13):
             s3[a] = s[a] + h2 * k2[a]
-        _stage(held, hd, wts[2], lag, st6)
+        hs = held
+        if lag:
+            _stage(held, hd, wts[2], lag, st6)
+            hs = st6
         if has_table:
             miss = _table(s3[12], s3[5], tab, coef, filled, look, stamp, stamp_id, req, nreq, cnt, last, tabv)
             if miss >= 0:
                 return MISS, k, miss
-            _deriv(s3, st6[0], st6[1], st6[2] + tabv[0], st6[3], st6[4], st6[5] + tabv[1], body, k3)
+            _deriv(s3, hs[0], hs[1], hs[2] + tabv[0], hs[3], hs[4], hs[5] + tabv[1], body, k3)
         else:
-            _deriv(s3, st6[0], st6[1], st6[2], st6[3], st6[4], st6[5], body, k3)
+            _deriv(s3, hs[0], hs[1], hs[2], hs[3], hs[4], hs[5], body, k3)
         for a in range(13):
             s4[a] = s[a] + dt * k3[a]
-        _stage(held, hd, wts[3], lag, st6)
+        hs = held
+        if lag:
+            _stage(held, hd, wts[3], lag, st6)
+            hs = st6
         if has_table:
             miss = _table(s4[12], s4[5], tab, coef, filled, look, stamp, stamp_id, req, nreq, cnt, last, tabv)
             if miss >= 0:
                 return MISS, k, miss
-            _deriv(s4, st6[0], st6[1], st6[2] + tabv[0], st6[3], st6[4], st6[5] + tabv[1], body, k4)
+            _deriv(s4, hs[0], hs[1], hs[2] + tabv[0], hs[3], hs[4], hs[5] + tabv[1], body, k4)
         else:
-            _deriv(s4, st6[0], st6[1], st6[2], st6[3], st6[4], st6[5], body, k4)
+            _deriv(s4, hs[0], hs[1], hs[2], hs[3], hs[4], hs[5], body, k4)
         h6 = dt / 6.0
         for a in range(13):
             o[a] = s[a] + h6 * (k1[a] + 2.0 * (k2[a] + k3[a]) + k4[a])
@@ -494,7 +510,7 @@ def run_steps(k0, k_stop, n_steps, dt, rec_every, look, s, integ, counters, body
         o[6] /= nq; o[7] /= nq; o[8] /= nq; o[9] /= nq
         # the step is complete: record its start, then commit
         if not look and k % rec_every == 0:
-            _record(rec, frec, k // rec_every, t, s, L, Mzw, vi, fa, mrec, mrec[6], mrec[7])
+            _record(rec, frec, k // rec_every, t, s, L, Mzw, vi, fs, mrec, mrec[6], mrec[7])
         for a in range(13):
             s[a] = o[a]
         if nd > 0:
@@ -502,7 +518,7 @@ def run_steps(k0, k_stop, n_steps, dt, rec_every, look, s, integ, counters, body
                 buf[slot, i] = f[i]
         if lag:
             for i in range(nm):
-                motor[i] = u[i] + (motor[i] - u[i]) * wts[3]
+                motor[i] = uc[i] + (motor[i] - uc[i]) * wts[3]
         if s[2] < 0.0:
             s[2] = 0.0
             if s[5] < 0.0:
