@@ -99,6 +99,8 @@ def test_golden_altitude_step_event_matches_a_second_integrator(engine):
         z = float(h.loc[(h["t_s"] - t).abs().idxmin(), "z_m"])
         assert z == pytest.approx(float(sol.sol(t)[0]), abs=5e-4)
     assert r.steady["events"]["altitude_ref_m"] == 2.0
+    # the steady altitude error is against the reference in force at the end
+    assert r.steady["altitude_error_m"] == pytest.approx(r.steady["altitude_m"] - 2.0, abs=1e-12)
 
 
 def test_invariant_a_loss_of_nothing_changes_nothing():

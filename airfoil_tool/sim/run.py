@@ -242,7 +242,9 @@ def simulate(vehicle, wing=None, polars=None, aero: str = "bemt",
             warn(f"wing table clamped in {table.clamped - clamped0} evaluations (state outside its grid)")
         if (hist["yaw_rate_rad_s"] < -0.05).any():
             warn("the vehicle spun backwards (omega < 0): wing loads use |omega| there")
-        steady, elements = _steady(vehicle, hist, model, duration_s)
+        sched = reference_schedule(all_events, waypoints, vehicle.control.target_altitude_m)
+        z_ref_end = [r[3] for r in sched if r[0] <= duration_s][-1]
+        steady, elements = _steady(vehicle, hist, model, duration_s, z_ref_end)
         if waypoints:
             from airfoil_tool.sim.waypoints import tracking, total_s
 
@@ -444,7 +446,8 @@ def _settling(t, y, y_ss, band):
     return float(t[last + 1]) if last + 1 < len(t) else float("nan")
 
 
-def _steady(vehicle, hist, model, duration_s):
+def _steady(vehicle, hist, model, duration_s, z_ref_m):
+    """The steady-state summary; ``z_ref_m``: the altitude reference at the end of the run."""
     import pandas as pd
 
     t = hist["t_s"].to_numpy()
@@ -472,7 +475,7 @@ def _steady(vehicle, hist, model, duration_s):
         "yaw_rate_rad_s": omega,
         "yaw_rate_rpm": omega * 60.0 / (2 * math.pi),
         "altitude_m": z,
-        "altitude_error_m": z - vehicle.control.target_altitude_m,
+        "altitude_error_m": z - z_ref_m,
         "wing_lift_N": L,
         "wing_lift_fraction": L / W,
         "weight_N": W,
