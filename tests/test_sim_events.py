@@ -82,6 +82,22 @@ def test_golden_a_vertical_gust_torque_spins_the_body_by_its_impulse_over_izz(en
 
 
 @pytest.mark.parametrize("engine", ["python"] + (["compiled"] if compiled_available() else []))
+def test_golden_a_gust_torque_in_the_world_frame_adds_its_impulse_to_the_world_angular_momentum(engine):
+    # attitude loop off and no motor torques: dH_world/dt = M_world while the body spins under it
+    from airfoil_tool.sim.dynamics import RigidBody, initial_state
+
+    v = _bare_spinner(initial={"altitude_m": 1.5, "yaw_rate_rad_s": 8.0},
+                      control={"attitude_kp_Nm_rad": 0.0, "attitude_kd_Nm_s_rad": 0.0})
+    M = (0.004, -0.003, 0.0)
+    r = simulate(v, duration_s=0.6, engine=engine, events=(GustTorque(0.1, 0.3, M),))
+    body = RigidBody(v.mass_kg, v.inertia_kg_m2)
+    H0 = body.angular_momentum_world(initial_state(1.5, 8.0))
+    H1 = body.angular_momentum_world(r.info["final_state"])
+    for a in range(3):
+        assert H1[a] - H0[a] == pytest.approx(M[a] * 0.3, abs=0.01 * 0.3 * 0.005)
+
+
+@pytest.mark.parametrize("engine", ["python"] + (["compiled"] if compiled_available() else []))
 def test_golden_altitude_step_event_matches_a_second_integrator(engine):
     from scipy.integrate import solve_ivp
 
