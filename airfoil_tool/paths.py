@@ -2,7 +2,8 @@
 
 * bundled data: ``data/`` at the repository root, or ``$AIRFOIL_DATA``;
 * the parse cache (a cache: safe to delete at any time): ``$AIRFOIL_CACHE``, else
-  ``$XDG_CACHE_HOME/airfoil``, else ``~/.cache/airfoil``;
+  ``$XDG_CACHE_HOME/airfoil``, else ``~/.cache/airfoil``; off when ``$AIRFOIL_NO_CACHE`` is set,
+  capped at ``$AIRFOIL_CACHE_MAX_MB`` MiB (:mod:`airfoil_tool.polars.parse_cache`);
 * the polar store (data: computed polars kept by identity, never trimmed automatically):
   ``$AIRFOIL_POLAR_STORE``, else ``$XDG_DATA_HOME/airfoil/polars``, else
   ``~/.local/share/airfoil/polars``.
@@ -12,6 +13,11 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+
+#: set (to anything but "") turns the parse cache off (``airfoil --no-cache`` sets it)
+NO_CACHE_ENV = "AIRFOIL_NO_CACHE"
+#: the cap of the parse cache folder [MiB]
+CACHE_MAX_MB_ENV = "AIRFOIL_CACHE_MAX_MB"
 
 
 def data_dir() -> Path:

@@ -58,6 +58,17 @@ def pytest_sessionfinish(session, exitstatus):
 
 
 @pytest.fixture
+def parse_cache(tmp_path, monkeypatch):
+    """The polar parse cache switched on, with its default cap, in a fresh folder of this test's
+    own (not made yet)."""
+    cache = tmp_path / "cache"
+    monkeypatch.setenv("AIRFOIL_CACHE", str(cache))
+    monkeypatch.delenv("AIRFOIL_NO_CACHE", raising=False)
+    monkeypatch.delenv("AIRFOIL_CACHE_MAX_MB", raising=False)
+    return cache
+
+
+@pytest.fixture
 def shared_dir() -> Path:
     if not SHARED.is_dir():
         pytest.skip("../shared reference folder is absent")

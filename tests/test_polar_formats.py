@@ -225,15 +225,6 @@ def test_invariant_write_read_round_trip_exact_to_printed_precision(tmp_path_fac
         assert all(math.isclose(g, e, abs_tol=0) or (g == 0 and e == 0) for g, e in zip(got, exp)), c
 
 
-@pytest.fixture
-def parse_cache(tmp_path, monkeypatch):
-    """The polar parse cache switched on, in a fresh folder of this test's own (not made yet)."""
-    cache = tmp_path / "cache"
-    monkeypatch.setenv("AIRFOIL_CACHE", str(cache))
-    monkeypatch.delenv("AIRFOIL_NO_CACHE", raising=False)
-    return cache
-
-
 def test_invariant_parse_cache_gives_the_same_polars_and_sees_changed_files(tmp_path, monkeypatch, parse_cache):
     import pandas as pd
 
@@ -241,8 +232,9 @@ def test_invariant_parse_cache_gives_the_same_polars_and_sees_changed_files(tmp_
     from airfoil_tool.polars.model import Polar
 
     d = tmp_path / "p"
-    p = Polar(foil="f1", re=6e4, data=pd.DataFrame({"alpha_deg": [0.0, 1.0], "cl": [0.3, 0.4],
-                                                    "cd": [0.02, 0.021], "cpmin": [-0.5, -0.6]}))
+    a = np.arange(0.0, 15.0)              # 15 rows: a folder large enough to get a cache file
+    p = Polar(foil="f1", re=6e4, data=pd.DataFrame({"alpha_deg": a, "cl": 0.3 + 0.1 * a,
+                                                    "cd": 0.02 + 1e-3 * a, "cpmin": -0.5 - a}))
     f = d / xflr5_filename(p)
     d.mkdir()
     write_xflr5(p, f)
@@ -253,39 +245,43 @@ def test_invariant_parse_cache_gives_the_same_polars_and_sees_changed_files(tmp_
     assert fail1 == fail2 and len(fail1) == 1
     pd.testing.assert_frame_equal(first.polars[0].data, second.polars[0].data)
     # a changed file is parsed again
-    q = p.with_data(p.data.assign(cl=[0.5, 0.6]))
+    q = p.with_data(p.data.assign(cl=0.5 + 0.1 * a))
     write_xflr5(q, f, force=True)
     third, _ = load_polars(d)
-    assert list(third.polars[0].data.cl) == [0.5, 0.6]
+    assert np.allclose(third.polars[0].data.cl, 0.5 + 0.1 * a, atol=5e-5)
     monkeypatch.setenv("AIRFOIL_NO_CACHE", "1")
     fourth, _ = load_polars(d)
-    assert list(fourth.polars[0].data.cl) == [0.5, 0.6]
+    assert np.allclose(fourth.polars[0].data.cl, 0.5 + 0.1 * a, atol=5e-5)
 
 
 def test_invariant_parse_cache_written_under_one_reader_code_is_not_used_under_another(tmp_path, monkeypatch, parse_cache):
-    from airfoil_tool.polars import formats
+    from airfoil_tool.polars import parse_cache as pc
     from airfoil_tool.polars.model import Polar
 
     d = tmp_path / "p"
     d.mkdir()
-    p = Polar(foil="f1", re=6e4, data=pd.DataFrame({"alpha_deg": [0.0, 1.0], "cl": [0.3, 0.4],
-                                                    "cd": [0.02, 0.021]}))
+    a = np.arange(0.0, 15.0)
+    p = Polar(foil="f1", re=6e4, data=pd.DataFrame({"alpha_deg": a, "cl": 0.3 + 0.01 * a,
+                                                    "cd": 0.02 + 1e-3 * a}))
     write_xflr5(p, d)
     load_polars(d)
     [cache_file] = list((tmp_path / "cache").iterdir())
     # poison the entry: a reader that used it would answer cl 9
-    entries = formats._load_cache_file(cache_file)
-    [(key, (kind, pol, sha))] = entries.items()
-    entries[key] = (kind, pol.with_data(pol.data.assign(cl=[9.0, 9.0])), sha)
-    index, values = formats._encode_entries(entries)
-    with open(cache_file, "wb") as fh:
-        np.savez(fh, index=np.frombuffer(index, dtype=np.uint8), values=values)
-    assert list(load_polars(d)[0].polars[0].data.cl) == [9.0, 9.0]      # same reader: cache used
-    real = formats._reader_source
-    monkeypatch.setattr(formats, "_reader_source", lambda: real() + b"# an edited reader")
-    assert list(load_polars(d)[0].polars[0].data.cl) == [0.3, 0.4]      # edited reader: parsed again
-    assert [f.name for f in (tmp_path / "cache").iterdir()] != [cache_file.name]
-    assert not cache_file.exists()                                       # the stale file is gone
+    [(name, (size, mtime, payload))] = pc._read_file(cache_file, 1 << 30).items()
+    kind, pol, sha = pc._restore(payload, "")
+    bad = {name: (size, mtime, (kind, pol.with_data(pol.data.assign(cl=9.0)), sha))}
+    np.save(cache_file, pc._pack(*pc._encode(bad)), allow_pickle=False)
+    assert set(load_polars(d)[0].polars[0].data.cl) == {9.0}             # same reader: cache used
+    real = pc._reader_source
+    monkeypatch.setattr(pc, "_reader_source", lambda: real() + b"# an edited reader")
+    pc.reader_code_hash.cache_clear()
+    try:
+        got = load_polars(d)[0].polars[0].data.cl                        # edited reader: parsed again
+    finally:
+        pc.reader_code_hash.cache_clear()
+    assert np.allclose(got, 0.3 + 0.01 * a, atol=5e-5)
+    names = {f.name for f in (tmp_path / "cache").iterdir()}
+    assert cache_file.name in names and len(names) == 2    # the stale file waits to be trimmed
 
 
 # ---- real-world damage: duplicated columns, odd preambles, impossible values, odd files -------
@@ -458,7 +454,7 @@ class _Planted:
 def test_robust_a_pickle_planted_in_the_cache_folder_is_never_loaded(tmp_path, parse_cache):
     import pickle
 
-    from airfoil_tool.polars import formats
+    from airfoil_tool.polars import formats, parse_cache as pc
 
     cache = parse_cache
     d = tmp_path / "p"
@@ -471,16 +467,20 @@ def test_robust_a_pickle_planted_in_the_cache_folder_is_never_loaded(tmp_path, p
     [real] = list(cache.iterdir())
     marker = tmp_path / "code-ran"
     payload = pickle.dumps({"planted": _Planted(marker)})
-    h = formats.reader_code_hash()[:20]
+    h = pc.reader_code_hash()[:20]
+    objects = cache / "objects.npy"
+    np.save(objects, np.array([_Planted(marker)], dtype=object), allow_pickle=True)
     for name in (f"polars-v2-{h}.pkl", real.name):    # where the old cache lived, and the new name
         (cache / name).write_bytes(payload)
     ps, _ = formats.load_polars(d)
     assert not marker.exists()
     assert len(ps) == 1 and ps.polars[0].data.cl.iloc[0] == read_polar(SD7037_60K).data.cl.iloc[0]
-    # a saved cache is an .npz of plain arrays: loading it without pickles reads it whole
-    assert [p.name for p in cache.iterdir()] == [real.name]
-    with np.load(real, allow_pickle=False) as z:
-        assert sorted(z.files) == ["index", "values"] and z["values"].dtype == np.float64
+    shutil.copy(objects, real)                 # an .npy of objects under the cache's own name
+    ps, _ = formats.load_polars(d)
+    assert not marker.exists() and len(ps) == 1
+    # a saved cache is one plain array of bytes: loading it without pickles reads it whole
+    z = np.load(real, allow_pickle=False)
+    assert z.dtype == np.uint8 and z.ndim == 1
 
 
 def test_robust_a_cache_folder_of_another_user_or_writable_by_others_is_not_used(tmp_path, monkeypatch, parse_cache):

@@ -51,8 +51,17 @@ def _version(value: bool) -> None:
 
 @app.callback()
 def _root(version: bool = typer.Option(False, "--version", callback=_version, is_eager=True,
-                                        help="Print the version and exit.")) -> None:
+                                        help="Print the version and exit."),
+          no_cache: bool = typer.Option(False, "--no-cache",
+                                        help="Neither read nor write the polar parse cache (the "
+                                        "same as AIRFOIL_NO_CACHE=1).")) -> None:
     """Screen low-Re airfoils and design the rotating wings of a spinning quadrotor."""
+    if no_cache:
+        import os
+
+        from airfoil_tool.paths import NO_CACHE_ENV
+
+        os.environ[NO_CACHE_ENV] = "1"      # this process and the workers it starts
 
 
 from airfoil_tool.cli import (  # noqa: E402  (registration order = help order)
@@ -105,16 +114,24 @@ def _on_signal(signum, frame):
 
 def main(argv: list[str] | None = None) -> None:
     """Entry point of the ``airfoil`` console script."""
+    import os
     import signal
     import threading
+
+    from airfoil_tool.paths import NO_CACHE_ENV
 
     old = ({s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
            if threading.current_thread() is threading.main_thread() else {})
     for s in old:
         signal.signal(s, _on_signal)
+    no_cache = os.environ.get(NO_CACHE_ENV)
     try:
         _main(argv)
     finally:
+        if no_cache is None:                    # --no-cache lasts one run, also in-process
+            os.environ.pop(NO_CACHE_ENV, None)
+        else:
+            os.environ[NO_CACHE_ENV] = no_cache
         for s, h in old.items():
             signal.signal(s, h if h is not None else signal.SIG_DFL)
 

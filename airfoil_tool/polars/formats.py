@@ -27,7 +27,8 @@ Writer: :func:`write_xflr5` writes the XFLR5 v6.61 ``.txt`` layout (12 numbers p
 
 Folder loader: :func:`load_polars` reads every polar file under the given paths, attaches the
 identity of its sidecar (``<stem>.polar.json``, :mod:`airfoil_tool.polars.identity`) and keeps
-the parsed files in a cache keyed by the reader code (see :class:`_ParseCache`).
+the parsed files in the parse cache, one cache file per loaded folder
+(:mod:`airfoil_tool.polars.parse_cache`).
 """
 
 from __future__ import annotations
@@ -47,6 +48,7 @@ from airfoil_tool.ids import foil_key
 from airfoil_tool.polars.identity import (PolarIdentity, PolarRecord, is_sidecar, read_record,
                                           sidecar_path, text_sha256)
 from airfoil_tool.polars.model import Polar, PolarSet
+from airfoil_tool.polars.parse_cache import ParseCache
 
 # header name (lowercased, spaces/underscores removed) -> data column
 _NAME_MAP = {
@@ -456,7 +458,7 @@ def with_record(polar: Polar, record: PolarRecord) -> Polar:
     return out
 
 
-def _attach_identity(f: Path, polar: Polar, sha: str, cache: "_ParseCache") -> Polar:
+def _attach_identity(f: Path, polar: Polar, sha: str, cache: ParseCache) -> Polar:
     sc = sidecar_path(f)
     hit = cache.get(sc)
     if hit is None:
@@ -490,267 +492,37 @@ def load_polars(*paths: str | os.PathLike) -> tuple[PolarSet, list[tuple[str, st
     identity of its sidecar (``Polar.identity``, None when it has none; a sidecar that does not
     describe its file is warned about and ignored). A path that does not exist raises InputError.
     """
-    files: list[Path] = []
+    roots: list[tuple[Path, list[Path]]] = []
     for p in paths:
         p = Path(p)
         if p.is_dir():
-            files.extend(_candidate_files(p))
+            roots.append((p, _candidate_files(p)))
         elif p.exists():
-            files.append(p)
+            roots.append((p, [p]))
         else:
             raise InputError("no such file or folder", path=p)
     polars: list[Polar] = []
     failures: list[tuple[str, str]] = []
-    cache = _ParseCache.open()
-    for f in files:
-        hit = cache.get(f)
-        if hit is None:
-            try:
-                raw = _read_bytes(f)
-                hit = ("ok", _parse_polar(f, raw), text_sha256(raw))
-            except AirfoilError as e:   # bad input, or a file this user cannot read
-                hit = ("fail", e.message if e.line is None else f"line {e.line}: {e.message}", "")
-            cache.put(f, hit)
-        kind, value, sha = hit
-        if kind == "fail":
-            failures.append((str(f), value))
-        elif value.empty:
-            failures.append((str(f), "empty polar: header but no data rows"))
-        else:
-            polars.append(_attach_identity(f, value, sha, cache))
-    cache.save()
+    for root, files in roots:
+        cache = ParseCache.open(root)       # one cache file per root
+        for f in files:
+            hit = cache.get(f)
+            if hit is None:
+                try:
+                    raw = _read_bytes(f)
+                    hit = ("ok", _parse_polar(f, raw), text_sha256(raw))
+                except AirfoilError as e:   # bad input, or a file this user cannot read
+                    hit = ("fail", e.message if e.line is None else f"line {e.line}: {e.message}", "")
+                cache.put(f, hit)
+            kind, value, sha = hit
+            if kind == "fail":
+                failures.append((str(f), value))
+            elif value.empty:
+                failures.append((str(f), "empty polar: header but no data rows"))
+            else:
+                polars.append(_attach_identity(f, value, sha, cache))
+        cache.save()
     return PolarSet(polars), failures
-
-
-#: the modules whose code decides what a cached entry holds
-_READER_MODULES = ("airfoil_tool.polars.formats", "airfoil_tool.polars.model",
-                   "airfoil_tool.polars.identity")
-
-
-def _reader_source() -> bytes:
-    """The source text of the reader modules (the parse cache is keyed by its hash)."""
-    import importlib
-
-    parts = []
-    for name in _READER_MODULES:
-        mod = importlib.import_module(name)
-        try:
-            parts.append(Path(mod.__file__).read_bytes())
-        except (OSError, TypeError):  # pragma: no cover - no source: never reuse a cache
-            parts.append(os.urandom(16))
-    return b"\0".join(parts)
-
-
-def reader_code_hash() -> str:
-    """SHA-256 (hex) of the reader code and the versions that shape a cached entry.
-
-    Covers the source of :data:`_READER_MODULES` and the package, pandas, numpy and Python
-    versions, so an edited reader (or a new pandas) never answers from entries it did not write.
-    """
-    import hashlib
-    import sys
-
-    from airfoil_tool import __version__
-
-    h = hashlib.sha256(_reader_source())
-    h.update(f"|{__version__}|{pd.__version__}|{np.__version__}|{sys.version_info[:2]}".encode())
-    return h.hexdigest()
-
-
-#: the ``format`` of a parse-cache index
-_CACHE_FORMAT = "airfoil parse cache 3"
-#: a parse-cache file larger than this is not read [bytes]
-MAX_CACHE_BYTES = 256 * 1024 * 1024
-#: the Polar fields kept in a cache entry besides its data
-_POLAR_FIELDS = ("foil", "re", "mach", "ncrit", "polar_type", "source", "panels",
-                 "alpha_deg_fixed", "n_failed", "xtr_forced")
-
-
-def cache_folder_problem(folder: Path) -> str | None:
-    """Why ``folder`` must not hold the parse cache, or None when it may.
-
-    A cache folder must be a folder owned by the user running the toolkit and not writable by
-    group or others (anyone who can write there could plant entries)."""
-    try:
-        st = os.stat(folder)
-    except OSError as e:
-        return f"cannot use the parse cache folder {folder}: {e.strerror or e}"
-    import stat as _stat
-
-    if not _stat.S_ISDIR(st.st_mode):
-        return f"the parse cache folder {folder} is not a folder"
-    if hasattr(os, "getuid") and st.st_uid != os.getuid():
-        return (f"the parse cache folder {folder} belongs to another user (uid {st.st_uid}); "
-                "the cache is not used")
-    if st.st_mode & 0o022:
-        return (f"the parse cache folder {folder} is writable by others (mode "
-                f"{_stat.S_IMODE(st.st_mode):o}); the cache is not used")
-    return None
-
-
-class _ParseCache:
-    """Parsed polar files and sidecars, keyed by (absolute path, size, mtime_ns), in one ``.npz``.
-
-    Reading a folder of ~120 XFLR5 files costs ~0.1-0.4 s of text parsing; the cache makes a
-    repeated load ~10x faster, which every command that loads the bundled polars pays. It lives
-    in :func:`airfoil_tool.paths.cache_dir` (``$AIRFOIL_CACHE``, ``$XDG_CACHE_HOME/airfoil`` or
-    ``~/.cache/airfoil``) in ``polars-v3-<hash>.npz``, where ``<hash>`` starts
-    :func:`reader_code_hash`: a changed reader, model or identity module, package, pandas, numpy
-    or Python version writes a new file and never reads the old one (which is removed when the
-    new one is saved). Ignored when ``AIRFOIL_NO_CACHE`` is set. A changed file (size or mtime)
-    is parsed again.
-
-    The cache cannot run code: the file holds only a JSON index (as bytes) and one float array
-    of the polars' data, read with ``numpy.load(allow_pickle=False)``; a pickle or any other
-    object planted in its place is refused unread. The folder is created with mode 0700; a
-    folder owned by another user or writable by group or others is not used (one warning,
-    :func:`cache_folder_problem`), nor is a cache file that is not a regular file of this user.
-    The file is written to a temporary file and renamed; anything unreadable is ignored.
-    """
-
-    VERSION = 3
-
-    def __init__(self, path: Path | None, entries: dict):
-        self.path, self.entries, self.dirty = path, entries, False
-
-    @classmethod
-    def open(cls) -> "_ParseCache":
-        if os.environ.get("AIRFOIL_NO_CACHE"):
-            return cls(None, {})
-        from airfoil_tool.paths import cache_dir
-
-        folder = cache_dir()
-        if not folder.exists():
-            try:
-                folder.parent.mkdir(parents=True, exist_ok=True)
-                folder.mkdir(mode=0o700)
-            except FileExistsError:
-                pass
-            except OSError:
-                return cls(None, {})        # a cache that cannot be made is no cache
-        problem = cache_folder_problem(folder)
-        if problem is not None:
-            warn(problem)
-            return cls(None, {})
-        path = folder / f"polars-v{cls.VERSION}-{reader_code_hash()[:20]}.npz"
-        return cls(path, _load_cache_file(path))
-
-    @staticmethod
-    def _key(f: Path):
-        name = os.path.abspath(f)
-        st = os.stat(name)
-        return (name, st.st_size, st.st_mtime_ns)
-
-    def get(self, f: Path):
-        if self.path is None:
-            return None
-        try:
-            return self.entries.get(self._key(f))
-        except OSError:
-            return None
-
-    def put(self, f: Path, value) -> None:
-        if self.path is None:
-            return
-        try:
-            self.entries[self._key(f)] = value
-            self.dirty = True
-        except OSError:
-            pass
-
-    def save(self) -> None:
-        if self.path is None or not self.dirty:
-            return
-        import tempfile
-
-        tmp = None
-        try:
-            live = {k: v for k, v in self.entries.items() if os.path.exists(k[0])}
-            index, values = _encode_entries(live)
-            fd, tmp = tempfile.mkstemp(dir=self.path.parent, prefix=".polars-", suffix=".npz")
-            with os.fdopen(fd, "wb") as fh:
-                np.savez(fh, index=np.frombuffer(index, dtype=np.uint8), values=values)
-            os.replace(tmp, self.path)
-            tmp = None
-            for old in self.path.parent.glob("polars-v*"):  # written by other reader code
-                if old != self.path and old.is_file():
-                    old.unlink(missing_ok=True)
-        except Exception:  # a cache that cannot be written is no cache, not an error
-            pass
-        finally:
-            if tmp is not None:
-                Path(tmp).unlink(missing_ok=True)
-
-
-def _encode_entries(entries: dict) -> tuple[bytes, np.ndarray]:
-    """The JSON index (bytes) and the flat float array of the parse-cache ``entries``."""
-    import json
-
-    rows, chunks, off = [], [], 0
-    for (name, size, mtime), value in entries.items():
-        kind = value[0]
-        if kind == "ok":
-            pol, sha = value[1], value[2]
-            cols = [str(c) for c in pol.data.columns]
-            block = np.ascontiguousarray(pol.data.to_numpy(dtype=float).T).reshape(-1)
-            meta = {f: getattr(pol, f) for f in _POLAR_FIELDS}
-            meta["xtr_forced"] = list(pol.xtr_forced)
-            rows.append([name, size, mtime, "ok",
-                         {"polar": meta, "cols": cols, "n": len(pol.data), "off": off, "sha": sha}])
-            chunks.append(block)
-            off += block.size
-        elif kind == "record":
-            rec = value[1]
-            rows.append([name, size, mtime, "record", None if rec is None else
-                         {"identity": rec.identity.to_dict(), "attempted": rec.attempted,
-                          "converged": rec.converged, "date": rec.date,
-                          "polar_sha256": rec.polar_sha256}])
-        else:   # "fail" / "bad": a message
-            rows.append([name, size, mtime, kind, {"msg": str(value[1])}])
-    index = json.dumps({"format": _CACHE_FORMAT, "entries": rows}).encode("utf-8")
-    values = np.concatenate(chunks) if chunks else np.zeros(0)
-    return index, values
-
-
-def _load_cache_file(path: Path) -> dict:
-    """The entries of the parse-cache file ``path``; {} when absent, not this user's regular
-    file, too large, or not a cache written by :func:`_encode_entries` (never unpickled)."""
-    import json
-    import stat as _stat
-
-    try:
-        st = os.lstat(path)
-        if (not _stat.S_ISREG(st.st_mode) or st.st_size > MAX_CACHE_BYTES
-                or (hasattr(os, "getuid") and st.st_uid != os.getuid())):
-            return {}
-        with np.load(path, allow_pickle=False) as z:
-            index = json.loads(z["index"].tobytes().decode("utf-8"))
-            values = np.asarray(z["values"], dtype=float)
-        if not isinstance(index, dict) or index.get("format") != _CACHE_FORMAT:
-            return {}
-        out = {}
-        columns: dict[tuple, pd.Index] = {}     # one Index per column layout (4x faster frames)
-        for name, size, mtime, kind, payload in index["entries"]:
-            key = (str(name), int(size), int(mtime))
-            if kind == "ok":
-                cols, n, off = tuple(payload["cols"]), int(payload["n"]), int(payload["off"])
-                block = values[off: off + n * len(cols)].reshape(len(cols), n)
-                meta = dict(payload["polar"])
-                meta["xtr_forced"] = tuple(meta["xtr_forced"])
-                idx = columns.get(cols)
-                if idx is None:
-                    idx = columns[cols] = pd.Index(cols)
-                data = pd.DataFrame(block.T, columns=idx, copy=False)
-                out[key] = ("ok", Polar._restored(data, **meta), str(payload["sha"]))
-            elif kind == "record":
-                out[key] = ("record", None if payload is None else PolarRecord(
-                    PolarIdentity._restored(payload["identity"]), int(payload["attempted"]),
-                    int(payload["converged"]), str(payload["date"]), str(payload["polar_sha256"])))
-            elif kind in ("fail", "bad"):
-                out[key] = (kind, str(payload["msg"])) + (("",) if kind == "fail" else ())
-        return out
-    except Exception:  # absent, unreadable or foreign: start afresh
-        return {}
 
 
 # ---------------------------------------------------------------------------------------
