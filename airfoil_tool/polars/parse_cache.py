@@ -88,7 +88,7 @@ def max_cache_bytes() -> int:
     except ValueError:
         mb = float("nan")
     if not (mb >= 0 and mb < float("inf")):
-        raise InputError(f"{CACHE_MAX_MB_ENV}={raw!r} is not a size in MiB (a number >= 0)",
+        raise InputError(f"{raw!r} is not a size in MiB (a number >= 0)",
                          field=CACHE_MAX_MB_ENV)
     return int(mb * 1024 * 1024)
 
