@@ -181,3 +181,13 @@ def test_invariant_no_cache_switch_writes_nothing_in_the_cache_folder(tmp_path, 
     shutil.rmtree(parse_cache)
     r = invoke("--no-cache", "polars", d)
     assert r.returncode == 0 and not parse_cache.exists()
+
+
+def test_invariant_a_folder_named_relative_or_absolute_shares_one_cache_file(tmp_path, parse_cache, monkeypatch):
+    d = _folder(tmp_path / "p")
+    load_polars(d.resolve())
+    monkeypatch.chdir(d)
+    parsed = _no_parsing(monkeypatch)
+    ps, _ = load_polars(".")
+    assert parsed == [] and len(_cache_files(parse_cache)) == 1
+    assert sorted(p.source for p in ps.polars) == sorted(f.name for f in d.glob("*.txt"))

@@ -213,7 +213,7 @@ class ParseCache:
     def __init__(self, path: Path | None, root: Path, stored: dict, max_bytes: int = 0):
         self.path, self.stored, self.max_bytes = path, stored, max_bytes
         base = str(root if root.is_dir() else root.parent)
-        self._prefix = base.rstrip(os.sep) + os.sep
+        self._prefix = "" if base == "." else base.rstrip(os.sep) + os.sep
         self._used: dict[str, tuple] = {}      # relative name -> (size, mtime_ns, value)
         self.dirty = False
 
