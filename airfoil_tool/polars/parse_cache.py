@@ -164,6 +164,14 @@ def _touch(path: Path) -> None:
         pass
 
 
+def _drop(path: Path) -> None:
+    """Remove the cache file ``path`` if it is there (a stale one); never an error."""
+    try:
+        path.unlink(missing_ok=True)
+    except OSError:
+        pass
+
+
 def trim(folder: Path, max_bytes: int, keep: Path | None = None) -> list[Path]:
     """Remove the least recently used cache files of ``folder`` (oldest access time first,
     never ``keep``) until the cache files there total at most ``max_bytes``; the removed files."""
@@ -283,22 +291,26 @@ class ParseCache:
             return                                # unchanged; reading it recorded the use
         text_bytes = sum(size for size, _, v in self._used.values() if v[0] in ("ok", "fail"))
         if text_bytes < MIN_TEXT_BYTES:
-            self.path.unlink(missing_ok=True)     # a stale file of a folder that shrank
+            _drop(self.path)                      # a stale file of a folder that shrank
+            return
+        limit = min(text_bytes, self.max_bytes)
+        if 8 * sum(v[1].data.size for _, _, v in self._used.values() if v[0] == "ok") > limit:
+            _drop(self.path)                      # the numbers alone would not fit: not encoded
             return
         import tempfile
 
         tmp = None
         try:
             arr = _pack(*_encode(self._used))
-            if arr.nbytes > min(text_bytes, self.max_bytes):
-                self.path.unlink(missing_ok=True)
+            if arr.nbytes > limit:
+                _drop(self.path)
                 return
             fd, tmp = tempfile.mkstemp(dir=self.path.parent, prefix=".polars-", suffix=".npy")
             with os.fdopen(fd, "wb") as fh:
                 np.save(fh, arr, allow_pickle=False)
                 size = fh.tell()
             if size > text_bytes or size > self.max_bytes:
-                self.path.unlink(missing_ok=True)
+                _drop(self.path)
                 return
             os.replace(tmp, self.path)
             tmp = None
