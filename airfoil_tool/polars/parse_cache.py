@@ -43,6 +43,7 @@ is no cache, never an error.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import hashlib
 import json
@@ -69,9 +70,10 @@ _PREFIX = "polars-v"
 DEFAULT_MAX_MB = 32.0
 #: a root whose polar files total fewer bytes than this gets no cache file [bytes]
 MIN_TEXT_BYTES = 1024
-#: the Polar fields kept in a cache entry besides its data (``source`` is the path it is read at)
-_POLAR_FIELDS = ("foil", "re", "mach", "ncrit", "polar_type", "panels", "alpha_deg_fixed",
-                 "n_failed", "xtr_forced")
+#: the Polar fields kept in a cache entry: every one but its data, ``source`` (the path it is
+#: read at) and ``identity`` (its sidecar's, an entry of its own); tuples are kept as lists
+_POLAR_FIELDS = tuple(f.name for f in dataclasses.fields(Polar)
+                      if f.name not in ("data", "source", "identity"))
 #: the modules whose code decides what a cached entry holds
 _READER_MODULES = ("airfoil_tool.polars.formats", "airfoil_tool.polars.model",
                    "airfoil_tool.polars.identity", "airfoil_tool.polars.parse_cache")
@@ -336,7 +338,6 @@ def _encode(entries: dict) -> tuple[bytes, np.ndarray]:
             lay = layouts.setdefault(cols, len(layouts))
             block = np.ascontiguousarray(pol.data.to_numpy(dtype=float).T).reshape(-1)
             meta = {f: getattr(pol, f) for f in _POLAR_FIELDS}
-            meta["xtr_forced"] = list(pol.xtr_forced)
             rows.append([name, size, mtime, "ok",
                          {"polar": meta, "cols": lay, "n": len(pol.data), "off": off, "sha": sha}])
             chunks.append(block)
@@ -412,7 +413,8 @@ def _restore(payload: tuple, source: str):
     kind = payload[0]
     if kind == "ok":
         _, block, idx, meta, sha = payload
-        meta = dict(meta, xtr_forced=tuple(meta["xtr_forced"]), source=source)
+        meta = {k: tuple(v) if isinstance(v, list) else v for k, v in meta.items()}
+        meta["source"] = source
         data = pd.DataFrame(block.T, columns=idx, copy=False)
         return ("ok", Polar._restored(data, **meta), sha)
     body = payload[1]
