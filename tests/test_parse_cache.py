@@ -191,3 +191,15 @@ def test_invariant_a_folder_named_relative_or_absolute_shares_one_cache_file(tmp
     ps, _ = load_polars(".")
     assert parsed == [] and len(_cache_files(parse_cache)) == 1
     assert sorted(p.source for p in ps.polars) == sorted(f.name for f in d.glob("*.txt"))
+
+
+def test_invariant_an_oversized_cache_file_of_the_older_layout_is_trimmed_at_the_next_save(
+        tmp_path, parse_cache, monkeypatch):
+    parse_cache.mkdir(mode=0o700)
+    old = parse_cache / "polars-v3-0123456789abcdef0123.npz"    # the one shared file of before
+    old.write_bytes(b"\0" * (2 * 2**20))
+    os.utime(old, ns=(1_000_000_000, 1_000_000_000))
+    monkeypatch.setenv("AIRFOIL_CACHE_MAX_MB", "1")
+    load_polars(_folder(tmp_path / "p"))
+    left = _cache_files(parse_cache)
+    assert old.name not in left and len(left) == 1
