@@ -627,3 +627,24 @@ def test_invariant_json_validates_against_its_schema_with_and_without_a_stand(tm
     assert docs[0]["logs"][0]["windows"][0]["wing_lift_N"] is not None and docs[1]["thrust_stand"] is None
     assert [r["error"] for r in docs[0]["refused"]] == ["empty file: not a flight log"]
     assert sorted(docs[0]) == sorted(docs[1])
+
+
+@pytest.mark.slow
+def test_e2e_simulate_log_is_read_back_by_flight_through_the_cli(tmp_path):
+    import json
+
+    from inproc import invoke
+
+    stand = exact_linear_stand(tmp_path)
+    r = invoke("simulate", "--vehicle", "config-2", "--duration", "30", "--log", tmp_path / "sim.csv",
+               "--thrust-stand", stand, "--json")
+    assert r.returncode in (0, 1), r.stderr
+    steady = json.loads(r.stdout)["steady"]
+    f = invoke("flight", tmp_path / "sim.csv", "--vehicle", "config-2", "--thrust-stand", stand, "--json")
+    assert f.returncode == 0, f.stderr
+    (w,) = json.loads(f.stdout)["logs"][0]["windows"]
+    assert abs(w["spin_rate_rad_s"] / steady["yaw_rate_rad_s"] - 1) < 0.01
+    assert abs(w["wing_lift_N"] / steady["wing_lift_N"] - 1) < 0.03
+    again = invoke("simulate", "--vehicle", "config-2", "--duration", "1", "--log", tmp_path / "sim.csv",
+                   "--thrust-stand", stand)
+    assert again.returncode == 2 and "--force" in again.stderr          # no log replaced without --force

@@ -38,7 +38,8 @@ def _steady_rows(r):
 FIELDS = {"duration_s": "--duration", "dt_s": "--dt", "aero": "--aero", "polars": "--polars",
           "paths": "--polars", "spin_rate_rad_s": "--spin-rate", "wing": "--wing",
           "max_spin_rate_rad_s": "--max-spin-rate", "vehicle": "--vehicle", "motor": "--fail-motor",
-          "at_s": "--at", "fade_s": "--fade", "remaining": "--remaining", "waypoints": "--waypoints"}
+          "at_s": "--at", "fade_s": "--fade", "remaining": "--remaining", "waypoints": "--waypoints",
+          "stand_voltage_V": "--stand-voltage"}
 
 
 def _event_rows(e):
@@ -90,6 +91,16 @@ def simulate_cmd(
     waypoints: Optional[Path] = typer.Option(None, "--waypoints", metavar="FILE",
                                              help="Fly these points: a CSV with columns x_m, y_m, z_m, "
                                                   "hold_s (the default --duration is their total hold)."),
+    log: Optional[Path] = typer.Option(None, "--log", metavar="FILE",
+                                       help="Also write the flight as a telemetry log (.csv, the MAVLink "
+                                            "export's columns, or .ulg) that `airfoil flight` reads: "
+                                            "attitude, yaw rate, motor commands through --thrust-stand."),
+    thrust_stand: Optional[Path] = typer.Option(None, "--thrust-stand", metavar="FILE",
+                                                help="Thrust-stand table CSV (command, thrust_g) turning the "
+                                                     "simulated thrust into motor commands for --log."),
+    stand_voltage: Optional[float] = typer.Option(None, "--stand-voltage", metavar="V",
+                                                  help="Battery voltage of the stand table [V] (default: its "
+                                                       "voltage_V column)."),
 ) -> None:
     """Simulate spinning hover: rigid body, canted motors, BEMT wings, altitude control, power budget."""
     import dataclasses
@@ -111,6 +122,21 @@ def simulate_cmd(
         plot_files = [plot / f for f in FIGURES]
         for f in plot_files:
             check_writable(f, force)
+
+    curve = None
+    if (log is None) != (thrust_stand is None):
+        raise InputError("a simulated log needs the thrust-stand table and the log file together",
+                         option="--thrust-stand" if thrust_stand is None else "--log")
+    if stand_voltage is not None and thrust_stand is None:
+        raise InputError("applies to a thrust-stand table: give --thrust-stand too", option="--stand-voltage")
+    if log is not None:
+        from airfoil_tool.flight.stand import read_thrust_stand
+        from airfoil_tool.flight.synthetic import check_log_path
+
+        with fields_named({"path": "--log"}):
+            check_log_path(log, force)
+        with fields_named(FIELDS):
+            curve = read_thrust_stand(thrust_stand, stand_voltage_V=stand_voltage)
 
     from airfoil_tool.sim import load_vehicle
     from airfoil_tool.sim.checks import failed
@@ -160,7 +186,11 @@ def simulate_cmd(
         bar.close()
         from airfoil_tool.fileio import all_or_none
 
-        with all_or_none(csv, *plot_files):
+        with all_or_none(csv, *plot_files, log):
+            if log is not None:
+                from airfoil_tool.flight.synthetic import write_sim_log
+
+                write_sim_log(res, curve, log, force=force)
             if csv is not None:
                 with atomic_path(csv, force) as tmp:
                     res.history.to_csv(tmp, index=False, float_format="%.6g")
@@ -198,6 +228,8 @@ def simulate_cmd(
                      for c in res.checks], ["check", "result", "value", "limit"], title="checks")
         if csv is not None:
             print(f"wrote {csv}")
+        if log is not None:
+            print(f"wrote {log}")
         for f in plot_files:
             print(f"wrote {f}")
     if check and bad:

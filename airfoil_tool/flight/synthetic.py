@@ -131,13 +131,26 @@ def log_from_sim(result, curve: ThrustCurve, **kw) -> FlightLog:
     return log_from_history(result.history, curve, **kw)
 
 
+#: the formats a simulated log is written in, by the file's extension
+LOG_SUFFIXES = (".csv", ".ulg")
+
+
+def check_log_path(path: str | Path, force: bool = False) -> Path:
+    """``path`` as a Path when a simulated log may be written there: a known extension
+    (:data:`LOG_SUFFIXES`, else an InputError naming ``path``), and no existing file unless ``force``."""
+    from airfoil_tool.fileio import check_writable
+
+    p = Path(path)
+    if p.suffix.lower() not in LOG_SUFFIXES:
+        raise InputError(f"'{p.name}': unknown log format '{p.suffix}'; use .csv or .ulg", field="path")
+    return check_writable(p, force)
+
+
 def write_sim_log(result, curve: ThrustCurve, path: str | Path, force: bool = False, **kw) -> Path:
     """Write :func:`log_from_sim` of ``result`` to ``path`` (``.csv`` or ``.ulg``; atomic, an
     existing file only with ``force``). Keywords go to :func:`log_from_history`."""
     from airfoil_tool.flight.logfile import write_log
 
-    p = Path(path)
-    if p.suffix.lower() not in (".csv", ".ulg"):
-        raise InputError(f"'{p.name}': unknown log format '{p.suffix}'; use .csv or .ulg", field="path")
+    p = check_log_path(path, force)
     log = log_from_sim(result, curve, name=p.name, **kw)
     return write_log(log, p, force)
