@@ -113,12 +113,12 @@ def blend_grid(parent_a: str, parent_b: str, ratios: Sequence[float], re_values:
                      time.perf_counter() - t0)
 
 
-def grid_of_design(cfg, parents: Sequence[str] | None = None, ratios: Sequence[float] | None = None, *,
-                   store=None, on_done: Callable | None = None) -> BlendGrid | None:
+def grid_of_design(cfg, settings, parents: Sequence[str] | None = None, ratios: Sequence[float] | None = None,
+                   *, store=None, on_done: Callable | None = None) -> BlendGrid | None:
     """The blend grid a design file asks for (``[optimize] blend`` and ``blend_ratios``; ``parents``
-    and ``ratios`` override them), at the Reynolds numbers and settings of its ``[polars]``; None
-    when no parents are given. Errors name the design file's keys."""
-    from airfoil_tool.design import polar_settings
+    and ``ratios`` override them), at the Reynolds numbers of its ``[polars] re`` with ``settings``
+    (:func:`airfoil_tool.design.polar_settings` of the file); None when no parents are given. Errors
+    name the design file's keys."""
     from airfoil_tool.errors import fields_named
 
     o = cfg["optimize"]
@@ -128,7 +128,6 @@ def grid_of_design(cfg, parents: Sequence[str] | None = None, ratios: Sequence[f
     if len(pa) != 2:
         raise InputError(f"give two parent foils, not {len(pa)}", field="parents")
     rs = tuple(ratios) if ratios else (tuple(o["blend_ratios"]) or DEFAULT_RATIOS)
-    settings = polar_settings(cfg)
     keys = {}                 # the values read from the file are named by its keys; overrides by the caller
     if not parents:
         keys["parents"] = "[optimize] blend"

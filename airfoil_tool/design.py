@@ -50,6 +50,7 @@ if TYPE_CHECKING:
     from airfoil_tool.design_checks import DesignCheck, SpinMatch
     from airfoil_tool.geometry import Airfoil
     from airfoil_tool.loft import WingMesh
+    from airfoil_tool.fabrication.job import PrintJob
     from airfoil_tool.optimize_report import SearchOutcome
     from airfoil_tool.planform import Planform
     from airfoil_tool.polars.model import PolarSet
@@ -81,6 +82,10 @@ KEYS: dict[str, dict[str, str]] = {
                  "twist_limit_F": "[planform] twist_limit_F", "foils": "[screen] always_keep",
                  "weights": "[score] weights", "norm": "[score] norm", "cpmin": "[score] cpmin"},
     "loft": {"units": "[planform] units", "winglet_m": "[planform] winglet_height_m"},
+    "fabrication": {"bed_m": "[fabrication] bed_mm", "te_min_m": "[fabrication] te_min_mm",
+                    "spar_diameter_m": "[fabrication] spar_mm", "spar_x_c": "[fabrication] spar_at",
+                    "wall_m": "[fabrication] wall_mm", "mount": "[fabrication] mount",
+                    "mirror": "[fabrication] mirror", "winglet_m": "[planform] winglet_height_m"},
     "simulate": {"duration_s": "[simulate] duration_s", "dt_s": "[simulate] dt_s",
                  "aero": "[simulate] aero", "vehicle": "[simulate] vehicle"},
 }
@@ -103,7 +108,9 @@ class DesignResult:
     ``[planform] match_spin`` is false); design_checks: the design-point checks of the flown
     design (:mod:`airfoil_tool.design_checks`); flown_label: the run they judge;
     timings_s: wall time per stage [s]; optimized: the vehicle-level search of ``[optimize]``
-    beside the chain (:class:`~airfoil_tool.optimize_report.SearchOutcome`; None unless asked for).
+    beside the chain (:class:`~airfoil_tool.optimize_report.SearchOutcome`; None unless asked for);
+    print_job: the print-ready pieces of ``[fabrication]`` (:class:`~airfoil_tool.fabrication.job.PrintJob`;
+    None unless ``[fabrication] print``).
     """
 
     config: DesignConfig
@@ -130,6 +137,7 @@ class DesignResult:
     flown_label: str = ""
     timings_s: dict[str, float] = field(default_factory=dict)
     optimized: "SearchOutcome | None" = None
+    print_job: "PrintJob | None" = None
 
     @property
     def computed_polars(self) -> list["PolarProvenance"]:
@@ -466,6 +474,7 @@ def compute_design(cfg: DesignConfig, vehicle: "Vehicle | None" = None, *, optim
         vehicle = design_vehicle(cfg)
     n_wings = _check(cfg, vehicle)
     opts = _score_options(cfg)
+    fab_opts = fabrication_options(cfg)
     spec = grid = None
     if optimize:
         from airfoil_tool.optimize import spec_from_design
@@ -506,7 +515,7 @@ def compute_design(cfg: DesignConfig, vehicle: "Vehicle | None" = None, *, optim
             if progress is not None:
                 progress("blend grid", len(made), 0)
 
-        grid = grid_of_design(cfg, on_done=grid_done)
+        grid = grid_of_design(cfg, polar_settings(cfg), on_done=grid_done)
         if grid is not None:
             say(f"blend grid: {len(grid.ratios)} blends of {grid.parents[0]} and {grid.parents[1]}, "
                 f"{grid.computed} polars computed in {grid.wall_s:.1f} s"
@@ -558,6 +567,7 @@ def compute_design(cfg: DesignConfig, vehicle: "Vehicle | None" = None, *, optim
     if p["match_spin"]:
         pf, flown, spin_match = _match_spin(build, pf, p["omega_rad_s"], fly, say)
     mesh = _loft(cfg, pf, foils)
+    job = _fabricate(cfg, pf, foils, fab_opts)
     lap("planform")
     say(f"planform: {pf.totals['thrust_N']:.2f} N from {n_wings} wings at {pf.totals['omega_rad_s']:.4g} rad/s")
 
@@ -611,7 +621,40 @@ def compute_design(cfg: DesignConfig, vehicle: "Vehicle | None" = None, *, optim
                         shortlist=tuple(shortlist), score_options=opts, scores=tuple(scores),
                         scores_other=tuple(scores_other), planform=pf, mesh=mesh, sims=sims,
                         spin_match=spin_match, design_checks=checks, flown_label=label,
-                        timings_s=timings, optimized=searched)
+                        timings_s=timings, optimized=searched, print_job=job)
+
+
+def fabrication_options(cfg: DesignConfig):
+    """The :class:`~airfoil_tool.fabrication.options.FabricationOptions` of ``[fabrication]`` (mm at the
+    file's edge, metres inside), or None when ``[fabrication] print`` is false. Errors name the key."""
+    f = cfg["fabrication"]
+    if not f["print"]:
+        return None
+    from airfoil_tool.fabrication import boolean
+    from airfoil_tool.fabrication.options import FabricationOptions
+
+    boolean.require_backend()          # a missing mesh-boolean library fails before any work
+    with fields_named(KEYS["fabrication"], as_keys=True, path=cfg.source):
+        return FabricationOptions(bed_m=tuple(v * 1e-3 for v in f["bed_mm"]), te_min_m=f["te_min_mm"] * 1e-3,
+                                  spar_diameter_m=f["spar_mm"] * 1e-3 if f["spar_mm"] else None,
+                                  spar_x_c=f["spar_at"], wall_m=f["wall_mm"] * 1e-3 if f["wall_mm"] else None,
+                                  mount=f["mount"], mirror=f["mirror"])
+
+
+def _fabricate(cfg: DesignConfig, pf, foils: dict, opts):
+    """The print-ready pieces of the designed wing (None without ``opts``)."""
+    if opts is None:
+        return None
+    from airfoil_tool.fabrication.job import fabricate
+    from airfoil_tool.loft import foil_coords_from
+
+    with fields_named(KEYS["fabrication"], as_keys=True, path=cfg.source):
+        return fabricate(pf.table, opts, winglet_m=cfg["planform"]["winglet_height_m"] or None,
+                         foil_coords=foil_coords_from(foils))
+
+
+#: where the print-ready pieces go in the output folder (``print/design-wing-1.stl``, ``print/design.3mf``, ...)
+PRINT_PREFIX = Path("print") / "design"
 
 
 def _loft(cfg: DesignConfig, pf, foils: dict):
@@ -633,12 +676,14 @@ FIGURE_KEYS = ("blend_shapes", "score_plot", "score_plot_other", "polar_comparis
 
 
 def design_outputs(cfg: DesignConfig, computed_polars: Sequence["PolarProvenance"] = (), *,
-                   figures: bool = True, optimized: bool = False) -> dict[str, Path]:
+                   figures: bool = True, optimized: bool = False, print_job=None) -> dict[str, Path]:
     """Every file :func:`write_design` writes for ``cfg``: key -> path relative to the output
     folder. ``computed_polars``: the provenance of the polars computed in the run; each is copied
     with its sidecar to ``polars/<foil>/`` (keys ``polar_<foil>_<Re>`` and ``..._sidecar``).
     Without ``figures`` the PNG figures (:data:`FIGURE_KEYS`) are left out. With ``optimized`` the
-    search's files go to ``optimized/`` (keys ``optimized_<file>``)."""
+    search's files go to ``optimized/`` (keys ``optimized_<file>``). With ``[fabrication] print`` the
+    print-ready pieces go to ``print/`` (keys ``print_<file>``): every file of ``print_job`` once it is
+    computed, else the two whose names do not depend on the pieces (the 3MF and the report)."""
     from airfoil_tool.polars.identity import sidecar_path
     from airfoil_tool.polars.store import polar_filename
 
@@ -664,6 +709,15 @@ def design_outputs(cfg: DesignConfig, computed_polars: Sequence["PolarProvenance
     out["sim_compare"] = Path("sim_compare.png")
     out["report_md"] = Path("report.md")
     out["report_html"] = Path("report.html")
+    if cfg["fabrication"]["print"]:
+        if print_job is not None:
+            from airfoil_tool.fabrication.job import job_paths
+
+            for label, rel in job_paths(print_job, PRINT_PREFIX).items():
+                out["print_" + label.replace(".", "_")] = rel
+        else:
+            out["print_3mf"] = Path(f"{PRINT_PREFIX}.3mf")
+            out["print_report"] = Path(f"{PRINT_PREFIX}-print.json")
     if optimized:
         from airfoil_tool.optimize_report import FIGURES, OUTPUTS
 
@@ -725,7 +779,7 @@ def write_design(result: DesignResult, out_dir: str | Path, *, force: bool = Fal
     """
     found = result.optimized
     plan = design_outputs(result.config, result.computed_polars, figures=figures,
-                          optimized=found is not None and found.result.best.feasible)
+                          optimized=found is not None and found.result.best.feasible, print_job=result.print_job)
     out = check_outputs(out_dir, plan, force)
     made = None   # the outermost folder this call creates
     if not out.exists():
@@ -809,6 +863,10 @@ def _write_files(res: DesignResult, root: Path, plan: dict[str, Path]) -> dict[s
         write_text(P[f"sim_{tag}_json"], dumps_json(r.to_json()) + "\n")
         write_text(P[f"sim_{tag}_csv"], r.history.to_csv(index=False))
     draw_figures([job for key, job in figures.items() if key in plan])
+    if res.print_job is not None:
+        from airfoil_tool.fabrication.job import write_print_job
+
+        write_print_job(res.print_job, root / PRINT_PREFIX)
     found = res.optimized
     if found is not None and found.result.best.feasible:
         from airfoil_tool.optimize_report import write_optimize

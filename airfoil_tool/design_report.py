@@ -103,6 +103,8 @@ def build_sections(res, files: Mapping[str, Path]) -> list[Section]:
     out.append(_simulation(res, files))
     out.append(_checks(res))
     out.append(_against_paper(res, claims))
+    if res.print_job is not None:
+        out.append(_fabrication(res, files))
     if res.optimized is not None:
         out.append(_optimized(res, files))
     tm = res.timings_s
@@ -628,3 +630,40 @@ def _optimized(res, files) -> Section:
     return Section("10. Optimized for the vehicle", paras,
                    [Table(["wing", "feasible", "spin [rad/s]", "lift [% W]", "power [W]", "reduction [%]",
                            "mass [kg]", "violated"], rows)], figs)
+
+
+# ------------------------------------------------------------------------------- print-ready
+
+def _fabrication(res, files) -> Section:
+    """The print-ready pieces of ``[fabrication]``: bed, pieces, trailing edge, spar, mass."""
+    rep = res.print_job.report
+    bed = " x ".join(f"{b:g}" for b in rep["bed_mm"])
+    te = rep["trailing_edge"]
+    rows = [[p["name"], f"{p['r_range_m'][0]:.3f}..{p['r_range_m'][1]:.3f}", p["volume_mm3"] / 1e3,
+             "yes" if p["watertight"] else "NO"] for p in rep["pieces"]]
+    m = rep["mass"]
+    paras = [f"The designed wing cut to fit a {bed} mm bed ({len(rows)} pieces, each stood on the bed in the "
+             f"print frame; {rep['print_frame']}), files in `print/` (one STL per piece, all pieces in "
+             "`design.3mf`, everything measured in `design-print.json`).",
+             f"Trailing edge thickened to at least {te['min_mm']:g} mm (measured minimum "
+             f"{te['measured_min_mm']:.2f} mm; rule: {te['rule']})."]
+    sp = rep.get("spar")
+    if sp:
+        paras.append(f"Spar channel: a {sp['rod_diameter_mm']:g} mm rod in a {sp['hole_diameter_mm']:g} mm "
+                     f"channel from r = {sp['from_r_m']:.3f} to {sp['to_r_m']:.3f} m, through every joint, "
+                     f"with at least {sp['least_material_mm']:.2f} mm of material around it "
+                     f"(least at r = {sp['least_material_at_r_m']:.3f} m).")
+    total = m.get("total_kg")
+    if total is not None:
+        all_w = total * res.n_wings
+        veh = res.vehicle.mass_kg
+        paras.append(f"Mass of one printed wing by the mass model (`airfoil_tool.mass`, as these options print "
+                     f"it): {1000 * total:.1f} g; {res.n_wings} wings {1000 * all_w:.0f} g, "
+                     + (f"more than the vehicle file's whole mass_kg ({1000 * veh:.0f} g), so the simulated "
+                        "vehicle is lighter than one flying these parts would be; a hollow shell "
+                        "(`[fabrication] wall_mm`) or vase-mode printing brings them down."
+                        if all_w > veh else
+                        f"{100 * all_w / veh:.0f} % of the vehicle file's mass_kg ({1000 * veh:.0f} g), "
+                        "which is taken as including its wings."))
+    return Section("Print-ready wing", paras,
+                   [Table(["piece", "r [m]", "volume [cm^3]", "watertight"], rows)], [])

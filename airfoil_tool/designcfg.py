@@ -112,6 +112,16 @@ SCHEMA: dict[str, dict[str, tuple[Any, Any]]] = {
         "blend": (("list", _STR), []),       # two parents: their blend grid joins the candidate foils
         "blend_ratios": (("list", _NUM), []),  # the grid's weights of the first parent (empty: 0.1..0.9)
     },
+    "fabrication": {                         # print-ready pieces of the designed wing (airfoil_tool.fabrication)
+        "print": (_BOOL, False),             # true: split, orient, thicken the TE, write print/ pieces
+        "bed_mm": (("list", _NUM, 3), [250.0, 210.0, 210.0]),   # printer bed width, depth, height [mm]
+        "te_min_mm": (_NUM, 0.8),            # least trailing-edge thickness [mm]
+        "spar_mm": (_NUM, 0.0),              # spar rod diameter [mm] (0: no channel)
+        "spar_at": (_NUM, 0.3),              # spar position, a fraction of the root chord [-]
+        "wall_mm": (_NUM, 0.0),              # hollow shell wall [mm] (0: solid)
+        "mount": (_STR, "none"),             # root mount: none, bolts, tab
+        "mirror": (_BOOL, False),            # the wing of the opposite spin direction
+    },
     "checks": {                              # the design-point checks (airfoil_tool.design_checks)
         "spin_tolerance": (_NUM, 0.02),      # |flown - design spin| / design spin
         "lift_tolerance": (_NUM, 0.05),      # |flown - as-built wing lift| / as-built lift

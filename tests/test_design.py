@@ -615,3 +615,30 @@ def test_e2e_design_optimize_reports_a_winner_its_files_describe_and_its_flight_
     md = (tmp_path / "out" / "report.md").read_text()
     assert "## 10. Optimized for the vehicle" in md and "| design wing | yes |" in md
     assert (tmp_path / "out" / "optimized" / "pareto.png").is_file()
+
+
+def test_e2e_a_design_with_fabrication_writes_watertight_pieces_that_cover_its_wing(tmp_path):
+    import trimesh
+
+    pytest.importorskip("manifold3d")
+    p = tmp_path / "d.toml"
+    p.write_text(SMALL.format(vehicle="paper-sim", planform="n_stations = 6")
+                 + "[fabrication]\nprint = true\nspar_mm = 3.0\n")
+    cfg = load_design(p)
+    res, files = D.run_design(cfg, tmp_path / "out", figures=False)
+    job = res.print_job
+    assert job is not None and len(job.pieces) >= 2
+    stls = sorted(k for k in files if k.startswith("print_") and k.endswith("_stl"))
+    assert len(stls) == len(job.pieces)
+    total = 0.0
+    for k in stls:
+        m = trimesh.load(files[k])
+        assert m.is_watertight
+        total += m.volume
+    spans = sorted(tuple(pc.r_range_m) for pc in job.pieces)
+    assert spans[0][0] == pytest.approx(0.40) and spans[-1][1] == pytest.approx(0.65)
+    assert all(a[1] == pytest.approx(b[0]) for a, b in zip(spans, spans[1:]))     # no gap between pieces
+    loft_mm3 = res.mesh.volume()          # the design's own loft (mm): the pieces are the same wing,
+    assert 0.9 * loft_mm3 < total < 1.1 * loft_mm3     # TE thickened and a spar channel cut
+    md = (tmp_path / "out" / "report.md").read_text()
+    assert "## Print-ready wing" in md and "3 mm rod" in md and (tmp_path / "out" / "print" / "design.3mf").is_file()

@@ -115,6 +115,7 @@ def optimize_cmd(
                 if out.is_dir():
                     check_writable(out / name, force)
             from airfoil_tool.blend_grid import grid_of_design
+            from airfoil_tool.design import polar_settings
             from airfoil_tool.designcfg import load_design as _load
 
             if blend_ratios is not None and blend is None:
@@ -123,7 +124,8 @@ def optimize_cmd(
             ratios = parse_number_list(blend_ratios, "--blend-ratios") if blend_ratios is not None else None
             gbar = progress(total=0, desc="blend grid", unit="polars")
             with fields_named({"parents": "--blend", "ratios": "--blend-ratios"}):
-                grid = grid_of_design(cfg if design is not None else _load(None), parents, ratios,
+                gcfg = cfg if design is not None else _load(None)
+                grid = grid_of_design(gcfg, polar_settings(gcfg), parents, ratios,
                                       on_done=lambda run: gbar.update(1))
             gbar.close()
             if grid is not None:
