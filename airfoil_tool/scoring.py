@@ -56,6 +56,7 @@ Flags on a foil's alpha*:
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Iterable, Sequence
 
 import numpy as np
@@ -133,31 +134,38 @@ class ScoreOptions:
         return s
 
 
-@dataclass
+@dataclass(eq=False)
 class ScoreResult:
-    """Scores of one Reynolds-number group.
+    """Scores of one Reynolds-number group: group ``index`` of a :class:`ScoreGroups`.
 
     points: every pooled point; columns :data:`POINT_COLUMNS` (``n_*`` are the normalized terms,
         ``n_cpmin`` NaN for foils without Cp,min).
     best: one row per foil at alpha*, sorted by J descending; columns :data:`BEST_COLUMNS`
         (``flags`` is a list of strings, see module docstring).
+    Both tables are built from the group's arrays on first use.
     warnings: the warnings raised while scoring this group (also re-emitted through ``warn``).
     """
 
     re: float
     options: ScoreOptions
-    points: pd.DataFrame
-    best: pd.DataFrame
+    groups: "ScoreGroups" = field(repr=False)
+    index: int = 0
     warnings: list[str] = field(default_factory=list)
+
+    @cached_property
+    def points(self) -> pd.DataFrame:
+        return self.groups.points_frame(self.index)
+
+    @cached_property
+    def best(self) -> pd.DataFrame:
+        return self.groups.best_frame(self.index)
 
     def to_dict(self) -> dict:
         """This group as a JSON-ready dict: re, weights, norm, cpmin, results (one per foil at
         alpha*, best first) and warnings."""
-        rows = []
-        for r in self.best.itertuples(index=False):
-            rows.append({"foil": r.foil, "alpha_deg": float(r.alpha_deg), "cl": float(r.cl),
-                         "cd": float(r.cd), "cl_cd": float(r.cl_cd), "cpmin": float(r.cpmin),
-                         "J": float(r.J), "flags": list(r.flags)})
+        rows = [{"foil": name, "alpha_deg": a, "cl": cl, "cd": cd, "cl_cd": e, "cpmin": cp, "J": j,
+                 "flags": list(fl)}
+                for name, a, cl, cd, e, cp, j, fl in self.groups.best_rows(self.index)]
         re = float(self.re)
         return {"re": int(re) if re.is_integer() else re,
                 "weights": [float(w) for w in self.options.weights],
@@ -166,54 +174,12 @@ class ScoreResult:
 
     @property
     def winner(self) -> str | None:
-        return None if self.best.empty else str(self.best["foil"].iloc[0])
+        order = self.groups.ranking(self.index)
+        return self.groups.foils[order[0]] if order else None
 
 
 # ----------------------------------------------------------------------------------------------
-# normalization
-# ----------------------------------------------------------------------------------------------
-
-def _minmax(x: np.ndarray) -> np.ndarray:
-    lo, hi = np.nanmin(x), np.nanmax(x)
-    if not hi > lo:
-        return np.ones_like(x)
-    return (x - lo) / (hi - lo)
-
-
-def normalize_term(x: np.ndarray, norm: str, what: str, re: float) -> np.ndarray:
-    """Normalize a 'bigger is better' metric over the group (Cl/Cd or Cl)."""
-    x = np.asarray(x, dtype=float)
-    if norm == "minmax":
-        return _minmax(x)
-    ref = np.nanmax(x)
-    if not ref > 0:
-        warn(f"Re {format_re(re)}: max {what} of the group is {ref:.4g} <= 0; {what} normalized min-max instead")
-        return _minmax(x)
-    return x / ref
-
-
-def normalize_cpmin(cp: np.ndarray, norm: str, sense: str, re: float) -> np.ndarray:
-    """Normalize Cp,min over the group in the given sense (see module docstring)."""
-    cp = np.asarray(cp, dtype=float)
-    if norm == "max":
-        if sense == "reward":
-            ref = np.nanmin(cp)
-            if ref < 0:
-                return cp / ref
-        else:
-            ref = np.nanmax(cp)
-            if ref < 0:
-                return ref / cp
-        warn(f"Re {format_re(re)}: Cp,min reference {ref:.4g} is not negative; Cp,min ({sense}) "
-             "normalized min-max instead")
-    if not np.nanmax(cp) > np.nanmin(cp):
-        return np.ones_like(cp)  # constant over the group: every point is the best
-    n = _minmax(-cp)  # suction magnitude: most negative Cp,min -> 1
-    return n if sense == "reward" else 1.0 - n
-
-
-# ----------------------------------------------------------------------------------------------
-# scoring
+# foil selection
 # ----------------------------------------------------------------------------------------------
 
 def _select_foils(ps, foils: Sequence[str] | None) -> list[str]:
@@ -238,98 +204,457 @@ def _select_foils(ps, foils: Sequence[str] | None) -> list[str]:
     return names
 
 
+# ----------------------------------------------------------------------------------------------
+# the numeric core: every foil and every Reynolds number at once
+# ----------------------------------------------------------------------------------------------
+
+def _clean(message: str) -> str:
+    """A warning text as the warning channel records it (whitespace runs collapsed)."""
+    return " ".join(str(message).split())
+
+
+def _group_reduce(ufunc, x: np.ndarray, gid: np.ndarray, n_groups: int, empty: float) -> np.ndarray:
+    """``ufunc.reduce`` of ``x`` over each group (``x`` sorted by ``gid``); ``empty`` where a
+    group has no element."""
+    out = np.full(n_groups, empty)
+    if x.size:
+        cnt = np.bincount(gid, minlength=n_groups)
+        nz = np.flatnonzero(cnt)
+        first = np.concatenate([[0], np.cumsum(cnt)[:-1]])[nz]
+        out[nz] = ufunc.reduceat(x, first)
+    return out
+
+
+def _minmax_groups(x: np.ndarray, gid: np.ndarray, n_groups: int, groups: np.ndarray | None = None):
+    """``(x - min) / (max - min)`` over each group; 1 in a group where x is constant. Only the
+    points of ``groups`` (all when None) are written; the others are NaN."""
+    lo = _group_reduce(np.minimum, x, gid, n_groups, np.nan)
+    hi = _group_reduce(np.maximum, x, gid, n_groups, np.nan)
+    flat = ~(hi > lo)
+    out = (x - lo[gid]) / (hi - lo)[gid]
+    out[flat[gid]] = 1.0
+    if groups is not None:
+        out[~groups[gid]] = np.nan
+    return out
+
+
+def _normalize_terms(x: np.ndarray, gid: np.ndarray, res: np.ndarray, norm: str, what: str,
+                     notes: list[list[str]]) -> np.ndarray:
+    """A 'bigger is better' metric (Cl/Cd or Cl) normalized over each group (module docstring):
+    ``x / max`` (``max``, min-max with a note in ``notes[k]`` when max <= 0) or min-max."""
+    n_groups = res.size
+    if norm == "minmax":
+        return _minmax_groups(x, gid, n_groups)
+    ref = _group_reduce(np.maximum, x, gid, n_groups, np.nan)
+    out = x / ref[gid]
+    bad = ~(ref > 0)
+    if bad.any():
+        for k in np.flatnonzero(bad):
+            notes[k].append(f"Re {format_re(res[k])}: max {what} of the group is {ref[k]:.4g} <= 0; "
+                            f"{what} normalized min-max instead")
+        mm = _minmax_groups(x, gid, n_groups, bad)
+        sel = bad[gid]
+        out[sel] = mm[sel]
+    return out
+
+
+def _normalize_cpmin_groups(cp: np.ndarray, gid: np.ndarray, res: np.ndarray, norm: str, sense: str,
+                            notes: list[list[str]]) -> np.ndarray:
+    """Cp,min (points that have it, sorted by group) normalized over each group in ``sense``
+    (module docstring); a wrong-signed ``max`` reference falls back to min-max with a note."""
+    n_groups = res.size
+    lo = _group_reduce(np.minimum, cp, gid, n_groups, np.nan)
+    hi = _group_reduce(np.maximum, cp, gid, n_groups, np.nan)
+    out = np.empty(cp.shape)
+    fallback = np.ones(n_groups, dtype=bool)
+    if norm == "max":
+        ref = lo if sense == "reward" else hi
+        good = ref < 0
+        sel = good[gid]
+        out[sel] = cp[sel] / ref[gid][sel] if sense == "reward" else ref[gid][sel] / cp[sel]
+        present = np.zeros(n_groups, dtype=bool)
+        present[gid] = True
+        for k in np.flatnonzero(present & ~good):
+            notes[k].append(f"Re {format_re(res[k])}: Cp,min reference {ref[k]:.4g} is not negative; "
+                            f"Cp,min ({sense}) normalized min-max instead")
+        fallback = ~good
+    if fallback.any():
+        sel = fallback[gid]
+        n = _minmax_groups(-cp, gid, n_groups)  # suction magnitude: most negative Cp,min -> 1
+        if sense != "reward":
+            n = 1.0 - n
+        n[~(hi > lo)[gid]] = 1.0  # constant over the group: every point is the best
+        out[sel] = n[sel]
+    return out
+
+
+def _support_points(ps, foil: str, res: np.ndarray):
+    """Converged points of ``foil`` at every Re of ``res``, one Re after the other, each sorted by alpha.
+
+    Returns ``(k, alpha_deg, cl, cd, cpmin)``: ``k`` the index into ``res`` of each point. At a
+    polar's Re (after clamping to the foil's Re range) the points are that polar's; between two
+    polars the alpha grid is the union of both polars' alphas inside their common range, every
+    column linear in Re (the points of ``ps.at_re(foil, re).data``), computed through the model's
+    ``lookup`` interpolant in one call for all Re. A point is kept when that interpolant
+    supports it (in range, not in a gap, of both polars).
+    """
+    pols = ps.polars_for(foil)
+    if not pols:
+        raise InputError(f"foil '{foil}' has no fixed-Re polar with data")
+    R = np.array([p.re for p in pols])
+    rc = np.clip(res, R[0], R[-1])
+    on = np.abs(R[None, :] - rc[:, None]) <= 1e-12 * np.abs(rc[:, None])
+    any_on, first_on = on.any(axis=1).tolist(), on.argmax(axis=1).tolist()
+    below = (np.searchsorted(R, rc) - 1).tolist()
+    cache: dict[tuple[str, int], np.ndarray] = {}
+    grids = []
+    for hit, i, j in zip(any_on, first_on, below):
+        key = ("on", i) if hit else ("between", j)
+        g = cache.get(key)
+        if g is None:
+            if hit:
+                g = pols[i].data["alpha_deg"].to_numpy(dtype=float)
+            else:
+                a0 = pols[j].data["alpha_deg"].to_numpy(dtype=float)
+                a1 = pols[j + 1].data["alpha_deg"].to_numpy(dtype=float)
+                lo, hi = max(a0[0], a1[0]), min(a0[-1], a1[-1])
+                g = np.unique(np.round(np.concatenate([a0, a1]), 9))
+                g = g[(g >= lo) & (g <= hi)]
+            cache[key] = g
+        grids.append(g)
+    sizes = [g.size for g in grids]
+    k = np.repeat(np.arange(res.size), sizes)
+    alpha = np.concatenate(grids) if grids else np.zeros(0)
+    cl, cd, cp = ps.lookup(foil, ("cl", "cd", "cpmin"))(res[k], alpha)
+    ok = np.isfinite(cl)  # the support indicator, as in PolarSet.at_re
+    return k[ok], alpha[ok], cl[ok], cd[ok], cp[ok]
+
+
 def polar_arrays(ps, foil: str, re: float) -> dict[str, np.ndarray]:
     """Converged points of ``foil`` at ``re`` as arrays alpha_deg, cl, cd, cpmin (sorted by alpha).
 
     The same points as ``ps.at_re(foil, re).data`` (the exact polar at a file's Re, or the union
     of both bracketing polars' alpha values inside their common range, valid in both, linear in
     Re; clamped outside the Re range), computed through the model's fast ``lookup`` interpolant
-    instead of building a Polar (about 10x faster; scoring calls this foils x Re times).
+    instead of building a Polar (see :func:`_support_points`, which does many Re at once).
     """
-    pols = ps.polars_for(foil)
-    if not pols:
-        raise InputError(f"foil '{foil}' has no fixed-Re polar with data")
-    R = np.array([p.re for p in pols])
-    rc = float(np.clip(re, R[0], R[-1]))
-    on = np.flatnonzero(np.isclose(R, rc, rtol=1e-12, atol=0.0))
-    if on.size:
-        grid = pols[int(on[0])].data["alpha_deg"].to_numpy(dtype=float)
-    else:
-        j = int(np.searchsorted(R, rc) - 1)
-        a0 = pols[j].data["alpha_deg"].to_numpy(dtype=float)
-        a1 = pols[j + 1].data["alpha_deg"].to_numpy(dtype=float)
-        lo, hi = max(a0[0], a1[0]), min(a0[-1], a1[-1])
-        grid = np.unique(np.round(np.concatenate([a0, a1]), 9))
-        grid = grid[(grid >= lo) & (grid <= hi)]
-    cl, cd, cp = ps.lookup(foil, ("cl", "cd", "cpmin"))(re, grid)
-    ok = np.isfinite(cl)  # the support indicator, as in PolarSet.at_re
-    return {"alpha_deg": grid[ok], "cl": cl[ok], "cd": cd[ok], "cpmin": cp[ok]}
+    _, alpha, cl, cd, cp = _support_points(ps, foil, np.array([float(re)]))
+    return {"alpha_deg": alpha, "cl": cl, "cd": cd, "cpmin": cp}
 
 
-def _foil_points(ps, foil: str, re: float, options: ScoreOptions):
-    """Converged points of ``foil`` at ``re`` (clamped/interpolated), inside the alpha window.
+@dataclass
+class _FoilPoints:
+    """One foil's converged points at every Re of a scoring run (see :func:`_foil_points`)."""
 
-    Returns (dict of arrays alpha_deg, cl, cd, cpmin, cl_cd; full converged alpha array;
-    has Cp,min; flags).
-    """
-    flags: list[str] = []
+    k: np.ndarray            # Re index of each point kept for the groups
+    full_index: np.ndarray   # each kept point's index into the full arrays
+    alpha_deg: np.ndarray
+    cl: np.ndarray
+    cd: np.ndarray
+    cpmin: np.ndarray        # NaN at every point of an Re where the foil has no Cp,min
+    full_k: np.ndarray       # Re index of every converged point (before the alpha window)
+    full_alpha: np.ndarray   # alpha of every converged point [deg]
+    has_cp: np.ndarray       # (n_re,) the foil has Cp,min at that Re
+    clamped: np.ndarray      # (n_re,) the Re is outside the foil's polar range
+    notes: list[list[str]]   # (n_re,) warnings of this foil at each Re, in order
+
+
+def _foil_points(ps, foil: str, res: np.ndarray, options: ScoreOptions) -> _FoilPoints:
+    """Converged points of ``foil`` at every Re of ``res`` (clamped/interpolated), inside the
+    alpha window, with the notes each Re raises (clamping, points without Cp,min)."""
+    n_re = res.size
+    notes: list[list[str]] = [[] for _ in range(n_re)]
     lo, hi = ps.re_range(foil)
-    if re < lo * (1 - 1e-9) or re > hi * (1 + 1e-9):
-        flags.append("re-clamped")
-        # the polar model warns once per foil and side per set; we say it for every Re, once
+    clamped = (res < lo * (1 - 1e-9)) | (res > hi * (1 + 1e-9))
+    parts = []
+    # the polar model warns once per foil and side per set; outside the range we say it for
+    # every Re, once, so its own words are dropped there
+    for mask in (clamped, ~clamped):
+        idx = np.flatnonzero(mask)
+        if not idx.size:
+            continue
         with collect_warnings() as inner:
-            d = polar_arrays(ps, foil, re)
-        for m in inner:
-            if "polar range" not in m:
-                warn(m)
-        to = lo if re < lo else hi
-        warn(f"{foil}: Re {format_re(re)} is outside its polar range {format_span(lo, hi, re=True)}; "
-             f"clamped to the Re {format_re(to)} polar")
+            k, *cols = _support_points(ps, foil, res[idx])
+        kept = [m for m in inner if not (mask is clamped and "polar range" in m)]
+        notes[int(idx[0])].extend(kept)
+        parts.append((idx[k], *cols))
+    if len(parts) == 2:
+        k, alpha, cl, cd, cp = (np.concatenate(c) for c in zip(*parts))
+        order = np.argsort(k, kind="stable")
+        k, alpha, cl, cd, cp = k[order], alpha[order], cl[order], cd[order], cp[order]
     else:
-        d = polar_arrays(ps, foil, re)
-    alpha, cl, cd, cp = d["alpha_deg"], d["cl"], d["cd"], d["cpmin"]
+        k, alpha, cl, cd, cp = parts[0]
+    for i in np.flatnonzero(clamped):
+        to = lo if res[i] < lo else hi
+        notes[i].append(f"{foil}: Re {format_re(res[i])} is outside its polar range "
+                        f"{format_span(lo, hi, re=True)}; clamped to the Re {format_re(to)} polar")
     ok = np.isfinite(alpha) & np.isfinite(cl) & np.isfinite(cd) & (cd > 0)
     if not ok.all():
-        alpha, cl, cd, cp = alpha[ok], cl[ok], cd[ok], cp[ok]
-    full_alpha = alpha.copy()
-    has_cp = bool(np.isfinite(cp).any())
+        k, alpha, cl, cd, cp = k[ok], alpha[ok], cl[ok], cd[ok], cp[ok]
+    has_cp = np.zeros(n_re, dtype=bool)
+    has_cp[k[np.isfinite(cp)]] = True
+    keep = np.ones(k.shape, dtype=bool)
     if options.alpha_range_deg is not None:
         a0, a1 = options.alpha_range_deg
-        w = (alpha >= a0 - 1e-9) & (alpha <= a1 + 1e-9)
-        alpha, cl, cd, cp = alpha[w], cl[w], cd[w], cp[w]
-    if has_cp:
-        miss = ~np.isfinite(cp)
-        if miss.any():
-            warn(f"{foil} at Re {format_re(re)}: {int(miss.sum())} point(s) without Cp,min left out")
-            alpha, cl, cd, cp = alpha[~miss], cl[~miss], cd[~miss], cp[~miss]
-    else:
-        flags.append("no-cpmin")
-        cp = np.full(alpha.shape, np.nan)
-    pts = {"alpha_deg": alpha, "cl": cl, "cd": cd, "cl_cd": cl / cd, "cpmin": cp}
-    return pts, full_alpha, has_cp, flags
+        keep &= (alpha >= a0 - 1e-9) & (alpha <= a1 + 1e-9)
+    row_has = has_cp[k]
+    miss = keep & row_has & ~np.isfinite(cp)
+    if miss.any():
+        counts = np.bincount(k[miss], minlength=n_re)
+        for i in np.flatnonzero(counts):
+            notes[i].append(f"{foil} at Re {format_re(res[i])}: {int(counts[i])} point(s) without "
+                            "Cp,min left out")
+        keep &= ~miss
+    idx = np.flatnonzero(keep)
+    return _FoilPoints(k=k[idx], full_index=idx, alpha_deg=alpha[idx], cl=cl[idx], cd=cd[idx],
+                       cpmin=np.where(row_has, cp, np.nan)[idx], full_k=k, full_alpha=alpha,
+                       has_cp=has_cp, clamped=clamped, notes=notes)
 
 
-def _alpha_flags(a_star: float, full_alpha: np.ndarray, window) -> list[str]:
-    """Flags of alpha* against the foil's converged alpha set (see module docstring)."""
-    flags = []
+def _star_flags(fp: _FoilPoints, star_full: dict[int, int], window) -> dict[int, list[str]]:
+    """Flags of alpha* (module docstring) of one foil at each Re index of ``star_full``
+    (Re index -> index of alpha* in the foil's full arrays), against its converged alphas there."""
     tol = 1e-9
-    if full_alpha.size == 0:
-        return flags
-    if abs(a_star - full_alpha[0]) < tol or abs(a_star - full_alpha[-1]) < tol:
-        flags.append("alpha-edge")
-    elif window is not None:
-        inside = full_alpha[(full_alpha >= window[0] - tol) & (full_alpha <= window[1] + tol)]
-        if inside.size and (abs(a_star - inside[0]) < tol or abs(a_star - inside[-1]) < tol):
-            flags.append("window-edge")
-    if full_alpha.size >= 3:
-        steps = np.diff(full_alpha)
-        med = float(np.median(steps))
-        i = int(np.argmin(np.abs(full_alpha - a_star)))
-        left = steps[i - 1] if i > 0 else 0.0
-        right = steps[i] if i < steps.size else 0.0
-        if med > 0 and max(left, right) > GAP_FACTOR * med:
-            flags.append("gap")
-    return flags
+    a, k = fp.full_alpha, fp.full_k
+    n_re = fp.has_cp.size
+    b0 = np.searchsorted(k, np.arange(n_re), side="left")
+    b1 = np.searchsorted(k, np.arange(n_re), side="right")
+    # median alpha step of each Re (np.median: the middle one, or the mean of the two middle)
+    same = k[1:] == k[:-1]
+    steps, sk = np.diff(a)[same], k[:-1][same]
+    order = np.lexsort((steps, sk))
+    sorted_steps = steps[order]
+    m = np.bincount(sk, minlength=n_re)
+    s0 = np.concatenate([[0], np.cumsum(m)[:-1]])
+    med = np.full(n_re, np.nan)
+    odd, even = (m % 2 == 1), (m > 0) & (m % 2 == 0)
+    med[odd] = sorted_steps[s0[odd] + m[odd] // 2]
+    med[even] = (sorted_steps[s0[even] + m[even] // 2 - 1] + sorted_steps[s0[even] + m[even] // 2]) / 2
+    if window is not None:
+        inside = np.flatnonzero((a >= window[0] - tol) & (a <= window[1] + tol))
+        ik = k[inside]
+        i0 = np.searchsorted(ik, np.arange(n_re), side="left")
+        i1 = np.searchsorted(ik, np.arange(n_re), side="right")
+    al = a.tolist()
+    out: dict[int, list[str]] = {}
+    for r, g in star_full.items():
+        flags = []
+        first, last = int(b0[r]), int(b1[r]) - 1
+        a_star = al[g]
+        if abs(a_star - al[first]) < tol or abs(a_star - al[last]) < tol:
+            flags.append("alpha-edge")
+        elif window is not None and i1[r] > i0[r]:
+            w0, w1 = al[inside[i0[r]]], al[inside[i1[r] - 1]]
+            if abs(a_star - w0) < tol or abs(a_star - w1) < tol:
+                flags.append("window-edge")
+        if last - first + 1 >= 3:
+            left = al[g] - al[g - 1] if g > first else 0.0
+            right = al[g + 1] - al[g] if g < last else 0.0
+            if med[r] > 0 and max(left, right) > GAP_FACTOR * med[r]:
+                flags.append("gap")
+        out[r] = flags
+    return out
+
+
+@dataclass(frozen=True, eq=False)
+class ScoreGroups:
+    """J over every pooled point of several Reynolds-number groups, computed at once
+    (:func:`score_groups`); each group is the one :func:`score_at_re` describes.
+
+    res: (n_re,) the Reynolds numbers, in the order asked for.
+    foils: the foils scored (display names, in selection order).
+    options: how J was built.
+    start: (n_re + 1,) group k's points are ``start[k]:start[k+1]`` of every point array; inside
+        a group the points run foil by foil (selection order), each by alpha.
+    foil: (n,) index into ``foils`` of each point.
+    alpha_deg [deg], cl, cd, cl_cd, cpmin: (n,) the points (cpmin NaN for a foil without it).
+    n_cl_cd, n_cl, n_cpmin, J: (n,) the normalized terms (n_cpmin NaN without Cp,min) and J.
+    star: (n_re, n_foils) index of each foil's alpha* (its first maximum of J, i.e. the lowest
+        alpha on a tie) in each group; -1 where the foil has no point in the group.
+    flags: per group and foil, the flags of alpha* (see module docstring; empty when left out).
+    warnings: per group, the warnings raised while scoring it, in order, each once.
+    """
+
+    res: np.ndarray
+    foils: tuple[str, ...]
+    options: ScoreOptions
+    start: np.ndarray
+    foil: np.ndarray
+    alpha_deg: np.ndarray
+    cl: np.ndarray
+    cd: np.ndarray
+    cl_cd: np.ndarray
+    cpmin: np.ndarray
+    n_cl_cd: np.ndarray
+    n_cl: np.ndarray
+    n_cpmin: np.ndarray
+    J: np.ndarray
+    star: np.ndarray
+    flags: tuple[tuple[tuple[str, ...], ...], ...]
+    warnings: tuple[tuple[str, ...], ...]
+
+    def j_star(self) -> np.ndarray:
+        """(n_re, n_foils) J* of each foil in each group; -inf where the foil was left out."""
+        return np.where(self.star >= 0, self.J[np.maximum(self.star, 0)], -np.inf)
+
+    def ranking(self, k: int) -> list[int]:
+        """Foil indices with a point in group ``k``, by J* descending (equal J* keep the
+        selection order)."""
+        row = self.star[k]
+        present = [i for i in range(len(self.foils)) if row[i] >= 0]
+        js = self.J[row[present]].tolist() if present else []
+        return [i for _, i in sorted(zip(js, present), key=lambda t: -t[0])]
+
+    def best_rows(self, k: int) -> list[tuple]:
+        """Group ``k``'s :data:`BEST_COLUMNS` rows (plain floats), best first."""
+        rows = []
+        for i in self.ranking(k):
+            p = int(self.star[k, i])
+            rows.append((self.foils[i], float(self.alpha_deg[p]), float(self.cl[p]), float(self.cd[p]),
+                         float(self.cl_cd[p]), float(self.cpmin[p]), float(self.J[p]),
+                         list(self.flags[k][i])))
+        return rows
+
+    def best_frame(self, k: int) -> pd.DataFrame:
+        """Group ``k``'s ``best`` table (see :class:`ScoreResult`)."""
+        return pd.DataFrame(self.best_rows(k), columns=BEST_COLUMNS)
+
+    def points_frame(self, k: int) -> pd.DataFrame:
+        """Group ``k``'s ``points`` table (see :class:`ScoreResult`)."""
+        s = slice(int(self.start[k]), int(self.start[k + 1]))
+        names = np.array(self.foils, dtype=object)
+        return pd.DataFrame({"foil": names[self.foil[s]], "alpha_deg": self.alpha_deg[s],
+                             "cl": self.cl[s], "cd": self.cd[s], "cl_cd": self.cl_cd[s],
+                             "cpmin": self.cpmin[s], "n_cl_cd": self.n_cl_cd[s], "n_cl": self.n_cl[s],
+                             "n_cpmin": self.n_cpmin[s], "J": self.J[s]})[POINT_COLUMNS]
+
+    def result(self, k: int) -> ScoreResult:
+        """Group ``k`` as a :class:`ScoreResult`."""
+        return ScoreResult(re=float(self.res[k]), options=self.options, groups=self, index=k,
+                           warnings=list(self.warnings[k]))
+
+
+def score_groups(ps, res: Iterable[float], foils: Sequence[str] | None = None,
+                 options: ScoreOptions = ScoreOptions()) -> ScoreGroups:
+    """Score the selected foils of ``ps`` at every Reynolds number of ``res`` at once (paper Eq.
+    performance score, one group per Re as in :func:`score_at_re`).
+
+    The points, normalizations, J and alpha* of all groups are computed on arrays; the tables
+    are built only when a :class:`ScoreResult` is asked for them. Each group's warnings are
+    emitted group after group, in the order of ``res``; when group k cannot be scored (no
+    converged point; a foil without Cp,min and Cl/Cd + Cl weights summing to 0) the warnings of
+    the groups before it are emitted and InputError is raised. ``res``: finite, > 0 (field
+    ``res``); ``foils`` resolved with the foil-id rule (``None`` = every foil of the set).
+    """
+    options = options.validate()
+    try:
+        R = np.array([float(r) for r in res], dtype=float)
+    except (TypeError, ValueError):
+        raise InputError(f"Reynolds numbers {res!r} are not numbers", field="res") from None
+    if R.size == 0:
+        raise InputError("no Reynolds number given", field="res")
+    for r in R:
+        if not (np.isfinite(r) and r > 0):
+            raise InputError(f"Reynolds number {format_re(r)} must be positive", field="res")
+    n_re = R.size
+    # selection: its warnings (foils left out) belong to every group; one-time ones (grid
+    # building) to the first, so the second call says what every later group would hear
+    with collect_warnings() as first:
+        names = _select_foils(ps, foils)
+    later = first
+    if n_re > 1:
+        with collect_warnings() as later:
+            _select_foils(ps, foils)
+    w = np.asarray(options.weights, dtype=float)
+    wr = _renorm(w) if w[0] + w[1] > 0 else None
+    nf = len(names)
+    fps = [_foil_points(ps, name, R, options) for name in names]
+    counts = np.array([np.bincount(fp.k, minlength=n_re) for fp in fps]).reshape(nf, n_re)
+
+    # the warnings of each group, in the order score_at_re raises them, and the first group
+    # that cannot be scored
+    group_notes: list[list[str]] = []
+    failure: tuple[int, InputError] | None = None
+    renorm = ",".join(f"{x:.4g}" for x in wr) if wr is not None else ""
+    win = options.alpha_range_deg
+    for k in range(n_re):
+        notes = list(first if k == 0 else later)
+        error = None
+        for i, (name, fp) in enumerate(zip(names, fps)):
+            notes.extend(fp.notes[k])
+            if counts[i, k] == 0:
+                notes.append(f"{name} at Re {format_re(R[k])}: no converged point"
+                             + (" in the alpha window" if win else "") + "; left out")
+            elif not fp.has_cp[k]:
+                if wr is None:
+                    error = InputError(f"{name} has no Cp,min and weights Cl/Cd + Cl = {w[0] + w[1]:g} "
+                                       "cannot be renormalized", field="weights")
+                    break
+                notes.append(f"{name}: polar has no Cp,min; term dropped, weights renormalized to "
+                             + renorm)
+        if error is None and not counts[:, k].any():
+            error = InputError(f"no converged polar point at Re {format_re(R[k])}"
+                               + (f" for alpha {win[0]:g}..{win[1]:g} deg" if win else ""),
+                               field="alpha_range_deg" if win else "re")
+        if error is not None:
+            failure = (k, error)
+            break
+        group_notes.append(notes)
+    n_ok = len(group_notes)
+
+    # pool: group (Re) by group, foil by foil, alpha by alpha
+    fid = np.concatenate([np.full(fp.k.size, i) for i, fp in enumerate(fps)]) if nf else np.zeros(0, int)
+    gk = np.concatenate([fp.k for fp in fps])
+    order = np.argsort(gk, kind="stable")
+    order = order[gk[order] < n_ok]
+    gid, fid = gk[order], fid[order]
+    cat = {c: np.concatenate([getattr(fp, c) for fp in fps])[order]
+           for c in ("alpha_deg", "cl", "cd", "cpmin", "full_index")}
+    alpha, cl, cd, cp = cat["alpha_deg"], cat["cl"], cat["cd"], cat["cpmin"]
+    cl_cd = cl / cd
+    res_ok = R[:n_ok]
+    norm_notes: list[list[str]] = [[] for _ in range(n_ok)]
+    with np.errstate(divide="ignore", invalid="ignore"):  # flat / wrong-signed groups are replaced
+        n1 = _normalize_terms(cl_cd, gid, res_ok, options.norm, "Cl/Cd", norm_notes)
+        n2 = _normalize_terms(cl, gid, res_ok, options.norm, "Cl", norm_notes)
+        has = np.isfinite(cp)
+        n3 = np.full(cp.shape, np.nan)
+        if has.any():
+            n3[has] = _normalize_cpmin_groups(cp[has], gid[has], res_ok, options.norm, options.cpmin,
+                                              norm_notes)
+    J = w[0] * n1 + w[1] * n2 + w[2] * np.nan_to_num(n3)
+    if not has.all():  # foils without Cp,min: renormalized weights (checked above)
+        J = np.where(has, J, wr[0] * n1 + wr[1] * n2)
+
+    # alpha*: the first maximum of J in each (group, foil) run
+    seg = gid * max(nf, 1) + fid
+    star = np.full((n_re, nf), -1, dtype=np.intp)
+    if seg.size:
+        bounds = np.flatnonzero(np.r_[True, seg[1:] != seg[:-1]])
+        top = np.maximum.reduceat(J, bounds)
+        run = np.cumsum(np.r_[True, seg[1:] != seg[:-1]]) - 1
+        at_top = np.flatnonzero(J == top[run])
+        _, first_top = np.unique(run[at_top], return_index=True)
+        p = at_top[first_top]
+        star[gid[p], fid[p]] = p
+    flags: list[list[tuple[str, ...]]] = [[() for _ in range(nf)] for _ in range(n_ok)]
+    for i, fp in enumerate(fps):
+        at = {k: int(cat["full_index"][star[k, i]]) for k in range(n_ok) if star[k, i] >= 0}
+        for k, fl in _star_flags(fp, at, win).items():
+            extra = (["re-clamped"] if fp.clamped[k] else []) + ([] if fp.has_cp[k] else ["no-cpmin"])
+            flags[k][i] = tuple(fl + extra)
+    warnings_by_group = tuple(tuple(dict.fromkeys(_clean(m) for m in notes + extra))
+                              for notes, extra in zip(group_notes, norm_notes))
+    for msgs in warnings_by_group:  # group after group, as score_at_re one Re at a time
+        for m in msgs:
+            warn(m)
+    if failure is not None:
+        raise failure[1]
+    return ScoreGroups(res=R, foils=tuple(names), options=options,
+                       start=np.searchsorted(gid, np.arange(n_re + 1), side="left"), foil=fid,
+                       alpha_deg=alpha, cl=cl, cd=cd, cl_cd=cl_cd, cpmin=cp, n_cl_cd=n1, n_cl=n2,
+                       n_cpmin=n3, J=J, star=star, flags=tuple(tuple(f) for f in flags),
+                       warnings=warnings_by_group)
 
 
 def score_at_re(ps, re: float, foils: list[str] | None = None,
@@ -343,60 +668,7 @@ def score_at_re(ps, re: float, foils: list[str] | None = None,
     re = float(re)
     if not (np.isfinite(re) and re > 0):
         raise InputError(f"Reynolds number {format_re(re)} must be positive", field="re")
-    names = _select_foils(ps, foils)
-    w = np.asarray(options.weights, dtype=float)
-    with collect_warnings() as caught:
-        parts, info = [], []
-        for name in names:
-            d, full_alpha, has_cp, flags = _foil_points(ps, name, re, options)
-            if d["alpha_deg"].size == 0:
-                warn(f"{name} at Re {format_re(re)}: no converged point"
-                     + (" in the alpha window" if options.alpha_range_deg else "") + "; left out")
-                continue
-            if not has_cp:
-                if w[0] + w[1] <= 0:
-                    raise InputError(f"{name} has no Cp,min and weights Cl/Cd + Cl = {w[0] + w[1]:g} "
-                                     "cannot be renormalized", field="weights")
-                warn(f"{name}: polar has no Cp,min; term dropped, weights renormalized to "
-                     + ",".join(f"{x:.4g}" for x in _renorm(w)))
-            parts.append(d)
-            info.append((name, full_alpha, flags))
-        if not parts:
-            win = options.alpha_range_deg
-            raise InputError(f"no converged polar point at Re {format_re(re)}"
-                             + (f" for alpha {win[0]:g}..{win[1]:g} deg" if win else ""),
-                             field="alpha_range_deg" if win else "re")
-        col = {c: np.concatenate([d[c] for d in parts]) for c in ("alpha_deg", "cl", "cd", "cl_cd", "cpmin")}
-        sizes = [d["alpha_deg"].size for d in parts]
-        bounds = np.concatenate([[0], np.cumsum(sizes)])
-        n1 = normalize_term(col["cl_cd"], options.norm, "Cl/Cd", re)
-        n2 = normalize_term(col["cl"], options.norm, "Cl", re)
-        cp = col["cpmin"]
-        has = np.isfinite(cp)
-        n3 = np.full(cp.shape, np.nan)
-        if has.any():
-            n3[has] = normalize_cpmin(cp[has], options.norm, options.cpmin, re)
-        J = w[0] * n1 + w[1] * n2 + w[2] * np.nan_to_num(n3)
-        if not has.all():  # foils without Cp,min: renormalized weights (validated above)
-            wr = _renorm(w)
-            J = np.where(has, J, wr[0] * n1 + wr[1] * n2)
-        foil_col = np.repeat(np.array([i[0] for i in info], dtype=object), sizes)
-        pts = pd.DataFrame({"foil": foil_col, **col, "n_cl_cd": n1, "n_cl": n2, "n_cpmin": n3, "J": J})
-        pts = pts[POINT_COLUMNS]
-
-        rows = []
-        for (name, full_alpha, flags), i0, i1 in zip(info, bounds[:-1], bounds[1:]):
-            k = int(i0 + np.nanargmax(J[i0:i1]))  # first maximum (lowest alpha) on ties
-            a_star = float(col["alpha_deg"][k])
-            rows.append((name, a_star, float(col["cl"][k]), float(col["cd"][k]), float(col["cl_cd"][k]),
-                         float(cp[k]), float(J[k]),
-                         _alpha_flags(a_star, full_alpha, options.alpha_range_deg) + flags))
-        rows.sort(key=lambda r: -r[6])  # stable: equal J keep the foil order
-        best = pd.DataFrame(rows, columns=BEST_COLUMNS)
-    for msg in caught:  # hand them on to the caller's channel too
-        warn(msg)
-    return ScoreResult(re=re, options=options, points=pts.reset_index(drop=True), best=best,
-                       warnings=list(caught))
+    return score_groups(ps, [re], foils, options).result(0)
 
 
 def _renorm(w: np.ndarray) -> np.ndarray:
@@ -440,7 +712,8 @@ def score(ps, res: Iterable[float], foils: list[str] | None = None,
     """
     res = check_res(res)
     options = options.validate()
-    return [score_at_re(ps, r, foils, options) for r in res]
+    groups = score_groups(ps, res, foils, options)
+    return [groups.result(k) for k in range(len(res))]
 
 
 @dataclass(frozen=True)
