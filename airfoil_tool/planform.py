@@ -7,8 +7,9 @@ region 0.40-0.45 m "not intended to contribute significantly to thrust").
 Per station r (SI units):
 
 * ``V = omega*r``; ``Re = rho*V*c/mu`` with the chord c of the :class:`~airfoil_tool.rotor.Rotor`;
-* foil and alpha* = argmax J of :func:`airfoil_tool.scoring.score_at_re` at that Re among the
-  candidate foils (or the one fixed foil); Cl, Cd at (Re, alpha*) from the section evaluator
+* foil and alpha* = argmax J at that Re among the candidate foils (or the one fixed foil), every
+  station's Re group scored at once by :func:`airfoil_tool.scoring.score_groups` (each group
+  the one :func:`~airfoil_tool.scoring.score_at_re` scores); Cl, Cd at (Re, alpha*) from the section evaluator
   (:class:`~airfoil_tool.polars.section.SectionPolars`, equal to the polar set there);
 * section lift and drag per unit span ``0.5*rho*V^2*c*Cl`` and ``...*Cd`` (no inflow);
 * induced inflow from the hover BEM (:func:`airfoil_tool.bem.solve_hover`) with alpha held at
@@ -190,27 +191,28 @@ def design_planform(ps, omega_rad_s: float, rotor: Rotor | None = None, *, air: 
     V = omega * r
     re = air.reynolds(V, c)
     n = r.size
-    chosen, a_star, J = [], np.empty(n), np.empty(n)
+    # Re coverage: the stations affected, listed once per foil below instead of a warning per Re
+    span = {f: ps.re_range(f) for f in cand}
     clamped: dict[str, list[float]] = {}
+    for ri, rei in zip(r.tolist(), re.tolist()):
+        for f in cand:
+            lo, hi = span[f]
+            if rei < lo * (1 - 1e-9) or rei > hi * (1 + 1e-9):
+                clamped.setdefault(f, []).append(ri)
     with collect_warnings() as caught:
+        with collect_warnings():  # handed on station by station below
+            groups = scoring.score_groups(ps, re, foils=cand, options=opts)
+        top = np.argmax(groups.j_star(), axis=1)  # the best J* (first foil on a tie)
+        pick = groups.star[np.arange(n), top]
+        chosen = [groups.foils[i] for i in top.tolist()]
+        a_star, J = groups.alpha_deg[pick], groups.J[pick]
         for i in range(n):
-            # Re coverage: list affected stations once per foil instead of a warning per call
-            for f in cand:
-                lo, hi = ps.re_range(f)
-                if re[i] < lo * (1 - 1e-9) or re[i] > hi * (1 + 1e-9):
-                    clamped.setdefault(f, []).append(float(r[i]))
-            with collect_warnings() as inner:
-                res = scoring.score_at_re(ps, float(re[i]), foils=cand, options=opts)
-            for m in inner:  # Re clamping is reported once below, with the stations affected
+            for m in groups.warnings[i]:  # Re clamping is reported once below, with the stations
                 if "polar range" not in m:
                     warn(m)
-            best = res.best.iloc[0]
-            chosen.append(str(best["foil"]))
-            a_star[i] = float(best["alpha_deg"])
-            J[i] = float(best["J"])
-            flags = [fl for fl in best["flags"] if fl != "re-clamped"]
+            flags = [fl for fl in groups.flags[i][top[i]] if fl != "re-clamped"]
             if flags:
-                warn(f"station r = {r[i]:g} m (Re {re[i]:.4g}): {best['foil']} alpha* "
+                warn(f"station r = {r[i]:g} m (Re {re[i]:.4g}): {chosen[i]} alpha* "
                      f"{a_star[i]:g} deg flagged {', '.join(flags)}")
         for f, rs in clamped.items():
             lo, hi = ps.re_range(f)
