@@ -63,8 +63,8 @@ import numpy as np
 import pandas as pd
 
 from airfoil_tool.errors import InputError, collect_warnings, warn
-from airfoil_tool.ids import resolve_foil
 from airfoil_tool.numfmt import format_re, format_span
+from airfoil_tool.polars.model import median_steps
 
 POINT_COLUMNS = ["foil", "alpha_deg", "cl", "cd", "cl_cd", "cpmin", "n_cl_cd", "n_cl", "n_cpmin", "J"]
 BEST_COLUMNS = ["foil", "alpha_deg", "cl", "cd", "cl_cd", "cpmin", "J", "flags"]
@@ -193,7 +193,7 @@ def _select_foils(ps, foils: Sequence[str] | None) -> list[str]:
     else:
         names = []
         for f in foils:
-            name = resolve_foil(f, ps.foils, field="foils")
+            name = ps.resolve(f, field="foils")
             if not ps.polars_for(name):
                 raise InputError(f"foil '{name}' has no fixed-Re (type 1/2) polar with data",
                                  field="foils")
@@ -313,10 +313,9 @@ def _support_points(ps, foil: str, res: np.ndarray):
         g = cache.get(key)
         if g is None:
             if hit:
-                g = pols[i].data["alpha_deg"].to_numpy(dtype=float)
+                g = pols[i].values("alpha_deg")
             else:
-                a0 = pols[j].data["alpha_deg"].to_numpy(dtype=float)
-                a1 = pols[j + 1].data["alpha_deg"].to_numpy(dtype=float)
+                a0, a1 = pols[j].values("alpha_deg"), pols[j + 1].values("alpha_deg")
                 lo, hi = max(a0[0], a1[0]), min(a0[-1], a1[-1])
                 g = np.unique(np.round(np.concatenate([a0, a1]), 9))
                 g = g[(g >= lo) & (g <= hi)]
@@ -419,17 +418,7 @@ def _star_flags(fp: _FoilPoints, star_full: dict[int, int], window) -> dict[int,
     n_re = fp.has_cp.size
     b0 = np.searchsorted(k, np.arange(n_re), side="left")
     b1 = np.searchsorted(k, np.arange(n_re), side="right")
-    # median alpha step of each Re (np.median: the middle one, or the mean of the two middle)
-    same = k[1:] == k[:-1]
-    steps, sk = np.diff(a)[same], k[:-1][same]
-    order = np.lexsort((steps, sk))
-    sorted_steps = steps[order]
-    m = np.bincount(sk, minlength=n_re)
-    s0 = np.concatenate([[0], np.cumsum(m)[:-1]])
-    med = np.full(n_re, np.nan)
-    odd, even = (m % 2 == 1), (m > 0) & (m % 2 == 0)
-    med[odd] = sorted_steps[s0[odd] + m[odd] // 2]
-    med[even] = (sorted_steps[s0[even] + m[even] // 2 - 1] + sorted_steps[s0[even] + m[even] // 2]) / 2
+    med = median_steps(a, k, n_re)
     if window is not None:
         inside = np.flatnonzero((a >= window[0] - tol) & (a <= window[1] + tol))
         ik = k[inside]

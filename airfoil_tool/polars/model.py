@@ -158,10 +158,12 @@ class Polar:
             cd = self.data["cd"].to_numpy()
             with np.errstate(divide="ignore", invalid="ignore"):
                 return np.where(cd > 0, cl / cd, np.nan)
-        if column not in self.data.columns:
+        names = self.data.columns
+        if column not in names:
             raise InputError(f"unknown polar column '{column}'; known: "
-                             f"{', '.join(list(self.data.columns) + DERIVED_COLUMNS)}")
-        return self.data[column].to_numpy(dtype=float)
+                             f"{', '.join(list(names) + DERIVED_COLUMNS)}")
+        # through the frame's one float block: several times faster than selecting a Series
+        return self.data.to_numpy(dtype=float)[:, names.get_loc(column)]
 
     def with_data(self, data: pd.DataFrame, **changes) -> "Polar":
         """A copy with new data (and any metadata changes)."""
@@ -176,6 +178,26 @@ class Polar:
 # ---------------------------------------------------------------------------------------
 # fast gap-aware interpolation inside the polars of one foil
 
+def median_steps(alpha: np.ndarray, run: np.ndarray, n_runs: int) -> np.ndarray:
+    """The nominal alpha step [deg] of each run of points: ``np.median(np.diff(a))`` of the
+    alphas ``a`` of each run (the middle step, or the mean of the two middle ones), NaN for a
+    run of fewer than 2 points.
+
+    ``alpha``: every point's alpha [deg], sorted by ``run`` (0..n_runs-1) and by alpha inside
+    a run. All runs at once (the polars of a foil, or one foil's points at many Re).
+    """
+    same = run[1:] == run[:-1]
+    steps, sr = np.diff(alpha)[same], run[:-1][same]
+    s = steps[np.lexsort((steps, sr))]
+    m = np.bincount(sr, minlength=n_runs)
+    s0 = np.concatenate([[0], np.cumsum(m)[:-1]]).astype(int)
+    med = np.full(n_runs, np.nan)
+    odd, even = m % 2 == 1, (m > 0) & (m % 2 == 0)
+    med[odd] = s[s0[odd] + m[odd] // 2]
+    med[even] = (s[s0[even] + m[even] // 2 - 1] + s[s0[even] + m[even] // 2]) / 2
+    return med
+
+
 class _FoilGrid:
     """Per-foil precomputation for fully vectorized evaluation of all its fixed-Re polars.
 
@@ -189,7 +211,7 @@ class _FoilGrid:
         self.name = name
         self.polars = polars
         self.re = np.array([p.re for p in polars], dtype=float)
-        alphas = [p.data["alpha_deg"].to_numpy(dtype=float) for p in polars]
+        alphas = [p.values("alpha_deg") for p in polars]
         counts = np.array([len(a) for a in alphas], dtype=int)
         self.start = np.concatenate([[0], np.cumsum(counts)[:-1]]).astype(int) if len(counts) \
             else np.zeros(0, int)
@@ -198,10 +220,12 @@ class _FoilGrid:
         self.a_shift = np.concatenate([a + j * self._SHIFT for j, a in enumerate(alphas)]) \
             if alphas else np.zeros(0)
         gap = np.zeros(len(self.a), dtype=bool)        # gap[k]: interval (k, k+1) is a gap
-        for j, a in enumerate(alphas):
-            if len(a) >= 2:
-                d = np.diff(a)
-                gap[self.start[j]:self.end[j] - 1] = d > GAP_FACTOR * np.median(d) * (1 + 1e-9)
+        if len(self.a) >= 2:
+            run = np.repeat(np.arange(len(alphas)), counts)
+            inner = run[1:] == run[:-1]                 # steps inside one polar
+            d = np.diff(self.a)
+            med = median_steps(self.a, run, len(alphas))
+            gap[:-1] = inner & (d > GAP_FACTOR * med[run[:-1]] * (1 + 1e-9))
         self.gap = gap
         self._cols: dict[str, np.ndarray] = {}
 
@@ -263,9 +287,13 @@ class PolarSet:
         self.ncrit = None if ncrit is None else float(ncrit)
         self.mach = None if mach is None else float(mach)
         names: dict[str, str] = {}
+        by_key: dict[str, list[Polar]] = {}   # every polar of each foil key, in the given order
         for p in self.polars:
-            names.setdefault(p.key, p.foil)
+            k = p.key
+            names.setdefault(k, p.foil)
+            by_key.setdefault(k, []).append(p)
         self._names = names
+        self._by_key = by_key
         self.foils: list[str] = sorted(names.values(), key=lambda s: (s.lower(), s))
         self._grids: dict[str, _FoilGrid] = {}
         self._warned: set[tuple[str, str]] = set()
@@ -307,6 +335,9 @@ class PolarSet:
     def resolve(self, foil: str, option: str | None = None, field: str | None = None) -> str:
         """The display name of ``foil`` by the foil-id rule; InputError listing known foils
         (naming ``field``, or ``option`` where a caller still passes one)."""
+        name = self._names.get(foil_key(foil))  # one display name per key: the rule's only match
+        if name is not None:
+            return name
         return resolve_foil(foil, self.foils, option=option, field=field)
 
     def _grid(self, foil: str) -> _FoilGrid:
@@ -315,13 +346,14 @@ class PolarSet:
         if g is not None:
             return g
         name = self.resolve(foil)
-        cand = [p for p in self.polars
-                if p.key == key and p.polar_type in (1, 2) and not p.empty]
+        cand = [p for p in self._by_key.get(key, ())
+                if p.polar_type in (1, 2) and not p.empty]
         cand = self._one_setting(name, cand)
         cand.sort(key=lambda p: (p.re, -len(p.data)))
         chosen: list[Polar] = []
         for p in cand:
-            if chosen and np.isclose(p.re, chosen[-1].re, rtol=1e-9, atol=0.0):
+            last = chosen[-1].re if chosen else None   # np.isclose(p.re, last, rtol=1e-9, atol=0)
+            if chosen and (p.re == last or abs(p.re - last) <= 1e-9 * abs(last)):
                 warn(f"foil {name}: two polars at Re {p.re:g}; using the one with "
                      f"{len(chosen[-1].data)} points ({chosen[-1].source or 'unnamed'}), "
                      f"ignoring {p.source or 'unnamed'}")
