@@ -247,3 +247,12 @@ def test_e2e_print_ready_pieces_fit_the_bed_and_are_watertight(tmp_path):
         assert np.all(ext <= np.sort([250.0, 210.0, 210.0]) + 1e-6)
     again = invoke("planform", "--omega", "9.27", "--print", "-o", str(tmp_path / "w"))
     assert again.returncode == 2 and "exists" in again.stderr
+
+
+def test_invariant_candidate_order_does_not_change_the_designed_sections(ps):
+    with collect_warnings():
+        a = design_planform(ps, 9.27, foils=["SD7037", "Franky"])
+        b = design_planform(ps, 9.27, foils=["Franky", "SD7037"])
+    for col in ("foil", "alpha_deg", "J", "pitch_deg", "cl"):
+        assert list(a.table[col]) == list(b.table[col]), col
+    assert set(a.table["foil"]) == {"SD7037", "Franky"}  # both foils win somewhere on this span

@@ -255,3 +255,52 @@ def test_invariant_bundled_polars_are_one_setting_per_foil_for_every_caller():
     assert load_polar_set(ncrit=9.0).at("sd7037", 6e4, 4.0) == ps.at("sd7037", 6e4, 4.0)
     with pytest.raises(InputError, match="no polar at Ncrit 5"):
         load_polar_set(ncrit=5.0).at("sd7037", 6e4, 4.0)
+
+
+def test_invariant_each_foils_grid_equals_the_grid_of_only_its_polars():
+    # second method: a set holding one foil's polars alone; spellings of one foil id, type-4,
+    # empty and duplicate-Re polars interleaved with the other foils'
+    rng = np.random.default_rng(3)
+    pols = []
+    for i, name in enumerate(["Franky", "franky-2", "SD7037", "rg15", "AG14"]):
+        for re in (3e4, 6e4, 9e4):
+            pols.append(lin_polar(name, re, k=0.05 + 0.01 * i + re / 1e7, b=0.01 * i))
+    pols.append(lin_polar("Franky 2", 12e4, k=0.09))              # same foil as franky-2
+    pols.append(lin_polar("SD7037", 6e4, k=0.2, alpha=A[:5]))     # duplicate Re, fewer points
+    pols.append(Polar("rg15", 5e4, pd.DataFrame({"alpha_deg": [], "cl": [], "cd": []})))
+    pols.append(Polar("AG14", 7e4, pd.DataFrame({"alpha_deg": [3.0, 3.0], "cl": [.3, .3], "cd": [.01, .01],
+                                                 "re": [5e4, 6e4]}), polar_type=4))
+    pols.append(lin_polar("lonely", 5e4, k=0.1, alpha=[0.0, 1.0, 2.0, 5.0, 6.0]))  # a gap
+    order = rng.permutation(len(pols))
+    mixed = [pols[i] for i in order]
+    ps = PolarSet(mixed)
+    from airfoil_tool.ids import foil_key
+
+    probe_re = np.array([2.5e4, 4e4, 6e4, 8e4, 1.1e5, 2e5])
+    probe_a = np.array([-4.0, -1.25, 0.0, 3.3, 5.5, 9.9])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        for f in ps.foils:
+            alone = PolarSet([p for p in mixed if foil_key(p.foil) == foil_key(f)])
+            assert [id(p) for p in ps.polars_for(f)] == [id(p) for p in alone.polars_for(f)]
+            for col in ("cl", "cd", "cpmin"):
+                np.testing.assert_array_equal(ps.at(f, probe_re[:, None], probe_a[None, :], col),
+                                              alone.at(f, probe_re[:, None], probe_a[None, :], col))
+    assert ps.resolve("franky 2") == "franky-2" and len(ps.polars_for("FRANKY_2")) == 4
+    assert np.isnan(ps.at("lonely", 5e4, 3.5)) and ps.at("lonely", 5e4, 1.5) == pytest.approx(0.15)
+
+
+def test_golden_median_steps_is_numpys_median_of_each_runs_steps():
+    from airfoil_tool.polars.model import median_steps
+
+    rng = np.random.default_rng(11)
+    sizes = [0, 1, 2, 3, 4, 5, 8, 9, 1, 0, 6]
+    runs = [np.sort(rng.choice(np.arange(-40, 80) * 0.25, n, replace=False)) for n in sizes]
+    alpha = np.concatenate(runs)
+    run = np.repeat(np.arange(len(sizes)), sizes)
+    got = median_steps(alpha, run, len(sizes))
+    for j, a in enumerate(runs):
+        if len(a) < 2:
+            assert np.isnan(got[j])
+        else:
+            assert got[j] == np.median(np.diff(a)), j
