@@ -5,17 +5,21 @@
     python bench/bench_planform.py --synthetic     # 10 foils x 12 Re x 41 alpha in a temp folder
     python bench/bench_planform.py --polars DIR
 
-Prints the median wall time of several runs of
-`python -m airfoil_tool planform --omega 9.27 --n-stations 30 --export csv --export stl`,
-the in-process split (imports, load_polars, design_planform, loft, STL write) and the time of one
-hover-BEM call for 30 elements (the simulator calls it every control step). Figures are printed,
-never asserted.
+    python bench/bench_planform.py --against DIR   # also time another checkout of the toolkit
+
+Prints rows in the ``bench/run.py`` format: the median wall time of several runs of
+`python -m airfoil_tool planform --omega 9.27 --n-stations 30 --export csv --export stl` (and of
+the other checkout's, with the ratio), the station scoring of design_planform (every station's
+Re group in one ``score_groups`` call against one ``score_at_re`` call per station, in this
+run); then the in-process split (imports, load_polars, design_planform, loft, STL write) and the
+time of one hover-BEM call for 30 elements (the simulator calls it every control step). Figures
+are printed, never asserted.
 """
 
 from __future__ import annotations
 
 import argparse
-import statistics
+import os
 import subprocess
 import sys
 import tempfile
@@ -45,11 +49,48 @@ def synthetic(folder: Path) -> Path:
     return folder
 
 
+def station_scoring(polars: Path | None, runs: int) -> list[dict]:
+    """Rows: the station scoring of a 30-station planform, one call for all stations against a
+    ``score_at_re`` per station (the same groups, in this run)."""
+    import statistics
+
+    from airfoil_tool import scoring
+    from airfoil_tool.errors import collect_warnings
+    from airfoil_tool.polars.formats import load_polar_set
+    from airfoil_tool.rotor import Air, ChordLaw, Rotor
+
+    rotor = Rotor.from_chord_law(4, 0.40, 0.65, ChordLaw.default(), n_stations=30)
+    with collect_warnings():
+        ps = load_polar_set([polars] if polars else None)
+        re = Air().reynolds(9.27 * rotor.r_m, rotor.chord_m)
+        foils = list(ps.foils)
+        scoring.score_groups(ps, re, foils)
+
+        def clock(fn):
+            ts = []
+            for _ in range(runs):
+                t0 = time.perf_counter()
+                fn()
+                ts.append(time.perf_counter() - t0)
+            return statistics.median(ts)
+
+        one = clock(lambda: scoring.score_groups(ps, re, foils))
+        each = clock(lambda: [scoring.score_at_re(ps, float(x), foils).best for x in re])
+    row = {"runs": runs, "peak_mib": float("nan"), "unit": "ms"}
+    return [{**row, "name": "  station scoring, 30 Re x all foils: one score_groups call", "value": one * 1e3,
+             "median_wall_s": one},
+            {**row, "name": "  the same as a score_at_re (and its table) per station", "value": each * 1e3,
+             "median_wall_s": each},
+            {**row, "name": "  per station / one call", "value": each / one, "unit": "x", "median_wall_s": each}]
+
+
 def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--synthetic", action="store_true")
     ap.add_argument("--polars", type=Path)
     ap.add_argument("--runs", type=int, default=5)
+    ap.add_argument("--against", type=Path, default=None, metavar="DIR",
+                    help="another checkout of the toolkit: its planform process is timed too")
     a = ap.parse_args()
     tmp = Path(tempfile.mkdtemp(prefix="bench_planform_"))
     polars = a.polars
@@ -60,16 +101,26 @@ def main() -> None:
            "--export", "csv", "--export", "stl", "--out", str(tmp / "wing"), "--force"]
     if polars:
         cmd += ["--polars", str(polars)]
-    times = []
-    for _ in range(a.runs):
-        t0 = time.perf_counter()
-        r = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True)
-        times.append(time.perf_counter() - t0)
-        if r.returncode != 0:
-            print(r.stderr.strip())
-            sys.exit(1)
-    print(f"planform + STL, 30 stations, whole process: median {statistics.median(times):.3f} s "
-          f"(min {min(times):.3f}, {a.runs} runs; goal < 1 s)")
+    sys.path.insert(0, str(REPO / "bench"))
+    import bench_scoring as bs
+
+    bs.CACHE = str(tmp / "cache")
+    args = cmd[1:]
+    bs.output_of(args)  # warm the parse cache
+    r = subprocess.run(cmd, cwd=REPO, capture_output=True, text=True,
+                       env=dict(os.environ, PYTHONPATH=str(REPO), AIRFOIL_CACHE=bs.CACHE))
+    if r.returncode != 0:
+        print(r.stderr.strip())
+        sys.exit(1)
+    rows = [bs.times("planform + STL, 30 stations (whole process)", args, a.runs)]
+    if a.against is not None:
+        other = a.against.resolve()
+        bs.output_of(args, other)
+        rows.append(bs.times("planform + STL, 30 stations, the other checkout (whole process)", args, a.runs,
+                             repo=other))
+        rows.append(bs.over("  other checkout / this one", rows[-1], rows[0]))
+    rows += station_scoring(polars, a.runs)
+    bs.print_rows(rows)
 
     # in-process split
     sys.path.insert(0, str(REPO))

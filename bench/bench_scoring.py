@@ -1,17 +1,30 @@
 #!/usr/bin/env python3
-"""Whole-process time of `airfoil score` for 12 Re x 10 foils (goal: < 1 s).
+"""Scoring speed: `airfoil score` against a numpy-only floor, and PolarSet grid building at scale.
 
-    python bench/bench_scoring.py                 # the bundled data/polars
-    python bench/bench_scoring.py --synthetic     # 10 foils x 12 Re x 41 alpha, written to a temp folder
+    python bench/bench_scoring.py                  # bundled data/polars, 12 Re x 10 foils
+    python bench/bench_scoring.py --synthetic      # 10 foils x 12 Re x 41 alpha in a temp folder
     python bench/bench_scoring.py --polars DIR
+    python bench/bench_scoring.py --against DIR    # also time another checkout of the toolkit
+    python bench/bench_scoring.py --quick          # fewer runs, grids at 1,200 and 4,800 files
 
-Prints the median wall time of several runs of `python -m airfoil_tool score --re <12 values> --json`,
-plus the in-process split (import, load_polars, scoring). Figures are printed, never asserted.
+Rows (the ``bench/run.py`` format, each the median of several runs):
+
+* ``score`` whole process printing the table of 12 Re, and the *floor*: a numpy-only script
+  (:data:`FLOOR`) that reads the same XFLR5 files itself and prints the identical table
+  (checked: the bench says whether both outputs are byte-equal). Goal: score <= 2x the floor.
+* the in-process split of the score process (imports, load_polars, scoring).
+* PolarSet: building every foil's grid from 1,200, 4,800 and 10,000 polars (copies of the
+  bundled ones, one new foil per copy), per file, and the foil-by-foil scan it replaced
+  (every polar visited for every foil: quadratic) at the sizes where it runs in seconds.
+  Linear building keeps the per-file figure flat.
+
+Figures are printed, never asserted.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import os
 import statistics
 import subprocess
@@ -21,14 +34,133 @@ import time
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+#: a parse cache of the bench's own (set in main), so no other run evicts it between runs
+CACHE = ""
 RES = "20000,30000,40000,50000,60000,70000,80000,90000,100000,130000,160000,200000"
+
+#: the floor: reads every XFLR5 polar of a folder with plain Python + numpy and prints the
+#: table `airfoil score --re RES --polars DIR` prints (default options, Re at a file's Re)
+FLOOR = r'''
+import os, sys
+import numpy as np
+from airfoil_tool.numfmt import format_number, format_re   # pure Python string rules
+
+folder, res = sys.argv[1], [float(x) for x in sys.argv[2].split(",")]
+polars = {}
+for root, _, files in os.walk(folder):
+    for fn in sorted(files):
+        if not fn.endswith(".txt"):
+            continue
+        lines = open(os.path.join(root, fn)).read().splitlines()
+        foil = re = None
+        for i, line in enumerate(lines):
+            if "Calculated polar for:" in line:
+                foil = line.split(":", 1)[1].strip()
+            elif " Re =" in line:
+                t = line.split()
+                j = t.index("Re")
+                re = float(f"{t[j + 2]}e{t[j + 4]}")
+            elif line.lstrip().startswith("-------"):
+                rows = [s.split()[:8] for s in lines[i + 1:] if s.strip()]
+                d = np.array(rows, dtype=float)[:, [0, 1, 2, 7]]
+                polars.setdefault(foil, {})[re] = d[np.argsort(d[:, 0], kind="stable")]
+                break
+foils = sorted(polars, key=lambda s: (s.lower(), s))
+
+def table(rows, head, title=None):
+    cells = [[format_number(c, 4) for c in r] for r in rows]
+    w = [max([len(h)] + [len(r[i]) for r in cells]) for i, h in enumerate(head)]
+    out = [title] if title else []
+    out.append("  ".join(h.rjust(x) for h, x in zip(head, w)))
+    out.append("  ".join("-" * x for x in w))
+    out += ["  ".join(c.rjust(x) for c, x in zip(r, w)) for r in cells]
+    return "\n".join(out) + "\n"
+
+text = ["J = 0.5,0.3,0.2 x (Cl/Cd, Cl, Cp,min); norm=max; cpmin=reward: most negative Cp,min scores 1\n"]
+winners = []
+for re in res:
+    parts = []
+    for f in foils:
+        d = next(v for r, v in polars[f].items() if abs(r - re) <= 1e-12 * re)
+        d = d[np.isfinite(d).all(axis=1) & (d[:, 2] > 0)]
+        parts.append(d)
+    a = np.concatenate(parts)
+    e = a[:, 1] / a[:, 2]
+    J = 0.5 * e / e.max() + 0.3 * a[:, 1] / a[:, 1].max() + 0.2 * a[:, 3] / a[:, 3].min()
+    rows, i0 = [], 0
+    for f, d in zip(foils, parts):
+        k = i0 + int(np.argmax(J[i0:i0 + len(d)]))
+        al, g = d[:, 0], k - i0
+        flags = []
+        if g in (0, len(d) - 1):
+            flags.append("alpha-edge")
+        steps = np.diff(al)
+        near = max(steps[g - 1] if g > 0 else 0.0, steps[g] if g < len(steps) else 0.0)
+        if len(d) >= 3 and near > 1.5 * np.median(steps):
+            flags.append("gap")
+        rows.append([f, a[k, 0], a[k, 1], a[k, 2], e[k], a[k, 3], J[k], ",".join(flags) or "-"])
+        i0 += len(d)
+    rows.sort(key=lambda r: -r[6])
+    text.append(table(rows, ["foil", "alpha*_deg", "Cl", "Cd", "Cl/Cd", "Cpmin", "J*", "flags"],
+                      f"\nRe = {format_re(re)}"))
+    winners.append([format_re(re), rows[0][0], rows[0][1], rows[0][6]])
+if len(res) > 1:
+    text.append(table(winners, ["Re", "winner", "alpha*_deg", "J*"], "\nWinner per Re"))
+sys.stdout.write("".join(text))
+'''
+
+
+def cache_for(repo: Path) -> str:
+    """The bench's parse-cache folder for the checkout ``repo`` (a cache keeps only the entries
+    of one reader code, so two checkouts never share one)."""
+    return CACHE if repo == REPO else f"{CACHE}-other"
+
+
+def print_rows(rows: list[dict]) -> None:
+    """The rows as the table of ``bench/run.py``."""
+    w = max(len(r["name"]) for r in rows)
+    print(f"{'figure':<{w}}  {'value':>10}  {'unit':<4}  {'median wall s':>13}  {'runs':>4}  {'peak MiB':>8}")
+    print(f"{'-' * w}  {'-' * 10}  {'-' * 4}  {'-' * 13}  {'-' * 4}  {'-' * 8}")
+    for r in rows:
+        print(f"{r['name']:<{w}}  {r['value']:>10.3f}  {r['unit']:<4}  {r['median_wall_s']:>13.3f}  "
+              f"{r['runs']:>4}  {r['peak_mib']:>8.1f}")
+
+
+def times(name: str, cmd: list[str], runs: int, repo: Path = REPO) -> dict:
+    """A row: the median wall time (and peak RSS, from the child's rusage) of ``python *cmd``
+    with ``repo`` on PYTHONPATH, run in a fresh temporary folder."""
+    walls, mems = [], []
+    env = dict(os.environ, PYTHONPATH=str(repo), AIRFOIL_CACHE=cache_for(repo))
+    for _ in range(runs):
+        with tempfile.TemporaryDirectory() as td:
+            t0 = time.perf_counter()
+            p = subprocess.Popen([sys.executable, *cmd], cwd=td, env=env, stdout=subprocess.DEVNULL,
+                                 stderr=subprocess.DEVNULL)
+            _, status, ru = os.wait4(p.pid, 0)
+            walls.append(time.perf_counter() - t0)
+            mems.append(ru.ru_maxrss / 1024.0)
+            if os.waitstatus_to_exitcode(status) not in (0, 1):
+                print(f"  ! {' '.join(cmd[:4])} ... exited {os.waitstatus_to_exitcode(status)}", file=sys.stderr)
+    return {"name": name, "value": statistics.median(walls), "unit": "s",
+            "median_wall_s": statistics.median(walls), "runs": runs, "peak_mib": max(mems)}
+
+
+def over(name: str, num: dict, den: dict) -> dict:
+    """A row: ``num``'s median wall time over ``den``'s (both measured in this run)."""
+    return {"name": name, "value": num["median_wall_s"] / den["median_wall_s"], "unit": "x",
+            "median_wall_s": num["median_wall_s"], "runs": num["runs"], "peak_mib": num["peak_mib"]}
+
+
+def output_of(cmd: list[str], repo: Path = REPO) -> str:
+    env = dict(os.environ, PYTHONPATH=str(repo), AIRFOIL_CACHE=cache_for(repo))
+    return subprocess.run([sys.executable, *cmd], env=env, capture_output=True, text=True).stdout
 
 
 def synthetic(folder: Path) -> Path:
     import numpy as np
     import pandas as pd
 
-    sys.path.insert(0, str(REPO))
     from airfoil_tool.polars.formats import write_xflr5, xflr5_filename
     from airfoil_tool.polars.model import Polar
 
@@ -44,20 +176,6 @@ def synthetic(folder: Path) -> Path:
             d.mkdir(parents=True, exist_ok=True)
             write_xflr5(p, d / xflr5_filename(p))
     return folder
-
-
-def whole_process(polars: Path, runs: int) -> list[float]:
-    env = dict(os.environ, PYTHONPATH=str(REPO))
-    walls = []
-    for _ in range(runs):
-        t0 = time.perf_counter()
-        r = subprocess.run([sys.executable, "-m", "airfoil_tool", "score", "--re", RES, "--polars", str(polars),
-                            "--json"], env=env, capture_output=True, text=True)
-        walls.append(time.perf_counter() - t0)
-        if r.returncode != 0:
-            print(f"exit {r.returncode}: {r.stderr.strip()[-300:]}", file=sys.stderr)
-            break
-    return walls
 
 
 def split(polars: Path) -> str:
@@ -76,9 +194,77 @@ n = sum(len(p.data) for p in ps.polars)
 print(f"in-process: imports {{t1-t0:.3f}} s, load_polars {{t2-t1:.3f}} s ({{len(ps.polars)}} files, {{n}} points, "
       f"{{len(ps.foils)}} foils), score 12 Re {{t3-t2:.3f}} s")
 """
-    r = subprocess.run([sys.executable, "-W", "ignore", "-c", code], env=dict(os.environ, PYTHONPATH=str(REPO)),
+    r = subprocess.run([sys.executable, "-W", "ignore", "-c", code],
+                       env=dict(os.environ, PYTHONPATH=str(REPO), AIRFOIL_CACHE=cache_for(REPO)),
                        capture_output=True, text=True)
     return (r.stdout or r.stderr).strip()
+
+
+# ----------------------------------------------------------------------------------------------
+# PolarSet grids at scale
+
+def copies(n: int) -> list:
+    """``n`` polars: the bundled ones again and again, each round under new foil names."""
+    from airfoil_tool.errors import collect_warnings
+    from airfoil_tool.polars.formats import load_polar_set
+    from airfoil_tool.polars.model import Polar
+
+    with collect_warnings():
+        base = load_polar_set().polars
+    names = [f.name for f in dataclasses.fields(Polar) if f.name != "data"]
+    out: list = []
+    c = 0
+    while len(out) < n:
+        for p in base[: n - len(out)]:
+            vals = {f: getattr(p, f) for f in names}
+            vals["foil"] = f"{p.foil}-copy{c:04d}"
+            out.append(Polar._restored(p.data, **vals))
+        c += 1
+    return out
+
+
+def build_grids(polars: list) -> None:
+    from airfoil_tool.polars.model import PolarSet
+
+    ps = PolarSet(polars)
+    for f in ps.foils:
+        ps.polars_for(f)
+
+
+def scan_per_foil(polars: list) -> None:
+    """The selection the grids used to make: every polar visited for every foil."""
+    keys = sorted({p.key for p in polars})
+    for key in keys:
+        [p for p in polars if p.key == key and p.polar_type in (1, 2) and not p.empty]
+
+
+def timed(fn, arg, runs: int) -> float:
+    ts = []
+    for _ in range(runs):
+        t0 = time.perf_counter()
+        fn(arg)
+        ts.append(time.perf_counter() - t0)
+    return statistics.median(ts)
+
+
+def grid_rows(sizes: list[int], runs: int, scan_max: int) -> list[dict]:
+    rows, per = [], {}
+    for n in sizes:
+        pols = copies(n)
+        t = timed(build_grids, pols, runs)
+        per[n] = t / n
+        rows.append({"name": f"PolarSet: every foil's grid from {n} polars ({n // 12} foils)", "value": t * 1e3,
+                     "unit": "ms", "median_wall_s": t, "runs": runs, "peak_mib": float("nan")})
+        rows.append({"name": "  per file", "value": per[n] * 1e6, "unit": "us", "median_wall_s": t, "runs": runs,
+                     "peak_mib": float("nan")})
+        if n <= scan_max:
+            s = timed(scan_per_foil, pols, 1)
+            rows.append({"name": "  the foil-by-foil scan alone (replaced) / whole build", "value": s / t,
+                         "unit": "x", "median_wall_s": s, "runs": 1, "peak_mib": float("nan")})
+    lo, hi = min(sizes), max(sizes)
+    rows.append({"name": f"  per-file cost at {hi} / at {lo} files (1 = linear)", "value": per[hi] / per[lo],
+                 "unit": "x", "median_wall_s": float("nan"), "runs": runs, "peak_mib": float("nan")})
+    return rows
 
 
 def main() -> None:
@@ -86,15 +272,37 @@ def main() -> None:
     ap.add_argument("--polars", type=Path, default=None)
     ap.add_argument("--synthetic", action="store_true")
     ap.add_argument("--runs", type=int, default=7)
+    ap.add_argument("--quick", action="store_true", help="3 runs; grids at 1,200 and 4,800 files only")
+    ap.add_argument("--against", type=Path, default=None, metavar="DIR",
+                    help="another checkout of the toolkit: its score process is timed too")
     args = ap.parse_args()
+    runs = 3 if args.quick else args.runs
+    global CACHE
     with tempfile.TemporaryDirectory() as td:
-        if args.synthetic:
-            polars = synthetic(Path(td) / "polars")
-        else:
-            polars = args.polars or REPO / "data" / "polars"
-        walls = whole_process(polars, args.runs)
-        print(f"airfoil score, 12 Re x all foils of {polars}: median {statistics.median(walls):.3f} s "
-              f"(min {min(walls):.3f}, max {max(walls):.3f}, {len(walls)} runs; goal < 1 s)")
+        CACHE = str(Path(td) / "cache")
+        polars = synthetic(Path(td) / "polars") if args.synthetic else (args.polars or REPO / "data" / "polars")
+        floor_py = Path(td) / "floor.py"
+        floor_py.write_text(FLOOR)
+        score_cmd = ["-m", "airfoil_tool", "score", "--re", RES, "--polars", str(polars)]
+        floor_cmd = [str(floor_py), str(polars), RES]
+        output_of(score_cmd)  # warm the parse cache: every timed run reads it alike
+        same = output_of(score_cmd) == output_of(floor_cmd)
+        rows = []
+        score_row = times("score 12 Re x 10 foils, table (whole process)", score_cmd, runs)
+        floor_row = times("floor: numpy-only script printing the same table", floor_cmd, runs)
+        rows += [score_row, floor_row, over("  score / floor (goal <= 2)", score_row, floor_row)]
+        rows.append(times("score --json (whole process)", score_cmd + ["--json"], runs))
+        rows.append(times("python -c 'import numpy, pandas' (start-up share)",
+                          ["-c", "import numpy, pandas"], runs))
+        if args.against is not None:
+            output_of(score_cmd, args.against.resolve())  # its own parse-cache entry
+            other = times("score, table, the other checkout (whole process)", score_cmd, runs,
+                          repo=args.against.resolve())
+            rows += [other, over("  other checkout / this one", other, score_row)]
+        sizes = [1200, 4800] if args.quick else [1200, 4800, 10000]
+        rows += grid_rows(sizes, 3, scan_max=4800)
+        print_rows(rows)
+        print(f"floor and score print the same table: {'yes' if same else 'NO'}")
         print(split(polars))
 
 
