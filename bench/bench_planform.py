@@ -112,13 +112,15 @@ def main() -> None:
     if r.returncode != 0:
         print(r.stderr.strip())
         sys.exit(1)
-    rows = [bs.times("planform + STL, 30 stations (whole process)", args, a.runs)]
+    specs = [("planform + STL, 30 stations (whole process)", args, REPO)]
     if a.against is not None:
         other = a.against.resolve()
         bs.output_of(args, other)
-        rows.append(bs.times("planform + STL, 30 stations, the other checkout (whole process)", args, a.runs,
-                             repo=other))
-        rows.append(bs.over("  other checkout / this one", rows[-1], rows[0]))
+        specs.append(("planform + STL, 30 stations, the other checkout (whole process)", args, other))
+    rows = bs.times_many(specs, a.runs)
+    if a.against is not None:
+        rows.append(bs.over("  other checkout / this one", rows[1], rows[0]))
+        rows.append(bs.over("  other checkout / this one, CPU time", rows[1], rows[0], "median_cpu_s"))
     rows += station_scoring(polars, a.runs)
     bs.print_rows(rows)
 

@@ -127,34 +127,44 @@ def print_rows(rows: list[dict]) -> None:
               f"{r['runs']:>4}  {r['peak_mib']:>8.1f}")
 
 
-def times(name: str, cmd: list[str], runs: int, repo: Path = REPO) -> dict:
-    """A row: the median wall time (and peak RSS, from the child's rusage) of ``python *cmd``
-    with ``repo`` on PYTHONPATH, run in a fresh temporary folder."""
-    walls, mems = [], []
-    env = dict(os.environ, PYTHONPATH=str(repo), AIRFOIL_CACHE=cache_for(repo))
+def times_many(specs: list[tuple[str, list[str], Path]], runs: int) -> list[dict]:
+    """Rows: the median wall time (and peak RSS, from the child's rusage) of each ``python *cmd``
+    of ``specs`` (name, cmd, checkout on PYTHONPATH), run in fresh temporary folders. The
+    commands take turns, run after run, so a load that drifts meanwhile weighs on all alike."""
+    walls: list[list[float]] = [[] for _ in specs]
+    cpus: list[list[float]] = [[] for _ in specs]
+    mems: list[list[float]] = [[] for _ in specs]
     for _ in range(runs):
-        with tempfile.TemporaryDirectory() as td:
-            t0 = time.perf_counter()
-            p = subprocess.Popen([sys.executable, *cmd], cwd=td, env=env, stdout=subprocess.DEVNULL,
-                                 stderr=subprocess.DEVNULL)
-            _, status, ru = os.wait4(p.pid, 0)
-            walls.append(time.perf_counter() - t0)
-            mems.append(ru.ru_maxrss / 1024.0)
+        for i, (_, cmd, repo) in enumerate(specs):
+            env = dict(os.environ, PYTHONPATH=str(repo), AIRFOIL_CACHE=cache_for(repo))
+            with tempfile.TemporaryDirectory() as td:
+                t0 = time.perf_counter()
+                p = subprocess.Popen([sys.executable, *cmd], cwd=td, env=env, stdout=subprocess.DEVNULL,
+                                     stderr=subprocess.DEVNULL)
+                _, status, ru = os.wait4(p.pid, 0)
+                walls[i].append(time.perf_counter() - t0)
+                cpus[i].append(ru.ru_utime + ru.ru_stime)
+                mems[i].append(ru.ru_maxrss / 1024.0)
             if os.waitstatus_to_exitcode(status) not in (0, 1):
                 print(f"  ! {' '.join(cmd[:4])} ... exited {os.waitstatus_to_exitcode(status)}", file=sys.stderr)
-    return {"name": name, "value": statistics.median(walls), "unit": "s",
-            "median_wall_s": statistics.median(walls), "runs": runs, "peak_mib": max(mems)}
+    return [{"name": name, "value": statistics.median(w), "unit": "s", "median_wall_s": statistics.median(w),
+             "median_cpu_s": statistics.median(c), "runs": runs, "peak_mib": max(m)}
+            for (name, _, _), w, c, m in zip(specs, walls, cpus, mems)]
 
 
-def over(name: str, num: dict, den: dict) -> dict:
-    """A row: ``num``'s median wall time over ``den``'s (both measured in this run)."""
-    return {"name": name, "value": num["median_wall_s"] / den["median_wall_s"], "unit": "x",
+def over(name: str, num: dict, den: dict, key: str = "median_wall_s") -> dict:
+    """A row: ``num``'s median wall time (or ``key``: ``median_cpu_s``, user + sys of the child,
+    steadier on a shared machine) over ``den``'s, both measured in this run."""
+    return {"name": name, "value": num[key] / den[key], "unit": "x",
             "median_wall_s": num["median_wall_s"], "runs": num["runs"], "peak_mib": num["peak_mib"]}
 
 
 def output_of(cmd: list[str], repo: Path = REPO) -> str:
+    """The stdout of ``python *cmd`` with ``repo`` on PYTHONPATH (from a neutral folder: ``-m``
+    and ``-c`` put the working folder first on sys.path)."""
     env = dict(os.environ, PYTHONPATH=str(repo), AIRFOIL_CACHE=cache_for(repo))
-    return subprocess.run([sys.executable, *cmd], env=env, capture_output=True, text=True).stdout
+    with tempfile.TemporaryDirectory() as td:
+        return subprocess.run([sys.executable, *cmd], env=env, capture_output=True, text=True, cwd=td).stdout
 
 
 def synthetic(folder: Path) -> Path:
@@ -178,7 +188,9 @@ def synthetic(folder: Path) -> Path:
     return folder
 
 
-def split(polars: Path) -> str:
+def split(polars: Path, repo: Path = REPO) -> str:
+    """The in-process split of a score run in the checkout ``repo``: imports, load_polars and
+    the scoring itself (the best of 5 calls of ``scoring.score`` for 12 Re)."""
     code = f"""
 import time; t0 = time.perf_counter()
 import typer, numpy, pandas
@@ -188,15 +200,20 @@ from airfoil_tool.polars.formats import load_polars
 from airfoil_tool import scoring
 ps, fail = load_polars({str(polars)!r})
 t2 = time.perf_counter()
-res = scoring.score(ps, [{RES}])
-t3 = time.perf_counter()
+best = []
+for _ in range(5):
+    t2a = time.perf_counter()
+    res = scoring.score(ps, [{RES}])
+    best.append(time.perf_counter() - t2a)
+t3 = t2 + min(best)
 n = sum(len(p.data) for p in ps.polars)
 print(f"in-process: imports {{t1-t0:.3f}} s, load_polars {{t2-t1:.3f}} s ({{len(ps.polars)}} files, {{n}} points, "
-      f"{{len(ps.foils)}} foils), score 12 Re {{t3-t2:.3f}} s")
+      f"{{len(ps.foils)}} foils), score 12 Re {{t3-t2:.3f}} s (best of 5)")
 """
-    r = subprocess.run([sys.executable, "-W", "ignore", "-c", code],
-                       env=dict(os.environ, PYTHONPATH=str(REPO), AIRFOIL_CACHE=cache_for(REPO)),
-                       capture_output=True, text=True)
+    with tempfile.TemporaryDirectory() as td:
+        r = subprocess.run([sys.executable, "-W", "ignore", "-c", code], cwd=td,
+                           env=dict(os.environ, PYTHONPATH=str(repo), AIRFOIL_CACHE=cache_for(repo)),
+                           capture_output=True, text=True)
     return (r.stdout or r.stderr).strip()
 
 
@@ -287,23 +304,27 @@ def main() -> None:
         floor_cmd = [str(floor_py), str(polars), RES]
         output_of(score_cmd)  # warm the parse cache: every timed run reads it alike
         same = output_of(score_cmd) == output_of(floor_cmd)
-        rows = []
-        score_row = times("score 12 Re x 10 foils, table (whole process)", score_cmd, runs)
-        floor_row = times("floor: numpy-only script printing the same table", floor_cmd, runs)
-        rows += [score_row, floor_row, over("  score / floor (goal <= 2)", score_row, floor_row)]
-        rows.append(times("score --json (whole process)", score_cmd + ["--json"], runs))
-        rows.append(times("python -c 'import numpy, pandas' (start-up share)",
-                          ["-c", "import numpy, pandas"], runs))
+        specs = [("score 12 Re x 10 foils, table (whole process)", score_cmd, REPO),
+                 ("floor: numpy-only script printing the same table", floor_cmd, REPO),
+                 ("score --json (whole process)", score_cmd + ["--json"], REPO),
+                 ("python -c 'import numpy, pandas' (start-up share)", ["-c", "import numpy, pandas"], REPO)]
         if args.against is not None:
             output_of(score_cmd, args.against.resolve())  # its own parse-cache entry
-            other = times("score, table, the other checkout (whole process)", score_cmd, runs,
-                          repo=args.against.resolve())
-            rows += [other, over("  other checkout / this one", other, score_row)]
+            specs.append(("score, table, the other checkout (whole process)", score_cmd, args.against.resolve()))
+        got = times_many(specs, runs)
+        score_row, floor_row = got[0], got[1]
+        rows = [score_row, floor_row, over("  score / floor (goal <= 2)", score_row, floor_row),
+                over("  score / floor, CPU time (user + sys)", score_row, floor_row, "median_cpu_s"), *got[2:4]]
+        if args.against is not None:
+            rows += [got[4], over("  other checkout / this one", got[4], score_row),
+                     over("  other checkout / this one, CPU time", got[4], score_row, "median_cpu_s")]
         sizes = [1200, 4800] if args.quick else [1200, 4800, 10000]
         rows += grid_rows(sizes, 3, scan_max=4800)
         print_rows(rows)
         print(f"floor and score print the same table: {'yes' if same else 'NO'}")
-        print(split(polars))
+        print("this checkout:", split(polars))
+        if args.against is not None:
+            print("other checkout:", split(polars, args.against.resolve()))
 
 
 if __name__ == "__main__":
