@@ -10,6 +10,9 @@ bracketing polars, clamped with a warning outside the covered range). Every conv
 (foil, alpha) point of all the selected foils is pooled into one *group*; each metric is
 normalized over the group, J is computed on every point, and the angle of attack that
 maximizes J is each foil's operating point alpha* at that Re. Foils are ranked by J* = J(alpha*).
+The groups of a run (many Re: a sweep, a planform's stations) are scored together on arrays by
+:func:`score_groups` (each group normalized on its own); the per-group tables of
+:class:`ScoreResult` are built only when they are read.
 
 Normalization ``n`` (``ScoreOptions.norm``):
 

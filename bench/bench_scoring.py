@@ -14,7 +14,7 @@ Rows (the ``bench/run.py`` format, each the median of several runs):
   (checked: the bench says whether both outputs are byte-equal). Goal: score <= 2x the floor.
 * the in-process split of the score process (imports, load_polars, scoring).
 * PolarSet: building every foil's grid from 1,200, 4,800 and 10,000 polars (copies of the
-  bundled ones, one new foil per copy), per file, and the foil-by-foil scan it replaced
+  bundled ones, one new foil per copy), per file, and as a baseline a foil-by-foil scan
   (every polar visited for every foil: quadratic) at the sizes where it runs in seconds.
   Linear building keeps the per-file figure flat.
 
@@ -249,7 +249,7 @@ def build_grids(polars: list) -> None:
 
 
 def scan_per_foil(polars: list) -> None:
-    """The selection the grids used to make: every polar visited for every foil."""
+    """Baseline: each foil's polars selected by visiting every polar for every foil."""
     keys = sorted({p.key for p in polars})
     for key in keys:
         [p for p in polars if p.key == key and p.polar_type in (1, 2) and not p.empty]
@@ -276,7 +276,7 @@ def grid_rows(sizes: list[int], runs: int, scan_max: int) -> list[dict]:
                      "peak_mib": float("nan")})
         if n <= scan_max:
             s = timed(scan_per_foil, pols, 1)
-            rows.append({"name": "  the foil-by-foil scan alone (replaced) / whole build", "value": s / t,
+            rows.append({"name": "  baseline foil-by-foil scan alone / whole build", "value": s / t,
                          "unit": "x", "median_wall_s": s, "runs": 1, "peak_mib": float("nan")})
     lo, hi = min(sizes), max(sizes)
     rows.append({"name": f"  per-file cost at {hi} / at {lo} files (1 = linear)", "value": per[hi] / per[lo],

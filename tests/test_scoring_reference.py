@@ -30,7 +30,7 @@ def bundled():
         return load_polar_set()
 
 
-def _n_ratio_or_minmax(xs, big_is_good=True):
+def _n_ratio_or_minmax(xs):
     """docs/scoring.md 'max' for Cl/Cd and Cl: x / max, min-max when max <= 0."""
     hi = max(xs)
     if hi > 0:
