@@ -39,7 +39,7 @@ FIELDS = {"duration_s": "--duration", "dt_s": "--dt", "aero": "--aero", "polars"
           "paths": "--polars", "spin_rate_rad_s": "--spin-rate", "wing": "--wing",
           "max_spin_rate_rad_s": "--max-spin-rate", "vehicle": "--vehicle", "motor": "--fail-motor",
           "at_s": "--at", "fade_s": "--fade", "remaining": "--remaining", "waypoints": "--waypoints",
-          "stand_voltage_V": "--stand-voltage"}
+          "stand_voltage_V": "--stand-voltage", "max_steps": "--max-steps"}
 
 
 def _event_rows(e):
@@ -101,6 +101,9 @@ def simulate_cmd(
     stand_voltage: Optional[float] = typer.Option(None, "--stand-voltage", metavar="V",
                                                   help="Battery voltage of the stand table [V] (default: its "
                                                        "voltage_V column)."),
+    max_steps: int = typer.Option(2_000_000, "--max-steps", metavar="N",
+                                  help="Refuse a run of more time steps than this [-] (--duration / --dt); "
+                                       "raise it for a longer run."),
 ) -> None:
     """Simulate spinning hover: rigid body, canted motors, BEMT wings, altitude control, power budget."""
     import dataclasses
@@ -181,7 +184,7 @@ def simulate_cmd(
             done[0] = k
 
         res = simulate(veh, wing_df, ps, aero=aero, duration_s=duration, dt_s=dt, progress=tick,
-                       spin_rate_rad_s=spin_rate, events=events, waypoints=wps)
+                       spin_rate_rad_s=spin_rate, events=events, waypoints=wps, max_steps=max_steps)
         tick(n_steps)  # the simulator reports in blocks of steps; the run is complete
         bar.close()
         from airfoil_tool.fileio import all_or_none

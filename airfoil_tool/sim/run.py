@@ -204,9 +204,11 @@ def simulate(vehicle, wing=None, polars=None, aero: str = "bemt",
         raise InputError(f"the time step {dt_s:g} s is longer than the run ({duration_s:g} s)",
                          field="dt_s")
     n_steps = duration_s / dt_s
+    if isinstance(max_steps, bool) or not isinstance(max_steps, int) or max_steps < 1:
+        raise InputError(f"{max_steps!r} must be a whole number of steps >= 1", field="max_steps")
     if n_steps > max_steps:
         raise InputError(f"{duration_s:g} s at {dt_s:g} s per step is {n_steps:.3g} steps, more than the "
-                         f"cap of {max_steps:,} (raise max_steps to run it)", field="duration_s")
+                         f"cap of {max_steps:,} steps (a larger max_steps lifts it)", field="duration_s")
     if spin_rate_rad_s is not None and not (math.isfinite(spin_rate_rad_s) and spin_rate_rad_s > 0):
         raise InputError(f"{spin_rate_rad_s!r} rad/s must be a finite spin rate > 0", field="spin_rate_rad_s")
     engine = resolve_engine(engine, int(round(n_steps)))
