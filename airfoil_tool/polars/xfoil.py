@@ -401,9 +401,17 @@ def build_script(name_file: str, polar_file: str, re: float, plan: Sequence, ncr
     """The XFOIL command script of one run (graphics stay on; see fact a).
 
     ``plan`` items are alphas in degrees (each becomes ``ALFA a`` + ``CPMN``) or :data:`INIT`
-    (re-initialise the boundary layers before the next point). ``xtr``: forced transition x/c
-    (top, bottom); anything but (1, 1) adds ``XTR top bot`` to the ``VPAR`` menu.
+    (re-initialise the boundary layers before the next point). ``INIT`` toggles XFOIL's
+    "boundary layers initialised" flag: after a solved point it makes the next one start cold,
+    but in a fresh XFOIL (flag still off) it makes XFOIL assume boundary layers that do not
+    exist (``BLs are assumed to be initialized``; SIGFPE at the next ``ALFA``). So ``INIT``
+    items before the first alpha are left out: the first point of a fresh XFOIL starts cold
+    anyway. ``xtr``: forced transition x/c (top, bottom); anything but (1, 1) adds
+    ``XTR top bot`` to the ``VPAR`` menu.
     """
+    plan = list(plan)
+    while plan and isinstance(plan[0], str):
+        plan.pop(0)
     lines = [f"LOAD {name_file}"]
     if panels is not None:
         lines += ["PPAR", f"N {int(panels)}", "", "", "PANE"]
@@ -638,6 +646,128 @@ def _plan_after(plan: Sequence, n_alphas: int) -> list:
 MAX_CRASHES = 12
 
 
+@dataclass
+class _Sweep:
+    """What the XFOIL runs of one polar gave so far (all passes together)."""
+
+    got: dict = field(default_factory=dict)      # alpha -> (PACC row, Cp,min): first converged
+    tried: dict = field(default_factory=dict)    # history key (see _history_keys) -> converged
+    logs: list = field(default_factory=list)
+    elapsed_s: float = 0.0
+    crashes: int = 0
+    hangs: int = 0
+    fresh_starts: int = 0
+    source: str = "xfoil"
+    error: str | None = None      # why nothing could be computed (crash before the first ALFA)
+    timed_out: bool = False
+
+
+def _history_keys(plan: Sequence, n: int) -> list[tuple]:
+    """For the first ``n`` alphas of ``plan`` as run in one fresh XFOIL: each point's history key,
+    the alphas solved since the last cold start (the process start or an ``INIT``), itself last.
+
+    XFOIL is deterministic, so a point with a key already tried gives the same answer again.
+    ``INIT`` followed by ``ALFA a`` gives the values of a fresh XFOIL's first ``ALFA a`` (measured:
+    S1223 at Re 50k-90k, 75 points, equal to the printed digits)."""
+    keys: list[tuple] = []
+    chain: list[float] = []
+    for item in plan:
+        if len(keys) == n:
+            break
+        if isinstance(item, str):
+            chain = []
+            continue
+        chain.append(item)
+        keys.append(tuple(chain))
+    return keys
+
+
+def _sweep(exe, xserver, name, xy, re, plan, ncrit, mach, panels, iterations, timeout_s,
+           point_timeout_s, restart_after_failures, xtr, acc: _Sweep) -> _Sweep:
+    """Run ``plan`` (alphas and :data:`INIT`), restarting XFOIL after crashes, hangs and (with
+    ``restart_after_failures`` = k > 0) k non-converged points in a row; add its points to ``acc``.
+
+    ``timeout_s`` is the time left for this plan [s]. Converged points are paired with PACC rows in
+    order, by alpha; an alpha converged before (in ``acc`` or earlier in this plan) keeps its
+    first value."""
+    t_left = timeout_s
+    while plan:
+        seg = _run_segment(exe, xserver, name, xy, re, plan, ncrit, mach, panels,
+                           iterations, t_left, point_timeout_s, restart_after_failures, xtr)
+        acc.elapsed_s += seg.elapsed_s
+        t_left -= seg.elapsed_s
+        acc.logs.append(seg.log)
+        if acc.source == "xfoil":
+            acc.source = _xfoil_version(seg.log)
+        alphas = [x for x in plan if not isinstance(x, str)]
+        for key, (conv, _) in zip(_history_keys(plan, len(seg.flags)), seg.flags):
+            acc.tried.setdefault(key, conv)
+        j = 0
+        for a, (conv, cp) in zip(alphas, seg.flags):
+            if conv and j < len(seg.rows) and abs(seg.rows[j, 0] - a) < 5e-4:
+                acc.got.setdefault(a, (seg.rows[j], cp))
+                j += 1
+        if seg.timed_out:
+            acc.timed_out = True
+            return acc
+        rest: list = []
+        if seg.fresh_start:
+            acc.fresh_starts += 1
+            rest = _plan_after(plan, len(seg.flags))
+        elif seg.error is not None:
+            acc.crashes += 1
+            acc.hangs += seg.hung
+            if not seg.flags and ".OPERva" not in seg.log:  # died before its first ALFA
+                if not acc.got:
+                    acc.error = seg.error
+                    return acc
+            elif acc.crashes <= MAX_CRASHES:
+                # the alpha after the last reported one crashed: skip it, go on with the rest
+                rest = _plan_after(plan, len(seg.flags) + 1)
+        plan = rest
+    return acc
+
+
+def retry_plan(lost_deg: Sequence[float], requested_deg: Sequence[float]) -> list:
+    """The plan of one retry round: the lost alphas in the order of fact c, those from the pivot
+    of ``requested_deg`` up rising, then ``INIT`` and those below it falling.
+
+    Measured on S1223 (points recovered of the 5, 9, 17 and 49 the plain sweep lost at Re 30k,
+    60k, 90k and 50k): this plan with a fresh XFOIL after 2 failures in a row recovered 2, 4, 7
+    and 41; with a fresh XFOIL after every failure 1, 4, 4 and 41; every lost point solved cold
+    after ``INIT`` (at 60k, 90k, 50k) 3, 4 and 31. SD7037 at 60k: 3 of 3 with this plan."""
+    pivot = sweep_order(sorted(set(requested_deg)))[0][0]
+    lost = sorted(set(lost_deg))
+    up = [a for a in lost if a >= pivot]
+    down = [a for a in reversed(lost) if a < pivot]
+    return up + ([INIT] + down if up and down else down)
+
+
+def _would_repeat(plan: Sequence, restart_after: int, tried: dict) -> bool:
+    """True when every point of ``plan`` would be solved from a history already tried (so the
+    run can only give the answers it gave before), following the fresh starts that
+    ``restart_after`` consecutive failures would cause. A point never reported (a crash or
+    hang) is unknown."""
+    chain: list[float] = []
+    consec = 0
+    for item in plan:
+        if isinstance(item, str):
+            chain = []
+            continue
+        chain.append(item)
+        conv = tried.get(tuple(chain))
+        if conv is None:
+            return False
+        consec = 0 if conv else consec + 1
+        if restart_after and consec >= restart_after:
+            chain, consec = [], 0
+    return True
+
+
+#: Stop the retry rounds of the automatic second pass after this many (a safety bound).
+MAX_RETRY_ROUNDS = 6
+
+
 def run_xfoil_polar(foil, re: float, alphas_deg: Iterable[float], ncrit: float = 9.0,
                     mach: float = 0.0, panels: int | None = 160,
                     timeout_s: float = DEFAULT_TIMEOUT_S, iterations: int = 100,
@@ -665,14 +795,23 @@ def run_xfoil_polar(foil, re: float, alphas_deg: Iterable[float], ncrit: float =
     With ``restart_after_failures`` = k > 0 the process is stopped after k consecutive
     non-converged points and a fresh XFOIL goes on with the next alpha (``info["fresh_starts"]``):
     the diverged boundary layers of a failed point can spoil the rest of the sweep (S1223 at
-    Re 50k lost all 49 points that way; ``INIT`` alone did not recover them), but a cold start
-    past stall can also fail where the continued sweep recovers. Default (None): one plain
-    sweep; if it lost more than :data:`AUTO_FRESH_FRACTION` of the points, a second sweep with
-    k = :data:`RESTART_AFTER_FAILURES` and the polar with more converged points is kept
-    (``info["passes"] = 2``).
+    Re 50k lost all 49 points that way).
+
+    Default (``restart_after_failures=None``): one plain sweep (k = 0). If it lost more than
+    :data:`AUTO_FRESH_FRACTION` of the points (and at least 3), retry rounds follow. Each round
+    solves only the alphas still lost (:func:`retry_plan`: up from the pivot, then down) with
+    k = :data:`RESTART_AFTER_FAILURES`, and its converged points join the polar (an alpha keeps
+    its first converged value). The rounds stop after a round that converged no new point, when
+    nothing is lost, when the next round would solve every point from a history already tried
+    (XFOIL is deterministic: it would give the same answers), when the time is up (the points
+    so far are kept) or after :data:`MAX_RETRY_ROUNDS` rounds. ``info["passes"]`` is the
+    number of sweeps run (1 + rounds), ``info["retried"]`` the alphas solved again in all rounds,
+    ``info["recovered"]`` the points the rounds added; restarts, hangs and fresh starts are
+    counted over all passes. Measured (S1223, Re 60k, 49 alphas): 40 points from the plain
+    sweep, 44 after one round of its 9 lost alphas, where the whole sweep run again with
+    k = 2 gave 41.
     With ``retry`` every alpha still non-converged after the sweeps is solved once more right
-    after ``INIT`` (XFLR5 re-initialises the boundary layers after a failure). Off by default:
-    on the bundled foils it recovered no point and cost about 50 % more time.
+    after ``INIT`` (a cold start; XFLR5 re-initialises the boundary layers after a failure).
 
     Returns a :class:`PolarRun`: its ``polar`` holds only converged points (non-converged
     ones are counted in ``polar.n_failed``); on timeout or when nothing converged ``polar`` is
@@ -685,28 +824,6 @@ def run_xfoil_polar(foil, re: float, alphas_deg: Iterable[float], ncrit: float =
                                    iterations, xserver=xs, tag=tag, retry=retry,
                                    point_timeout_s=point_timeout_s,
                                    restart_after_failures=restart_after_failures, xtr=xtr)
-    if restart_after_failures is not None:
-        return _run_once(exe, foil, re, alphas_deg, ncrit, mach, panels, timeout_s, iterations,
-                         xserver, tag, retry, point_timeout_s, restart_after_failures, xtr)
-    t0 = time.monotonic()
-    first = _run_once(exe, foil, re, alphas_deg, ncrit, mach, panels, timeout_s, iterations,
-                      xserver, tag, retry, point_timeout_s, 0, xtr)
-    lost = first.n_attempted - first.n_converged
-    if first.error is not None and first.error.startswith("timed out"):
-        return first
-    if lost <= max(2, AUTO_FRESH_FRACTION * first.n_attempted):
-        return first
-    second = _run_once(exe, foil, re, alphas_deg, ncrit, mach, panels,
-                       timeout_s - (time.monotonic() - t0), iterations, xserver, tag, retry,
-                       point_timeout_s, RESTART_AFTER_FAILURES, xtr)
-    best = second if second.n_converged > first.n_converged else first
-    best.elapsed_s = first.elapsed_s + second.elapsed_s
-    best.info = dict(best.info, passes=2)
-    return best
-
-
-def _run_once(exe, foil, re, alphas_deg, ncrit, mach, panels, timeout_s, iterations, xserver,
-              tag, retry, point_timeout_s, restart_after_failures, xtr=(1.0, 1.0)) -> PolarRun:
     name, xy = analysis_coordinates(foil)
     re = check_reynolds([re], "re")[0]
     if panels is None and len(xy) > MAX_RAW_NODES:
@@ -714,71 +831,68 @@ def _run_once(exe, foil, re, alphas_deg, ncrit, mach, panels, timeout_s, iterati
                          "(give a panel count)", field="panels")
     plan = sweep_plan(list(alphas_deg))
     requested = sorted({x for x in plan if not isinstance(x, str)})
+
+    def run(p: list, k: int, acc: _Sweep) -> _Sweep:
+        return _sweep(exe, xserver, name, xy, re, p, ncrit, mach, panels, iterations,
+                      timeout_s - acc.elapsed_s, point_timeout_s, k, xtr, acc)
+
+    auto = restart_after_failures is None
+    s = run(plan, 0 if auto else restart_after_failures, _Sweep())
+    info: dict = {}
+    lost = [a for a in requested if a not in s.got]
+    if auto and s.error is None and not s.timed_out \
+            and len(lost) > max(2, AUTO_FRESH_FRACTION * len(requested)):
+        passes, retried, n_first = 1, 0, len(s.got)
+        while lost and passes <= MAX_RETRY_ROUNDS:
+            rplan = retry_plan(lost, requested)
+            if _would_repeat(rplan, RESTART_AFTER_FAILURES, s.tried):
+                break
+            n_before = len(s.got)
+            s = run(rplan, RESTART_AFTER_FAILURES, s)
+            passes += 1
+            retried += len(lost)
+            lost = [a for a in requested if a not in s.got]
+            if s.timed_out or len(s.got) == n_before:
+                break
+        s.timed_out = False          # a retry round out of time keeps the points so far
+        info = {"passes": passes, "retried": retried, "recovered": len(s.got) - n_first}
+    if retry and s.error is None and not s.timed_out and s.elapsed_s < timeout_s:
+        # XFLR5-style recovery: each non-converged alpha once more, right after INIT
+        # (a failed point leaves boundary layers that spoil the following ones).
+        pivot = sweep_order(requested)[0][0]
+        miss = ([a for a in requested if a >= pivot and a not in s.got]
+                + [a for a in reversed(requested) if a < pivot and a not in s.got])
+        if miss:
+            s = run([x for a in miss for x in (INIT, a)], 0, s)
+    return _polar_run(name, re, xy, requested, s, tag, timeout_s, mach, ncrit, panels, xtr, info)
+
+
+def _polar_run(name, re, xy, requested, s: _Sweep, tag, timeout_s, mach, ncrit, panels, xtr,
+               info: dict) -> PolarRun:
+    """The :class:`PolarRun` of the points in ``s``."""
     n_attempted = len(requested)
-    got: dict[float, tuple[np.ndarray, float]] = {}
-    logs: list[str] = []
-    elapsed = 0.0
-    crashes = hangs = fresh_starts = 0
-    source = "xfoil"
-    retried = not retry
-    while plan:
-        seg = _run_segment(exe, xserver, name, xy, re, plan, ncrit, mach, panels,
-                           iterations, timeout_s - elapsed, point_timeout_s,
-                           restart_after_failures, xtr)
-        elapsed += seg.elapsed_s
-        logs.append(seg.log)
-        if source == "xfoil":
-            source = _xfoil_version(seg.log)
-        alphas = [x for x in plan if not isinstance(x, str)]
-        # Pair converged ALFA commands with PACC rows (in order, by alpha); keep the first
-        # converged value per alpha (the up sweep's, before any re-solve of the pivot).
-        j = 0
-        for a, (conv, cp) in zip(alphas, seg.flags):
-            if conv and j < len(seg.rows) and abs(seg.rows[j, 0] - a) < 5e-4:
-                got.setdefault(a, (seg.rows[j], cp))
-                j += 1
-        if seg.timed_out:
-            return PolarRun(name, re, None, n_attempted, elapsed,
-                            f"timed out after {timeout_s:g} s", "\n".join(logs), tag)
-        rest: list = []
-        if seg.fresh_start:
-            fresh_starts += 1
-            rest = _plan_after(plan, len(seg.flags))
-        elif seg.error is not None:
-            crashes += 1
-            hangs += seg.hung
-            if not seg.flags and ".OPERva" not in seg.log:  # died before its first ALFA
-                if not got:
-                    return PolarRun(name, re, None, n_attempted, elapsed, seg.error,
-                                    "\n".join(logs), tag)
-            elif crashes <= MAX_CRASHES:
-                # the alpha after the last reported one crashed: skip it, go on with the rest
-                rest = _plan_after(plan, len(seg.flags) + 1)
-        plan = rest
-        if not plan and not retried:
-            # XFLR5-style recovery: each non-converged alpha once more, right after INIT
-            # (a failed point leaves boundary layers that spoil the following ones).
-            retried = True
-            pivot = sweep_order(requested)[0][0]
-            miss = ([a for a in requested if a >= pivot and a not in got]
-                    + [a for a in reversed(requested) if a < pivot and a not in got])
-            for a in miss:
-                plan += [INIT, a]
-    log = "\n".join(logs)
-    if not got:
+    log = "\n".join(s.logs)
+    if s.timed_out:
+        return PolarRun(name, re, None, n_attempted, s.elapsed_s,
+                        f"timed out after {timeout_s:g} s", log, tag)
+    if s.error is not None:
+        return PolarRun(name, re, None, n_attempted, s.elapsed_s, s.error, log, tag)
+    if not s.got:
         if "Minimum Inviscid Cp" not in log:
             reason = "xfoil produced no result (bad coordinates?)"
         else:
             reason = f"no point converged (0/{n_attempted})"
-        return PolarRun(name, re, None, n_attempted, elapsed, reason, log, tag)
-    keys = sorted(got)
-    arr = np.vstack([got[k][0] for k in keys])
-    cps = [got[k][1] for k in keys]
+        return PolarRun(name, re, None, n_attempted, s.elapsed_s, reason, log, tag,
+                        dict(info) if info else {})
+    keys = sorted(s.got)
+    arr = np.vstack([s.got[k][0] for k in keys])
+    cps = [s.got[k][1] for k in keys]
     pol = make_polar(name, re, arr, cps, mach=mach, ncrit=ncrit,
                      panels=(int(panels) if panels is not None else len(xy)),
-                     source=source, n_failed=n_attempted - len(keys), xtr=xtr)
-    return PolarRun(name, re, pol, n_attempted, elapsed, None, log, tag,
-                    {"restarts": crashes, "hangs": hangs, "fresh_starts": fresh_starts})
+                     source=s.source, n_failed=n_attempted - len(keys), xtr=xtr)
+    return PolarRun(name, re, pol, n_attempted, s.elapsed_s, None, log, tag,
+                    {"restarts": s.crashes, "hangs": s.hangs, "fresh_starts": s.fresh_starts,
+                     **info})
 
 
 # --------------------------------------------------------------------------- batch
