@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import REPO, needs_xfoil, run_cli
+from conftest import REPO, needs_xfoil, run_cli, xfoil_available
 from procs import alive, children
 
 from airfoil_tool.errors import EnvironmentProblem
@@ -480,3 +480,180 @@ def test_e2e_sigkill_takes_xfoil_and_xvfb_along_and_the_next_run_cleans_up(tmp_p
                        cwd=tmp_path, env=env, capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
     assert list(tmpdir.iterdir()) == []
+
+
+# ----------------------------------------------------------------- the automatic second pass
+
+_FLAKY = r'''#!{python}
+# A stand-in for xfoil: alphas in FAIL never converge; after 2 failures in a row every further
+# point of this process fails (diverged boundary layers) until INIT. Each ALFA it solves is
+# appended to the log file, so the test sees exactly what was asked.
+import sys, time
+FAIL = {fail}
+lines = sys.stdin.read().splitlines()
+pacc = lines[lines.index("PACC") + 1]
+out = sys.stdout
+out.write(" XFOIL         Version 6.99\n.OPERva   c>  \n"); out.flush()
+rows, bad, left = [], 0, sum(ln.startswith("ALFA ") for ln in lines)
+for ln in lines:
+    if ln == "INIT":
+        bad = 0
+    if not ln.startswith("ALFA "):
+        continue
+    a = float(ln.split()[1])
+    left -= 1
+    with open("{log}", "a") as f:
+        f.write(f"{{a:g}}\n")
+    if a in FAIL or bad >= 2:
+        bad += 1
+        out.write(" VISCAL:  Convergence failed\n")
+    else:
+        bad = 0
+        rows.append(a)
+        with open(pacc, "w") as f:
+            f.write("  ------ -------- --------- --------- -------- -------- --------\n")
+            for r in rows:
+                f.write(f"  {{r:6.3f}}  {{0.1 * r:7.4f}}   0.01000   0.00500  -0.0100   0.5000   0.6000\n")
+    out.write(".OPERva   c>    Minimum Inviscid Cp = -1.0000   at x =  0.1000\n")
+    out.write(f"  Minimum Viscous  Cp = {{-1 - a / 10:7.4f}}   at x =  0.0100\n")
+    out.flush()
+    if bad == 2 and left:
+        time.sleep(1.0)          # a fresh start kills it here, before the next ALFA
+'''
+
+
+@pytest.fixture
+def flaky_xfoil(tmp_path, monkeypatch):
+    """Install the fake XFOIL with a given never-converging set; returns (install, read_log)."""
+    if shutil.which("Xvfb") is None:
+        pytest.skip("Xvfb is not installed")
+    bindir, log = tmp_path / "bin", tmp_path / "alfa.log"
+    bindir.mkdir()
+    monkeypatch.setenv("PATH", f"{bindir}{os.pathsep}{os.environ.get('PATH', '')}")
+
+    def install(fail: set[float]) -> None:
+        mock = bindir / "xfoil"
+        mock.write_text(_FLAKY.format(python=sys.executable, fail=sorted(fail), log=log))
+        mock.chmod(0o755)
+
+    return install, lambda: [float(x) for x in log.read_text().split()]
+
+
+def test_robust_retry_rounds_ask_only_for_lost_alphas_and_stop_after_a_round_that_gains_nothing(
+        flaky_xfoil):
+    install, alfa_log = flaky_xfoil
+    install({3.0, 4.0, 8.0})
+    run = X.run_xfoil_polar(naca4("0012"), 1e5, range(10))
+    plain = list(map(float, range(10)))            # 3, 4 fail, then 5..9 are spoiled
+    round1 = [3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0]   # fresh XFOIL after 3, 4: 5-7 and 9 converge
+    round2 = [3.0, 4.0, 8.0]                       # 8 now starts cold (new history): still fails
+    assert alfa_log() == plain + round1 + round2   # and no third round after one that gained 0
+    assert list(run.polar.data.alpha_deg) == [0.0, 1.0, 2.0, 5.0, 6.0, 7.0, 9.0]
+    assert run.polar.n_failed == 3 and run.n_attempted == 10
+    assert run.info == {"restarts": 0, "hangs": 0, "fresh_starts": 2, "passes": 3,
+                        "retried": 10, "recovered": 4}
+    assert run.polar.data.cl.tolist() == pytest.approx([0.0, 0.1, 0.2, 0.5, 0.6, 0.7, 0.9])
+
+
+def test_robust_retry_round_that_would_repeat_a_tried_history_is_not_run(flaky_xfoil):
+    install, alfa_log = flaky_xfoil
+    install({3.0, 4.0})
+    run = X.run_xfoil_polar(naca4("0012"), 1e5, range(10))
+    # round 1 recovers 5..9; round 2 would solve 3 cold then 4 after it, both tried in round 1
+    assert alfa_log() == list(map(float, range(10))) + [3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0]
+    assert run.polar.n_failed == 2 and run.info["passes"] == 2 and run.info["recovered"] == 5
+
+
+def test_robust_few_lost_points_get_no_second_pass(flaky_xfoil):
+    install, alfa_log = flaky_xfoil
+    install({4.0, 7.0})                             # 2 of 10 lost: at most max(2, 10 %)
+    run = X.run_xfoil_polar(naca4("0012"), 1e5, range(10))
+    assert alfa_log() == list(map(float, range(10)))
+    assert run.polar.n_failed == 2 and "passes" not in run.info
+
+
+def test_golden_retry_plan_goes_up_from_the_pivot_then_down_after_init():
+    grid = [-2.0, -1.0, 0.0, 1.0, 2.0, 3.0]
+    assert X.retry_plan([3.0, -2.0, 1.0, -1.0], grid) == [1.0, 3.0, X.INIT, -1.0, -2.0]
+    assert X.retry_plan([-1.0], grid) == [-1.0]
+    assert X.retry_plan([2.0, 0.0], grid) == [0.0, 2.0]
+    assert X.build_script("f.dat", "p.txt", 6e4, [X.INIT, 1.0, X.INIT, 2.0], 9, 0, 160, 100) \
+        .splitlines().count("INIT") == 1            # never before the first ALFA of a fresh XFOIL
+
+
+def _raw_xfoil(xs, foil, re: float, plan: list) -> dict[float, tuple[float, float]]:
+    """alpha -> (CL, CD) from one direct XFOIL run of ``plan`` (no sweep, no retry, no merge)."""
+    import tempfile
+
+    name, xy = X.analysis_coordinates(foil)
+    with tempfile.TemporaryDirectory() as d:
+        X._write_dat(Path(d) / "f.dat", name, xy)
+        script = X.build_script("f.dat", "p.txt", re, plan, 9, 0, 160, 100)
+        subprocess.run([X.find_xfoil()], input=script.encode(), cwd=d, env=xs.env(),
+                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, timeout=120)
+        p = Path(d) / "p.txt"
+        rows = X.parse_pacc(p.read_text()) if p.exists() else np.zeros((0, 7))
+    return {float(r[0]): (float(r[1]), float(r[2])) for r in rows}
+
+
+@pytest.fixture(scope="module")
+def s1223_passes():
+    """S1223 polars (-4..20 step 0.5, Re 50k and 60k): the plain sweep, the default run (retry
+    rounds of the lost alphas) and the whole sweep run with fresh restarts (the former second pass)."""
+    from airfoil_tool.geometry import load_foil
+
+    if not xfoil_available():
+        pytest.skip("xfoil or Xvfb is not installed")
+    foil = load_foil("s1223")
+    alphas = np.round(np.arange(-4, 20.001, 0.5), 3)
+    out = {}
+    with X.XServer() as xs:
+        for re in (5e4, 6e4):
+            out[re] = {"plain": X.run_xfoil_polar(foil, re, alphas, xserver=xs, restart_after_failures=0),
+                       "merged": X.run_xfoil_polar(foil, re, alphas, xserver=xs),
+                       "whole": X.run_xfoil_polar(foil, re, alphas, xserver=xs,
+                                                  restart_after_failures=X.RESTART_AFTER_FAILURES)}
+    return foil, out
+
+
+@pytest.mark.slow
+@needs_xfoil
+@pytest.mark.parametrize("re", [5e4, 6e4])
+def test_invariant_retry_rounds_keep_the_plain_sweep_and_at_least_the_whole_sweep_rerun(s1223_passes, re):
+    _, out = s1223_passes
+    plain, merged, whole = out[re]["plain"], out[re]["merged"], out[re]["whole"]
+    assert merged.info["passes"] >= 2
+    assert merged.n_converged >= whole.n_converged            # the former second pass kept the better
+    assert merged.n_converged == plain.n_converged + merged.info["recovered"]
+    assert merged.polar.n_failed == 49 - merged.n_converged
+    if plain.polar is not None:                                # every plain-sweep point kept as it was
+        m = merged.polar.data.set_index("alpha_deg")
+        p = plain.polar.data.set_index("alpha_deg")
+        assert set(p.index) <= set(m.index)
+        assert np.array_equal(m.loc[p.index, ["cl", "cd", "cm"]].to_numpy(), p[["cl", "cd", "cm"]].to_numpy())
+
+
+@pytest.mark.slow
+@needs_xfoil
+def test_invariant_every_retried_point_is_what_xfoil_gives_for_that_alpha_solved_from_a_cold_start(
+        s1223_passes):
+    """Each point a retry round added (S1223, Re 60k) equals a direct XFOIL run that solves that
+    alpha alone (cold start), or, where that does not converge, the lost alpha the round solved
+    before it and then this one."""
+    foil, out = s1223_passes
+    plain, merged = out[6e4]["plain"], out[6e4]["merged"]
+    got = merged.polar.data.set_index("alpha_deg")
+    first = set(plain.polar.data.alpha_deg)
+    retried = [a for a in got.index if a not in first]
+    lost = sorted(a for a in np.round(np.arange(-4, 20.001, 0.5), 3) if a not in first)
+    assert retried
+    with X.XServer() as xs:
+        for a in retried:
+            ref = _raw_xfoil(xs, foil, 6e4, [a])
+            if a not in ref:
+                i = lost.index(a)
+                before = lost[i - 1] if a > 0 else lost[i + 1]
+                ref = _raw_xfoil(xs, foil, 6e4, [before, a])
+            assert a in ref, a
+            assert got.cl[a] == pytest.approx(ref[a][0], abs=2e-4), a
+            assert got.cd[a] == pytest.approx(ref[a][1], rel=1e-3), a
