@@ -803,12 +803,13 @@ def run_xfoil_polar(foil, re: float, alphas_deg: Iterable[float], ncrit: float =
     k = :data:`RESTART_AFTER_FAILURES`, and its converged points join the polar (an alpha keeps
     its first converged value). The rounds stop after a round that converged no new point, when
     nothing is lost, when the next round would solve every point from a history already tried
-    (XFOIL is deterministic: it would give the same answers), when the time is up (the points
-    so far are kept) or after :data:`MAX_RETRY_ROUNDS` rounds. ``info["passes"]`` is the
-    number of sweeps run (1 + rounds), ``info["retried"]`` the alphas solved again in all rounds,
-    ``info["recovered"]`` the points the rounds added; restarts, hangs and fresh starts are
-    counted over all passes. Measured (S1223, Re 60k, 49 alphas): 40 points from the plain
-    sweep, 44 after one round of its 9 lost alphas, where the whole sweep run again with
+    (the alphas solved since the last cold start; XFOIL is deterministic, so it would give the
+    same answers), when the time is up (the points so far are kept; a plain sweep out of time
+    fails the polar) or after :data:`MAX_RETRY_ROUNDS` rounds. ``info["passes"]`` is the number
+    of sweeps run (1 + rounds), ``info["retried"]`` the lost alphas handed to the rounds (summed
+    over them), ``info["recovered"]`` the points the rounds added; restarts, hangs and fresh
+    starts are counted over all passes. Measured (S1223, Re 60k, 49 alphas): 40 points from the
+    plain sweep, 44 after one round of its 9 lost alphas, where the whole sweep run again with
     k = 2 gave 41.
     With ``retry`` every alpha still non-converged after the sweeps is solved once more right
     after ``INIT`` (a cold start; XFLR5 re-initialises the boundary layers after a failure).
