@@ -110,7 +110,8 @@ class DesignResult:
     timings_s: wall time per stage [s]; optimized: the vehicle-level search of ``[optimize]``
     beside the chain (:class:`~airfoil_tool.optimize_report.SearchOutcome`; None unless asked for);
     print_job: the print-ready pieces of ``[fabrication]`` (:class:`~airfoil_tool.fabrication.job.PrintJob`;
-    None unless ``[fabrication] print``).
+    None unless ``[fabrication] print``); print_slicing: PrusaSlicer's estimate for those pieces
+    (:func:`airfoil_tool.fabrication.slicer.slice_job`; None unless ``[fabrication] slice``).
     """
 
     config: DesignConfig
@@ -138,6 +139,7 @@ class DesignResult:
     timings_s: dict[str, float] = field(default_factory=dict)
     optimized: "SearchOutcome | None" = None
     print_job: "PrintJob | None" = None
+    print_slicing: dict | None = None
 
     @property
     def computed_polars(self) -> list["PolarProvenance"]:
@@ -569,6 +571,12 @@ def compute_design(cfg: DesignConfig, vehicle: "Vehicle | None" = None, *, optim
     mesh = _loft(cfg, pf, foils)
     job = _fabricate(cfg, pf, foils, fab_opts)
     lap("planform")
+    slicing = None
+    if job is not None and cfg["fabrication"]["slice"]:
+        slicing = _slice(job)
+        lap("slice")
+        say(f"slice: {slicing['print_time']} of printing, {slicing['filament_g']:.0f} g of filament per wing "
+            f"({100 * slicing['support_fraction']:.1f} % support)")
     say(f"planform: {pf.totals['thrust_N']:.2f} N from {n_wings} wings at {pf.totals['omega_rad_s']:.4g} rad/s")
 
     # 6. simulation (the flight of the kept spin-matching pass is that run already)
@@ -621,7 +629,7 @@ def compute_design(cfg: DesignConfig, vehicle: "Vehicle | None" = None, *, optim
                         shortlist=tuple(shortlist), score_options=opts, scores=tuple(scores),
                         scores_other=tuple(scores_other), planform=pf, mesh=mesh, sims=sims,
                         spin_match=spin_match, design_checks=checks, flown_label=label,
-                        timings_s=timings, optimized=searched, print_job=job)
+                        timings_s=timings, optimized=searched, print_job=job, print_slicing=slicing)
 
 
 def fabrication_options(cfg: DesignConfig):
@@ -634,6 +642,12 @@ def fabrication_options(cfg: DesignConfig):
     from airfoil_tool.fabrication.options import FabricationOptions
 
     boolean.require_backend()          # a missing mesh-boolean library fails before any work
+    if f["slice"]:
+        from airfoil_tool.errors import EnvironmentProblem
+        from airfoil_tool.fabrication.slicer import INSTALL_HINT, find_slicer
+
+        if find_slicer() is None:
+            raise EnvironmentProblem(f"[fabrication] slice = true: {INSTALL_HINT}", path=cfg.source)
     with fields_named(KEYS["fabrication"], as_keys=True, path=cfg.source):
         return FabricationOptions(bed_m=tuple(v * 1e-3 for v in f["bed_mm"]), te_min_m=f["te_min_mm"] * 1e-3,
                                   spar_diameter_m=f["spar_mm"] * 1e-3 if f["spar_mm"] else None,
@@ -651,6 +665,20 @@ def _fabricate(cfg: DesignConfig, pf, foils: dict, opts):
     with fields_named(KEYS["fabrication"], as_keys=True, path=cfg.source):
         return fabricate(pf.table, opts, winglet_m=cfg["planform"]["winglet_height_m"] or None,
                          foil_coords=foil_coords_from(foils))
+
+
+def _slice(job) -> dict:
+    """PrusaSlicer's estimate for every piece of ``job`` (the shipped profile, the job's bed), sliced from
+    STL files in a private temporary folder that is removed afterwards."""
+    import tempfile
+
+    from airfoil_tool.fabrication.job import job_paths, write_print_job
+    from airfoil_tool.fabrication.slicer import slice_job
+
+    with tempfile.TemporaryDirectory(prefix="airfoil-slice-") as tmp:
+        paths = job_paths(job, Path(tmp) / "design", ("stl",))
+        write_print_job(job, Path(tmp) / "design", formats=("stl",))
+        return slice_job(job, {p.name: paths[f"{p.name}.stl"] for p in job.pieces}, tmp)
 
 
 #: where the print-ready pieces go in the output folder (``print/design-wing-1.stl``, ``print/design.3mf``, ...)

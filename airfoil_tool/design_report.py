@@ -665,5 +665,18 @@ def _fabrication(res, files) -> Section:
                         if all_w > veh else
                         f"{100 * all_w / veh:.0f} % of the vehicle file's mass_kg ({1000 * veh:.0f} g), "
                         "which is taken as including its wings."))
+    sl = res.print_slicing
+    if sl is not None:
+        mm = f"; the mass model says {1000 * total:.0f} g" if total is not None else ""
+        paras.append(f"PrusaSlicer (the shipped profile: 0.2 mm layers, supports where needed) slices the pieces "
+                     f"of one wing in {sl['print_time']} of printing with {sl['filament_g']:.0f} g of filament "
+                     f"({100 * sl['support_fraction']:.1f} % of it support){mm}.")
+        for name, p in sl["pieces"].items():
+            rows_by = {r[0]: r for r in rows}
+            if name in rows_by:
+                rows_by[name] += [p["print_time"], p["filament_g"]]
+    head = ["piece", "r [m]", "volume [cm^3]", "watertight"]
+    if sl is not None:
+        head += ["print time", "filament [g]"]
     return Section("Print-ready wing", paras,
-                   [Table(["piece", "r [m]", "volume [cm^3]", "watertight"], rows)], [])
+                   [Table(head, rows)], [])

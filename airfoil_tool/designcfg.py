@@ -121,6 +121,7 @@ SCHEMA: dict[str, dict[str, tuple[Any, Any]]] = {
         "wall_mm": (_NUM, 0.0),              # hollow shell wall [mm] (0: solid)
         "mount": (_STR, "none"),             # root mount: none, bolts, tab
         "mirror": (_BOOL, False),            # the wing of the opposite spin direction
+        "slice": (_BOOL, False),             # true: PrusaSlicer estimates print time and filament
     },
     "checks": {                              # the design-point checks (airfoil_tool.design_checks)
         "spin_tolerance": (_NUM, 0.02),      # |flown - design spin| / design spin

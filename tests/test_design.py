@@ -642,3 +642,49 @@ def test_e2e_a_design_with_fabrication_writes_watertight_pieces_that_cover_its_w
     assert 0.9 * loft_mm3 < total < 1.1 * loft_mm3     # TE thickened and a spar channel cut
     md = (tmp_path / "out" / "report.md").read_text()
     assert "## Print-ready wing" in md and "3 mm rod" in md and (tmp_path / "out" / "print" / "design.3mf").is_file()
+
+
+def test_robust_slice_without_prusaslicer_is_an_environment_error_before_any_work(tmp_path, monkeypatch):
+    from airfoil_tool.errors import EnvironmentProblem
+    from airfoil_tool.fabrication import slicer
+
+    pytest.importorskip("manifold3d")
+    p = tmp_path / "d.toml"
+    p.write_text(SMALL.format(vehicle="paper-sim", planform="n_stations = 6")
+                 + "[fabrication]\nprint = true\nslice = true\n")
+    monkeypatch.setattr(slicer, "find_slicer", lambda: None)
+    monkeypatch.setattr(D, "_polar_set", lambda *a, **k: pytest.fail("polars gathered before the check"))
+    with pytest.raises(EnvironmentProblem) as e:
+        D.run_design(load_design(p), tmp_path / "out")
+    assert e.value.exit_code == 3 and "[fabrication] slice" in str(e.value) and "prusa-slicer" in str(e.value)
+    assert not (tmp_path / "out").exists()
+
+
+def test_e2e_the_report_gives_the_slicers_estimate_for_the_designed_pieces(tmp_path, monkeypatch):
+    import tempfile
+
+    from airfoil_tool.fabrication import slicer
+
+    pytest.importorskip("manifold3d")
+    seen = {}
+
+    def fake_slice_job(job, stl_paths, workdir, config=None):
+        import trimesh
+
+        seen["pieces"] = {n: trimesh.load(pth).is_watertight for n, pth in stl_paths.items()}
+        seen["workdir"] = workdir
+        return {"pieces": {pc.name: {"print_time": "1 h 00 min", "filament_g": 12.5} for pc in job.pieces},
+                "print_time_s": 7380.0, "print_time": "2 h 03 min", "filament_g": 25.0, "filament_cm3": 20.0,
+                "support_cm3": 1.0, "support_fraction": 0.05}
+
+    monkeypatch.setattr(slicer, "find_slicer", lambda: "/usr/bin/prusa-slicer")
+    monkeypatch.setattr(slicer, "slice_job", fake_slice_job)
+    p = tmp_path / "d.toml"
+    p.write_text(SMALL.format(vehicle="paper-sim", planform="n_stations = 6")
+                 + "[fabrication]\nprint = true\nslice = true\n")
+    res, files = D.run_design(load_design(p), tmp_path / "out", figures=False)
+    assert seen["pieces"] and all(seen["pieces"].values())        # the slicer got every piece, watertight
+    assert not Path(seen["workdir"]).exists() and Path(seen["workdir"]).parent == Path(tempfile.gettempdir())
+    md = (tmp_path / "out" / "report.md").read_text()
+    assert "2 h 03 min of printing with 25 g of filament (5.0 % of it support)" in md
+    assert "| 1 h 00 min | 12.5 |" in md
