@@ -76,7 +76,8 @@ class DatabaseScreen:
 
 def read_database(folder: str | os.PathLike) -> tuple[dict[str, object], list[tuple[str, str]]]:
     """The foils of every ``*.dat`` in ``folder`` (sorted by name, keyed by file stem) and the
-    files that could not be read, each with the one-line reason."""
+    files that could not be read, each with the one-line reason (``line N: ...`` when the reader
+    located the fault in the file)."""
     from airfoil_tool.geometry import read_airfoil
     from airfoil_tool.ids import foil_key
     from airfoil_tool.polars.store import _check_folder_name
@@ -95,7 +96,8 @@ def read_database(folder: str | os.PathLike) -> tuple[dict[str, object], list[tu
                 raise InputError(f"same foil id as {keys[foil_key(fid)]}")
             foil = read_airfoil(f).with_name(fid)
         except AirfoilError as e:
-            bad.append((f.name, e.message if hasattr(e, "message") else str(e)))
+            where = f"line {e.line}: " if e.line is not None else ""
+            bad.append((f.name, where + e.message))
             continue
         foils[fid] = foil
         keys[foil_key(fid)] = f.name

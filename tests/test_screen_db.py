@@ -234,3 +234,23 @@ def test_robust_rankings_refuse_an_unknown_merit_and_a_bad_solidity():
     with pytest.raises(InputError) as e:
         rank_polars(_hand_polars(), (50e3, 50e3), None, rank_by="lq", solidity=0.0)
     assert e.value.field == "solidity"
+
+
+def test_robust_unreadable_reason_names_the_line_of_the_fault(tmp_path):
+    """A coordinate file with a placeholder in place of a y value (as in a published NACA 23021
+    table) is listed with the line that holds it; a fault without a line keeps a bare reason."""
+    from airfoil_tool.screen_db import read_database
+
+    write_selig(naca4("2412", n=41), tmp_path / "good.dat")
+    xs = np.linspace(1.0, 0.0, 12)
+    rows = [f"{x:.4f} {0.1 * x * (1 - x):.4f}" for x in xs] + \
+           [f"{x:.4f} {-0.1 * x * (1 - x):.4f}" for x in xs[::-1][1:]]
+    rows[7] = "0.3000     ......"                     # line 9 of the file: name line + 8 rows
+    (tmp_path / "placeholder.dat").write_text("PLACEHOLDER\n" + "\n".join(rows) + "\n")
+    (tmp_path / "short.dat").write_text("short\n1 0\n0 0\n1 0\n")
+
+    foils, bad = read_database(tmp_path)
+    assert list(foils) == ["good"]
+    why = dict(bad)
+    assert why["placeholder.dat"].startswith("line 9: ") and "......" in why["placeholder.dat"]
+    assert not why["short.dat"].startswith("line")
