@@ -338,7 +338,8 @@ def _build_planform(cfg: DesignConfig, ps, vehicle: "Vehicle", omega_rad_s: floa
     with fields_named(KEYS["planform"], as_keys=True, path=cfg.source):
         return design_planform(ps, omega_rad_s, rotor, air=_air(vehicle), foils=list(foils),
                                score_options=score_options,
-                               twist_limit_F=cfg["planform"]["twist_limit_F"] or None)
+                               twist_limit_F=cfg["planform"]["twist_limit_F"] or None,
+                               swirl=bool(vehicle.wings.swirl) and _flown_aero(cfg) == "bemt")
 
 
 def _simulate(cfg: DesignConfig, vehicle, wing, ps, aero: str, progress=None):

@@ -71,19 +71,21 @@ def twist_rule(phi_rad: np.ndarray, F: np.ndarray, F_min: float | None):
 
 def pitch_for_alpha(rotor: Rotor, air: Air, section, omega_rad_s: float, alpha_rad, *,
                     twist_limit_F: float | None = TWIST_LIMIT_F, tip_loss: bool = True,
-                    root_loss: bool = True):
+                    root_loss: bool = True, swirl: bool = False):
     """Build the pitch that makes each station meet ``alpha_rad`` at ``omega_rad_s`` in hover.
 
     A hover BEM (:func:`airfoil_tool.bem.solve_hover`) with the angle of attack held and Re from
     ``omega r`` gives the inflow angle phi; the pitch is ``alpha + phi`` with phi from
     :func:`twist_rule`. Returns ``(rotor with pitch_rad, BemResult of the alpha-held solve,
     twist-limited mask)``. The planform and the simulator's pitch derivation both use this.
+    ``swirl``: the BEM's tangential induction; in hover it leaves phi (so the pitch) as it is and
+    lowers the relative wind, so only the loads of the returned solve change.
     """
     from airfoil_tool.bem import solve_hover
 
     alpha = np.broadcast_to(np.asarray(alpha_rad, dtype=float), rotor.r_m.shape)
     bem = solve_hover(rotor, air, section, omega_rad_s, alpha_rad=alpha, re_speed="omega_r",
-                      tip_loss=tip_loss, root_loss=root_loss)
+                      tip_loss=tip_loss, root_loss=root_loss, swirl=swirl)
     phi_build, limited = twist_rule(bem.phi_rad, bem.F, twist_limit_F)
     return rotor.with_pitch(alpha + phi_build), bem, limited
 
@@ -123,7 +125,8 @@ def _fmt_list(rs) -> str:
     return ", ".join(f"{x:g}" for x in rs)
 
 
-def _as_built(rotor: Rotor, air: Air, section, omega: float, tip_loss: bool, root_loss: bool):
+def _as_built(rotor: Rotor, air: Air, section, omega: float, tip_loss: bool, root_loss: bool,
+              swirl: bool = False):
     """The built wing (pitch held, alpha from the inflow it meets) at ``omega``: a pitch-held BEM
     through the section evaluator (polars extended past their converged range by its post-stall
     policy). None, with a warning, when it has no solution."""
@@ -132,7 +135,7 @@ def _as_built(rotor: Rotor, air: Air, section, omega: float, tip_loss: bool, roo
 
     try:
         return solve_hover(rotor, air, section, omega, re_speed="omega_r", tip_loss=tip_loss,
-                           root_loss=root_loss)
+                           root_loss=root_loss, swirl=swirl)
     except AirfoilError as e:
         warn(f"no as-built solution of the twist-limited wing: {e}")
         return None
@@ -141,7 +144,7 @@ def _as_built(rotor: Rotor, air: Air, section, omega: float, tip_loss: bool, roo
 def design_planform(ps, omega_rad_s: float, rotor: Rotor | None = None, *, air: Air | None = None,
                     foils: Sequence[str] | None = None, foil: str | None = None, score_options=None,
                     tip_loss: bool = True, root_loss: bool = True,
-                    twist_limit_F: float | None = TWIST_LIMIT_F) -> Planform:
+                    twist_limit_F: float | None = TWIST_LIMIT_F, swirl: bool = False) -> Planform:
     """Design the sections of ``rotor`` for ``omega_rad_s`` (see the module docstring).
 
     ps: :class:`airfoil_tool.polars.model.PolarSet`. omega_rad_s: spin rate (> 0), rad/s.
@@ -150,7 +153,9 @@ def design_planform(ps, omega_rad_s: float, rotor: Rotor | None = None, *, air: 
         (:meth:`Rotor.from_chord_law`). air: :class:`Air` (default sea level).
     foils: candidate foils (default every foil of ``ps``); foil: one fixed foil (alpha* still from
         J at each Re). score_options: :class:`airfoil_tool.scoring.ScoreOptions`.
-    twist_limit_F: the :func:`twist_rule` threshold (None or 0: off).
+    twist_limit_F: the :func:`twist_rule` threshold (None or 0: off). swirl: the BEM's tangential
+        induction in the design and as-built solves (the pitch does not change with it in hover; the
+        thrust, torque and as-built loads do), as the ``bemt`` model that flies the wing has it.
 
     totals keys: ``lift_paper_N_per_wing`` (sum of 0.5 rho V^2 c Cl dr), ``lift_paper_N``
     (x B), ``thrust_N_per_wing`` and ``thrust_N`` (BEM, with inflow and loss), ``drag_torque_Nm``
@@ -230,8 +235,9 @@ def design_planform(ps, omega_rad_s: float, rotor: Rotor | None = None, *, air: 
                              field="polars")
         built, bem, limited = pitch_for_alpha(rotor, air, section, omega, alpha,
                                               twist_limit_F=twist_limit_F, tip_loss=tip_loss,
-                                              root_loss=root_loss)
-        as_built = bem if not limited.any() else _as_built(built, air, section, omega, tip_loss, root_loss)
+                                              root_loss=root_loss, swirl=swirl)
+        as_built = bem if not limited.any() else _as_built(built, air, section, omega, tip_loss, root_loss,
+                                                           swirl)
     if limited.any():
         warn(f"twist limited at r = {_fmt_list(np.round(r[limited], 4))} m: the Prandtl factor there is "
              f"below {twist_limit_F:g} x its span maximum, where holding alpha* would twist the section up to "
@@ -275,7 +281,7 @@ def design_planform(ps, omega_rad_s: float, rotor: Rotor | None = None, *, air: 
         "n_wings": B, "rho_kg_m3": air.rho_kg_m3, "mu_Pa_s": air.mu_Pa_s,
         "score_options": {"weights": list(opts.weights), "norm": opts.norm, "cpmin": opts.cpmin,
                           "alpha_range_deg": list(opts.alpha_range_deg) if opts.alpha_range_deg else None},
-        "tip_loss": bool(tip_loss), "root_loss": bool(root_loss),
+        "tip_loss": bool(tip_loss), "root_loss": bool(root_loss), "swirl": bool(swirl),
         "twist_limit_F": float(twist_limit_F) if twist_limit_F else None,
         "re_definition": "Re = rho*omega*r*c/mu (V = omega*r)",
     }

@@ -256,3 +256,21 @@ def test_invariant_candidate_order_does_not_change_the_designed_sections(ps):
     for col in ("foil", "alpha_deg", "J", "pitch_deg", "cl"):
         assert list(a.table[col]) == list(b.table[col]), col
     assert set(a.table["foil"]) == {"SD7037", "Franky"}  # both foils win somewhere on this span
+
+
+def test_invariant_swirl_keeps_the_designed_pitch_and_lowers_the_loads_as_the_bem_with_swirl_does(ps):
+    from airfoil_tool.bem import solve_hover
+    from airfoil_tool.polars.section import SectionPolars
+    from airfoil_tool.rotor import Air
+
+    with collect_warnings():
+        plain = design_planform(ps, 9.27)
+        swirl = design_planform(ps, 9.27, swirl=True)
+    # in hover the swirl-free balance sets phi, so the sections and their pitch are the same wing
+    pd.testing.assert_frame_equal(plain.table[WING_COLUMNS], swirl.table[WING_COLUMNS])
+    assert swirl.totals["thrust_N"] < 0.9 * plain.totals["thrust_N"]
+    assert swirl.inputs["swirl"] is True and plain.inputs["swirl"] is False
+    # the as-built loads are a pitch-held BEM with swirl of the built rotor (a second solve)
+    rot = swirl.rotor
+    ref = solve_hover(rot, Air(), SectionPolars(ps, rot.foil), 9.27, re_speed="omega_r", swirl=True)
+    assert swirl.totals["as_built"]["thrust_N"] == pytest.approx(ref.thrust_N, rel=1e-6)

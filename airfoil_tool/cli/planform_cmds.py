@@ -120,6 +120,9 @@ def planform_cmd(
     twist_limit: float = typer.Option(0.5, "--twist-limit", metavar="F",
                                       help="Hold the inflow angle of the nearest healthy station where "
                                            "Prandtl's F < F x its span maximum (tip, root) [-]; 0 = off."),
+    swirl: bool = typer.Option(False, "--swirl/--no-swirl",
+                               help="Include the tangential induction in the BEM totals (thrust, torque, as "
+                                    "built) as the simulator's bemt model does; the pitch is the same in hover."),
     export: Optional[List[str]] = typer.Option(None, "--export", metavar="FMT",
                                                help="Write PREFIX.FMT; FMT: " + ", ".join(EXPORTS)
                                                     + " (repeat or comma-separate)."),
@@ -197,7 +200,7 @@ def planform_cmd(
         foil_list = [f.strip() for f in foils.split(",") if f.strip()] if foils is not None else None
         ps = load_polar_set(polars)
         pf = design_planform(ps, omega, geometry, air=Air(rho, mu), foils=foil_list, foil=foil,
-                             score_options=opts, twist_limit_F=twist_limit or None)
+                             score_options=opts, twist_limit_F=twist_limit or None, swirl=swirl)
         mesh = None
         if want_mesh:
             from airfoil_tool.loft import loft_table
