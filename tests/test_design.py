@@ -606,9 +606,10 @@ def test_e2e_design_optimize_reports_a_winner_its_files_describe_and_its_flight_
     back = ev.evaluate_table(read_wing_table(tmp_path / "out" / "optimized" / "wing.csv"))
     cant = o["best"]["values"]["cant_deg"]
     again = ev.evaluate({**o["best"]["values"], "cant_deg": cant})
-    assert again.omega_rad_s == pytest.approx(rows["optimized"]["omega_rad_s"], rel=1e-9)
+    # (the JSON carries the values to its printed precision, so a trim from them agrees to 1e-6)
+    assert again.omega_rad_s == pytest.approx(rows["optimized"]["omega_rad_s"], rel=1e-6)
     assert ev.evaluate_table(read_wing_table(tmp_path / "out" / "wing.csv")).omega_rad_s == \
-        pytest.approx(rows["design wing"]["omega_rad_s"], rel=1e-9)
+        pytest.approx(rows["design wing"]["omega_rad_s"], rel=1e-6)
     assert back.total_W == pytest.approx(rows["optimized"]["total_W"], rel=0.02)
     # the winner is at least as good as the paper's wing under the same model and checks
     assert rows["optimized"]["reduction"] >= rows["paper wing"]["reduction"] - 1e-9

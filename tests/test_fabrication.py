@@ -379,7 +379,8 @@ def test_golden_gcode_reader_adds_up_each_feature(tmp_path):
 
 
 def _admesh(path):
-    out = subprocess.run(["admesh", str(path)], capture_output=True, text=True, timeout=120).stdout
+    # admesh echoes the STL's 80-byte binary header, which need not be text
+    out = subprocess.run(["admesh", str(path)], capture_output=True, timeout=120).stdout.decode(errors="replace")
     def num(label):
         m = re.search(rf"{label}\s*:\s*(\d+)", out)
         return int(m.group(1)) if m else None
