@@ -283,7 +283,8 @@ def _scaled_model(wing_model, chord_scale: float = 1.0, pitch_offset_deg: float 
         r, chord_m=r.chord_m * chord_scale,
         pitch_rad=None if r.pitch_rad is None else r.pitch_rad + math.radians(pitch_offset_deg),
         alpha_design_rad=None if r.alpha_design_rad is None else r.alpha_design_rad + math.radians(pitch_offset_deg))
-    return WingModel(rot, wing_model.air, wing_model.section, wing_model.model)
+    return WingModel(rot, wing_model.air, wing_model.section, wing_model.model, swirl=wing_model.swirl,
+                     paper_wind=wing_model.paper_wind)
 
 
 def _sweep_point(vehicle, wing_model, name: str, v: float) -> Trim:

@@ -3,6 +3,7 @@ integrator, momentum theory by hand)."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -340,20 +341,29 @@ def test_golden_paper_model_with_the_resultant_wind_takes_its_dynamic_pressure()
 
 def test_invariant_vehicle_switches_reach_the_wing_model(tmp_path):
     from airfoil_tool.polars.formats import load_polar_set
+    from airfoil_tool.sim import with_swirl
     from airfoil_tool.sim.run import build_wing_model
     from airfoil_tool.trim import trim
 
     src = open(load_vehicle("paper-sim").source).read()
     p = tmp_path / "v.toml"
-    p.write_text(src.replace("[wings]\n", "[wings]\nswirl = true\npaper_wind = \"resultant\"\n", 1))
+    p.write_text(src.replace("[wings]\n", "[wings]\nswirl = false\npaper_wind = \"resultant\"\n", 1))
     v, vs = load_vehicle("paper-sim"), load_vehicle(str(p))
-    assert vs.wings.swirl and vs.wings.paper_wind == "resultant"
+    assert v.wings.swirl, "swirl is the default of a vehicle file that does not set it"
+    assert not vs.wings.swirl and vs.wings.paper_wind == "resultant"
     ps = load_polar_set(None)
-    m0, m1 = build_wing_model(v, None, ps, "bemt"), build_wing_model(vs, None, ps, "bemt")
+    m1, m0 = build_wing_model(v, None, ps, "bemt"), build_wing_model(vs, None, ps, "bemt")
     assert m1.swirl and not m0.swirl
     # swirl lowers lift and torque at a given spin alike, so the spin rises at the trim
     assert m1.solve(9.0).lift_N < 0.8 * m0.solve(9.0).lift_N
-    assert trim(vs, m1).omega_rad_s > 1.05 * trim(v, m0).omega_rad_s
+    assert trim(v, m1).omega_rad_s > 1.05 * trim(vs, m0).omega_rad_s
+    # the command-line switch overrides the file both ways and leaves everything else as it was
+    off, on = with_swirl(v, False), with_swirl(vs, True)
+    assert not off.wings.swirl and on.wings.swirl and with_swirl(v, None) is v
+    assert dataclasses.replace(off.wings, swirl=True) == v.wings
+    # (paper_wind touches only the paper model: the bemt loads are the file's swirl-free ones)
+    assert build_wing_model(off, None, ps, "bemt").solve(9.0).lift_N == pytest.approx(m0.solve(9.0).lift_N,
+                                                                                       rel=1e-9)
     bad = tmp_path / "b.toml"
     bad.write_text(src.replace("[wings]\n", "[wings]\npaper_wind = \"sideways\"\n", 1))
     with pytest.raises(InputError) as e:

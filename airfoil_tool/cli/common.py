@@ -392,6 +392,14 @@ def aero_option():
                              "paper's uniform-inflow model).")
 
 
+def swirl_option():
+    """``--swirl/--no-swirl``: the ``bemt`` model's tangential induction (default: the vehicle's
+    ``[wings] swirl``, on unless the file says ``swirl = false``)."""
+    return typer.Option(None, "--swirl/--no-swirl",
+                        help="bemt: with or without swirl (tangential induction, angular momentum); "
+                             "default: the vehicle's [wings] swirl, on unless its file says false.")
+
+
 def workers_option(default: int | None = 1, what: str = "the batch"):
     """``--workers N``: worker processes on this machine for ``what``."""
     return typer.Option(default, "--workers", metavar="N",

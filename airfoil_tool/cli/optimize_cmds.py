@@ -7,7 +7,7 @@ from typing import List, Optional
 
 import typer
 
-from airfoil_tool.cli.common import polars_option, scheduler_option, workers_option
+from airfoil_tool.cli.common import swirl_option, polars_option, scheduler_option, workers_option
 from airfoil_tool.errors import InputError
 
 HELP = """Design the wing for the vehicle: search the chord law, pitch law, span, cant, wing count
@@ -38,6 +38,7 @@ def optimize_cmd(
                                                "file (default paper-sim)."),
     polars: Optional[List[str]] = polars_option(),
     aero: Optional[str] = typer.Option(None, "--aero", metavar="bemt|paper", help="Wing model (default bemt)."),
+    swirl: Optional[bool] = swirl_option(),
     objective: Optional[str] = typer.Option(None, "--objective", metavar="power_reduction|lift_share|power_total",
                                             help="What to optimize at the trim (default power_reduction)."),
     free: Optional[str] = typer.Option(None, "--free", metavar="NAME,NAME,...",
@@ -83,7 +84,7 @@ def optimize_cmd(
         from airfoil_tool import optimize as O
         from airfoil_tool.optimize_report import OUTPUTS, run_search, write_optimize
         from airfoil_tool.polars.formats import load_polar_set
-        from airfoil_tool.sim import load_vehicle
+        from airfoil_tool.sim import load_vehicle, with_swirl
 
         base = O.OptimizeSpec()
         veh_name = "paper-sim"
@@ -103,7 +104,7 @@ def optimize_cmd(
             if bounds:
                 over["bounds"] = {**base.bounds, **bounds}
             spec = dataclasses.replace(base, **over) if over else base
-            veh = load_vehicle(vehicle if vehicle is not None else veh_name)
+            veh = with_swirl(load_vehicle(vehicle if vehicle is not None else veh_name), swirl)
             ps = load_polar_set(polars)
             for f in spec.foils:
                 ps.resolve(f, field="foils")

@@ -7,7 +7,7 @@ from typing import List, Optional
 
 import typer
 
-from airfoil_tool.cli.common import aero_option, polars_option, vehicle_option, wing_option
+from airfoil_tool.cli.common import swirl_option, aero_option, polars_option, vehicle_option, wing_option
 from airfoil_tool.errors import InputError
 
 
@@ -59,6 +59,7 @@ def simulate_cmd(
     wing: Optional[Path] = wing_option(),
     polars: Optional[List[str]] = polars_option(),
     aero: str = aero_option(),
+    swirl: Optional[bool] = swirl_option(),
     duration: Optional[float] = typer.Option(None, "--duration", metavar="S",
                                              help="Simulated time [s]; default 30 s, long enough for "
                                                   "paper-sim's altitude loop to settle."),
@@ -141,7 +142,7 @@ def simulate_cmd(
         with fields_named(FIELDS):
             curve = read_thrust_stand(thrust_stand, stand_voltage_V=stand_voltage)
 
-    from airfoil_tool.sim import load_vehicle
+    from airfoil_tool.sim import load_vehicle, with_swirl
     from airfoil_tool.sim.checks import failed
     from airfoil_tool.sim.run import DEFAULT_DURATION_S, simulate
 
@@ -149,7 +150,7 @@ def simulate_cmd(
         raise InputError("give the motor and the time of its loss together",
                          option="--fail-motor" if fail_motor is None else "--at")
     with fields_named(FIELDS), collect_warnings() as warns:
-        veh = load_vehicle(vehicle)
+        veh = with_swirl(load_vehicle(vehicle), swirl)
         events = ()
         if fail_motor is not None:
             from airfoil_tool.sim.events import motor_loss

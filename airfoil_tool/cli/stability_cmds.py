@@ -7,7 +7,7 @@ from typing import List, Optional
 
 import typer
 
-from airfoil_tool.cli.common import aero_option, polars_option, vehicle_option, wing_option
+from airfoil_tool.cli.common import swirl_option, aero_option, polars_option, vehicle_option, wing_option
 from airfoil_tool.errors import InputError
 
 HELP = """Stability of the spinning equilibrium: the closed loop linearized about the trim.
@@ -32,6 +32,7 @@ def stability_cmd(
     wing: Optional[Path] = wing_option(),
     polars: Optional[List[str]] = polars_option(),
     aero: str = aero_option(),
+    swirl: Optional[bool] = swirl_option(),
     motor_lag: Optional[float] = typer.Option(None, "--motor-lag", metavar="S",
                                               help="First-order motor thrust lag [s] (default the vehicle's, 0)."),
     delay: Optional[float] = typer.Option(None, "--delay", metavar="S",
@@ -61,10 +62,10 @@ def stability_cmd(
         from airfoil_tool import stability as S
         from airfoil_tool import trim as T
         from airfoil_tool.polars.formats import load_polar_set
-        from airfoil_tool.sim import load_vehicle
+        from airfoil_tool.sim import load_vehicle, with_swirl
         from airfoil_tool.sim.run import build_wing_model
 
-        veh = load_vehicle(vehicle)
+        veh = with_swirl(load_vehicle(vehicle), swirl)
         wing_df = None
         if wing is not None:
             from airfoil_tool.wingtable import read_wing_table

@@ -7,7 +7,7 @@ from typing import List, Optional
 
 import typer
 
-from airfoil_tool.cli.common import (aero_option, polars_option, scheduler_option, vehicle_option, wing_option,
+from airfoil_tool.cli.common import (swirl_option, aero_option, polars_option, scheduler_option, vehicle_option, wing_option,
                                      workers_option)
 from airfoil_tool.errors import InputError
 
@@ -45,6 +45,7 @@ def trim_cmd(
     wing: Optional[Path] = wing_option(),
     polars: Optional[List[str]] = polars_option(),
     aero: str = aero_option(),
+    swirl: Optional[bool] = swirl_option(),
     spin_rate: Optional[float] = typer.Option(None, "--spin-rate", metavar="RAD_S",
                                               help="Target spin rate [rad/s]: find the cant that trims there."),
     sweep: Optional[str] = typer.Option(None, "--sweep", metavar="NAME=START:STOP:STEP",
@@ -74,12 +75,12 @@ def trim_cmd(
     with fields_named(FIELDS), collect_warnings() as warns:
         from airfoil_tool import trim as T
         from airfoil_tool.polars.formats import load_polar_set
-        from airfoil_tool.sim import load_vehicle
+        from airfoil_tool.sim import load_vehicle, with_swirl
         from airfoil_tool.sim.run import build_wing_model
 
         if sweep_def is not None and sweep_def[0] not in T.SWEEPS:
             raise InputError(f"unknown sweep '{sweep_def[0]}' (known: {', '.join(T.SWEEPS)})", field="sweep")
-        veh = load_vehicle(vehicle)
+        veh = with_swirl(load_vehicle(vehicle), swirl)
         wing_df = None
         if wing is not None:
             from airfoil_tool.wingtable import read_wing_table

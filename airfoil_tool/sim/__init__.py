@@ -8,7 +8,7 @@ Public API::
              progress=None, spin_rate_rad_s=None) -> SimResult
 """
 
-from airfoil_tool.sim.vehicle import PRESETS, Vehicle, load_vehicle, vehicle_from_dict  # noqa: F401
+from airfoil_tool.sim.vehicle import PRESETS, Vehicle, load_vehicle, vehicle_from_dict, with_swirl  # noqa: F401
 
 
 def __getattr__(name):  # lazy: run.py imports pandas

@@ -20,7 +20,8 @@ unless marked *required*; unknown keys and wrong types are an :class:`InputError
     [wings]    count = 0, azimuth_deg = [...], table = "paper-wing.csv" (a wing table CSV; relative
                paths are looked up beside the TOML file, then in data/designs), elements = 30,
                r_tip_m (default: the table's last radius), design_omega_rad_s = 9.27 (used to derive
-               pitch from alpha when the table has no pitch_deg)
+               pitch from alpha when the table has no pitch_deg), swirl = true (the bemt model's
+               tangential induction; false for the swirl-free balance), paper_wind = "omega_r"
     [control]  target_altitude_m = 1.5, altitude_kp_N_m = 5, altitude_kd_N_s_m = 20,
                altitude_ki_N_m_s = 0, gain_ramp_s = 3 (smoothstep ramp of the altitude PID gains),
                attitude_kp_Nm_rad, attitude_kd_Nm_s_rad, spin_kp_Nm_s_rad (for --spin-rate),
@@ -71,7 +72,7 @@ _TABLES = {
     "air": {"density_kg_m3": (_NUM, 1.225), "viscosity_Pa_s": (_NUM, 1.81e-5)},
     "wings": {"count": (_INT, 0), "azimuth_deg": (("list", _NUM), None), "table": (_STR, None),
               "elements": (_INT, 30), "r_tip_m": (_NUM, None), "design_omega_rad_s": (_NUM, 9.27),
-              "swirl": ("boolean", False), "paper_wind": (_STR, "omega_r")},
+              "swirl": ("boolean", True), "paper_wind": (_STR, "omega_r")},
     "control": {"target_altitude_m": (_NUM, 1.5), "altitude_kp_N_m": (_NUM, 5.0),
                 "altitude_kd_N_s_m": (_NUM, 20.0), "altitude_ki_N_m_s": (_NUM, 0.0),
                 "gain_ramp_s": (_NUM, 3.0), "attitude_kp_Nm_rad": (_NUM, None),
@@ -127,7 +128,7 @@ class WingSpec:
     elements: int = 30
     r_tip_m: float | None = None
     design_omega_rad_s: float = 9.27
-    swirl: bool = False               # bemt: tangential induction (angular momentum)
+    swirl: bool = True                # bemt: tangential induction (angular momentum); on by default
     paper_wind: str = "omega_r"       # paper model: q and Re from omega r or the resultant wind
 
 
@@ -402,6 +403,20 @@ def vehicle_from_dict(doc: dict, path: str | Path | None = None, base: Path | No
         initial_altitude_m=ini["altitude_m"], initial_yaw_rate_rad_s=ini["yaw_rate_rad_s"],
         estimates=tuple(top.get("estimates", ())), source=str(path) if path else "",
         events=parse_events(doc["events"], len(motors), path) if "events" in doc else ())
+
+
+def with_swirl(vehicle: Vehicle, swirl: bool | None) -> Vehicle:
+    """``vehicle`` with its ``[wings] swirl`` set to ``swirl`` (``None`` keeps the vehicle's own).
+
+    Swirl is the tangential induction of the ``bemt`` model (angular momentum per annulus,
+    ``dQ = 4 pi rho r^2 F U w_t dr``; :func:`airfoil_tool.bem.swirl_ratio`); it is on unless the
+    vehicle file says ``swirl = false`` or a command is given ``--no-swirl``.
+    """
+    import dataclasses
+
+    if swirl is None or bool(swirl) == vehicle.wings.swirl:
+        return vehicle
+    return dataclasses.replace(vehicle, wings=dataclasses.replace(vehicle.wings, swirl=bool(swirl)))
 
 
 def load_vehicle(name_or_path: str) -> Vehicle:
