@@ -59,8 +59,9 @@ def test_e2e_design_numbers_match_the_individual_commands(design):
     out, doc = design
     # the planform of the report is what `airfoil planform` prints for the same inputs
     short = ",".join(doc["shortlist"])
+    # (paper-sim's bemt flies with swirl, and the design designs with the swirl of what it flies)
     r = run_cli("planform", "--omega", repr(doc["planform"]["omega_rad_s"]), "--n-stations", "30", "--foils", short,
-                "--json")
+                "--swirl", "--json")
     assert r.returncode == 0, r.stderr
     pf = json.loads(r.stdout)
     for k in ("thrust_N", "drag_torque_Nm", "power_W", "lift_paper_N"):
@@ -125,13 +126,15 @@ duration_s = 1.0
 
 
 def test_e2e_open_chain_fails_the_spin_check_and_exits_1(tmp_path):
-    # the paper's chain: the wing designed at 9.27 rad/s flies about 21 % slower with its built pitch
+    # the paper's chain: the wing designed at 9.27 rad/s flies at another spin rate with its built pitch
+    # (bemt with swirl: its torque at a given spin is lower, and it settles about 5 % faster)
     r = run_cli("design", "--out", tmp_path / "out", "--no-match-spin", "--json", timeout=600)
     assert r.returncode == 1, r.stderr[-3000:]
     doc = json.loads(r.stdout)
     assert doc["spin_match"] is None and "design point: design_spin" in doc["failed_checks"]
     spin = next(c for c in doc["design_checks"] if c["name"] == "design_spin")
-    assert spin["value"] < -0.15 and "[planform] match_spin = false" in spin["text"]
+    assert abs(spin["value"]) > spin["limit"] and "[planform] match_spin = false" in spin["text"]
+    assert 0.02 < spin["value"] < 0.10
 
 
 # ------------------------------------------------------------------- signals
