@@ -302,6 +302,12 @@ class Evaluator:
         return self._evaluate(values, lambda: rotor_of(values, self.spec))
 
     def _evaluate(self, values: dict, make_rotor) -> Evaluation:
+        # a candidate far from feasible can make the loads non-finite; it is scored as invalid or not
+        # trimmed, so numpy's floating-point warnings carry nothing for the user
+        with np.errstate(all="ignore"):
+            return self._evaluate_quietly(values, make_rotor)
+
+    def _evaluate_quietly(self, values: dict, make_rotor) -> Evaluation:
         from airfoil_tool.errors import AirfoilError
         from airfoil_tool.sim.aero import WingModel
         from airfoil_tool.trim import trim

@@ -181,6 +181,11 @@ def _vehicle_toml(vehicle, values: dict, wing_file: str, mass_kg: float) -> str:
     src = re.sub(r"(?m)^\s*azimuth_deg\s*=.*$", f"azimuth_deg = {[round(360.0 * k / n, 6) for k in range(n)]}", src)
     src = re.sub(r'(?m)^(\s*table\s*=\s*)"[^"]*".*$', lambda m: f'{m.group(1)}"{wing_file}"', src)
     src = re.sub(r"(?m)^(\s*r_tip_m\s*=\s*)([0-9.eE+-]+)", lambda m: f"{m.group(1)}{values['r_tip_m']:.6g}", src)
+    swirl = "true" if vehicle.wings.swirl else "false"     # the model the search flew, whatever the file said
+    if re.search(r"(?m)^\s*swirl\s*=", src):
+        src = re.sub(r"(?m)^(\s*swirl\s*=\s*)\S+", lambda m: m.group(1) + swirl, src)
+    else:
+        src = re.sub(r"(?m)^\[wings\]\s*$", f"[wings]\nswirl = {swirl}", src, count=1)
     src = re.sub(r'(?m)^name\s*=\s*"([^"]*)"', lambda m: f'name = "{m.group(1)}-optimized"', src)
     src = re.sub(r"(?m)^mass_kg\s*=\s*[0-9.eE+-]+.*$", f"mass_kg = {mass_kg:.6g}   # with the optimized wings", src)
     return "# The vehicle with the cant and wings found by airfoil optimize.\n" + src

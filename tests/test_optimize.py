@@ -137,3 +137,20 @@ def test_golden_an_optimize_section_of_a_design_file_is_the_spec_it_says(tmp_pat
     with pytest.raises(InputError) as e:
         spec_from_design(load_design(bad))
     assert "[optimize] bounds" in str(e.value) and "cant_deg" in str(e.value) and "b.toml" in str(e.value)
+
+
+@pytest.mark.parametrize("swirl", [True, False])
+def test_round_trip_the_written_vehicle_flies_the_swirl_the_search_flew(tmp_path, swirl):
+    import shutil
+
+    from airfoil_tool.optimize_report import _vehicle_toml
+    from airfoil_tool.paths import designs_dir
+    from airfoil_tool.sim import with_swirl
+
+    veh = with_swirl(load_vehicle("paper-sim"), swirl)
+    values = {"cant_deg": 30.0, "n_wings": 4, "r_tip_m": 0.65}
+    shutil.copy(designs_dir() / "paper-wing.csv", tmp_path / "wing.csv")
+    (tmp_path / "vehicle.toml").write_text(_vehicle_toml(veh, values, "wing.csv", 0.85))
+    back = load_vehicle(str(tmp_path / "vehicle.toml"))
+    assert back.wings.swirl is swirl and back.mass_kg == pytest.approx(0.85)
+    assert [m.cant_deg for m in back.motors if m.cant_deg] == [30.0] * 4
