@@ -144,17 +144,10 @@ def cache_rows(repeats: int = 9, n_files: int = 10_000) -> list[dict]:
     return rows
 
 
-def print_rows(rows: list[dict]) -> None:
-    """The rows as the table of ``bench/run.py``."""
-    w = max(len(r["name"]) for r in rows)
-    print(f"{'figure':<{w}}  {'value':>10}  {'unit':<4}  {'median wall s':>13}  {'runs':>4}  {'peak MiB':>8}")
-    print(f"{'-' * w}  {'-' * 10}  {'-' * 4}  {'-' * 13}  {'-' * 4}  {'-' * 8}")
-    for r in rows:
-        print(f"{r['name']:<{w}}  {r['value']:>10.3f}  {r['unit']:<4}  {r['median_wall_s']:>13.3f}  "
-              f"{r['runs']:>4}  {r['peak_mib']:>8.1f}")
-
-
 if __name__ == "__main__":
+    sys.path.insert(0, str(REPO / "bench"))
+    from run import print_rows
+
     if "--cache" not in sys.argv[1:]:
         main()
         print()

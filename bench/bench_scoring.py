@@ -117,14 +117,8 @@ def cache_for(repo: Path) -> str:
     return CACHE if repo == REPO else f"{CACHE}-other"
 
 
-def print_rows(rows: list[dict]) -> None:
-    """The rows as the table of ``bench/run.py``."""
-    w = max(len(r["name"]) for r in rows)
-    print(f"{'figure':<{w}}  {'value':>10}  {'unit':<4}  {'median wall s':>13}  {'runs':>4}  {'peak MiB':>8}")
-    print(f"{'-' * w}  {'-' * 10}  {'-' * 4}  {'-' * 13}  {'-' * 4}  {'-' * 8}")
-    for r in rows:
-        print(f"{r['name']:<{w}}  {r['value']:>10.3f}  {r['unit']:<4}  {r['median_wall_s']:>13.3f}  "
-              f"{r['runs']:>4}  {r['peak_mib']:>8.1f}")
+sys.path.insert(0, str(REPO / "bench"))
+from run import print_rows  # noqa: E402  (the one table printer of the bench)
 
 
 def times_many(specs: list[tuple[str, list[str], Path]], runs: int) -> list[dict]:

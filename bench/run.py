@@ -71,6 +71,16 @@ def ratio(name: str, base: dict, new: dict, key: str = "median_wall") -> dict:
             "runs": new["runs"], "peak_mib": new["peak_mib"]}
 
 
+def print_rows(rows: list[dict]) -> None:
+    """The rows as one table: name, value, unit, median wall time, runs, peak memory."""
+    w = max(len(r["name"]) for r in rows)
+    print(f"{'figure':<{w}}  {'value':>10}  {'unit':<4}  {'median wall s':>13}  {'runs':>4}  {'peak MiB':>8}")
+    print(f"{'-' * w}  {'-' * 10}  {'-' * 4}  {'-' * 13}  {'-' * 4}  {'-' * 8}")
+    for r in rows:
+        print(f"{r['name']:<{w}}  {r['value']:>10.3f}  {r['unit']:<4}  {r['median_wall_s']:>13.3f}  "
+              f"{r['runs']:>4}  {r['peak_mib']:>8.1f}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="fewer repeats; skip the slowest figures")
@@ -134,12 +144,7 @@ def main() -> None:
                                                                "--no-figures"], 3)
         rows += [one_by_one, design, ratio("  figures one by one / in parallel workers", one_by_one, design),
                  bare, ratio("  figures one by one / --no-figures", one_by_one, bare)]
-    w = max(len(r["name"]) for r in rows)
-    print(f"{'figure':<{w}}  {'value':>10}  {'unit':<4}  {'median wall s':>13}  {'runs':>4}  {'peak MiB':>8}")
-    print(f"{'-' * w}  {'-' * 10}  {'-' * 4}  {'-' * 13}  {'-' * 4}  {'-' * 8}")
-    for r in rows:
-        print(f"{r['name']:<{w}}  {r['value']:>10.3f}  {r['unit']:<4}  {r['median_wall_s']:>13.3f}  "
-              f"{r['runs']:>4}  {r['peak_mib']:>8.1f}")
+    print_rows(rows)
 
 
 if __name__ == "__main__":
