@@ -815,16 +815,18 @@ def write_design(result: DesignResult, out_dir: str | Path, *, force: bool = Fal
         made = out
         while not made.parent.exists():
             made = made.parent
-    out.mkdir(parents=True, exist_ok=True)
     from airfoil_tool.fileio import clean_stale_owned_dirs, make_owned_dir
 
-    clean_stale_owned_dirs(out, SCRATCH_PREFIX)    # left by a run killed with SIGKILL
-    scratch = make_owned_dir(SCRATCH_PREFIX, out)
-    try:
+    scratch = None
+    try:       # an interrupt at any point, even before the scratch folder exists, leaves nothing
+        out.mkdir(parents=True, exist_ok=True)
+        clean_stale_owned_dirs(out, SCRATCH_PREFIX)    # left by a run killed with SIGKILL
+        scratch = make_owned_dir(SCRATCH_PREFIX, out)
         staged = _write_files(result, scratch, plan)
         files = _move_into_place(scratch, out, staged)
     except BaseException:
-        shutil.rmtree(scratch, ignore_errors=True)
+        if scratch is not None:
+            shutil.rmtree(scratch, ignore_errors=True)
         if made is not None:
             shutil.rmtree(made, ignore_errors=True)
         raise

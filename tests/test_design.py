@@ -287,6 +287,29 @@ def test_robust_a_failing_stage_leaves_nothing_behind(tmp_path, monkeypatch):
     assert not out.exists() and sorted(p.name for p in tmp_path.iterdir()) == ["d.toml"]
 
 
+@pytest.mark.parametrize("where", ["scratch folder made", "stale scan"])
+def test_robust_an_interrupt_before_the_scratch_folder_exists_leaves_no_output_folder(
+        tmp_path, monkeypatch, where):
+    """An interrupt that lands while the scratch folder is being made (or the output folder scanned
+    for stale ones) removes the output folder this call created."""
+    import airfoil_tool.fileio as fio
+
+    cfg = small_design(tmp_path)
+    real_make = fio.make_owned_dir
+
+    def interrupted(*a, **k):
+        if where == "scratch folder made":
+            real_make(*a, **k)
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(fio, "make_owned_dir" if where == "scratch folder made" else "clean_stale_owned_dirs",
+                        interrupted)
+    out = tmp_path / "out" / "deeper"
+    with pytest.raises(KeyboardInterrupt):
+        D.run_design(cfg, out, figures=False)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["d.toml"]
+
+
 # --------------------------------------------------------------------------------- polars
 
 @needs_xfoil
