@@ -7,7 +7,8 @@ the pre-existing file there unchanged.
 
 Every case runs in-process (``airfoil_tool.cli.main``, the console script's entry point); the
 cases marked ``e2e = true`` also run through the real CLI in a subprocess in the default tier,
-and every case does in the ``slow`` tier (``pytest --all``).
+and in the ``slow`` tier (``pytest --all``) so does the first case of every command and exit
+status, so that each command's error path is seen once from a real process start.
 """
 
 from __future__ import annotations
@@ -81,8 +82,27 @@ def real_runs(request, tmp_path_factory):
         return dict(ex.map(one, wanted))
 
 
-@pytest.mark.parametrize("case", [c if c.get("e2e") else pytest.param(c, marks=pytest.mark.slow)
-                                  for c in CASES], ids=IDS)
+def _real_cli_cases() -> list:
+    """The ``e2e`` cases, then (``slow``) the first case of each command and exit status."""
+    seen: set = set()
+    out = []
+    for c in CASES:
+        key = (c["args"][0] if c["args"] else "", c.get("exit", 2))
+        if c.get("e2e"):
+            out.append(pytest.param(c, id=c["name"]))
+        elif key not in seen:
+            out.append(pytest.param(c, id=c["name"], marks=pytest.mark.slow))
+        seen.add(key)
+    return out
+
+
+def test_invariant_the_real_cli_sample_reaches_every_command():
+    commands = {c["args"][0] for c in CASES if c["args"]}
+    sampled = {p.values[0]["args"][0] for p in _real_cli_cases() if p.values[0]["args"]}
+    assert sampled == commands and len(commands) >= 12
+
+
+@pytest.mark.parametrize("case", _real_cli_cases())
 def test_e2e_bad_input_through_the_real_cli(case, real_runs):
     r, d = real_runs[case["name"]]
     _check(case, r, d)
