@@ -598,8 +598,9 @@ def _raw_xfoil(xs, foil, re: float, plan: list) -> dict[float, tuple[float, floa
 
 @pytest.fixture(scope="module")
 def s1223_passes():
-    """S1223 polars (-4..20 step 0.5, Re 50k and 60k): the plain sweep, the default run (retry
-    rounds of the lost alphas) and the whole sweep run with fresh restarts (the former second pass)."""
+    """S1223 polars (-4..20 step 0.5, Re 60k, where a plain sweep loses points): the plain sweep, the
+    default run (retry rounds of the lost alphas) and the whole sweep run with fresh restarts (the
+    former second pass)."""
     from airfoil_tool.geometry import load_foil
 
     if not xfoil_available():
@@ -608,7 +609,7 @@ def s1223_passes():
     alphas = np.round(np.arange(-4, 20.001, 0.5), 3)
     out = {}
     with X.XServer() as xs:
-        for re in (5e4, 6e4):
+        for re in (6e4,):
             out[re] = {"plain": X.run_xfoil_polar(foil, re, alphas, xserver=xs, restart_after_failures=0),
                        "merged": X.run_xfoil_polar(foil, re, alphas, xserver=xs),
                        "whole": X.run_xfoil_polar(foil, re, alphas, xserver=xs,
@@ -618,10 +619,9 @@ def s1223_passes():
 
 @pytest.mark.slow
 @needs_xfoil
-@pytest.mark.parametrize("re", [5e4, 6e4])
-def test_invariant_retry_rounds_keep_the_plain_sweep_and_at_least_the_whole_sweep_rerun(s1223_passes, re):
+def test_invariant_retry_rounds_keep_the_plain_sweep_and_at_least_the_whole_sweep_rerun(s1223_passes):
     _, out = s1223_passes
-    plain, merged, whole = out[re]["plain"], out[re]["merged"], out[re]["whole"]
+    plain, merged, whole = out[6e4]["plain"], out[6e4]["merged"], out[6e4]["whole"]
     assert merged.info["passes"] >= 2
     assert merged.n_converged >= whole.n_converged            # the former second pass kept the better
     assert merged.n_converged == plain.n_converged + merged.info["recovered"]
