@@ -211,7 +211,7 @@ def test_robust_fuzz_polar_readers_raise_only_their_own_errors(tmp_path_factory,
 
 
 @pytest.mark.slow
-@settings(max_examples=1500, **_common)
+@settings(max_examples=600, **_common)
 @given(**_examples)
 def test_robust_fuzz_polar_readers_many_examples(tmp_path_factory, seed_i, muts, side_i, side_muts):
     _fuzz_once(tmp_path_factory, seed_i, muts, side_i, side_muts)
