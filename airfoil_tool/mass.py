@@ -14,13 +14,24 @@ volume V and surface area A (every surface, the inside of a channel or cavity in
 so a part thinner than two shells (a trailing edge, a hollow wall) counts as solid. The defaults
 are those of the shipped slicer profile (``data/slicer``): PLA at 1240 kg/m^3, two 0.45 mm
 perimeters, 15 % infill. All inputs and results in SI units (m, m^2, m^3, kg).
+
+The wings of a rotor (blade elements of chord ``c`` and width ``dr``, foils of section area ratio
+``a_f = A_section / c^2`` and perimeter ratio ``p_f = P_section / c``) have, per wing,
+
+    V = sum(a_f c^2 dr),        A = sum(p_f c dr) + 2 a_f(root) c_root^2
+
+(the skin plus the two end faces), and :func:`wings_mass_kg` is ``n_wings`` times :func:`wing_mass`
+of these, printed as :data:`FLIGHT_WING_MATERIAL` unless told otherwise: the one "mass of a rotor's
+wings" of the vehicle file (``mass_without_wings_kg``), the simulator and the optimizer.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Optional
+from typing import Callable, Optional
+
+import numpy as np
 
 from airfoil_tool.errors import InputError
 
@@ -126,3 +137,47 @@ def mesh_mass(meshes, units: str = "mm", material: PrintMaterial | None = None,
         vol += float(tm.volume)
         area += float(tm.area)
     return wing_mass(vol * scale ** 3, area * scale ** 2, material, spar)
+
+
+#: how flying wings are printed unless a material is stated: a single-wall shell (vase mode), no infill
+FLIGHT_WING_MATERIAL = dict(infill=0.0, perimeters=1)
+
+_SECTION_SHAPE: dict[str, tuple[float, float]] = {}
+
+
+def section_shape(foil_id: str, coords: Callable[[str], np.ndarray] | None = None) -> tuple[float, float]:
+    """(area / chord^2, perimeter / chord) of a foil's outline (shoelace area, polygon perimeter):
+    a bundled foil's (cached), or the outline ``coords(foil_id)`` gives
+    (:func:`airfoil_tool.loft.foil_coords_from`)."""
+    hit = _SECTION_SHAPE.get(foil_id) if coords is None else None
+    if hit is None:
+        from airfoil_tool.loft import default_foil_coords
+
+        xy = np.asarray((coords or default_foil_coords)(foil_id), float)
+        closed = np.vstack([xy, xy[:1]])
+        seg = np.hypot(*np.diff(closed, axis=0).T)
+        x, y = closed[:, 0], closed[:, 1]
+        area = 0.5 * abs(np.sum(x[:-1] * y[1:] - x[1:] * y[:-1]))
+        chord = float(xy[:, 0].max() - xy[:, 0].min())
+        hit = (area / chord ** 2, float(seg.sum()) / chord)
+        if coords is None:
+            _SECTION_SHAPE[foil_id] = hit
+    return hit
+
+
+def rotor_wing_mass(rotor, coords: Callable[[str], np.ndarray] | None = None,
+                    material: PrintMaterial | None = None) -> WingMass:
+    """:func:`wing_mass` of ONE wing of ``rotor`` (:class:`~airfoil_tool.rotor.Rotor`: its blade
+    elements' chords ``chord_m``, widths ``dr_m`` and foils), from the volume and surface of the
+    module docstring; ``material`` default :data:`FLIGHT_WING_MATERIAL` (vase mode)."""
+    shapes = np.array([section_shape(f, coords) for f in rotor.foil])
+    c, dr = np.asarray(rotor.chord_m, float), np.asarray(rotor.dr_m, float)
+    volume = float(np.sum(shapes[:, 0] * c * c * dr))
+    area = float(np.sum(shapes[:, 1] * c * dr)) + 2.0 * shapes[0, 0] * c[0] ** 2
+    return wing_mass(volume, area, material or PrintMaterial(**FLIGHT_WING_MATERIAL))
+
+
+def wings_mass_kg(rotor, coords: Callable[[str], np.ndarray] | None = None,
+                  material: PrintMaterial | None = None) -> float:
+    """Mass of all the rotor's wings [kg]: ``n_wings`` x :func:`rotor_wing_mass`."""
+    return rotor.n_wings * rotor_wing_mass(rotor, coords, material).total_kg

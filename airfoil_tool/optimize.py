@@ -19,9 +19,11 @@ is at most ``max_spin_rate_rad_s`` (the vehicle's check, or the attitude loop's 
 lower); every blade element's angle of attack lies inside its polar's converged range with
 ``alpha_margin_deg`` to spare on both sides and its Re inside the polar coverage; every motor's thrust
 stays inside its limits with ``thrust_margin`` of the range to spare; the tip radius within the arm
-limit; the vehicle's mass with the candidate's wings instead of the paper's (:func:`wings_mass_kg`,
-the one wing-mass model of :mod:`airfoil_tool.mass` on the sections' volume and surface) at most
-``max_mass_kg``. The heavier or lighter wing changes the weight the trim carries.
+limit; the vehicle's mass with the candidate's wings (:func:`wings_mass_kg`, the one wing-mass model of
+:mod:`airfoil_tool.mass` on the sections' volume and surface) at most ``max_mass_kg``: the airframe plus
+the candidate's wings when the vehicle file states ``mass_without_wings_kg``, else its ``mass_kg`` less
+the modelled mass of its own wings plus the candidate's. The heavier or lighter wing changes the weight
+the trim carries.
 
 Search: scipy's differential evolution (seeded; integer variables by its ``integrality``), evaluated
 through the :func:`evaluate` function a pool of worker processes shares, then a local polish of the
@@ -39,6 +41,8 @@ from typing import Callable, Sequence
 import numpy as np
 
 from airfoil_tool.errors import InputError
+# the one wing-mass model of a rotor, and how flying wings are printed (re-exported for callers)
+from airfoil_tool.mass import FLIGHT_WING_MATERIAL, section_shape, wings_mass_kg  # noqa: F401
 
 OBJECTIVES = ("power_reduction", "lift_share", "power_total")
 
@@ -185,45 +189,6 @@ def rotor_of(values: dict, spec: OptimizeSpec):
                  alpha_design_rad=pitch)
 
 
-_SECTION_SHAPE: dict[str, tuple[float, float]] = {}
-
-
-def section_shape(foil_id: str, coords: Callable[[str], np.ndarray] | None = None) -> tuple[float, float]:
-    """(area / chord^2, perimeter / chord) of a foil's outline: a bundled foil's (cached), or the
-    outline ``coords(foil_id)`` gives (:func:`airfoil_tool.loft.foil_coords_from`)."""
-    hit = _SECTION_SHAPE.get(foil_id) if coords is None else None
-    if hit is None:
-        from airfoil_tool.loft import default_foil_coords
-
-        xy = np.asarray((coords or default_foil_coords)(foil_id), float)
-        closed = np.vstack([xy, xy[:1]])
-        seg = np.hypot(*np.diff(closed, axis=0).T)
-        x, y = closed[:, 0], closed[:, 1]
-        area = 0.5 * abs(np.sum(x[:-1] * y[1:] - x[1:] * y[:-1]))
-        chord = float(xy[:, 0].max() - xy[:, 0].min())
-        hit = (area / chord ** 2, float(seg.sum()) / chord)
-        if coords is None:
-            _SECTION_SHAPE[foil_id] = hit
-    return hit
-
-
-#: how the optimizer's wings are printed: a single-wall shell (vase mode), no infill
-FLIGHT_WING_MATERIAL = dict(infill=0.0, perimeters=1)
-
-
-def wings_mass_kg(rotor, coords: Callable[[str], np.ndarray] | None = None) -> float:
-    """Mass of all the rotor's wings [kg]: :func:`airfoil_tool.mass.wing_mass` of each wing's volume
-    ``sum(a_f c^2 dr)`` and surface ``sum(p_f c dr)`` (section area and perimeter ratios of its foils,
-    :func:`section_shape` with ``coords``), printed as :data:`FLIGHT_WING_MATERIAL`."""
-    from airfoil_tool.mass import PrintMaterial, wing_mass
-
-    shapes = np.array([section_shape(f, coords) for f in rotor.foil])
-    c, dr = rotor.chord_m, rotor.dr_m
-    volume = float(np.sum(shapes[:, 0] * c * c * dr))
-    area = float(np.sum(shapes[:, 1] * c * dr)) + 2.0 * shapes[0, 0] * c[0] ** 2
-    return rotor.n_wings * wing_mass(volume, area, PrintMaterial(**FLIGHT_WING_MATERIAL)).total_kg
-
-
 class Evaluator:
     """Evaluates candidates of one spec on one vehicle (picklable: rebuilt in each worker)."""
 
@@ -236,7 +201,10 @@ class Evaluator:
         self.coords = foil_coords_from(self.foils) if self.foils else None
         self.ref = reference_values(spec, vehicle)
         self.own_rotor = self.table_rotor(None)
-        self.ref_wing_mass_kg = wings_mass_kg(self.own_rotor) if self.own_rotor is not None else 0.0
+        # the wings' part of a vehicle that states only its flying mass (mass_kg): the mass model of its own
+        # wings, swapped for each candidate's; with mass_without_wings_kg nothing is guessed
+        self.ref_wing_mass_kg = (wings_mass_kg(self.own_rotor)
+                                 if self.own_rotor is not None and vehicle.mass_without_wings_kg is None else 0.0)
         lim = vehicle.checks.max_spin_rate_rad_s
         loop = AttitudeLoop.of(vehicle)
         if loop.tau_m_s > 0 or loop.delay_s > 0:
@@ -275,16 +243,21 @@ class Evaluator:
         return self._evaluate(values, lambda: rot)
 
     def vehicle_for(self, values: dict, rotor):
-        """The vehicle flying a candidate: its cant, its wings (count, tip) and their mass in place of
-        the paper's."""
+        """The vehicle flying a candidate: its cant, its wings (count, tip) and their mass: the airframe
+        (``mass_without_wings_kg``) plus the candidate's wings, or, when the vehicle states only its flying
+        mass, that mass with the modelled mass of its own wings swapped for the candidate's."""
+        from airfoil_tool.sim.vehicle import with_wings_mass
         from airfoil_tool.trim import with_cant
 
         veh = self.vehicle
-        mass = veh.mass_kg - self.ref_wing_mass_kg + wings_mass_kg(rotor, self.coords)
+        cand = wings_mass_kg(rotor, self.coords)
         n = rotor.n_wings
         wings = dataclasses.replace(veh.wings, count=n, azimuth_deg=tuple(360.0 * k / n for k in range(n)),
                                     r_tip_m=rotor.r_tip_m)
-        return dataclasses.replace(with_cant(veh, values["cant_deg"]), mass_kg=mass, wings=wings)
+        v = dataclasses.replace(with_cant(veh, values["cant_deg"]), wings=wings)
+        if veh.mass_without_wings_kg is not None:
+            return with_wings_mass(v, cand, "the mass model of the candidate's wings, single-wall shell")
+        return dataclasses.replace(v, mass_kg=veh.mass_kg - self.ref_wing_mass_kg + cand)
 
     def section(self, foils):
         from airfoil_tool.polars.section import SectionPolars

@@ -161,9 +161,11 @@ def simulate_cmd(
                 veh, checks=dataclasses.replace(veh.checks, max_spin_rate_rad_s=max_spin_rate))
         wing_df = None
         if wing is not None:
+            from airfoil_tool.sim.vehicle import with_wing_table
             from airfoil_tool.wingtable import read_wing_table
 
             wing_df = read_wing_table(wing)
+            veh = with_wing_table(veh, wing_df)   # an airframe mass flies the given wing's mass
             if veh.wings.count == 0:
                 raise InputError(f"vehicle '{veh.name}' has no wings ([wings] count = 0)", option="--wing")
         from airfoil_tool.polars.formats import load_polar_set
@@ -208,10 +210,16 @@ def simulate_cmd(
         out = res.to_json()
         out["warnings"] = all_warn
         out["failed_checks"] = bad
+        out["mass"] = veh.mass_parts()
         print_json(out)
     else:
         print_warnings(all_warn)
-        print(f"vehicle {res.vehicle} ({format_number(veh.mass_kg)} kg), aero {res.aero}, "
+        mp = veh.mass_parts()
+        mass = format_number(mp["mass_kg"]) + " kg" + (
+            "" if mp["wings_mass_kg"] is None else
+            f" = {format_number(mp['mass_without_wings_kg'])} kg without wings + "
+            f"{format_number(mp['wings_mass_kg'])} kg of {veh.wings.count} wings by {mp['wings_mass_basis']}")
+        print(f"vehicle {res.vehicle} ({mass}), aero {res.aero}, "
               f"{format_number(res.duration_s)} s simulated in {res.wall_s:.2f} s "
               f"(steady = mean of the last 15 %)")
         print_table(_steady_rows(res), ["quantity", "steady", "unit"])

@@ -83,9 +83,11 @@ def trim_cmd(
         veh = with_swirl(load_vehicle(vehicle), swirl)
         wing_df = None
         if wing is not None:
+            from airfoil_tool.sim.vehicle import with_wing_table
             from airfoil_tool.wingtable import read_wing_table
 
             wing_df = read_wing_table(wing)
+            veh = with_wing_table(veh, wing_df)   # an airframe mass flies the given wing's mass
         ps = load_polar_set(polars) if veh.wings.count else None
         model = build_wing_model(veh, wing_df, ps, aero)
         if sweep_def is not None:

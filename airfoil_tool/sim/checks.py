@@ -14,7 +14,8 @@ thrust_limits      largest steady motor thrust / thrust_max (value) <= 1 - thrus
 alpha_in_range     number of blade elements whose angle of attack (alpha_eff for bemt, the design
                    alpha for paper) lies outside its polar's converged range at the steady state
 re_in_range        number of blade elements whose Re lies outside the foil's polar Re range
-mass               mass (kg) < max_mass_kg
+mass               flying mass (kg) < max_mass_kg: the vehicle's mass_kg, or its
+                   mass_without_wings_kg plus the mass of the wings it flies (airfoil_tool.mass)
 arm                largest motor or wing-tip radius (m) <= max_arm_m
 =================  ==========================================================================
 """

@@ -4,7 +4,11 @@ A vehicle file (see ``data/vehicles/paper-sim.toml``) has these tables; every ke
 unless marked *required*; unknown keys and wrong types are an :class:`InputError` naming the key::
 
     name = "paper-sim"                 description = "..."
-    mass_kg = 0.80                     (required)
+    mass_kg = 0.80                     the flying mass, wings included; or instead
+    mass_without_wings_kg = 0.53       the airframe (body, motors, battery, arms): the flying mass is
+                                       then this + count x the mass model's mass of one wing of the
+                                       [wings] table (:func:`airfoil_tool.mass.wings_mass_kg`, printed
+                                       as a single-wall shell); exactly one of the two (required)
     inertia_kg_m2 = [Ixx, Iyy, Izz]    or a 3x3 list of lists (required)
     gravity_m_s2 = 9.80665
     estimates = ["inertia_kg_m2", ...] quantities that are estimates, not measured/published
@@ -64,7 +68,8 @@ MAX_ELEMENTS = 2000
 
 _NUM, _INT, _STR = "number", "integer", "string"
 
-_TOP = {"name": _STR, "description": _STR, "mass_kg": _NUM, "inertia_kg_m2": "inertia",
+_TOP = {"name": _STR, "description": _STR, "mass_kg": _NUM, "mass_without_wings_kg": _NUM,
+        "inertia_kg_m2": "inertia",
         "gravity_m_s2": _NUM, "estimates": ("list", _STR),
         "air": "table", "motors": "motors", "wings": "table", "control": "table",
         "initial": "table", "power": "table", "checks": "table", "drag": "table", "events": "events"}
@@ -166,7 +171,13 @@ class Checks:
 
 @dataclass(frozen=True)
 class Vehicle:
-    """A spinning-quadrotor airframe (all SI)."""
+    """A spinning-quadrotor airframe (all SI).
+
+    ``mass_kg`` is the flying mass, wings included (what the dynamics, the trim and the mass check
+    use). When the vehicle file states ``mass_without_wings_kg``, that is ``mass_without_wings_kg``
+    and ``mass_kg = mass_without_wings_kg + wings_mass_kg``, with ``wings_mass_basis`` saying how the
+    wings' mass was found; otherwise both are None (the wings' part of ``mass_kg`` is unknown).
+    """
     name: str
     mass_kg: float
     inertia_kg_m2: tuple[tuple[float, float, float], ...]
@@ -184,6 +195,18 @@ class Vehicle:
     estimates: tuple[str, ...] = ()
     source: str = ""
     events: tuple = ()               # [[events]] (airfoil_tool.sim.events)
+    mass_without_wings_kg: float | None = None   # the airframe, when the file states it
+    wings_mass_kg: float | None = None           # all wings, when the airframe is known
+    wings_mass_basis: str = ""                   # how wings_mass_kg was found
+
+    def mass_parts(self) -> dict:
+        """``{"mass_kg", "mass_without_wings_kg", "wings_mass_kg", "wings_mass_basis"}`` (JSON-ready;
+        the last three None when only the flying mass is known)."""
+        known = self.mass_without_wings_kg is not None
+        return {"mass_kg": float(self.mass_kg),
+                "mass_without_wings_kg": float(self.mass_without_wings_kg) if known else None,
+                "wings_mass_kg": float(self.wings_mass_kg) if known else None,
+                "wings_mass_basis": self.wings_mass_basis if known else None}
 
     @property
     def density_kg_m3(self) -> float:
@@ -300,15 +323,23 @@ def vehicle_from_dict(doc: dict, path: str | Path | None = None, base: Path | No
     for k in doc:
         if k not in _TOP:
             raise InputError(f"{k}: unknown key (known: {', '.join(_TOP)})", path=path)
-    for k in ("mass_kg", "inertia_kg_m2", "motors"):
+    n_mass = ("mass_kg" in doc) + ("mass_without_wings_kg" in doc)
+    if n_mass != 1:
+        raise InputError("mass_kg, mass_without_wings_kg: give exactly one (the flying mass, or the airframe "
+                         f"without its wings), not {'both' if n_mass else 'neither'}", path=path,
+                         field="mass_without_wings_kg" if n_mass else "mass_kg")
+    for k in ("inertia_kg_m2", "motors"):
         if k not in doc:
             raise InputError(f"{k}: required key is missing", path=path)
     top = {}
     for k, kind in _TOP.items():
         if k in doc and kind not in ("table", "motors", "inertia", "events"):
             top[k] = _check("", k, kind, doc[k], path)
-    if top["mass_kg"] <= 0:
-        raise InputError("mass_kg: must be positive", path=path)
+    if "mass_kg" in top and top["mass_kg"] <= 0:
+        raise InputError("mass_kg: must be positive", path=path, field="mass_kg")
+    if "mass_without_wings_kg" in top and top["mass_without_wings_kg"] <= 0:
+        raise InputError(f"mass_without_wings_kg: {top['mass_without_wings_kg']:g} kg must be positive",
+                         path=path, field="mass_without_wings_kg")
     if "gravity_m_s2" in top and not 0 < top["gravity_m_s2"] <= 100:
         raise InputError(f"gravity_m_s2: {top['gravity_m_s2']:g} m/s^2 must be in (0, 100]", path=path)
     inertia = _inertia(doc["inertia_kg_m2"], path)
@@ -389,20 +420,76 @@ def vehicle_from_dict(doc: dict, path: str | Path | None = None, base: Path | No
     dr = _table(doc, "drag", path)
     with fields_named({k: f"[drag] {k}" for k in dr}, as_keys=True, path=path):
         drag_v = ParasiticDrag(**dr)
-    return Vehicle(
+    wings = WingSpec(count=wt["count"], azimuth_deg=tuple(float(a) for a in az), table=table,
+                     elements=wt["elements"], r_tip_m=wt["r_tip_m"],
+                     design_omega_rad_s=wt["design_omega_rad_s"], swirl=wt["swirl"],
+                     paper_wind=wt["paper_wind"])
+    airframe = top.get("mass_without_wings_kg")
+    wings_kg = None
+    if airframe is not None:
+        with fields_named({"wing": "[wings] table", "r_tip_m": "[wings] r_tip_m", "foils": "[wings] table"},
+                          as_keys=True, path=path):
+            wings_kg = table_wings_mass_kg(wings) if wings.count else 0.0
+    v = Vehicle(
         name=top.get("name", Path(path).stem if path else "vehicle"),
         description=top.get("description", ""),
-        mass_kg=top["mass_kg"], inertia_kg_m2=inertia, motors=tuple(motors),
-        wings=WingSpec(count=wt["count"], azimuth_deg=tuple(float(a) for a in az), table=table,
-                       elements=wt["elements"], r_tip_m=wt["r_tip_m"],
-                       design_omega_rad_s=wt["design_omega_rad_s"], swirl=wt["swirl"],
-                       paper_wind=wt["paper_wind"]),
+        mass_kg=top["mass_kg"] if airframe is None else airframe + wings_kg,
+        inertia_kg_m2=inertia, motors=tuple(motors), wings=wings,
         control=Control(**ctl), checks=Checks(**ck),
         air=air_v, drag=drag_v,
         gravity_m_s2=top.get("gravity_m_s2", 9.80665), motor_efficiency=pw["motor_efficiency"],
         initial_altitude_m=ini["altitude_m"], initial_yaw_rate_rad_s=ini["yaw_rate_rad_s"],
         estimates=tuple(top.get("estimates", ())), source=str(path) if path else "",
-        events=parse_events(doc["events"], len(motors), path) if "events" in doc else ())
+        events=parse_events(doc["events"], len(motors), path) if "events" in doc else (),
+        mass_without_wings_kg=airframe, wings_mass_kg=wings_kg,
+        wings_mass_basis=_table_basis(Path(table).name) if airframe is not None and table else "")
+    return v
+
+
+def table_wings_mass_kg(wings: WingSpec, table=None, coords=None) -> float:
+    """Mass of all ``wings.count`` wings [kg] of the wing table ``table`` (default ``wings.table``),
+    on the simulator's blade elements (``wings.elements`` strips to ``wings.r_tip_m``):
+    :func:`airfoil_tool.mass.wings_mass_kg`, printed as a single-wall shell. ``coords``: foil
+    outlines of foils that are not bundled (:func:`airfoil_tool.loft.foil_coords_from`)."""
+    from airfoil_tool.mass import wings_mass_kg
+    from airfoil_tool.rotor import Rotor
+
+    if table is None:
+        from airfoil_tool.wingtable import read_wing_table
+
+        table = read_wing_table(wings.table)
+    rotor = Rotor.from_wing_table(table, wings.count, elements=wings.elements, r_tip_m=wings.r_tip_m)
+    return wings_mass_kg(rotor, coords)
+
+
+def with_wings_mass(vehicle: Vehicle, wings_mass_kg: float, basis: str) -> Vehicle:
+    """``vehicle`` flying wings of ``wings_mass_kg`` (all of them) found by ``basis``: its flying mass
+    becomes ``mass_without_wings_kg + wings_mass_kg``. A vehicle that states only its flying mass
+    (``mass_kg``, wings included in an unknown part) is returned unchanged."""
+    import dataclasses
+
+    if vehicle.mass_without_wings_kg is None:
+        return vehicle
+    w = float(wings_mass_kg)
+    if not (math.isfinite(w) and w >= 0):
+        raise InputError(f"{w!r} kg must be a finite mass >= 0", field="wings_mass_kg")
+    return dataclasses.replace(vehicle, mass_kg=vehicle.mass_without_wings_kg + w, wings_mass_kg=w,
+                               wings_mass_basis=basis)
+
+
+def with_wing_table(vehicle: Vehicle, table, coords=None, basis: str | None = None) -> Vehicle:
+    """``vehicle`` flying the wing table ``table`` in place of its own: when it states its airframe
+    mass, its flying mass becomes airframe + :func:`table_wings_mass_kg` of ``table``; otherwise it
+    is unchanged (its ``mass_kg`` is taken as including whatever wings it flies)."""
+    if vehicle.mass_without_wings_kg is None or not vehicle.wings.count:
+        return vehicle
+    src = getattr(table, "attrs", {}).get("source")
+    return with_wings_mass(vehicle, table_wings_mass_kg(vehicle.wings, table, coords),
+                           basis or _table_basis(Path(src).name if src else "the flown wing table"))
+
+
+def _table_basis(name: str) -> str:
+    return f"the mass model of {name}, single-wall shell"
 
 
 def with_swirl(vehicle: Vehicle, swirl: bool | None) -> Vehicle:
