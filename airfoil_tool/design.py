@@ -111,7 +111,9 @@ class DesignResult:
     beside the chain (:class:`~airfoil_tool.optimize_report.SearchOutcome`; None unless asked for);
     print_job: the print-ready pieces of ``[fabrication]`` (:class:`~airfoil_tool.fabrication.job.PrintJob`;
     None unless ``[fabrication] print``); print_slicing: PrusaSlicer's estimate for those pieces
-    (:func:`airfoil_tool.fabrication.slicer.slice_job`; None unless ``[fabrication] slice``).
+    (:func:`airfoil_tool.fabrication.slicer.slice_job`; None unless ``[fabrication] slice``);
+    flown_vehicle: the vehicle flying the designed wing (:func:`flying_vehicle`), the same as
+    ``vehicle`` unless the vehicle file states ``mass_without_wings_kg``.
     """
 
     config: DesignConfig
@@ -140,6 +142,13 @@ class DesignResult:
     optimized: "SearchOutcome | None" = None
     print_job: "PrintJob | None" = None
     print_slicing: dict | None = None
+    flown_vehicle: "Vehicle | None" = None
+
+    @property
+    def design_vehicle(self) -> "Vehicle":
+        """The vehicle the design wing's runs fly: :attr:`flown_vehicle` (the airframe plus the designed
+        wings' mass, :func:`flying_vehicle`), or :attr:`vehicle` when that is unknown."""
+        return self.flown_vehicle if self.flown_vehicle is not None else self.vehicle
 
     @property
     def computed_polars(self) -> list["PolarProvenance"]:
@@ -340,6 +349,31 @@ def _build_planform(cfg: DesignConfig, ps, vehicle: "Vehicle", omega_rad_s: floa
                                score_options=score_options,
                                twist_limit_F=cfg["planform"]["twist_limit_F"] or None,
                                swirl=bool(vehicle.wings.swirl) and _flown_aero(cfg) == "bemt")
+
+
+#: :attr:`~airfoil_tool.sim.vehicle.Vehicle.wings_mass_basis` of the designed wing flown without and with
+#: ``[fabrication]``
+DESIGN_WING_BASIS = "the mass model of the designed wing, single-wall shell"
+PRINTED_WING_BASIS = "the mass model of the printed wing ([fabrication], airfoil_tool.mass)"
+
+
+def flying_vehicle(vehicle: "Vehicle", table, foils: dict, job=None) -> "Vehicle":
+    """``vehicle`` flying the designed wing ``table`` (its own blends ``foils`` as sections).
+
+    A vehicle that states its airframe (``mass_without_wings_kg``) flies the airframe plus
+    ``n_wings`` x one printed wing of ``job`` (the :class:`~airfoil_tool.fabrication.job.PrintJob` of
+    ``[fabrication]``: ``job.mass.total_kg``, the pieces and the spar as those options print them), or
+    without a job the mass model of the table (:func:`airfoil_tool.sim.vehicle.with_wing_table`, a
+    single-wall shell). A vehicle with only ``mass_kg`` is returned unchanged.
+    """
+    from airfoil_tool.loft import foil_coords_from
+    from airfoil_tool.sim.vehicle import with_wing_table, with_wings_mass
+
+    if vehicle.mass_without_wings_kg is None:
+        return vehicle
+    if job is not None:
+        return with_wings_mass(vehicle, vehicle.wings.count * float(job.mass.total_kg), PRINTED_WING_BASIS)
+    return with_wing_table(vehicle, table, foil_coords_from(foils), DESIGN_WING_BASIS)
 
 
 def _simulate(cfg: DesignConfig, vehicle, wing, ps, aero: str, progress=None):
@@ -558,11 +592,27 @@ def compute_design(cfg: DesignConfig, vehicle: "Vehicle | None" = None, *, optim
     n_steps = int(round(cfg["simulate"]["duration_s"] / cfg["simulate"]["dt_s"]))
     flights: list[int] = []
 
+    # a vehicle that states its airframe flies the designed wing's own mass: with [fabrication] the printed
+    # wing's (each flown table is made print-ready once), else the mass model of the table
+    printed: list = []      # (table, PrintJob) of the last table made print-ready
+
+    def job_of(table):
+        if fab_opts is None:
+            return None
+        if not printed or printed[-1][0] is not table:
+            printed[:] = [(table, _fabricate_table(cfg, table, foils, fab_opts))]
+        return printed[-1][1]
+
+    def flying(table):
+        if vehicle.mass_without_wings_kg is None:
+            return vehicle
+        return flying_vehicle(vehicle, table, foils, job_of(table))
+
     def fly(table):
         flights.append(len(flights) + 1)
         stage = f"match spin: pass {flights[-1]}"
         cb = (lambda k: progress(stage, k, n_steps)) if progress else None
-        return _simulate(cfg, vehicle, table, ps, _flown_aero(cfg), cb)
+        return _simulate(cfg, flying(table), table, ps, _flown_aero(cfg), cb)
 
     pf = build(p["omega_rad_s"])
     flown_aero = _flown_aero(cfg)
@@ -570,7 +620,8 @@ def compute_design(cfg: DesignConfig, vehicle: "Vehicle | None" = None, *, optim
     if p["match_spin"]:
         pf, flown, spin_match = _match_spin(build, pf, p["omega_rad_s"], fly, say)
     mesh = _loft(cfg, pf, foils)
-    job = _fabricate(cfg, pf, foils, fab_opts)
+    job = job_of(pf.table)
+    flown_vehicle = flying(pf.table)
     lap("planform")
     slicing = None
     if job is not None and cfg["fabrication"]["slice"]:
@@ -587,7 +638,8 @@ def compute_design(cfg: DesignConfig, vehicle: "Vehicle | None" = None, *, optim
             r = flown
         else:
             cb = (lambda k, _l=label: progress(f"simulate ({_l})", k, n_steps)) if progress else None
-            r = _simulate(cfg, vehicle, pf.table if design_wing else None, ps, aero, cb)
+            r = _simulate(cfg, flown_vehicle if design_wing else vehicle, pf.table if design_wing else None,
+                          ps, aero, cb)
         sims[label] = r
         st = r.steady
         say(f"simulate ({label}): {st['yaw_rate_rad_s']:.2f} rad/s, wing lift {st['wing_lift_N']:.2f} N "
@@ -630,7 +682,8 @@ def compute_design(cfg: DesignConfig, vehicle: "Vehicle | None" = None, *, optim
                         shortlist=tuple(shortlist), score_options=opts, scores=tuple(scores),
                         scores_other=tuple(scores_other), planform=pf, mesh=mesh, sims=sims,
                         spin_match=spin_match, design_checks=checks, flown_label=label,
-                        timings_s=timings, optimized=searched, print_job=job, print_slicing=slicing)
+                        timings_s=timings, optimized=searched, print_job=job, print_slicing=slicing,
+                        flown_vehicle=flown_vehicle)
 
 
 def fabrication_options(cfg: DesignConfig):
@@ -656,15 +709,15 @@ def fabrication_options(cfg: DesignConfig):
                                   mount=f["mount"], mirror=f["mirror"])
 
 
-def _fabricate(cfg: DesignConfig, pf, foils: dict, opts):
-    """The print-ready pieces of the designed wing (None without ``opts``)."""
+def _fabricate_table(cfg: DesignConfig, table, foils: dict, opts):
+    """The print-ready pieces of the wing table ``table`` (None without ``opts``)."""
     if opts is None:
         return None
     from airfoil_tool.fabrication.job import fabricate
     from airfoil_tool.loft import foil_coords_from
 
     with fields_named(KEYS["fabrication"], as_keys=True, path=cfg.source):
-        return fabricate(pf.table, opts, winglet_m=cfg["planform"]["winglet_height_m"] or None,
+        return fabricate(table, opts, winglet_m=cfg["planform"]["winglet_height_m"] or None,
                          foil_coords=foil_coords_from(foils))
 
 

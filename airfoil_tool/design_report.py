@@ -455,6 +455,21 @@ def _simulation(res, files) -> Section:
 
 # ------------------------------------------------------------------------------- 8: checks
 
+def _mass_sentence(res) -> str:
+    """Which mass the mass check judged: the airframe plus which wings (empty when the vehicle file states
+    only its whole ``mass_kg``)."""
+    v, fv = res.vehicle, res.design_vehicle
+    if fv.mass_without_wings_kg is None:
+        return ""
+    txt = (f"The mass check of the design wing's runs judges {1000 * fv.mass_kg:.0f} g: the vehicle file's "
+           f"mass_without_wings_kg ({1000 * fv.mass_without_wings_kg:.0f} g) plus {res.n_wings} designed wings "
+           f"of {1000 * fv.wings_mass_kg:.0f} g by {fv.wings_mass_basis}")
+    if v.wings_mass_kg is not None:
+        txt += (f"; the paper-wing run flies {1000 * v.mass_kg:.0f} g, its own wings "
+                f"{1000 * v.wings_mass_kg:.0f} g by {v.wings_mass_basis}")
+    return txt + "."
+
+
 def _checks(res) -> Section:
     dp = [[c.name, "pass" if c.ok else "FAIL", format_check(c.value, c.unit, sep=" "),
            format_check(c.limit, c.unit, signed=False, sep=" "), c.key, c.text] for c in res.design_checks]
@@ -479,6 +494,9 @@ def _checks(res) -> Section:
         "`[checks]` keys.",
         "The simulator's checks judge each hover on its own; those of the paper-wing run are reported but do "
         "not decide the exit status."]
+    mass = _mass_sentence(res)
+    if mass:
+        paras.append(mass)
     return Section("8. Design checks", paras, [
         Table(["design-point check", "result", "value", "limit", "key", "what was compared"], dp),
         Table(["simulator check"] + [h for lb in labels for h in (lb, "value")] + ["limit"], rows)])
@@ -654,7 +672,19 @@ def _fabrication(res, files) -> Section:
                      f"with at least {sp['least_material_mm']:.2f} mm of material around it "
                      f"(least at r = {sp['least_material_at_r_m']:.3f} m).")
     total = m.get("total_kg")
-    if total is not None:
+    fv = res.design_vehicle
+    if total is not None and fv.mass_without_wings_kg is not None:
+        all_w = total * res.n_wings
+        flown = abs(fv.wings_mass_kg - all_w) <= 1e-9 * max(all_w, 1e-9)   # the run flew these wings
+        paras.append(f"Mass of one printed wing by the mass model (`airfoil_tool.mass`, as these options print "
+                     f"it): {1000 * total:.1f} g; {res.n_wings} wings {1000 * all_w:.0f} g. "
+                     + (f"The designed vehicle flies them: the vehicle file's mass_without_wings_kg "
+                        f"({1000 * fv.mass_without_wings_kg:.0f} g) plus these wings, {1000 * fv.mass_kg:.0f} g, "
+                        f"against [checks] max_mass_kg = {1000 * fv.checks.max_mass_kg:.0f} g."
+                        if flown else
+                        f"The designed vehicle flies {1000 * fv.mass_kg:.0f} g (its airframe plus "
+                        f"{1000 * fv.wings_mass_kg:.0f} g of wings by {fv.wings_mass_basis})."))
+    elif total is not None:
         all_w = total * res.n_wings
         veh = res.vehicle.mass_kg
         paras.append(f"Mass of one printed wing by the mass model (`airfoil_tool.mass`, as these options print "
