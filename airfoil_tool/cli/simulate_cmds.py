@@ -71,7 +71,7 @@ def simulate_cmd(
                                                   help="Spin-rate check limit [rad/s] (default: the "
                                                        "vehicle's, 10)."),
     as_json: bool = typer.Option(False, "--json", help="Print one JSON object: steady state, checks, "
-                                 "failed_checks, warnings; see docs/schemas/simulate.schema.json."),
+                                 "failed_checks, warnings, mass; see docs/schemas/simulate.schema.json."),
     csv: Optional[Path] = typer.Option(None, "--csv", metavar="FILE",
                                        help="Write the time history (SI columns) to this CSV file."),
     plots: Optional[Path] = typer.Option(None, "--plots", metavar="DIR",
