@@ -99,7 +99,7 @@ def test_golden_a_wingless_airframe_flies_its_airframe_mass():
     doc["mass_without_wings_kg"] = 0.6
     doc["wings"] = {"count": 0}
     v = _vehicle(doc)
-    assert v.mass_kg == 0.6 and v.wings_mass_kg == 0.0
+    assert v.mass_kg == 0.6 and v.wings_mass_kg == 0.0 and v.mass_parts()["wings_mass_basis"] == "no wings"
 
 
 @pytest.mark.parametrize("edit,field,names_both", [

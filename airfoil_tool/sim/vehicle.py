@@ -430,7 +430,7 @@ def vehicle_from_dict(doc: dict, path: str | Path | None = None, base: Path | No
         with fields_named({"wing": "[wings] table", "r_tip_m": "[wings] r_tip_m", "foils": "[wings] table"},
                           as_keys=True, path=path):
             wings_kg = table_wings_mass_kg(wings) if wings.count else 0.0
-    v = Vehicle(
+    return Vehicle(
         name=top.get("name", Path(path).stem if path else "vehicle"),
         description=top.get("description", ""),
         mass_kg=top["mass_kg"] if airframe is None else airframe + wings_kg,
@@ -442,8 +442,7 @@ def vehicle_from_dict(doc: dict, path: str | Path | None = None, base: Path | No
         estimates=tuple(top.get("estimates", ())), source=str(path) if path else "",
         events=parse_events(doc["events"], len(motors), path) if "events" in doc else (),
         mass_without_wings_kg=airframe, wings_mass_kg=wings_kg,
-        wings_mass_basis=_table_basis(Path(table).name) if airframe is not None and table else "")
-    return v
+        wings_mass_basis="" if airframe is None else _table_basis(Path(table).name) if table else "no wings")
 
 
 def table_wings_mass_kg(wings: WingSpec, table=None, coords=None) -> float:
