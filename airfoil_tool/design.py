@@ -351,9 +351,7 @@ def _build_planform(cfg: DesignConfig, ps, vehicle: "Vehicle", omega_rad_s: floa
                                swirl=bool(vehicle.wings.swirl) and _flown_aero(cfg) == "bemt")
 
 
-#: :attr:`~airfoil_tool.sim.vehicle.Vehicle.wings_mass_basis` of the designed wing flown without and with
-#: ``[fabrication]``
-DESIGN_WING_BASIS = "the mass model of the designed wing, single-wall shell"
+#: :attr:`~airfoil_tool.sim.vehicle.Vehicle.wings_mass_basis` of the designed wing flown with ``[fabrication]``
 PRINTED_WING_BASIS = "the mass model of the printed wing ([fabrication], airfoil_tool.mass)"
 
 
@@ -363,17 +361,19 @@ def flying_vehicle(vehicle: "Vehicle", table, foils: dict, job=None) -> "Vehicle
     A vehicle that states its airframe (``mass_without_wings_kg``) flies the airframe plus
     ``n_wings`` x one printed wing of ``job`` (the :class:`~airfoil_tool.fabrication.job.PrintJob` of
     ``[fabrication]``: ``job.mass.total_kg``, the pieces and the spar as those options print them), or
-    without a job the mass model of the table (:func:`airfoil_tool.sim.vehicle.with_wing_table`, a
-    single-wall shell). A vehicle with only ``mass_kg`` is returned unchanged.
+    without a job the mass model of the table (:func:`airfoil_tool.sim.vehicle.with_wing_table`, printed
+    as the vehicle's ``[wings] print_*``). A vehicle with only ``mass_kg`` is returned unchanged.
     """
     from airfoil_tool.loft import foil_coords_from
+    from airfoil_tool.mass import material_text
     from airfoil_tool.sim.vehicle import with_wing_table, with_wings_mass
 
     if vehicle.mass_without_wings_kg is None:
         return vehicle
     if job is not None:
         return with_wings_mass(vehicle, vehicle.wings.count * float(job.mass.total_kg), PRINTED_WING_BASIS)
-    return with_wing_table(vehicle, table, foil_coords_from(foils), DESIGN_WING_BASIS)
+    return with_wing_table(vehicle, table, foil_coords_from(foils),
+                           f"the mass model of the designed wing, {material_text(vehicle.wings.material)}")
 
 
 def _simulate(cfg: DesignConfig, vehicle, wing, ps, aero: str, progress=None):

@@ -145,6 +145,17 @@ FLIGHT_WING_MATERIAL = dict(infill=0.0, perimeters=1)
 _SECTION_SHAPE: dict[str, tuple[float, float]] = {}
 
 
+def material_text(material: PrintMaterial) -> str:
+    """How ``material`` prints, in words: ``single-wall shell`` (vase mode) or ``2 perimeters, 15 % infill``
+    (with the material's name and density when they are not the default PLA's)."""
+    m = material
+    txt = ("single-wall shell" if int(m.perimeters) == 1 and m.infill == 0 else
+           f"{int(m.perimeters)} perimeter{'s' if int(m.perimeters) != 1 else ''}, {100 * m.infill:g} % infill")
+    if m.density_kg_m3 != PrintMaterial.density_kg_m3:
+        txt += f", {m.density_kg_m3:g} kg/m^3"
+    return txt
+
+
 def section_shape(foil_id: str, coords: Callable[[str], np.ndarray] | None = None) -> tuple[float, float]:
     """(area / chord^2, perimeter / chord) of a foil's outline (shoelace area, polygon perimeter):
     a bundled foil's (cached), or the outline ``coords(foil_id)`` gives

@@ -203,7 +203,7 @@ class Evaluator:
         self.own_rotor = self.table_rotor(None)
         # the wings' part of a vehicle that states only its flying mass (mass_kg): the mass model of its own
         # wings, swapped for each candidate's; with mass_without_wings_kg nothing is guessed
-        self.ref_wing_mass_kg = (wings_mass_kg(self.own_rotor)
+        self.ref_wing_mass_kg = (wings_mass_kg(self.own_rotor, None, vehicle.wings.material)
                                  if self.own_rotor is not None and vehicle.mass_without_wings_kg is None else 0.0)
         lim = vehicle.checks.max_spin_rate_rad_s
         loop = AttitudeLoop.of(vehicle)
@@ -246,17 +246,19 @@ class Evaluator:
         """The vehicle flying a candidate: its cant, its wings (count, tip) and their mass: the airframe
         (``mass_without_wings_kg``) plus the candidate's wings, or, when the vehicle states only its flying
         mass, that mass with the modelled mass of its own wings swapped for the candidate's."""
+        from airfoil_tool.mass import material_text
         from airfoil_tool.sim.vehicle import with_wings_mass
         from airfoil_tool.trim import with_cant
 
         veh = self.vehicle
-        cand = wings_mass_kg(rotor, self.coords)
+        cand = wings_mass_kg(rotor, self.coords, veh.wings.material)
         n = rotor.n_wings
         wings = dataclasses.replace(veh.wings, count=n, azimuth_deg=tuple(360.0 * k / n for k in range(n)),
                                     r_tip_m=rotor.r_tip_m)
         v = dataclasses.replace(with_cant(veh, values["cant_deg"]), wings=wings)
         if veh.mass_without_wings_kg is not None:
-            return with_wings_mass(v, cand, "the mass model of the candidate's wings, single-wall shell")
+            return with_wings_mass(v, cand, f"the mass model of the candidate's wings, "
+                                            f"{material_text(veh.wings.material)}")
         return dataclasses.replace(v, mass_kg=veh.mass_kg - self.ref_wing_mass_kg + cand)
 
     def section(self, foils):

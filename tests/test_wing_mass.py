@@ -102,6 +102,26 @@ def test_golden_a_wingless_airframe_flies_its_airframe_mass():
     assert v.mass_kg == 0.6 and v.wings_mass_kg == 0.0 and v.mass_parts()["wings_mass_basis"] == "no wings"
 
 
+def test_golden_the_wings_print_keys_are_the_material_of_their_mass():
+    doc = _doc()
+    doc.pop("mass_kg")
+    doc["mass_without_wings_kg"] = 0.5
+    doc["wings"].update(print_infill=0.15, print_perimeters=2, print_density_kg_m3=1300.0)
+    v = _vehicle(doc)
+    mat = PrintMaterial(density_kg_m3=1300.0, infill=0.15, perimeters=2)
+    assert v.mass_kg == pytest.approx(0.5 + _expected_wings_kg(PAPER_WING, 4, material=mat), rel=1e-12)
+    assert v.wings_mass_kg > 1.5 * _expected_wings_kg(PAPER_WING, 4)      # two walls and infill: heavier
+    assert "2 perimeters, 15 % infill, 1300 kg/m^3" in v.wings_mass_basis
+
+
+def test_robust_a_wing_infill_outside_0_1_names_its_key():
+    doc = _doc()
+    doc["wings"]["print_infill"] = 1.5
+    with pytest.raises(InputError) as e:
+        _vehicle(doc)
+    assert "[wings] print_infill" in str(e.value) and "paper-sim.toml" in str(e.value)
+
+
 @pytest.mark.parametrize("edit,field,names_both", [
     (lambda d: d.update(mass_without_wings_kg=0.5), "mass_without_wings_kg", True),      # both
     (lambda d: d.pop("mass_kg"), "mass_kg", True),                                       # neither
@@ -204,6 +224,14 @@ def test_golden_the_optimizers_candidate_mass_is_airframe_plus_its_wings():
     cand = ev.vehicle_for(values, rot)
     assert cand.mass_kg == pytest.approx(0.5 + wings, rel=1e-12)
     assert cand.wings_mass_kg == pytest.approx(wings, rel=1e-12)
+    # the vehicle's [wings] print_* material prints the candidate's wings too
+    doc = _doc()
+    doc.pop("mass_kg")
+    doc["mass_without_wings_kg"] = 0.5
+    doc["wings"].update(print_infill=0.15, print_perimeters=2)
+    mat = PrintMaterial(infill=0.15, perimeters=2)
+    heavy = Evaluator(_vehicle(doc), None, spec).vehicle_for(values, rot)
+    assert heavy.mass_kg == pytest.approx(0.5 + rot.n_wings * wing_mass(V, A, mat).total_kg, rel=1e-12)
     # a vehicle that states only its flying mass keeps today's swap: its own wing flies its own mass_kg
     ev0 = Evaluator(_vehicle(_doc()), None, spec)
     assert ev0.vehicle_for(values, ev0.own_rotor).mass_kg == pytest.approx(0.80, abs=1e-12)

@@ -8,7 +8,7 @@ unless marked *required*; unknown keys and wrong types are an :class:`InputError
     mass_without_wings_kg = 0.53       the airframe (body, motors, battery, arms): the flying mass is
                                        then this + count x the mass model's mass of one wing of the
                                        [wings] table (:func:`airfoil_tool.mass.wings_mass_kg`, printed
-                                       as a single-wall shell); exactly one of the two (required)
+                                       as [wings] print_*); exactly one of the two (required)
     inertia_kg_m2 = [Ixx, Iyy, Izz]    or a 3x3 list of lists (required)
     gravity_m_s2 = 9.80665
     estimates = ["inertia_kg_m2", ...] quantities that are estimates, not measured/published
@@ -25,7 +25,10 @@ unless marked *required*; unknown keys and wrong types are an :class:`InputError
                paths are looked up beside the TOML file, then in data/designs), elements = 30,
                r_tip_m (default: the table's last radius), design_omega_rad_s = 9.27 (used to derive
                pitch from alpha when the table has no pitch_deg), swirl = true (the bemt model's
-               tangential induction; false for the swirl-free balance), paper_wind = "omega_r"
+               tangential induction; false for the swirl-free balance), paper_wind = "omega_r",
+               print_infill = 0, print_perimeters = 1, print_density_kg_m3 = 1240 (how the wings are
+               printed for their mass, :class:`airfoil_tool.mass.PrintMaterial`; default a single-wall
+               PLA shell)
     [control]  target_altitude_m = 1.5, altitude_kp_N_m = 5, altitude_kd_N_s_m = 20,
                altitude_ki_N_m_s = 0, gain_ramp_s = 3 (smoothstep ramp of the altitude PID gains),
                attitude_kp_Nm_rad, attitude_kd_Nm_s_rad, spin_kp_Nm_s_rad (for --spin-rate),
@@ -52,6 +55,7 @@ from pathlib import Path
 from typing import Any
 
 from airfoil_tool.errors import InputError, fields_named
+from airfoil_tool.mass import FLIGHT_WING_MATERIAL, PrintMaterial, material_text
 from airfoil_tool.paths import designs_dir, vehicles_dir
 from airfoil_tool.sim.events import parse_events
 from airfoil_tool.parasitic import ParasiticDrag
@@ -77,7 +81,8 @@ _TABLES = {
     "air": {"density_kg_m3": (_NUM, 1.225), "viscosity_Pa_s": (_NUM, 1.81e-5)},
     "wings": {"count": (_INT, 0), "azimuth_deg": (("list", _NUM), None), "table": (_STR, None),
               "elements": (_INT, 30), "r_tip_m": (_NUM, None), "design_omega_rad_s": (_NUM, 9.27),
-              "swirl": ("boolean", True), "paper_wind": (_STR, "omega_r")},
+              "swirl": ("boolean", True), "paper_wind": (_STR, "omega_r"),
+              "print_infill": (_NUM, 0.0), "print_perimeters": (_INT, 1), "print_density_kg_m3": (_NUM, 1240.0)},
     "control": {"target_altitude_m": (_NUM, 1.5), "altitude_kp_N_m": (_NUM, 5.0),
                 "altitude_kd_N_s_m": (_NUM, 20.0), "altitude_ki_N_m_s": (_NUM, 0.0),
                 "gain_ramp_s": (_NUM, 3.0), "attitude_kp_Nm_rad": (_NUM, None),
@@ -135,6 +140,7 @@ class WingSpec:
     design_omega_rad_s: float = 9.27
     swirl: bool = True                # bemt: tangential induction (angular momentum); on by default
     paper_wind: str = "omega_r"       # paper model: q and Re from omega r or the resultant wind
+    material: PrintMaterial = PrintMaterial(**FLIGHT_WING_MATERIAL)   # how the wings print (their mass)
 
 
 @dataclass(frozen=True)
@@ -420,10 +426,14 @@ def vehicle_from_dict(doc: dict, path: str | Path | None = None, base: Path | No
     dr = _table(doc, "drag", path)
     with fields_named({k: f"[drag] {k}" for k in dr}, as_keys=True, path=path):
         drag_v = ParasiticDrag(**dr)
+    with fields_named({"infill": "[wings] print_infill", "perimeters": "[wings] print_perimeters",
+                       "density_kg_m3": "[wings] print_density_kg_m3"}, as_keys=True, path=path):
+        material = PrintMaterial(density_kg_m3=wt["print_density_kg_m3"], infill=wt["print_infill"],
+                                 perimeters=wt["print_perimeters"])
     wings = WingSpec(count=wt["count"], azimuth_deg=tuple(float(a) for a in az), table=table,
                      elements=wt["elements"], r_tip_m=wt["r_tip_m"],
                      design_omega_rad_s=wt["design_omega_rad_s"], swirl=wt["swirl"],
-                     paper_wind=wt["paper_wind"])
+                     paper_wind=wt["paper_wind"], material=material)
     airframe = top.get("mass_without_wings_kg")
     wings_kg = None
     if airframe is not None:
@@ -442,13 +452,14 @@ def vehicle_from_dict(doc: dict, path: str | Path | None = None, base: Path | No
         estimates=tuple(top.get("estimates", ())), source=str(path) if path else "",
         events=parse_events(doc["events"], len(motors), path) if "events" in doc else (),
         mass_without_wings_kg=airframe, wings_mass_kg=wings_kg,
-        wings_mass_basis="" if airframe is None else _table_basis(Path(table).name) if table else "no wings")
+        wings_mass_basis="" if airframe is None else _table_basis(Path(table).name, material) if table
+        else "no wings")
 
 
 def table_wings_mass_kg(wings: WingSpec, table=None, coords=None) -> float:
     """Mass of all ``wings.count`` wings [kg] of the wing table ``table`` (default ``wings.table``),
     on the simulator's blade elements (``wings.elements`` strips to ``wings.r_tip_m``):
-    :func:`airfoil_tool.mass.wings_mass_kg`, printed as a single-wall shell. ``coords``: foil
+    :func:`airfoil_tool.mass.wings_mass_kg`, printed as ``wings.material``. ``coords``: foil
     outlines of foils that are not bundled (:func:`airfoil_tool.loft.foil_coords_from`)."""
     from airfoil_tool.mass import wings_mass_kg
     from airfoil_tool.rotor import Rotor
@@ -458,7 +469,7 @@ def table_wings_mass_kg(wings: WingSpec, table=None, coords=None) -> float:
 
         table = read_wing_table(wings.table)
     rotor = Rotor.from_wing_table(table, wings.count, elements=wings.elements, r_tip_m=wings.r_tip_m)
-    return wings_mass_kg(rotor, coords)
+    return wings_mass_kg(rotor, coords, wings.material)
 
 
 def with_wings_mass(vehicle: Vehicle, wings_mass_kg: float, basis: str) -> Vehicle:
@@ -484,11 +495,12 @@ def with_wing_table(vehicle: Vehicle, table, coords=None, basis: str | None = No
         return vehicle
     src = getattr(table, "attrs", {}).get("source")
     return with_wings_mass(vehicle, table_wings_mass_kg(vehicle.wings, table, coords),
-                           basis or _table_basis(Path(src).name if src else "the flown wing table"))
+                           basis or _table_basis(Path(src).name if src else "the flown wing table",
+                                                 vehicle.wings.material))
 
 
-def _table_basis(name: str) -> str:
-    return f"the mass model of {name}, single-wall shell"
+def _table_basis(name: str, material: PrintMaterial) -> str:
+    return f"the mass model of {name}, {material_text(material)}"
 
 
 def with_swirl(vehicle: Vehicle, swirl: bool | None) -> Vehicle:
