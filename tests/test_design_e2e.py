@@ -115,7 +115,7 @@ n_stations = 6
 aero = ["paper"]
 duration_s = 1.0
 """)
-    r = run_cli("design", tmp_path / "d.toml", "--out", tmp_path / "out", "--json", timeout=600)
+    r = run_cli("design", tmp_path / "d.toml", "--out", tmp_path / "out", "--json", "--no-figures", timeout=600)
     assert r.returncode in (0, 1), r.stderr[-3000:]
     doc = json.loads(r.stdout)
     made = sorted(p.name for p in (tmp_path / "out" / "polars").rglob("*") if p.is_file())
@@ -128,7 +128,7 @@ duration_s = 1.0
 def test_e2e_open_chain_fails_the_spin_check_and_exits_1(tmp_path):
     # the paper's chain: the wing designed at 9.27 rad/s flies at another spin rate with its built pitch
     # (bemt with swirl: its torque at a given spin is lower, and it settles about 5 % faster)
-    r = run_cli("design", "--out", tmp_path / "out", "--no-match-spin", "--json", timeout=600)
+    r = run_cli("design", "--out", tmp_path / "out", "--no-match-spin", "--json", "--no-figures", timeout=600)
     assert r.returncode == 1, r.stderr[-3000:]
     doc = json.loads(r.stdout)
     assert doc["spin_match"] is None and "design point: design_spin" in doc["failed_checks"]
