@@ -188,6 +188,11 @@ def _vehicle_toml(vehicle, values: dict, wing_file: str, mass_kg: float) -> str:
         src = re.sub(r"(?m)^\[wings\]\s*$", f"[wings]\nswirl = {swirl}", src, count=1)
     src = re.sub(r'(?m)^name\s*=\s*"([^"]*)"', lambda m: f'name = "{m.group(1)}-optimized"', src)
     src = re.sub(r"(?m)^mass_kg\s*=\s*[0-9.eE+-]+.*$", f"mass_kg = {mass_kg:.6g}   # with the optimized wings", src)
+    # an airframe file becomes the total the search flew (its wings' mass modelled on the search's
+    # elements, and blend-grid sections that a reload could not find)
+    src = re.sub(r"(?m)^mass_without_wings_kg\s*=\s*([0-9.eE+-]+).*$",
+                 lambda m: f"mass_kg = {mass_kg:.6g}   # the airframe's {float(m.group(1)):.6g} kg "
+                           "with the optimized wings", src)
     return "# The vehicle with the cant and wings found by airfoil optimize.\n" + src
 
 

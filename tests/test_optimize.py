@@ -5,6 +5,8 @@ from __future__ import annotations
 
 
 import numpy as np
+import re
+
 import pytest
 
 from airfoil_tool.errors import InputError
@@ -154,3 +156,24 @@ def test_round_trip_the_written_vehicle_flies_the_swirl_the_search_flew(tmp_path
     back = load_vehicle(str(tmp_path / "vehicle.toml"))
     assert back.wings.swirl is swirl and back.mass_kg == pytest.approx(0.85)
     assert [m.cant_deg for m in back.motors if m.cant_deg] == [30.0] * 4
+
+
+def test_round_trip_an_airframe_vehicle_is_written_with_the_total_mass_the_search_flew(tmp_path):
+    import shutil
+
+    from airfoil_tool.optimize_report import _vehicle_toml
+    from airfoil_tool.paths import designs_dir, vehicles_dir
+
+    src = (vehicles_dir() / "paper-sim.toml").read_text()
+    src = re.sub(r"(?m)^mass_kg\s*=.*$", "mass_without_wings_kg = 0.53", src)
+    shutil.copy(designs_dir() / "paper-wing.csv", tmp_path / "paper-wing.csv")
+    src = re.sub(r'(?m)^(\s*table\s*=\s*)"[^"]*"', r'\1"paper-wing.csv"', src)
+    (tmp_path / "airframe.toml").write_text(src)
+    veh = load_vehicle(str(tmp_path / "airframe.toml"))
+    assert veh.mass_without_wings_kg == 0.53 and veh.mass_kg > 0.53
+    values = {"cant_deg": 30.0, "n_wings": 4, "r_tip_m": 0.65}
+    shutil.copy(designs_dir() / "paper-wing.csv", tmp_path / "wing.csv")
+    (tmp_path / "vehicle.toml").write_text(_vehicle_toml(veh, values, "wing.csv", 0.8123))
+    back = load_vehicle(str(tmp_path / "vehicle.toml"))
+    assert back.mass_kg == pytest.approx(0.8123) and back.mass_without_wings_kg is None
+
