@@ -319,7 +319,7 @@ def bracket(prob: _Problem, phi0: np.ndarray, g0: np.ndarray):
 def solve_hover(rotor: Rotor, air: Air, section: Callable, omega_rad_s, *, alpha_rad=None,
                 v_axial_m_s=0.0, tip_loss: bool = True, root_loss: bool = True,
                 loss_average: bool = True, re_speed: str = "W", swirl: bool = False,
-                tol: float = 1e-10, max_iter: int = 200) -> BemResult:
+                v_inflow_m_s=None, tol: float = 1e-10, max_iter: int = 200) -> BemResult:
     """Solve the BEM of ``rotor`` spinning at ``omega_rad_s`` (see the module docstring).
 
     section: ``section(re, alpha_rad) -> (cl, cd)`` over arrays whose last axis is the station
@@ -332,6 +332,8 @@ def solve_hover(rotor: Rotor, air: Air, section: Callable, omega_rad_s, *, alpha
     tip_loss, root_loss: include Prandtl's tip / root factor; loss_average: F as the annulus mean
         (default) or the point value. re_speed: ``"W"`` or ``"omega_r"``.
     swirl: include the tangential induction (angular momentum; :func:`swirl_ratio`).
+    v_inflow_m_s: an external axial inflow per station [m/s, + from above, like a climb], a
+        propeller's slipstream (:mod:`airfoil_tool.slipstream`); added to ``v_axial_m_s``.
     tol: converge ``|g| <= tol 4 pi r`` (g = residual / (0.5 rho W^2), metres).
     """
     if re_speed not in ("W", "omega_r"):
@@ -350,6 +352,11 @@ def solve_hover(rotor: Rotor, air: Air, section: Callable, omega_rad_s, *, alpha
     n = rotor.n_stations
     om = om_b[:, None]
     va = va_b[:, None]
+    if v_inflow_m_s is not None:
+        inflow = np.asarray(v_inflow_m_s, dtype=float)
+        if inflow.shape != (n,) or not np.all(np.isfinite(inflow)):
+            raise InputError(f"must be {n} finite values, one per station", field="v_inflow_m_s")
+        va = va + inflow[None, :]
     r, c = rotor.r_m, rotor.chord_m
     held = np.broadcast_to(np.asarray(alpha_rad if hold_alpha else rotor.pitch_rad, dtype=float),
                            (n,)).astype(float)

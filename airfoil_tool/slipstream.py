@@ -22,8 +22,11 @@ half-axes ``R(z)`` (radial) and ``R(z) / cos gamma`` (vertical), holds the point
 
     ((r - r_i) / R(z))^2 + ((z(dpsi_k / omega) - h_i) cos(gamma) / R(z))^2 <= 1.
 
-Inside, the element meets air that comes down at ``w(z)`` along the propeller's axis; its component
-normal to the wing plane, ``w cos(cant)``, is what :func:`wing_inflow` returns (the tangential part
+with ``rho^2`` the left-hand side. Inside, the element meets air that comes down along the
+propeller's axis at ``2 w(z) (1 - rho^2)``, a parabolic profile across the tube whose mean over its
+section is the momentum theory's ``w`` (and which makes the inflow continuous in the wake's place, so
+that the trim's fixed point exists); its component normal to the wing plane, times ``cos(cant)``, is
+what :func:`wing_inflow` returns (the tangential part
 ``w sin(cant)``, 17 % of ``w`` at a 10 deg cant, and the propeller's own swirl are left out). The
 wings' own induced flow is not added to the wake's convection (it is small against ``omega r``).
 
@@ -33,6 +36,7 @@ it enters as a local climb speed of the element (the air comes from above at ``v
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from typing import Sequence
@@ -139,8 +143,8 @@ def wing_inflow(propellers: Sequence[Propeller], thrusts_N: Sequence[float], win
             crossings.append(WakeCrossing(i, j, float(lags[k]), float(z[k]), float(dz[k]), float(Rz[k]),
                                           float(w[k])))
             for zk, dzk, wk, Rk, ck in zip(z, dz, w, Rz, cos_g):
-                inside = ((r - p.r_m) / Rk) ** 2 + (dzk * ck / Rk) ** 2 <= 1.0
-                out[j, inside] += wk * math.cos(p.cant_rad)
+                rho2 = ((r - p.r_m) / Rk) ** 2 + (dzk * ck / Rk) ** 2
+                out[j] += np.where(rho2 < 1.0, 2.0 * wk * (1.0 - rho2), 0.0) * math.cos(p.cant_rad)
     return out, crossings
 
 
@@ -149,3 +153,60 @@ def vehicle_propellers(vehicle) -> list[Propeller]:
     return [Propeller(r_m=m.radius_m, azimuth_rad=math.atan2(m.position_m[1], m.position_m[0]),
                       height_m=float(m.position_m[2]), diameter_m=m.prop_diameter_m,
                       cant_rad=math.radians(m.cant_deg)) for m in vehicle.motors]
+
+
+def spin_sign(vehicle) -> int:
+    """The sense of the spin about +z that the vehicle's motors drive (+1 or -1)."""
+    from airfoil_tool.trim import allocation
+
+    return -1 if allocation(vehicle).g_arm_m < 0 else 1
+
+
+def element_inflow(vehicle, r_m, thrusts_N, omega_rad_s: float) -> np.ndarray:
+    """The slipstream's inflow [m/s] on each blade element at radius ``r_m``, the mean over the
+    vehicle's wings (the BEM annulus carries all of them), at these motor thrusts and spin rate."""
+    az = [math.radians(a) for a in vehicle.wings.azimuth_deg]
+    if not az:
+        return np.zeros(np.size(r_m))
+    inflow, _ = wing_inflow(vehicle_propellers(vehicle), thrusts_N, az, r_m, omega_rad_s,
+                            vehicle.air.rho_kg_m3, spin_sign=spin_sign(vehicle))
+    return inflow.mean(axis=0)
+
+
+#: the fixed point of :func:`trim_with_slipstream` stops when the spin rate moves less than this [rad/s]
+SLIPSTREAM_XTOL_RAD_S = 1e-7
+#: the share of the change of the inflow taken at each round of :func:`trim_with_slipstream`
+SLIPSTREAM_RELAX = 0.5
+
+
+def trim_with_slipstream(vehicle, wing_model, *, max_rounds: int = 60, **trim_kw):
+    """The trim of ``vehicle`` with its propellers' slipstream on the wings (bemt), and the wing
+    model carrying the inflow at that trim.
+
+    The inflow depends on the thrusts and the spin rate the trim finds, so the trim is repeated with
+    the inflow of the previous one, under-relaxed by :data:`SLIPSTREAM_RELAX`, until the spin rate
+    moves less than :data:`SLIPSTREAM_XTOL_RAD_S` and the inflow less than 1e-6 m/s (a fixed point;
+    with no element inside a wake the first trim is the answer).
+    """
+    from airfoil_tool.trim import trim
+
+    model = wing_model
+    tr = trim(vehicle, model, **trim_kw)
+    flown = np.zeros(model.rotor.n_stations)
+    for _ in range(max_rounds):
+        if not tr.ok:
+            return tr, model
+        target = element_inflow(vehicle, model.rotor.r_m, tr.thrust_per_motor_N, tr.omega_rad_s)
+        if not target.any() and not flown.any():
+            return tr, model
+        if np.max(np.abs(target - flown)) < 1e-6:
+            return tr, model
+        flown = flown + SLIPSTREAM_RELAX * (target - flown)
+        model = wing_model.with_inflow(flown)
+        again = trim(vehicle, model, **trim_kw)
+        settled = abs(again.omega_rad_s - tr.omega_rad_s) < SLIPSTREAM_XTOL_RAD_S
+        tr = again
+        if settled and np.max(np.abs(target - flown)) < 1e-6:
+            return tr, model
+    return dataclasses.replace(tr, ok=False, reason=f"the slipstream's inflow and the trim did not settle in "
+                                                    f"{max_rounds} rounds"), model

@@ -45,7 +45,7 @@ def _placed(height_m, cant_deg=0.0):
                      cant_rad=math.radians(cant_deg))
 
 
-def test_golden_a_wing_where_the_wake_passes_gets_the_wake_speed_inside_its_tube_only():
+def test_golden_a_wing_where_the_wake_passes_gets_the_wake_profile_inside_its_tube_only():
     T, om = 1.2, 10.0
     v = induced_velocity_m_s(T, 0.127, RHO)
     t = (math.pi / 2) / om
@@ -56,7 +56,8 @@ def test_golden_a_wing_where_the_wake_passes_gets_the_wake_speed_inside_its_tube
     for cant in (0.0, 10.0):
         inflow, cross = wing_inflow([_placed(z, cant)], [T], [0.0], r, om, RHO, spin_sign=1)
         assert cross[0].lag_rad == pytest.approx(math.pi / 2) and abs(cross[0].offset_m) < 1e-9
-        expect = np.where(np.abs(r - 0.5) < Rz, w * math.cos(math.radians(cant)), 0.0)
+        rho2 = ((r - 0.5) / Rz) ** 2
+        expect = np.where(rho2 < 1, 2 * w * (1 - rho2) * math.cos(math.radians(cant)), 0.0)
         assert inflow[0] == pytest.approx(expect, rel=1e-12)
 
 
@@ -111,3 +112,100 @@ def test_golden_on_the_presets_every_wake_passes_a_metre_or_more_below_the_next_
             t = c.lag_rad / tr.omega_rad_s
             assert v * t <= c.depth_m <= 2 * v * t          # between the disc's and the far wake's speed
             assert c.depth_m > 10 * c.radius_m
+
+
+def _paper_sim_model():
+    from airfoil_tool.polars.formats import load_polar_set
+    from airfoil_tool.sim import load_vehicle
+    from airfoil_tool.sim.run import build_wing_model
+
+    veh = load_vehicle("paper-sim")
+    return veh, build_wing_model(veh, None, load_polar_set(None), "bemt")
+
+
+@pytest.mark.parametrize("swirl", [True, False])
+def test_golden_a_uniform_inflow_on_every_element_is_a_climb_at_that_speed(swirl):
+    """The BEM with the same inflow V on every element solves the rotor climbing at V (a second
+    route through the same momentum balance), with and without swirl."""
+    from airfoil_tool.bem import solve_hover
+
+    _, m = _paper_sim_model()
+    n = m.rotor.n_stations
+    for V in (0.3, -0.2):
+        a = solve_hover(m.rotor, m.air, m.section, 9.0, v_inflow_m_s=np.full(n, V), swirl=swirl)
+        b = solve_hover(m.rotor, m.air, m.section, 9.0, v_axial_m_s=V, swirl=swirl)
+        assert a.thrust_N == pytest.approx(b.thrust_N, rel=1e-9) and a.torque_Nm == pytest.approx(b.torque_Nm, rel=1e-9)
+        assert np.allclose(a.phi_rad, b.phi_rad, rtol=0, atol=1e-10)
+
+
+def test_invariant_a_wake_on_part_of_the_wing_lowers_its_lift_there_only():
+    """Air from above lowers the inflow-angle margin of the elements it meets: with a downwash on the
+    inner third only, those elements lose lift and the others are as before (to the annulus's
+    independence in BEM)."""
+    _, m = _paper_sim_model()
+    n = m.rotor.n_stations
+    inflow = np.where(np.arange(n) < n // 3, 1.5, 0.0)
+    a, b = m.solve(9.0), m.with_inflow(inflow).solve(9.0)
+    inner = inflow > 0
+    assert np.all(b.dT_dr_N_per_m[inner] < a.dT_dr_N_per_m[inner])
+    assert np.allclose(b.dT_dr_N_per_m[~inner], a.dT_dr_N_per_m[~inner], rtol=1e-6)
+    assert b.lift_N < a.lift_N
+
+
+def test_golden_the_presets_trim_with_their_slipstream_as_without_it():
+    """No element of paper-sim lies in a wake, so the trim with the slipstream on is the plain trim."""
+    import dataclasses
+
+    from airfoil_tool.slipstream import trim_with_slipstream
+    from airfoil_tool.trim import trim
+
+    veh, m = _paper_sim_model()
+    on = dataclasses.replace(veh, wings=dataclasses.replace(veh.wings, slipstream=True))
+    tr, model = trim_with_slipstream(on, m)
+    assert model.inflow_m_s is None
+    assert tr.omega_rad_s == trim(veh, m).omega_rad_s
+
+
+@pytest.mark.slow
+def test_e2e_propellers_above_the_wing_where_their_wakes_pass_trim_at_a_fixed_point_through_the_cli(tmp_path):
+    """A vehicle file whose propellers sit as high above the wing plane as their wakes fall by the
+    next wing, with ``[wings] slipstream = true``: ``airfoil trim`` settles where the inflow of its
+    own thrusts and spin gives back that spin, and its lift differs from the slipstream-free trim."""
+    import json
+    import re
+    import shutil
+
+    from inproc import invoke
+
+    from airfoil_tool.paths import designs_dir, vehicles_dir
+    from airfoil_tool.sim import load_vehicle
+    from airfoil_tool.slipstream import element_inflow
+    from airfoil_tool.trim import trim
+
+    veh, m = _paper_sim_model()
+    plain = trim(veh, m)
+    # each propeller (r 0.4 m) leads the next wing by 45 deg: raise the discs to where that wake
+    # crosses the wing plane at the plain trim
+    v = induced_velocity_m_s(plain.thrust_per_motor_N[0], veh.motors[0].prop_diameter_m, veh.air.rho_kg_m3)
+    h = float(wake_depth_m((math.pi / 4) / plain.omega_rad_s, v, 0.5 * veh.motors[0].prop_diameter_m))
+    src = (vehicles_dir() / "paper-sim.toml").read_text()
+    src = re.sub(r"(?m)^(position_m = \[[^,]+,[^,]+, )0\.0\]", lambda g: f"{g.group(1)}{h:.6f}]", src)
+    src = src.replace('table = "paper-wing.csv"', 'table = "paper-wing.csv"\nslipstream = true')
+    shutil.copy(designs_dir() / "paper-wing.csv", tmp_path / "paper-wing.csv")
+    (tmp_path / "high.toml").write_text(src)
+    (tmp_path / "plain.toml").write_text(src.replace("slipstream = true", "slipstream = false"))
+    high = load_vehicle(str(tmp_path / "high.toml"))
+    assert high.wings.slipstream and all(mo.position_m[2] == pytest.approx(h, abs=1e-6) for mo in high.motors)
+
+    runs = {}
+    for name in ("high", "plain"):
+        r = invoke("trim", "--vehicle", tmp_path / f"{name}.toml", "--json")
+        assert r.returncode == 0, r.stderr
+        runs[name] = json.loads(r.stdout)["results"][0]
+    assert runs["plain"]["omega_rad_s"] == pytest.approx(plain.omega_rad_s, rel=1e-9)
+    tr = runs["high"]
+    # a fixed point: the inflow of the trim's own thrusts and spin, flown, gives back that spin
+    inflow = element_inflow(high, m.rotor.r_m, tr["thrust_per_motor_N"], tr["omega_rad_s"])
+    assert inflow.max() > 1.0
+    assert trim(high, m.with_inflow(inflow)).omega_rad_s == pytest.approx(tr["omega_rad_s"], abs=1e-5)
+    assert abs(tr["wing_lift_N"] - runs["plain"]["wing_lift_N"]) > 0.01

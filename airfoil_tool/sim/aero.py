@@ -86,17 +86,27 @@ class WingModel:
     """The wing aerodynamics of one vehicle for one model (``paper`` or ``bemt``).
 
     ``solve(omega, v_axial)`` gives :class:`ElementLoads`; ``solve_many(omegas, vs)`` gives the
-    (L, Q, v_i) arrays for many states (used to fill :class:`WingLoadTable`).
+    (L, Q, v_i) arrays for many states (used to fill :class:`WingLoadTable`). ``inflow_m_s`` (bemt):
+    an axial inflow per element [m/s, + from above] added to the climb speed, the propellers'
+    slipstream (:func:`airfoil_tool.slipstream.element_inflow`); None or zeros for none.
     """
 
     def __init__(self, rotor: Rotor, air: Air, section: "SectionPolars", model: str = "bemt",  # noqa: F821
-                 *, swirl: bool = False, paper_wind: str = "omega_r"):
+                 *, swirl: bool = False, paper_wind: str = "omega_r", inflow_m_s=None):
         if model not in MODELS:
             raise InputError(f"unknown aero model '{model}' (known: {', '.join(MODELS)})", field="aero")
         if paper_wind not in PAPER_WINDS:
             raise InputError(f"'{paper_wind}' is not one of {', '.join(PAPER_WINDS)}", field="paper_wind")
         self.rotor, self.air, self.section, self.model = rotor, air, section, model
         self.swirl, self.paper_wind = bool(swirl), paper_wind
+        self.inflow_m_s = None
+        if inflow_m_s is not None:
+            inflow = np.broadcast_to(np.asarray(inflow_m_s, float), (rotor.n_stations,)).copy()
+            if not np.all(np.isfinite(inflow)):
+                raise InputError("must be finite", field="inflow_m_s")
+            if model != "bemt" and inflow.any():
+                raise InputError("a slipstream inflow needs the bemt model", field="aero")
+            self.inflow_m_s = inflow if inflow.any() else None
         if model == "paper" and rotor.alpha_design_rad is None:
             raise InputError("the paper model needs an alpha_deg column in the wing table", field="aero")
         if model == "bemt" and rotor.pitch_rad is None:
@@ -157,8 +167,14 @@ class WingModel:
     def _bemt(self, omega, v_axial):
         from airfoil_tool.bem import solve_hover
 
+        kw = {} if self.inflow_m_s is None else {"v_inflow_m_s": self.inflow_m_s}
         return solve_hover(self.rotor, self.air, self.section, omega, v_axial_m_s=v_axial, tol=1e-8,
-                           swirl=self.swirl)
+                           swirl=self.swirl, **kw)
+
+    def with_inflow(self, inflow_m_s) -> "WingModel":
+        """This model with the axial inflow ``inflow_m_s`` [m/s] on each element (bemt)."""
+        return WingModel(self.rotor, self.air, self.section, self.model, swirl=self.swirl,
+                         paper_wind=self.paper_wind, inflow_m_s=inflow_m_s)
 
     def solve(self, omega: float, v_axial: float = 0.0) -> ElementLoads:
         """Direct solution at one state (loads of all wings; torque opposes the spin)."""

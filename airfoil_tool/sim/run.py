@@ -129,6 +129,8 @@ def build_wing_model(vehicle, wing, polars, aero: str = "bemt") -> WingModel | N
     The rotor has the vehicle's wing count, tip radius and blade elements (``[wings]``), the air is
     the vehicle's (``[air]``); a table without ``pitch_deg`` gets the planform's pitch rule at the
     vehicle's ``design_omega_rad_s``. A wing foil without polars is reported against the wing file.
+    With ``[wings] slipstream`` (bemt) the model carries the propellers' inflow on its elements at the
+    vehicle's trim (:func:`airfoil_tool.slipstream.trim_with_slipstream`), held for every state.
     """
     from airfoil_tool.polars.section import SectionPolars
 
@@ -162,8 +164,13 @@ def build_wing_model(vehicle, wing, polars, aero: str = "bemt") -> WingModel | N
         if wing_file and e.field in ("foil", "wing"):
             raise e.renamed(path=wing_file, option=None) from None
         raise
-    return WingModel(rotor, vehicle.air, section, aero, swirl=vehicle.wings.swirl,
-                     paper_wind=vehicle.wings.paper_wind)
+    model = WingModel(rotor, vehicle.air, section, aero, swirl=vehicle.wings.swirl,
+                      paper_wind=vehicle.wings.paper_wind)
+    if vehicle.wings.slipstream and aero == "bemt":
+        from airfoil_tool.slipstream import trim_with_slipstream
+
+        model = trim_with_slipstream(vehicle, model)[1]
+    return model
 
 
 def body_drag_torque(vehicle):

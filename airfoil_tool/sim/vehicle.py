@@ -26,7 +26,8 @@ unless marked *required*; unknown keys and wrong types are an :class:`InputError
                r_tip_m (default: the table's last radius), design_omega_rad_s = 9.27 (used to derive
                pitch from alpha when the table has no pitch_deg), swirl = true (the bemt model's
                tangential induction; false for the swirl-free balance), paper_wind = "omega_r",
-               print_infill = 0, print_perimeters = 1, print_density_kg_m3 = 1240 (how the wings are
+               slipstream = false (bemt: the propellers' wakes blow on the wing elements they meet,
+               :mod:`airfoil_tool.slipstream`, at the trim's thrusts), print_infill = 0, print_perimeters = 1, print_density_kg_m3 = 1240 (how the wings are
                printed for their mass, :class:`airfoil_tool.mass.PrintMaterial`; default a single-wall
                PLA shell)
     [control]  target_altitude_m = 1.5, altitude_kp_N_m = 5, altitude_kd_N_s_m = 20,
@@ -81,7 +82,7 @@ _TABLES = {
     "air": {"density_kg_m3": (_NUM, 1.225), "viscosity_Pa_s": (_NUM, 1.81e-5)},
     "wings": {"count": (_INT, 0), "azimuth_deg": (("list", _NUM), None), "table": (_STR, None),
               "elements": (_INT, 30), "r_tip_m": (_NUM, None), "design_omega_rad_s": (_NUM, 9.27),
-              "swirl": ("boolean", True), "paper_wind": (_STR, "omega_r"),
+              "swirl": ("boolean", True), "paper_wind": (_STR, "omega_r"), "slipstream": ("boolean", False),
               "print_infill": (_NUM, 0.0), "print_perimeters": (_INT, 1), "print_density_kg_m3": (_NUM, 1240.0)},
     "control": {"target_altitude_m": (_NUM, 1.5), "altitude_kp_N_m": (_NUM, 5.0),
                 "altitude_kd_N_s_m": (_NUM, 20.0), "altitude_ki_N_m_s": (_NUM, 0.0),
@@ -140,6 +141,7 @@ class WingSpec:
     design_omega_rad_s: float = 9.27
     swirl: bool = True                # bemt: tangential induction (angular momentum); on by default
     paper_wind: str = "omega_r"       # paper model: q and Re from omega r or the resultant wind
+    slipstream: bool = False          # bemt: the propellers' wakes on the wing elements they meet
     material: PrintMaterial = PrintMaterial(**FLIGHT_WING_MATERIAL)   # how the wings print (their mass)
 
 
@@ -433,7 +435,7 @@ def vehicle_from_dict(doc: dict, path: str | Path | None = None, base: Path | No
     wings = WingSpec(count=wt["count"], azimuth_deg=tuple(float(a) for a in az), table=table,
                      elements=wt["elements"], r_tip_m=wt["r_tip_m"],
                      design_omega_rad_s=wt["design_omega_rad_s"], swirl=wt["swirl"],
-                     paper_wind=wt["paper_wind"], material=material)
+                     paper_wind=wt["paper_wind"], slipstream=wt["slipstream"], material=material)
     airframe = top.get("mass_without_wings_kg")
     wings_kg = None
     if airframe is not None:
