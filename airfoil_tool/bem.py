@@ -52,6 +52,7 @@ every array of the result then has a leading state axis and the totals are array
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass
 from typing import Callable
 
@@ -106,11 +107,31 @@ def annulus_loss(rotor: Rotor, phi_rad, *, tip: bool = True, root: bool = True,
     if not average:
         return prandtl_loss(rotor.r_m, rotor.r_root_m, rotor.r_tip_m, rotor.n_wings, phi,
                             tip=tip, root=root)
-    e = rotor.edges_m
-    x = e[:-1, None] + np.diff(e)[:, None] * _GL_X[None, :]          # (n, 6)
+    x = _cached(rotor, "gauss points", lambda: _gauss_points(rotor))   # (n, 6)
     Fp = prandtl_loss(x, rotor.r_root_m, rotor.r_tip_m, rotor.n_wings, phi[..., None],
                       tip=tip, root=root)
     return Fp @ _GL_W
+
+
+def _gauss_points(rotor: Rotor) -> np.ndarray:
+    e = rotor.edges_m
+    return e[:-1, None] + np.diff(e)[:, None] * _GL_X[None, :]
+
+
+#: per rotor (a frozen :class:`Rotor`, held weakly): what depends on its geometry (and section) only
+_ROTOR_CACHE: "weakref.WeakKeyDictionary[Rotor, dict]" = weakref.WeakKeyDictionary()
+
+
+def _cached(rotor: Rotor, key, make: Callable):
+    """``make()`` once per (rotor, key); the rotor is frozen, so the value stays valid while it lives."""
+    try:
+        d = _ROTOR_CACHE.setdefault(rotor, {})
+    except TypeError:               # not weakly referenceable: no cache
+        return make()
+    v = d.get(key)
+    if v is None:
+        v = d[key] = make()
+    return v
 
 
 @dataclass
@@ -198,6 +219,9 @@ class _Problem:
 def _coeffs(section, re, alpha):
     cl, cd = section(np.maximum(re, 1.0), alpha)  # Re < 1 (a still wing in still air) asks for Re = 1
     shape = np.shape(re)
+    if (isinstance(cl, np.ndarray) and isinstance(cd, np.ndarray) and cl.shape == shape == cd.shape
+            and cl.dtype == cd.dtype == np.float64):
+        return cl, cd
     return (np.broadcast_to(np.asarray(cl, float), shape), np.broadcast_to(np.asarray(cd, float), shape))
 
 
@@ -211,13 +235,18 @@ def swirl_ratio(rotor: Rotor, phi_rad, F, cl, cd) -> np.ndarray:
     :data:`SWIRL_MAX` of ``omega r`` (``|x| <= cos(phi) SWIRL_MAX / (1 - SWIRL_MAX)``).
     """
     phi = np.asarray(phi_rad, float)
-    s, co = np.sin(phi), np.cos(phi)
+    return _swirl_ratio(rotor, np.sin(phi), np.cos(phi), F, cl, cd)
+
+
+def _swirl_ratio(rotor: Rotor, s, co, F, cl, cd):
+    """:func:`swirl_ratio` from ``s = sin(phi)``, ``co = cos(phi)``."""
     ct = cl * s + cd * co
     kappa = rotor.n_wings * rotor.chord_m / (8.0 * np.pi * rotor.r_m * np.maximum(F, 1e-12))
     with np.errstate(divide="ignore", invalid="ignore"):
         x = kappa * ct / np.where(np.abs(s) > _SIN_MIN, s, _SIN_MIN)
-    lim = np.abs(co) * SWIRL_MAX / (1.0 - SWIRL_MAX)
-    return np.clip(np.nan_to_num(x, nan=0.0, posinf=np.inf, neginf=-np.inf), -lim, lim)
+    lim = np.abs(co) * (SWIRL_MAX / (1.0 - SWIRL_MAX))
+    x = np.where(np.isnan(x), 0.0, x)
+    return np.minimum(np.maximum(x, -lim), lim)
 
 
 def hover_inflow_rad(cl, cd, solidity):
@@ -256,14 +285,16 @@ def lift_to_torque_merit(cl, cd, solidity):
     return (cl * c - cd * s) / (cl * s + cd * c)
 
 
-def residual(phi_rad, prob: _Problem):
+def residual(phi_rad, prob: _Problem, F=None):
     """``(g, F, cl, cd, alpha, x)`` at inflow angles ``phi_rad`` (shape (..., m, n)); see the module
-    docstring for ``g``; ``x`` is the swirl ratio (0 without swirl)."""
+    docstring for ``g``; ``x`` is the swirl ratio (0 without swirl). ``F``: the loss factor at
+    ``phi_rad`` when known already (:func:`annulus_loss` of the same angles, broadcastable)."""
     phi = np.asarray(phi_rad, dtype=float)
     s, co = np.sin(phi), np.cos(phi)
     alpha = prob.held if prob.hold_alpha else prob.held - phi
-    F = annulus_loss(prob.rotor, phi, tip=prob.tip, root=prob.root, average=prob.average)
-    alpha_b = np.broadcast_to(alpha, phi.shape)
+    if F is None:
+        F = annulus_loss(prob.rotor, phi, tip=prob.tip, root=prob.root, average=prob.average)
+    alpha_b = alpha if np.shape(alpha) == phi.shape else np.broadcast_to(alpha, phi.shape)
 
     def reynolds(tangential):
         return prob.air.rho_kg_m3 * prob.omr / np.maximum(np.abs(tangential), 1e-12) \
@@ -277,22 +308,25 @@ def residual(phi_rad, prob: _Problem):
         cl, cd = _coeffs(prob.section, np.broadcast_to(prob.re_fixed, phi.shape), alpha_b)
     x = np.zeros(phi.shape)
     if prob.swirl:
-        x = swirl_ratio(prob.rotor, phi, F, cl, cd)
+        x = _swirl_ratio(prob.rotor, s, co, F, cl, cd)
         if prob.const is None and prob.re_speed == "W":   # Re of the swirled wind W = omega r / (cos + x)
             cl, cd = _coeffs(prob.section, reynolds(co + x), alpha_b)
-            x = swirl_ratio(prob.rotor, phi, F, cl, cd)
+            x = _swirl_ratio(prob.rotor, s, co, F, cl, cd)
     g = prob.four_pi_r * F * np.abs(s) * (s - prob.lam * (co + x)) - prob.half_bc * (cl * co - cd * s)
     return g, F, cl, cd, alpha, x
 
 
-def bracket(prob: _Problem, phi0: np.ndarray, g0: np.ndarray):
+def bracket(prob: _Problem, phi0: np.ndarray, g0: np.ndarray, skip: np.ndarray | None = None):
     """A bracket ``[a, b]`` of the root per (state, station), the previous point and residual
     for the secant, and a first guess. ``g(a)`` has the sign of ``g0 = g(phi0)``, ``g(b)`` the
     opposite one (at ``+-pi/2`` only the sign is known a priori, ``|g| >= 4 pi r F``).
 
     Alpha held: ``[phi0, +-pi/2]`` with the hover closed form (``F = 1``, ``Cd = 0``) as first
     guess. Pitch held: the cell of a :data:`BRANCH_SCAN_POINTS`-point scan from ``phi0`` towards
-    ``+-pi/2`` that holds the sign change nearest ``+-pi/2`` (the attached-flow root)."""
+    ``+-pi/2`` that holds the sign change nearest ``+-pi/2`` (the attached-flow root). In hover
+    the scan evaluates only the points whose sign the polars leave open (:func:`_hover_scan`);
+    the cell is the one the whole scan gives. ``skip``: elements whose bracket is not needed
+    (solved already); their output is some valid cell."""
     sign = np.where(g0 <= 0.0, 1.0, -1.0)   # positive loading (g0 < 0): root above phi0
     a, b = phi0.copy(), sign * (0.5 * np.pi)
     if prob.hold_alpha:
@@ -301,19 +335,83 @@ def bracket(prob: _Problem, phi0: np.ndarray, g0: np.ndarray):
         s2 = 0.5 * (np.sqrt(k ** 4 + 4.0 * k ** 2) - k ** 2)
         guess = phi0 + sign * np.arcsin(np.sqrt(np.clip(s2, 0.0, 1.0)))
         return a, b, phi0, g0, guess
-    t = np.linspace(0.0, 1.0, BRANCH_SCAN_POINTS + 1)[:-1]
-    t = t.reshape((-1,) + (1,) * phi0.ndim)
-    X = phi0[None] + (b - phi0)[None] * t                               # (K, m, n), X[0] = phi0
-    G = residual(X, prob)[0]
-    G[0] = g0
-    same = np.sign(G) == np.sign(g0)[None]
-    K = X.shape[0]
-    k_last = K - 1 - np.argmax(same[::-1], axis=0)                      # last index on g0's side
+    K = BRANCH_SCAN_POINTS
+    skip = np.zeros(g0.shape, bool) if skip is None else skip
+    hover = (np.all(prob.turning) and not np.any(prob.va) and np.all(np.isfinite(g0))
+             and callable(getattr(prob.section, "re_envelope", None)))
+    if hover:
+        code, X, F = _hover_signs(prob, sign, skip)
+    else:
+        t = np.linspace(0.0, 1.0, K + 1)[:-1]
+        t = t.reshape((-1,) + (1,) * phi0.ndim)
+        X = phi0[None] + (b - phi0)[None] * t                           # (K, m, n), X[0] = phi0
+        code, F = np.zeros(X.shape), None
+    # same[k]: g(X[k]) surely has the sign of g0 (X[0] = phi0 by definition); the points whose sign
+    # is not known (code 0) are evaluated where they could hold the last one
+    same = (code != 0) & (code == np.sign(g0)[None])
+    same[0] = True
+    k_sure = K - 1 - np.argmax(same[::-1], axis=0)
+    kk = np.arange(K).reshape((-1,) + (1,) * g0.ndim)
+    rows = np.any((code == 0) & (kk > k_sure[None]) & ~skip[None], axis=tuple(range(1, X.ndim)))
+    rows[k_sure[~skip & (k_sure > 0)]] = True                          # g there may start the secant
+    rows[0] = False
+    G = np.zeros((0,) + g0.shape)
+    if np.any(rows):
+        G = residual(X[rows], prob, F=None if F is None else F[rows])[0]
+        same[rows] = np.sign(G) == np.sign(g0)[None]
+    k_last = np.where(skip, 0, K - 1 - np.argmax(same[::-1], axis=0))  # last index on g0's side
     a = np.take_along_axis(X, k_last[None], 0)[0]
-    g_a = np.take_along_axis(G, k_last[None], 0)[0]
+    at = np.cumsum(rows)[k_last] - 1
+    g_a = g0 if G.shape[0] == 0 else np.where(k_last == 0, g0, np.take_along_axis(G, np.maximum(at, 0)[None], 0)[0])
     nxt = np.minimum(k_last + 1, K - 1)
     b = np.where(k_last == K - 1, b, np.take_along_axis(X, nxt[None], 0)[0])
     return a, b, a, g_a, 0.5 * (a + b)
+
+
+def _hover_scan(prob: _Problem, sign: float):
+    """The branch scan in hover (``v_axial = 0``, so ``phi0 = 0`` and ``lam = 0``) towards
+    ``sign pi/2``: its points ``X`` (K, n), the loss ``F`` there and what the signs of ``g`` there
+    are at any spin rate (+1, -1; 0 where it depends on Re), cached per rotor and section.
+
+    In hover ``g = 4 pi r F |s| s - B c / 2 (Cl cos phi - Cd sin phi)`` depends on the spin rate only
+    through the Re of the coefficients (swirl changes ``W`` only), so the bounds of ``Cl cos phi -
+    Cd sin phi`` over all Re (:meth:`~airfoil_tool.polars.section.SectionPolars.re_envelope`) bound
+    ``g`` at every spin rate; a sign is taken as known when the bound clears zero by far more than
+    the rounding of either side.
+    """
+    def make():
+        K, n = BRANCH_SCAN_POINTS, prob.rotor.n_stations
+        t = np.linspace(0.0, 1.0, K + 1)[:-1][:, None]
+        phi0 = np.zeros(n)
+        X = phi0[None] + (sign * (0.5 * np.pi) - phi0)[None] * t        # as the full scan's X
+        F = annulus_loss(prob.rotor, X, tip=prob.tip, root=prob.root, average=prob.average)
+        s, co = np.sin(X), np.cos(X)
+        lo, hi = prob.section.re_envelope(prob.held - X, co, -s)
+        mom = prob.four_pi_r * F * np.abs(s) * s
+        g_lo, g_hi = mom - prob.half_bc * hi, mom - prob.half_bc * lo
+        margin = 1e-9 * (np.abs(mom) + prob.half_bc * np.maximum(np.abs(lo), np.abs(hi))) + 1e-300
+        known = np.where(g_lo > margin, 1.0, np.where(g_hi < -margin, -1.0, 0.0))
+        return prob.section, X, F, known
+
+    key = ("hover scan", id(prob.section), float(sign), prob.tip, prob.root, prob.average,
+           np.asarray(prob.held).tobytes())
+    entry = _cached(prob.rotor, key, make)
+    if entry[0] is not prob.section:     # (the entry holds its section, so its id is not reused)
+        entry = make()
+    return entry[1:]
+
+
+def _hover_signs(prob: _Problem, sign: np.ndarray, skip: np.ndarray):
+    """The hover scan's points (K, m, n), the signs of ``g`` known there and ``F`` (K, 1 or m, n)."""
+    up = _hover_scan(prob, 1.0)
+    down = _hover_scan(prob, -1.0) if np.any((sign < 0) & ~skip) else up
+    if down is up:
+        X = np.where(sign[None] > 0, up[0][:, None, :], -up[0][:, None, :])
+        return up[2][:, None, :] * np.ones(sign.shape), X, up[1][:, None, :]
+    pos = sign[None] > 0
+    X = np.where(pos, up[0][:, None, :], down[0][:, None, :])
+    known = np.where(pos, up[2][:, None, :], down[2][:, None, :])
+    return known, X, up[1][:, None, :]
 
 
 def solve_hover(rotor: Rotor, air: Air, section: Callable, omega_rad_s, *, alpha_rad=None,
@@ -379,7 +477,7 @@ def solve_hover(rotor: Rotor, air: Air, section: Callable, omega_rad_s, *, alpha
     phi = phi0
     it = 0
     if not np.all(done):
-        a, b, x_prev, g_prev, x_cur = bracket(prob, phi0, g0)
+        a, b, x_prev, g_prev, x_cur = bracket(prob, phi0, g0, skip=done)
         x_cur = np.where(done, phi0, np.clip(x_cur, np.minimum(a, b) + 1e-9, np.maximum(a, b) - 1e-9))
         last = residual(x_cur, prob)
         g_cur = last[0]

@@ -33,6 +33,7 @@ continuous variables (Nelder-Mead) from the best feasible point.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import time
 from dataclasses import dataclass, field
@@ -293,6 +294,8 @@ class Evaluator:
             rotor = make_rotor()
             model = WingModel(rotor, veh.air, self.section(rotor.foil), spec.aero, swirl=veh.wings.swirl,
                               paper_wind=veh.wings.paper_wind)
+            # the checks below read the loads at the trimmed spin, which the trim has solved already
+            model.solve = functools.lru_cache(maxsize=4)(model.solve)
             v = self.vehicle_for(values, rotor)
             mass = v.mass_kg
             t = trim(v, model, xtol_rad_s=1e-4)

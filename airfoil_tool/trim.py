@@ -164,12 +164,17 @@ def trim(vehicle, wing_model, *, omega_max_rad_s: float = OMEGA_MAX_RAD_S, xtol_
     n_eval = [0]
     aero = wing_model.model if wing_model is not None else "none"
 
+    known: dict[float, tuple[float, float]] = {}    # omega -> (L, Q) solved already
+
     def loads(omega):
         if wing_model is None:
             return 0.0, 0.0
-        n_eval[0] += 1
-        e = wing_model.solve(omega, 0.0)
-        return float(e.lift_N), float(e.torque_Nm)
+        hit = known.get(omega)
+        if hit is None:
+            n_eval[0] += 1
+            e = wing_model.solve(omega, 0.0)
+            hit = known[omega] = float(e.lift_N), float(e.torque_Nm)
+        return hit
 
     def result(ok, reason, omega, L, Q):
         f = al.share * (W - L)
@@ -193,6 +198,7 @@ def trim(vehicle, wing_model, *, omega_max_rad_s: float = OMEGA_MAX_RAD_S, xtol_
     omegas = np.geomspace(0.5, omega_max_rad_s, _GRID)
     L, Q, _ = wing_model.solve_many(omegas, np.zeros_like(omegas))
     n_eval[0] += 1
+    known.update((float(w), (float(li), float(qi))) for w, li, qi in zip(omegas, L, Q))
     h = (W - L) * g - Q - np.array([extra(w, li) for w, li in zip(omegas, L)])
     cross = np.flatnonzero((h[:-1] > 0) & (h[1:] <= 0))
     if cross.size == 0 and h[0] <= 0:

@@ -108,6 +108,19 @@ def _resample(polar, grid: np.ndarray):
     return cl, np.maximum(cd, 0.0), gap, lo, hi
 
 
+@dataclass(frozen=True)
+class _Group:
+    """The stations whose foils share one set of Re nodes, with those foils' resampled tables
+    stacked so one gather serves every station of the group (``flat = (foil * n_re + j) * n_grid + i``)."""
+
+    idx: np.ndarray | None    # the group's stations (None: all stations, in order)
+    R: np.ndarray             # Re nodes, sorted
+    row0: np.ndarray          # per station of the group: foil * n_re (the first node's row)
+    coef: np.ndarray          # (2, n_foils * n_re * n_grid): cl, cd
+    gap: np.ndarray           # (n_foils * n_re * n_grid,)
+    lo_hi: np.ndarray         # (2, n_foils * n_re): converged alpha range [deg]
+
+
 class SectionPolars:
     """Cl, Cd of each station's foil at (Re, alpha_rad) by the module's policy.
 
@@ -143,6 +156,27 @@ class SectionPolars:
                             np.array([r[0] for r in rows]), np.array([r[1] for r in rows]),
                             np.array([r[2] for r in rows]), np.array([r[3] for r in rows]),
                             np.array([r[4] for r in rows]))
+        self._groups = self._group()
+
+    def _group(self) -> tuple[_Group, ...]:
+        by_nodes: dict[bytes, list[str]] = {}
+        for f in self.foils:
+            by_nodes.setdefault(self._per[f][1].tobytes(), []).append(f)
+        n = self.n_stations
+        groups = []
+        for members in by_nodes.values():
+            R = self._per[members[0]][1]
+            idx = np.sort(np.concatenate([self._per[f][0] for f in members]))
+            foil_of = {f: k for k, f in enumerate(members)}
+            row0 = np.array([foil_of[self.station_foil[i]] * R.size for i in idx], dtype=np.intp)
+            stack = [self._per[f] for f in members]
+            groups.append(_Group(
+                idx=None if idx.size == n else idx, R=R, row0=row0,
+                coef=np.stack([np.concatenate([p[2] for p in stack]).ravel(),
+                               np.concatenate([p[3] for p in stack]).ravel()]),
+                gap=np.concatenate([p[4] for p in stack]).ravel(),
+                lo_hi=np.stack([np.concatenate([p[5] for p in stack]), np.concatenate([p[6] for p in stack])])))
+        return tuple(groups)
 
     @property
     def n_stations(self) -> int:
@@ -157,40 +191,85 @@ class SectionPolars:
         """Coefficients and flags at ``re`` and ``alpha_rad`` [rad], shaped (..., n_stations)."""
         return self._evaluate(re, alpha_rad, True)
 
-    def _evaluate(self, re, alpha_rad, flags: bool):
+    def _alpha_cell(self, al):
+        """Grid cell ``i0`` and weight ``t`` of alphas ``al`` [deg] (clamped to [-180, 180])."""
+        x = (np.minimum(np.maximum(al, -180.0), 180.0) - self.grid_deg[0]) / GRID_STEP_DEG
+        i0 = np.minimum(np.maximum(np.floor(x).astype(np.intp), 0), self.grid_deg.size - 2)
+        return i0, x - i0
+
+    def _query(self, re, alpha_rad):
         re, al = np.broadcast_arrays(np.asarray(re, float), np.degrees(np.asarray(alpha_rad, float)))
         if re.shape[-1:] != (self.n_stations,):
             raise InputError(f"query for {re.shape[-1:] or 0} stations, the rotor has {self.n_stations}",
                              field="stations_m")
-        cl = np.empty(re.shape)
-        cd = np.empty(re.shape)
+        return re, al
+
+    def _evaluate(self, re, alpha_rad, flags: bool):
+        re, al = self._query(re, alpha_rad)
+        ng = self.grid_deg.size
+        one = len(self._groups) == 1 and self._groups[0].idx is None
+        if not one:
+            cl = np.empty(re.shape)
+            cd = np.empty(re.shape)
         if flags:
             a_ok = np.empty(re.shape, bool)
             r_ok = np.empty(re.shape, bool)
             gap = np.empty(re.shape, bool)
-        g0, st, ng = self.grid_deg[0], GRID_STEP_DEG, self.grid_deg.size
-        for idx, R, CL, CD, GAP, LO, HI in self._per.values():
-            rr = re[..., idx]
-            aa = al[..., idx]
-            j0, j1, w = re_bracket(R, rr)
-            x = (np.clip(aa, -180.0, 180.0) - g0) / st
-            i0 = np.clip(np.floor(x).astype(np.intp), 0, ng - 2)
-            t = x - i0
-            for out, T in ((cl, CL), (cd, CD)):
-                v0 = T[j0, i0] * (1 - t) + T[j0, i0 + 1] * t
-                v1 = T[j1, i0] * (1 - t) + T[j1, i0 + 1] * t
-                out[..., idx] = (1 - w) * v0 + w * v1
+        for g in self._groups:
+            rr = re if g.idx is None else re[..., g.idx]
+            aa = al if g.idx is None else al[..., g.idx]
+            j0, j1, w = re_bracket(g.R, rr)
+            i0, t = self._alpha_cell(aa)
+            k0 = (g.row0 + j0) * ng + i0
+            k1 = (g.row0 + j1) * ng + i0
+            C = g.coef
+            u = 1 - t
+            v0 = C[:, k0] * u + C[:, k0 + 1] * t        # (2, ...): cl, cd of the lower Re node
+            v1 = C[:, k1] * u + C[:, k1 + 1] * t
+            v = (1 - w) * v0 + w * v1
+            if one:
+                cl, cd = v[0], v[1]
+            else:
+                cl[..., g.idx] = v[0]
+                cd[..., g.idx] = v[1]
             if not flags:
                 continue
-            lo = (1 - w) * LO[j0] + w * LO[j1]
-            hi = (1 - w) * HI[j0] + w * HI[j1]
-            a_ok[..., idx] = (aa >= lo - 1e-9) & (aa <= hi + 1e-9)
-            r_ok[..., idx] = (rr >= R[0] * (1 - 1e-9)) & (rr <= R[-1] * (1 + 1e-9))
-            near = np.where(t < 0.5, i0, i0 + 1)
-            gap[..., idx] = (GAP[j0, near] & (w < 1.0)) | (GAP[j1, near] & (w > 0.0))
+            n0, n1 = g.row0 + j0, g.row0 + j1
+            lo = (1 - w) * g.lo_hi[0, n0] + w * g.lo_hi[0, n1]
+            hi = (1 - w) * g.lo_hi[1, n0] + w * g.lo_hi[1, n1]
+            sl = Ellipsis if g.idx is None else (Ellipsis, g.idx)
+            a_ok[sl] = (aa >= lo - 1e-9) & (aa <= hi + 1e-9)
+            r_ok[sl] = (rr >= g.R[0] * (1 - 1e-9)) & (rr <= g.R[-1] * (1 + 1e-9))
+            near = np.where(t < 0.5, 0, 1)
+            gap[sl] = (g.gap[k0 + near] & (w < 1.0)) | (g.gap[k1 + near] & (w > 0.0))
         if not flags:
             return cl, cd
         return SectionCoeffs(cl, cd, a_ok, r_ok, gap)
+
+    def re_envelope(self, alpha_rad, a, b) -> tuple[np.ndarray, np.ndarray]:
+        """The least and greatest value over all Re of ``a Cl + b Cd`` at ``alpha_rad`` [rad].
+
+        ``a``, ``b`` broadcast with ``alpha_rad`` (shaped (..., n_stations)). The evaluator is linear
+        in Re between a foil's polars and holds the end polars beyond them, so the extremes lie on
+        the polars themselves: this is the envelope of the foil's polars at that alpha, a bound of
+        what :meth:`__call__` answers there at any Re.
+        """
+        z = np.zeros(np.broadcast_shapes(np.shape(alpha_rad), np.shape(a), np.shape(b)))
+        _, al = self._query(z, alpha_rad)
+        a = np.broadcast_to(a, z.shape)
+        b = np.broadcast_to(b, z.shape)
+        ng = self.grid_deg.size
+        lo, hi = np.empty(z.shape), np.empty(z.shape)
+        for g in self._groups:
+            sl = Ellipsis if g.idx is None else (Ellipsis, g.idx)
+            i0, t = self._alpha_cell(al[sl])
+            j = np.arange(g.R.size).reshape((-1,) + (1,) * i0.ndim)
+            k = (g.row0 + j) * ng + i0                      # (n_re, ...)
+            v = g.coef[:, k] * (1 - t) + g.coef[:, k + 1] * t
+            y = a[sl] * v[0] + b[sl] * v[1]
+            lo[sl] = y.min(axis=0)
+            hi[sl] = y.max(axis=0)
+        return lo, hi
 
     def __call__(self, re, alpha_rad):
         """``(cl, cd)`` at ``re`` and ``alpha_rad`` [rad] (the BEM's coefficient function)."""
