@@ -377,6 +377,13 @@ def optimize(vehicle, polars, spec: OptimizeSpec, *, workers: int = 1, executor=
 
     t0 = time.perf_counter()
     ev = Evaluator(vehicle, polars, spec, foils)
+    from airfoil_tool.errors import AirfoilError
+
+    for f in spec.foils:     # each candidate foil's polars resampled once, here, before workers start
+        try:
+            ev.section((f,))
+        except AirfoilError:
+            pass             # (a candidate with that foil is then scored as invalid)
     ref = ev.evaluate_table() if ev.own_rotor is not None else ev.evaluate(ev.ref)
     others = {}
     from airfoil_tool.paths import designs_dir

@@ -25,6 +25,7 @@ evaluator itself never warns, so the BEM may call it thousands of times.
 
 from __future__ import annotations
 
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -108,6 +109,23 @@ def _resample(polar, grid: np.ndarray):
     return cl, np.maximum(cd, 0.0), gap, lo, hi
 
 
+#: polar (held weakly; polars are not changed once loaded) -> its :func:`_resample` on the grid
+_RESAMPLED: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
+def _resampled(polar, grid: np.ndarray):
+    """:func:`_resample` of ``polar`` on ``grid``, once per polar and grid."""
+    try:
+        per = _RESAMPLED.setdefault(polar, {})
+    except TypeError:              # not weakly referenceable: no cache
+        return _resample(polar, grid)
+    key = (grid.size, float(grid[0]), float(grid[-1]))
+    hit = per.get(key)
+    if hit is None:
+        hit = per[key] = _resample(polar, grid)
+    return hit
+
+
 @dataclass(frozen=True)
 class _Group:
     """The stations whose foils share one set of Re nodes, with those foils' resampled tables
@@ -150,7 +168,7 @@ class SectionPolars:
             pols = polars.polars_for(f)
             if not pols:
                 raise InputError(f"foil '{f}' has no fixed-Re polar with data", field="foil")
-            rows = [_resample(p, self.grid_deg) for p in pols]
+            rows = [_resampled(p, self.grid_deg) for p in pols]
             idx = np.array([i for i, n in enumerate(names) if n == f], dtype=np.intp)
             self._per[f] = (idx, np.array([p.re for p in pols], float),
                             np.array([r[0] for r in rows]), np.array([r[1] for r in rows]),
