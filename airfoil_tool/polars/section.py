@@ -133,10 +133,23 @@ class _Group:
 
     idx: np.ndarray | None    # the group's stations (None: all stations, in order)
     R: np.ndarray             # Re nodes, sorted
+    dR: np.ndarray            # R[j + 1] - R[j]
     row0: np.ndarray          # per station of the group: foil * n_re (the first node's row)
-    coef: np.ndarray          # (2, n_foils * n_re * n_grid): cl, cd
-    gap: np.ndarray           # (n_foils * n_re * n_grid,)
-    lo_hi: np.ndarray         # (2, n_foils * n_re): converged alpha range [deg]
+    cl: np.ndarray            # (n_foils * n_re * n_grid,)
+    cd: np.ndarray
+    gap: np.ndarray
+    lo: np.ndarray            # (n_foils * n_re,): converged alpha range [deg]
+    hi: np.ndarray
+
+    def bracket(self, re):
+        """:func:`re_bracket` of ``re`` on the group's nodes: ``(j0, w)`` (``j1 = j0 + 1``, or
+        ``j0`` for a single polar)."""
+        R = self.R
+        if R.size == 1:
+            return np.zeros(re.shape, dtype=np.intp), np.zeros(re.shape)
+        rc = np.minimum(np.maximum(re, R[0]), R[-1])
+        j0 = np.minimum(R.searchsorted(rc, side="right") - 1, R.size - 2)
+        return j0, (rc - R[j0]) / self.dR[j0]
 
 
 class SectionPolars:
@@ -189,11 +202,10 @@ class SectionPolars:
             row0 = np.array([foil_of[self.station_foil[i]] * R.size for i in idx], dtype=np.intp)
             stack = [self._per[f] for f in members]
             groups.append(_Group(
-                idx=None if idx.size == n else idx, R=R, row0=row0,
-                coef=np.stack([np.concatenate([p[2] for p in stack]).ravel(),
-                               np.concatenate([p[3] for p in stack]).ravel()]),
+                idx=None if idx.size == n else idx, R=R, dR=np.diff(R), row0=row0,
+                cl=np.concatenate([p[2] for p in stack]).ravel(), cd=np.concatenate([p[3] for p in stack]).ravel(),
                 gap=np.concatenate([p[4] for p in stack]).ravel(),
-                lo_hi=np.stack([np.concatenate([p[5] for p in stack]), np.concatenate([p[6] for p in stack])])))
+                lo=np.concatenate([p[5] for p in stack]), hi=np.concatenate([p[6] for p in stack])))
         return tuple(groups)
 
     @property
@@ -216,7 +228,9 @@ class SectionPolars:
         return i0, x - i0
 
     def _query(self, re, alpha_rad):
-        re, al = np.broadcast_arrays(np.asarray(re, float), np.degrees(np.asarray(alpha_rad, float)))
+        re, al = np.asarray(re, float), np.degrees(np.asarray(alpha_rad, float))
+        if re.shape != al.shape:
+            re, al = np.broadcast_arrays(re, al)
         if re.shape[-1:] != (self.n_stations,):
             raise InputError(f"query for {re.shape[-1:] or 0} stations, the rotor has {self.n_stations}",
                              field="stations_m")
@@ -236,29 +250,31 @@ class SectionPolars:
         for g in self._groups:
             rr = re if g.idx is None else re[..., g.idx]
             aa = al if g.idx is None else al[..., g.idx]
-            j0, j1, w = re_bracket(g.R, rr)
+            j0, w = g.bracket(rr)
             i0, t = self._alpha_cell(aa)
-            k0 = (g.row0 + j0) * ng + i0
-            k1 = (g.row0 + j1) * ng + i0
-            C = g.coef
-            u = 1 - t
-            v0 = C[:, k0] * u + C[:, k0 + 1] * t        # (2, ...): cl, cd of the lower Re node
-            v1 = C[:, k1] * u + C[:, k1 + 1] * t
-            v = (1 - w) * v0 + w * v1
+            n0 = g.row0 + j0
+            k0 = n0 * ng + i0                              # (lower Re node, lower alpha)
+            k1 = k0 + ng if g.R.size > 1 else k0           # (upper Re node, lower alpha)
+            k0p, k1p = k0 + 1, k1 + 1
+            u, v = 1 - t, 1 - w
+            T = g.cl
+            c = v * (T[k0] * u + T[k0p] * t) + w * (T[k1] * u + T[k1p] * t)
+            T = g.cd
+            d = v * (T[k0] * u + T[k0p] * t) + w * (T[k1] * u + T[k1p] * t)
             if one:
-                cl, cd = v[0], v[1]
+                cl, cd = c, d
             else:
-                cl[..., g.idx] = v[0]
-                cd[..., g.idx] = v[1]
+                cl[..., g.idx] = c
+                cd[..., g.idx] = d
             if not flags:
                 continue
-            n0, n1 = g.row0 + j0, g.row0 + j1
-            lo = (1 - w) * g.lo_hi[0, n0] + w * g.lo_hi[0, n1]
-            hi = (1 - w) * g.lo_hi[1, n0] + w * g.lo_hi[1, n1]
+            n1 = n0 + 1 if g.R.size > 1 else n0
+            lo = v * g.lo[n0] + w * g.lo[n1]
+            hi = v * g.hi[n0] + w * g.hi[n1]
             sl = Ellipsis if g.idx is None else (Ellipsis, g.idx)
             a_ok[sl] = (aa >= lo - 1e-9) & (aa <= hi + 1e-9)
             r_ok[sl] = (rr >= g.R[0] * (1 - 1e-9)) & (rr <= g.R[-1] * (1 + 1e-9))
-            near = np.where(t < 0.5, 0, 1)
+            near = t >= 0.5
             gap[sl] = (g.gap[k0 + near] & (w < 1.0)) | (g.gap[k1 + near] & (w > 0.0))
         if not flags:
             return cl, cd
@@ -283,8 +299,8 @@ class SectionPolars:
             i0, t = self._alpha_cell(al[sl])
             j = np.arange(g.R.size).reshape((-1,) + (1,) * i0.ndim)
             k = (g.row0 + j) * ng + i0                      # (n_re, ...)
-            v = g.coef[:, k] * (1 - t) + g.coef[:, k + 1] * t
-            y = a[sl] * v[0] + b[sl] * v[1]
+            u = 1 - t
+            y = a[sl] * (g.cl[k] * u + g.cl[k + 1] * t) + b[sl] * (g.cd[k] * u + g.cd[k + 1] * t)
             lo[sl] = y.min(axis=0)
             hi[sl] = y.max(axis=0)
         return lo, hi
