@@ -84,16 +84,29 @@ def prandtl_loss(r_m, r_root_m: float, r_tip_m: float, n_wings: int, phi_rad, *,
     """
     r = np.asarray(r_m, dtype=float)
     s = np.maximum(np.abs(np.sin(np.asarray(phi_rad, dtype=float))), _SIN_MIN)
+    return _prandtl(_prandtl_terms(r, r_root_m, r_tip_m, n_wings, tip, root), s)
+
+
+def _prandtl_terms(r, r_root_m: float, r_tip_m: float, n_wings: int, tip: bool, root: bool):
+    """The parts of :func:`prandtl_loss` that do not depend on the inflow angle."""
     half_b = 0.5 * float(n_wings)
-    F = np.ones(np.broadcast(r, s).shape)
+    return (half_b * np.maximum(r_tip_m - r, 0.0) if tip else None, np.maximum(r, 1e-300),
+            half_b * np.maximum(r - r_root_m, 0.0) if root and r_root_m > 0 else None, r_root_m, r.shape)
+
+
+def _prandtl(terms, s):
+    """:func:`prandtl_loss` from its angle-free ``terms`` and ``s = max(|sin phi|, 1e-12)``."""
+    tip_num, r_den, root_num, r_root_m, shape = terms
+    F = None
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        if tip:
-            f = half_b * np.maximum(r_tip_m - r, 0.0) / (np.maximum(r, 1e-300) * s)
-            F = F * (_TWO_OVER_PI * np.arccos(np.exp(-f)))
-        if root and r_root_m > 0:
-            f = half_b * np.maximum(r - r_root_m, 0.0) / (r_root_m * s)
-            F = F * (_TWO_OVER_PI * np.arccos(np.exp(-f)))
-    return np.clip(F, 0.0, 1.0)
+        if tip_num is not None:
+            F = _TWO_OVER_PI * np.arccos(np.exp(-(tip_num / (r_den * s))))
+        if root_num is not None:
+            Fr = _TWO_OVER_PI * np.arccos(np.exp(-(root_num / (r_root_m * s))))
+            F = Fr if F is None else F * Fr
+    if F is None:
+        return np.ones(np.broadcast_shapes(shape, np.shape(s)))
+    return np.minimum(np.maximum(F, 0.0), 1.0)
 
 
 def annulus_loss(rotor: Rotor, phi_rad, *, tip: bool = True, root: bool = True,
@@ -107,10 +120,11 @@ def annulus_loss(rotor: Rotor, phi_rad, *, tip: bool = True, root: bool = True,
     if not average:
         return prandtl_loss(rotor.r_m, rotor.r_root_m, rotor.r_tip_m, rotor.n_wings, phi,
                             tip=tip, root=root)
-    x = _cached(rotor, "gauss points", lambda: _gauss_points(rotor))   # (n, 6)
-    Fp = prandtl_loss(x, rotor.r_root_m, rotor.r_tip_m, rotor.n_wings, phi[..., None],
-                      tip=tip, root=root)
-    return Fp @ _GL_W
+    terms = _cached(rotor, ("gauss points", tip, root),
+                    lambda: _prandtl_terms(_gauss_points(rotor), rotor.r_root_m, rotor.r_tip_m,
+                                           rotor.n_wings, tip, root))   # on (n, 6) points
+    s = np.maximum(np.abs(np.sin(phi)), _SIN_MIN)
+    return _prandtl(terms, s[..., None]) @ _GL_W
 
 
 def _gauss_points(rotor: Rotor) -> np.ndarray:
@@ -242,8 +256,7 @@ def _swirl_ratio(rotor: Rotor, s, co, F, cl, cd):
     """:func:`swirl_ratio` from ``s = sin(phi)``, ``co = cos(phi)``."""
     ct = cl * s + cd * co
     kappa = rotor.n_wings * rotor.chord_m / (8.0 * np.pi * rotor.r_m * np.maximum(F, 1e-12))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        x = kappa * ct / np.where(np.abs(s) > _SIN_MIN, s, _SIN_MIN)
+    x = kappa * ct / np.where(np.abs(s) > _SIN_MIN, s, _SIN_MIN)   # (never 0 below)
     lim = np.abs(co) * (SWIRL_MAX / (1.0 - SWIRL_MAX))
     x = np.where(np.isnan(x), 0.0, x)
     return np.minimum(np.maximum(x, -lim), lim)
