@@ -329,7 +329,8 @@ def residual(phi_rad, prob: _Problem, F=None):
     return g, F, cl, cd, alpha, x
 
 
-def bracket(prob: _Problem, phi0: np.ndarray, g0: np.ndarray, skip: np.ndarray | None = None):
+def bracket(prob: _Problem, phi0: np.ndarray, g0: np.ndarray, skip: np.ndarray | None = None,
+            scanned=None):
     """A bracket ``[a, b]`` of the root per (state, station), the previous point and residual
     for the secant, and a first guess. ``g(a)`` has the sign of ``g0 = g(phi0)``, ``g(b)`` the
     opposite one (at ``+-pi/2`` only the sign is known a priori, ``|g| >= 4 pi r F``).
@@ -339,7 +340,8 @@ def bracket(prob: _Problem, phi0: np.ndarray, g0: np.ndarray, skip: np.ndarray |
     ``+-pi/2`` that holds the sign change nearest ``+-pi/2`` (the attached-flow root). In hover
     the scan evaluates only the points whose sign the polars leave open (:func:`_hover_scan`);
     the cell is the one the whole scan gives. ``skip``: elements whose bracket is not needed
-    (solved already); their output is some valid cell."""
+    (solved already); their output is some valid cell. ``scanned``: the scan's points evaluated
+    already with ``g0`` (:func:`_hover_first`)."""
     sign = np.where(g0 <= 0.0, 1.0, -1.0)   # positive loading (g0 < 0): root above phi0
     a, b = phi0.copy(), sign * (0.5 * np.pi)
     if prob.hold_alpha:
@@ -350,27 +352,22 @@ def bracket(prob: _Problem, phi0: np.ndarray, g0: np.ndarray, skip: np.ndarray |
         return a, b, phi0, g0, guess
     K = BRANCH_SCAN_POINTS
     skip = np.zeros(g0.shape, bool) if skip is None else skip
-    hover = (np.all(prob.turning) and not np.any(prob.va) and np.all(np.isfinite(g0))
-             and callable(getattr(prob.section, "re_envelope", None)))
-    if hover:
-        code, X, F = _hover_signs(prob, sign, skip)
+    if scanned is not None:
+        X, same, rows, G = scanned
     else:
-        t = np.linspace(0.0, 1.0, K + 1)[:-1]
-        t = t.reshape((-1,) + (1,) * phi0.ndim)
-        X = phi0[None] + (b - phi0)[None] * t                           # (K, m, n), X[0] = phi0
-        code, F = np.zeros(X.shape), None
-    # same[k]: g(X[k]) surely has the sign of g0 (X[0] = phi0 by definition); the points whose sign
-    # is not known (code 0) are evaluated where they could hold the last one
-    same = (code != 0) & (code == np.sign(g0)[None])
-    same[0] = True
-    k_sure = K - 1 - np.argmax(same[::-1], axis=0)
-    kk = np.arange(K).reshape((-1,) + (1,) * g0.ndim)
-    rows = np.any((code == 0) & (kk > k_sure[None]) & ~skip[None], axis=tuple(range(1, X.ndim)))
-    rows[k_sure[~skip & (k_sure > 0)]] = True                          # g there may start the secant
-    rows[0] = False
-    G = np.zeros((0,) + g0.shape)
-    if np.any(rows):
-        G = residual(X[rows], prob, F=None if F is None else F[rows])[0]
+        hover = _hover_applies(prob) and np.all(np.isfinite(g0))
+        if hover:
+            code, X, F = _hover_signs(prob, sign, skip)
+        else:
+            t = np.linspace(0.0, 1.0, K + 1)[:-1]
+            t = t.reshape((-1,) + (1,) * phi0.ndim)
+            X = phi0[None] + (b - phi0)[None] * t                       # (K, m, n), X[0] = phi0
+            code, F = np.zeros(X.shape), None
+        same, rows = _scan_rows(code, sign, skip)
+        G = np.zeros((0,) + g0.shape)
+        if np.any(rows):
+            G = residual(X[rows], prob, F=None if F is None else F[rows])[0]
+    if G.shape[0]:
         same[rows] = np.sign(G) == np.sign(g0)[None]
     k_last = np.where(skip, 0, K - 1 - np.argmax(same[::-1], axis=0))  # last index on g0's side
     a = np.take_along_axis(X, k_last[None], 0)[0]
@@ -379,6 +376,50 @@ def bracket(prob: _Problem, phi0: np.ndarray, g0: np.ndarray, skip: np.ndarray |
     nxt = np.minimum(k_last + 1, K - 1)
     b = np.where(k_last == K - 1, b, np.take_along_axis(X, nxt[None], 0)[0])
     return a, b, a, g_a, 0.5 * (a + b)
+
+
+def _scan_rows(code, sign, skip):
+    """What the scan knows and which of its rows to evaluate: ``same[k]`` where ``g(X[k])`` surely
+    has the sign of ``g0`` (``code`` +1 / -1 / 0 unknown; X[0] = phi0 is on g0's side by definition),
+    and the rows holding the unknown points that could be the last on g0's side, and the last sure
+    one (its g may start the secant)."""
+    K = code.shape[0]
+    same = (code != 0) & (code == -sign[None])          # g0's sign is -sign (g0 = 0: skipped)
+    same[0] = True
+    k_sure = K - 1 - np.argmax(same[::-1], axis=0)
+    kk = np.arange(K).reshape((-1,) + (1,) * sign.ndim)
+    rows = np.any((code == 0) & (kk > k_sure[None]) & ~skip[None], axis=tuple(range(1, code.ndim)))
+    rows[k_sure[~skip & (k_sure > 0)]] = True
+    rows[0] = False
+    return same, rows
+
+
+def _hover_applies(prob: _Problem) -> bool:
+    """The hover scan's shortcut applies: pitch held, every station turning, no climb, a section
+    with an Re envelope."""
+    return (not prob.hold_alpha and bool(np.all(prob.turning)) and not np.any(prob.va)
+            and callable(getattr(prob.section, "re_envelope", None)))
+
+
+def _hover_first(prob: _Problem, phi0: np.ndarray):
+    """``residual(phi0)`` and the scan's rows in one evaluation, where the envelope knows the sign
+    of every ``g0`` (so which way each scan runs) in advance: ``(last, scanned)`` for
+    :func:`bracket`, or ``(None, None)``."""
+    if not _hover_applies(prob):
+        return None, None
+    up = _hover_scan(prob, 1.0)
+    c0 = up[2][0]                                       # the sign of g at phi = 0, any Re
+    if np.any(c0 == 0):
+        return None, None
+    sign = np.where(c0 < 0, 1.0, -1.0) * np.ones(phi0.shape)
+    code, X, F = _hover_signs(prob, sign, np.zeros(phi0.shape, bool))
+    same, rows = _scan_rows(code, sign, np.zeros(phi0.shape, bool))
+    at = np.flatnonzero(rows)
+    out = residual(np.concatenate([phi0[None], X[at]]), prob, F=F[np.concatenate([[0], at])])
+    last = tuple(np.ascontiguousarray(np.broadcast_to(o[0], phi0.shape)) for o in out)
+    if not np.array_equal(np.sign(last[0]), -sign):     # (the envelope's margin makes this impossible)
+        return last, None
+    return last, (X, same, rows, out[0][1:])
 
 
 def _hover_scan(prob: _Problem, sign: float):
@@ -483,14 +524,16 @@ def solve_hover(rotor: Rotor, air: Air, section: Callable, omega_rad_s, *, alpha
         prob.const = _coeffs(section, re_fixed, np.broadcast_to(held, omr.shape))
 
     phi0 = np.arctan2(np.broadcast_to(va, omr.shape), np.where(turning, omr, 1.0))
-    last = residual(phi0, prob)
+    last, scanned = _hover_first(prob, phi0)
+    if last is None:
+        last = residual(phi0, prob)
     g0 = last[0]
     scale = tol * prob.four_pi_r
     done = (np.abs(g0) <= scale) | ~turning
     phi = phi0
     it = 0
     if not np.all(done):
-        a, b, x_prev, g_prev, x_cur = bracket(prob, phi0, g0, skip=done)
+        a, b, x_prev, g_prev, x_cur = bracket(prob, phi0, g0, skip=done, scanned=scanned)
         x_cur = np.where(done, phi0, np.clip(x_cur, np.minimum(a, b) + 1e-9, np.maximum(a, b) - 1e-9))
         last = residual(x_cur, prob)
         g_cur = last[0]
