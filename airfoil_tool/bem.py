@@ -34,7 +34,9 @@ blade element by ``0.5 rho W^2`` gives the residual (:func:`residual`)
 ``g(phi0)``, ``phi0 = atan2(v_axial, omega r)`` (no induced velocity), has the sign of ``-Cn``.
 :func:`bracket` brackets the root in ``[phi0, +-pi/2]``; with the pitch held a stall drop in Cl
 can give several roots, and the bracket is that of the attached-flow root (the sign change
-nearest ``+-pi/2`` on a 180-point scan). :func:`solve_hover` then runs a vectorized safeguarded
+nearest ``+-pi/2`` on a 180-point scan). In hover the scan evaluates only the points whose sign
+the envelope of the section's polars over Re leaves open, the same at every spin rate of a rotor
+(:func:`_hover_scan`, cached per rotor), and so finds the same cell. :func:`solve_hover` then runs a vectorized safeguarded
 secant (regula falsi with bisection) until ``|g| <= tol 4 pi r``. Zero loading gives ``v_i = 0``
 exactly. Stations with ``omega r`` ~ 0 (the wing does not turn) get no induced velocity and only
 the blade-element forces of the axial wind.

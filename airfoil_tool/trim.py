@@ -17,7 +17,8 @@ Premise", torque balance)::
 ``Q_extra`` the vehicle's drag torque besides the wings (:mod:`airfoil_tool.parasitic`: arms, hub,
 winglets, the propellers' in-plane drag ``k_H omega (W - L) sum P_i0 r_i^2``).
 ``h(0) = W g_arm > 0`` and ``h`` falls as the wings load up; the root is bracketed on a grid of spin
-rates (one batched solve) and refined by Brent's method. Dividing by ``Q`` gives the closed form of
+rates (one batched solve) and refined by Brent's method, which takes the grid's loads at the bracket
+ends (a spin rate solved once is not solved again). Dividing by ``Q`` gives the closed form of
 the lift share, exact at the trim: ``L/W = rho_LQ g_arm / (1 + rho_LQ g_arm)`` with ``rho_LQ = L/Q``
 [1/m] the rotor's lift-to-torque ratio.
 

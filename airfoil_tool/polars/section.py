@@ -20,7 +20,9 @@ with one policy that never answers NaN and always says where it left the data:
   is used and the point flagged (``re_ok`` False).
 
 Callers report the flags (the planform and the simulator's checks name the stations); the
-evaluator itself never warns, so the BEM may call it thousands of times.
+evaluator itself never warns, so the BEM may call it thousands of times. Being linear in Re between
+polars, it is bounded at any Re by the polars themselves (:meth:`SectionPolars.re_envelope`), which
+the BEM's hover scan uses to skip points whose sign no Re can change.
 """
 
 from __future__ import annotations
