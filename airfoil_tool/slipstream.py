@@ -18,17 +18,17 @@ slope against the horizontal is ``gamma = atan(w / (omega r_i))``. The wing at a
 (every wing element is at ``z = 0``) lies ``dpsi_k = s (psi_i - psi_w) mod 2 pi + 2 pi k`` behind
 propeller ``i`` (``s`` the spin's sign, ``k = 0, 1, ...`` the turns the wake has made). Its element
 at radius ``r`` is inside that wake when the tube's cut by the wing's vertical plane, an ellipse of
-half-axes ``R(z)`` (radial) and ``R(z) / cos gamma`` (vertical), holds the point:
+half-axes ``R(z)`` (radial) and ``R(z) / cos gamma`` (vertical), holds the point, ``rho^2 < 1`` with
 
-    ((r - r_i) / R(z))^2 + ((z(dpsi_k / omega) - h_i) cos(gamma) / R(z))^2 <= 1.
+    rho^2 = ((r - r_i) / R(z))^2 + ((z(dpsi_k / omega) - h_i) cos(gamma) / R(z))^2.
 
-with ``rho^2`` the left-hand side. Inside, the element meets air that comes down along the
-propeller's axis at ``2 w(z) (1 - rho^2)``, a parabolic profile across the tube whose mean over its
-section is the momentum theory's ``w`` (and which makes the inflow continuous in the wake's place, so
-that the trim's fixed point exists); its component normal to the wing plane, times ``cos(cant)``, is
-what :func:`wing_inflow` returns (the tangential part
-``w sin(cant)``, 17 % of ``w`` at a 10 deg cant, and the propeller's own swirl are left out). The
-wings' own induced flow is not added to the wake's convection (it is small against ``omega r``).
+Inside, the element meets air that comes down along the propeller's axis at ``2 w(z) (1 - rho^2)``,
+a parabolic profile across the tube whose mean over its section is the momentum theory's ``w`` (it
+makes the inflow continuous in the wake's place, so that the trim's fixed point exists).
+:func:`wing_inflow` returns the part of it normal to the wing plane, ``2 w (1 - rho^2) cos(cant)``;
+the tangential part (``sin(cant)``, 17 % at a 10 deg cant) and the propeller's own swirl are left
+out. The wings' own induced flow is not added to the wake's convection (it is small against
+``omega r``).
 
 For the BEM the inflow of an element is the mean over the wings (the annulus carries all of them);
 it enters as a local climb speed of the element (the air comes from above at ``v_axial + v_i``).
