@@ -173,8 +173,8 @@ def element_inflow(vehicle, r_m, thrusts_N, omega_rad_s: float) -> np.ndarray:
     return inflow.mean(axis=0)
 
 
-#: the fixed point of :func:`trim_with_slipstream` stops when the spin rate moves less than this [rad/s]
-SLIPSTREAM_XTOL_RAD_S = 1e-7
+#: the fixed point of :func:`trim_with_slipstream` holds when the trim's inflow is within this of the flown one [m/s]
+SLIPSTREAM_TOL_M_S = 1e-6
 #: the share of the change of the inflow taken at each round of :func:`trim_with_slipstream`
 SLIPSTREAM_RELAX = 0.5
 
@@ -184,9 +184,9 @@ def trim_with_slipstream(vehicle, wing_model, *, max_rounds: int = 60, **trim_kw
     model carrying the inflow at that trim.
 
     The inflow depends on the thrusts and the spin rate the trim finds, so the trim is repeated with
-    the inflow of the previous one, under-relaxed by :data:`SLIPSTREAM_RELAX`, until the spin rate
-    moves less than :data:`SLIPSTREAM_XTOL_RAD_S` and the inflow less than 1e-6 m/s (a fixed point;
-    with no element inside a wake the first trim is the answer).
+    the inflow of the previous one, under-relaxed by :data:`SLIPSTREAM_RELAX`, until the inflow of the
+    trim's own thrusts and spin is within :data:`SLIPSTREAM_TOL_M_S` of the one it flew (a fixed
+    point; with no element inside a wake the first trim is the answer).
     """
     from airfoil_tool.trim import trim
 
@@ -197,16 +197,10 @@ def trim_with_slipstream(vehicle, wing_model, *, max_rounds: int = 60, **trim_kw
         if not tr.ok:
             return tr, model
         target = element_inflow(vehicle, model.rotor.r_m, tr.thrust_per_motor_N, tr.omega_rad_s)
-        if not target.any() and not flown.any():
-            return tr, model
-        if np.max(np.abs(target - flown)) < 1e-6:
+        if np.max(np.abs(target - flown)) < SLIPSTREAM_TOL_M_S:
             return tr, model
         flown = flown + SLIPSTREAM_RELAX * (target - flown)
         model = wing_model.with_inflow(flown)
-        again = trim(vehicle, model, **trim_kw)
-        settled = abs(again.omega_rad_s - tr.omega_rad_s) < SLIPSTREAM_XTOL_RAD_S
-        tr = again
-        if settled and np.max(np.abs(target - flown)) < 1e-6:
-            return tr, model
+        tr = trim(vehicle, model, **trim_kw)
     return dataclasses.replace(tr, ok=False, reason=f"the slipstream's inflow and the trim did not settle in "
                                                     f"{max_rounds} rounds"), model
