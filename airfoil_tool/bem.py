@@ -179,6 +179,7 @@ class BemResult:
     omega_rad_s: float | np.ndarray
     a_tangential: np.ndarray | None = None     # disc swirl w_t / (omega r) (0 without swirl)
     v_axial_m_s: float | np.ndarray = 0.0
+    v_inflow_m_s: np.ndarray | None = None     # external axial inflow per station (a slipstream)
     iterations: int = 0
     residual: float = 0.0
 
@@ -205,6 +206,8 @@ class BemResult:
         """Momentum-theory thrust per unit radius of the annulus (all wings), N/m."""
         va = np.asarray(self.v_axial_m_s, float)
         U = (va[..., None] if va.ndim else va) + self.v_i_m_s
+        if self.v_inflow_m_s is not None:
+            U = U + self.v_inflow_m_s
         return 4.0 * np.pi * self.air.rho_kg_m3 * self.r_m * self.F * np.abs(U) * self.v_i_m_s
 
 
@@ -566,7 +569,10 @@ def solve_hover(rotor: Rotor, air: Air, section: Callable, omega_rad_s, *, alpha
             x_cur = cand
             last = residual(x_cur, prob)
             g_cur = last[0]
-    return _assemble(prob, phi, last, it, batch, om_b, va_b)
+    res = _assemble(prob, phi, last, it, batch, om_b, va_b)
+    if v_inflow_m_s is not None:
+        res.v_inflow_m_s = inflow
+    return res
 
 
 def _assemble(prob: _Problem, phi, last, it, batch, om_b, va_b) -> BemResult:

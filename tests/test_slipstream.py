@@ -209,3 +209,15 @@ def test_e2e_propellers_above_the_wing_where_their_wakes_pass_trim_at_a_fixed_po
     assert inflow.max() > 1.0
     assert trim(high, m.with_inflow(inflow)).omega_rad_s == pytest.approx(tr["omega_rad_s"], abs=1e-5)
     assert abs(tr["wing_lift_N"] - runs["plain"]["wing_lift_N"]) > 0.01
+
+
+def test_invariant_the_momentum_thrust_of_a_solve_with_inflow_counts_the_inflow():
+    """The annulus momentum thrust 4 pi rho r F |U| v_i (U = climb + inflow + v_i) matches the blade
+    elements' thrust with an inflow on part of the wing, as it does without one."""
+    from airfoil_tool.bem import solve_hover
+
+    _, m = _paper_sim_model()
+    n = m.rotor.n_stations
+    inflow = np.where(np.arange(n) < n // 3, 1.5, 0.0)
+    res = solve_hover(m.rotor, m.air, m.section, 9.0, v_inflow_m_s=inflow, tip_loss=False, root_loss=False)
+    np.testing.assert_allclose(res.momentum_dT_dr(), m.rotor.n_wings * res.dT_dr_N_per_m, rtol=1e-6)
