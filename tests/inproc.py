@@ -41,5 +41,6 @@ def invoke(*args, cwd: str | Path | None = None) -> Run:
             except SystemExit as e:
                 code = e.code if isinstance(e.code, int) else (0 if e.code is None else 1)
     finally:
-        os.chdir(here)
+        if cwd is not None:
+            os.chdir(here)
     return Run(code, out.getvalue(), err.getvalue())

@@ -206,11 +206,18 @@ def test_robust_read_only_folder_is_an_environment_problem_naming_the_path(read_
 
 
 def test_e2e_read_only_folder_through_the_cli_exits_3(read_only_folder):
+    import shutil
+
     ro = read_only_folder
+    # the unprivileged user may not read a checkout in a private folder: it gets copies of the
+    # inputs, and the command's modules are loaded by a run of it first
+    inputs = [shutil.copy(DATA / "coordinates" / n, ro.parent / n) for n in ("s1223.dat", "sd7037.dat")]
+    warm = invoke("blend", *inputs, "--ratio", "0.26", "-o", ro.parent / "warm.dat")
+    assert warm.returncode == 0, warm.stderr
+    (ro.parent / "warm.dat").unlink()
 
     def run():
-        r = invoke("blend", DATA / "coordinates" / "s1223.dat", DATA / "coordinates" / "sd7037.dat",
-                   "--ratio", "0.26", "-o", ro / "b.dat")
+        r = invoke("blend", *inputs, "--ratio", "0.26", "-o", ro / "b.dat")
         if r.returncode != 3 or "permission denied" not in r.stderr:
             raise AssertionError(f"{r.returncode}: {r.stderr}")
 
