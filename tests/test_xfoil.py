@@ -243,6 +243,21 @@ def test_robust_hung_and_crashed_points_are_skipped_and_the_sweep_goes_on(tmp_pa
     assert run.polar.data.cl.tolist() == pytest.approx([-0.2, 0.0, 0.1, 0.4, 0.7])
 
 
+def test_robust_an_xfoil_that_exits_with_an_error_status_says_its_last_words(tmp_path, monkeypatch):
+    bindir = tmp_path / "bin"
+    bindir.mkdir()
+    mock = bindir / "xfoil"
+    mock.write_text(f"#!{sys.executable}\nimport sys\nsys.stdin.read()\n"
+                    "print(' XFOIL         Version 6.99')\nprint('Cannot open display')\nsys.exit(1)\n")
+    mock.chmod(0o755)
+    monkeypatch.setenv("PATH", f"{bindir}{os.pathsep}{os.environ.get('PATH', '')}")
+    if shutil.which("Xvfb") is None:
+        pytest.skip("Xvfb is not installed")
+    run = X.run_xfoil_polar(naca4("0012"), 1e5, [0.0, 2.0])
+    assert run.polar is None
+    assert "xfoil exited with status 1" in run.error and "'Cannot open display'" in run.error, run.error
+
+
 def test_golden_forced_transition_goes_into_the_vpar_menu_only_when_set():
     free = X.build_script("f.dat", "p.txt", 6e4, [0.0], 9, 0, 160, 100)
     assert "XTR" not in free

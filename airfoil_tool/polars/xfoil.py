@@ -619,7 +619,8 @@ def _run_segment(exe: str, xserver: XServer, name: str, xy: np.ndarray, re: floa
             elif sig:
                 err = f"xfoil died with signal {sig}"
             else:
-                err = f"xfoil exited with status {rc}"
+                tail = [ln.strip() for ln in log.splitlines() if ln.strip()][-1:]
+                err = f"xfoil exited with status {rc}" + (f" (its last output: {tail[0][:200]!r})" if tail else "")
         pacc = tmp / "p.txt"
         rows = parse_pacc(pacc.read_text(errors="replace")) if pacc.exists() else np.zeros((0, 7))
     finally:
