@@ -35,10 +35,14 @@ blade element by ``0.5 rho W^2`` gives the residual (:func:`residual`)
 ``Cn = Cl cos phi - Cd sin phi``. ``g(-pi/2) < 0 < g(pi/2)`` whenever ``Cd >= 0`` and ``F > 0``, and
 ``g(phi0)``, ``phi0 = atan2(v_axial, omega r)`` (no induced velocity), has the sign of ``-Cn``.
 :func:`bracket` brackets the root in ``[phi0, +-pi/2]``; with the pitch held a stall drop in Cl
-can give several roots, and the bracket is that of the attached-flow root (the sign change
-nearest ``+-pi/2`` on a 180-point scan). In hover the scan evaluates only the points whose sign
-the envelope of the section's polars over Re leaves open, the same at every spin rate of a rotor
-(:func:`_hover_scan`, cached per rotor), and so finds the same cell. :func:`solve_hover` then runs a vectorized safeguarded
+can give several roots, and the bracket is that of the attached-flow root: the sign change
+nearest ``+-pi/2`` on the scan grid, the points of ``+-(pi/2) k / 180`` (0.5 deg apart) beyond
+``phi0`` (:func:`scan_grid`; one grid for every state, so its loss factors are computed once per
+rotor). In hover the numpy scan evaluates only the points whose sign the envelope of the
+section's polars over Re leaves open, the same at every spin rate of a rotor (:func:`_hover_scan`,
+cached per rotor); the compiled scan (:mod:`airfoil_tool.bemscan`) walks each station's grid down
+from ``+-pi/2``, skips the points that envelope decides at any state and stops at the first
+point on ``g0``'s side. All find the same cell. :func:`solve_hover` then runs a vectorized safeguarded
 secant (regula falsi with bisection) until ``|g| <= tol 4 pi r``. Zero loading gives ``v_i = 0``
 exactly. Stations with ``omega r`` ~ 0 (the wing does not turn) get no induced velocity and only
 the blade-element forces of the axial wind.
@@ -356,18 +360,20 @@ def residual(phi_rad, prob: _Problem, F=None):
 
 
 def bracket(prob: _Problem, phi0: np.ndarray, g0: np.ndarray, skip: np.ndarray | None = None,
-            scanned=None):
+            scanned=None, compiled: bool = False):
     """A bracket ``[a, b]`` of the root per (state, station), the previous point and residual
     for the secant, and a first guess. ``g(a)`` has the sign of ``g0 = g(phi0)``, ``g(b)`` the
     opposite one (at ``+-pi/2`` only the sign is known a priori, ``|g| >= 4 pi r F``).
 
     Alpha held: ``[phi0, +-pi/2]`` with the hover closed form (``F = 1``, ``Cd = 0``) as first
-    guess. Pitch held: the cell of a :data:`BRANCH_SCAN_POINTS`-point scan from ``phi0`` towards
-    ``+-pi/2`` that holds the sign change nearest ``+-pi/2`` (the attached-flow root). In hover
-    the scan evaluates only the points whose sign the polars leave open (:func:`_hover_scan`);
-    the cell is the one the whole scan gives. ``skip``: elements whose bracket is not needed
+    guess. Pitch held: the cell of the scan grid (:func:`scan_grid`, :data:`BRANCH_SCAN_POINTS`
+    points on ``[0, +-pi/2)``, those beyond ``phi0``) that holds the sign change nearest ``+-pi/2``
+    (the attached-flow root); ``[phi0, first point]`` when no point beyond ``phi0`` is on ``g0``'s
+    side. In hover the scan evaluates only the points whose sign the polars leave open
+    (:func:`_hover_scan`); the cell is the one the whole scan gives. ``skip``: elements whose bracket is not needed
     (solved already); their output is some valid cell. ``scanned``: the scan's points evaluated
-    already with ``g0`` (:func:`_hover_first`)."""
+    already with ``g0`` (:func:`_hover_first`). ``compiled``: find the cell with the compiled scan
+    (:mod:`airfoil_tool.bemscan`, the same cell; a section with ``flat_tables``)."""
     sign = np.where(g0 <= 0.0, 1.0, -1.0)   # positive loading (g0 < 0): root above phi0
     a, b = phi0.copy(), sign * (0.5 * np.pi)
     if prob.hold_alpha:
@@ -378,21 +384,23 @@ def bracket(prob: _Problem, phi0: np.ndarray, g0: np.ndarray, skip: np.ndarray |
         return a, b, phi0, g0, guess
     K = BRANCH_SCAN_POINTS
     skip = np.zeros(g0.shape, bool) if skip is None else skip
+    if scanned is None and not (_hover_applies(prob) and np.all(np.isfinite(g0)) and not compiled):
+        grid = scan_grid(prob)
+        if compiled:
+            from airfoil_tool.bemscan import last_on_side
+
+            k_last = last_on_side(prob, phi0, g0, skip, grid)
+        else:
+            k_last = _last_on_side(prob, phi0, g0, skip, sign, grid)
+        return _scan_cell(prob, phi0, g0, sign, k_last, grid[0])
     if scanned is not None:
         X, same, rows, G = scanned
     else:
-        hover = _hover_applies(prob) and np.all(np.isfinite(g0))
-        if hover:
-            code, X, F = _hover_signs(prob, sign, skip)
-        else:
-            t = np.linspace(0.0, 1.0, K + 1)[:-1]
-            t = t.reshape((-1,) + (1,) * phi0.ndim)
-            X = phi0[None] + (b - phi0)[None] * t                       # (K, m, n), X[0] = phi0
-            code, F = np.zeros(X.shape), None
+        code, X, F = _hover_signs(prob, sign, skip)
         same, rows = _scan_rows(code, sign, skip)
         G = np.zeros((0,) + g0.shape)
         if np.any(rows):
-            G = residual(X[rows], prob, F=None if F is None else F[rows])[0]
+            G = residual(X[rows], prob, F=F[rows])[0]
     if G.shape[0]:
         same[rows] = np.sign(G) == np.sign(g0)[None]
     k_last = np.where(skip, 0, K - 1 - np.argmax(same[::-1], axis=0))  # last index on g0's side
@@ -401,6 +409,72 @@ def bracket(prob: _Problem, phi0: np.ndarray, g0: np.ndarray, skip: np.ndarray |
     g_a = g0 if G.shape[0] == 0 else np.where(k_last == 0, g0, np.take_along_axis(G, np.maximum(at, 0)[None], 0)[0])
     nxt = np.minimum(k_last + 1, K - 1)
     b = np.where(k_last == K - 1, b, np.take_along_axis(X, nxt[None], 0)[0])
+    return a, b, a, g_a, 0.5 * (a + b)
+
+
+def scan_grid(prob: _Problem) -> tuple[np.ndarray, np.ndarray]:
+    """The branch scan's grid ``Xp`` (K,), ``Xp[k] = (pi/2) k / K``, and the loss factor ``F`` there
+    (K, n_stations), cached per rotor. The scan towards ``+-pi/2`` visits ``+-Xp``; ``F`` depends on
+    ``|sin phi|`` only, so it serves both ways and every state. In hover (``phi0 = 0``) these are
+    the points of :func:`_hover_scan`."""
+    def make():
+        K = BRANCH_SCAN_POINTS
+        Xp = (0.5 * np.pi) * np.linspace(0.0, 1.0, K + 1)[:-1]
+        X = np.broadcast_to(Xp[:, None], (K, prob.rotor.n_stations))
+        return Xp, annulus_loss(prob.rotor, X, tip=prob.tip, root=prob.root, average=prob.average)
+
+    return _cached(prob.rotor, ("scan grid", prob.tip, prob.root, prob.average), make)
+
+
+def scan_bounds(prob: _Problem) -> tuple[np.ndarray, ...]:
+    """The least and greatest ``Cn = Cl cos phi - Cd sin phi`` over all Re at the scan grid's points
+    (:func:`scan_grid`) for the held pitch: ``(lo_up, hi_up, lo_down, hi_down)``, each (K, n), for
+    ``phi = +Xp`` and ``-Xp`` (:meth:`~airfoil_tool.polars.section.SectionPolars.re_envelope`),
+    cached per rotor and section. With the loss factor known there, they bound the residual at any
+    spin rate, climb speed and swirl (``|x| <= SWIRL_MAX / (1 - SWIRL_MAX) |cos phi|``), which lets
+    the compiled scan skip the points whose sign they decide."""
+    def make():
+        Xp = scan_grid(prob)[0][:, None]
+        s, co = np.sin(Xp), np.cos(Xp)
+        up = prob.section.re_envelope(prob.held - Xp, co, -s)
+        down = prob.section.re_envelope(prob.held + Xp, co, s)
+        return prob.section, up[0], up[1], down[0], down[1]
+
+    key = ("scan bounds", id(prob.section), prob.tip, prob.root, prob.average,
+           np.asarray(prob.held).tobytes())
+    entry = _cached(prob.rotor, key, make)
+    if entry[0] is not prob.section:     # (the entry holds its section, so its id is not reused)
+        entry = make()
+    return entry[1:]
+
+
+def _last_on_side(prob: _Problem, phi0, g0, skip, sign, grid) -> np.ndarray:
+    """Per (state, station) the last index ``k`` of the scan grid (:func:`scan_grid`) whose point
+    ``sign Xp[k]`` lies strictly beyond ``phi0`` (towards ``sign pi/2``) and whose residual has the
+    sign of ``g0``; -1 when none has, or where ``skip``. (The compiled twin is
+    :func:`airfoil_tool.bemscan.last_on_side`.)"""
+    Xp, F = grid
+    K = Xp.size
+    beyond = Xp.reshape((-1,) + (1,) * phi0.ndim) > (sign * phi0)[None]       # (K, m, n)
+    rows = np.any(beyond & ~skip[None], axis=tuple(range(1, beyond.ndim)))
+    same = np.zeros(beyond.shape, bool)
+    if np.any(rows):
+        X = sign[None] * Xp[rows].reshape((-1,) + (1,) * phi0.ndim)
+        G = residual(X, prob, F=F[rows][:, None, :])[0]
+        same[rows] = beyond[rows] & (np.sign(G) == np.sign(g0)[None])
+    k_last = np.where(np.any(same, axis=0), K - 1 - np.argmax(same[::-1], axis=0), -1)
+    return np.where(skip, -1, k_last)
+
+
+def _scan_cell(prob: _Problem, phi0, g0, sign, k_last, Xp):
+    """:func:`bracket`'s output from the scan's last index on ``g0``'s side (-1: ``phi0`` itself)."""
+    K = Xp.size
+    none = k_last < 0
+    a = np.where(none, phi0, sign * Xp[np.maximum(k_last, 0)])
+    first = np.searchsorted(Xp, sign * phi0, side="right")           # the first point beyond phi0
+    nxt = np.where(none, first, k_last + 1)
+    b = np.where(nxt >= K, sign * (0.5 * np.pi), sign * Xp[np.minimum(nxt, K - 1)])
+    g_a = np.where(none, g0, residual(a, prob)[0]) if not np.all(none) else g0
     return a, b, a, g_a, 0.5 * (a + b)
 
 
@@ -497,7 +571,8 @@ def _hover_signs(prob: _Problem, sign: np.ndarray, skip: np.ndarray):
 def solve_hover(rotor: Rotor, air: Air, section: Callable, omega_rad_s, *, alpha_rad=None,
                 v_axial_m_s=0.0, tip_loss: bool = True, root_loss: bool = True,
                 loss_average: bool = True, re_speed: str = "W", swirl: bool = False,
-                v_inflow_m_s=None, tol: float = 1e-10, max_iter: int = 200) -> BemResult:
+                v_inflow_m_s=None, tol: float = 1e-10, max_iter: int = 200,
+                scan: str = "auto") -> BemResult:
     """Solve the BEM of ``rotor`` spinning at ``omega_rad_s`` (see the module docstring).
 
     section: ``section(re, alpha_rad) -> (cl, cd)`` over arrays whose last axis is the station
@@ -513,6 +588,11 @@ def solve_hover(rotor: Rotor, air: Air, section: Callable, omega_rad_s, *, alpha
     v_inflow_m_s: an external axial inflow per station [m/s, + from above, like a climb], a
         propeller's slipstream (:mod:`airfoil_tool.slipstream`); added to ``v_axial_m_s``.
     tol: converge ``|g| <= tol 4 pi r`` (g = residual / (0.5 rho W^2), metres).
+    scan: how the pitch-held branch scan runs (:func:`bracket`): ``"numpy"``, ``"compiled"``
+        (:mod:`airfoil_tool.bemscan`; needs numba and a
+        :class:`~airfoil_tool.polars.section.SectionPolars`) or ``"auto"``: compiled when numba is
+        loaded in the process already (so a one-off solve never pays its import) and the section
+        allows it. Both find the same cell.
     """
     if re_speed not in ("W", "omega_r"):
         raise InputError(f"must be 'W' or 'omega_r', not '{re_speed}'", field="re_speed")
@@ -550,7 +630,8 @@ def solve_hover(rotor: Rotor, air: Air, section: Callable, omega_rad_s, *, alpha
         prob.const = _coeffs(section, re_fixed, np.broadcast_to(held, omr.shape))
 
     phi0 = np.arctan2(np.broadcast_to(va, omr.shape), np.where(turning, omr, 1.0))
-    last, scanned = _hover_first(prob, phi0)
+    compiled = _compiled_scan(scan, prob)
+    last, scanned = (None, None) if compiled else _hover_first(prob, phi0)
     if last is None:
         last = residual(phi0, prob)
     g0 = last[0]
@@ -559,7 +640,8 @@ def solve_hover(rotor: Rotor, air: Air, section: Callable, omega_rad_s, *, alpha
     phi = phi0
     it = 0
     if not np.all(done):
-        a, b, x_prev, g_prev, x_cur = bracket(prob, phi0, g0, skip=done, scanned=scanned)
+        a, b, x_prev, g_prev, x_cur = bracket(prob, phi0, g0, skip=done, scanned=scanned,
+                                              compiled=compiled)
         x_cur = np.where(done, phi0, np.clip(x_cur, np.minimum(a, b) + 1e-9, np.maximum(a, b) - 1e-9))
         last = residual(x_cur, prob)
         g_cur = last[0]
@@ -594,6 +676,29 @@ def solve_hover(rotor: Rotor, air: Air, section: Callable, omega_rad_s, *, alpha
     if v_inflow_m_s is not None:
         res.v_inflow_m_s = inflow
     return res
+
+
+def _compiled_scan(scan: str, prob: _Problem) -> bool:
+    """Whether :func:`solve_hover`'s ``scan`` option runs the compiled branch scan for ``prob``."""
+    if scan not in ("auto", "numpy", "compiled"):
+        raise InputError(f"must be 'auto', 'numpy' or 'compiled', not '{scan}'", field="scan")
+    if scan == "numpy" or prob.hold_alpha:
+        return False
+    fits = callable(getattr(prob.section, "flat_tables", None))
+    if scan == "auto":
+        import sys
+
+        return fits and "numba" in sys.modules
+    if not fits:
+        raise InputError("the compiled scan needs a SectionPolars section", field="section")
+    import importlib.util
+
+    if importlib.util.find_spec("numba") is None:
+        from airfoil_tool.errors import EnvironmentProblem
+
+        raise EnvironmentProblem("the compiled scan needs numba (pip install 'airfoil-tool[fast]')",
+                                 field="scan")
+    return True
 
 
 def _assemble(prob: _Problem, phi, last, it, batch, om_b, va_b) -> BemResult:

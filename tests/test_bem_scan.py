@@ -185,3 +185,97 @@ def test_golden_re_envelope_is_the_extremes_over_the_polars_and_bounds_every_re(
         y = a * cl + b * cd
         assert np.all(y >= lo - 1e-12) and np.all(y <= hi + 1e-12)
     assert np.mean(hi - lo) > 1e-3      # the Re dependence is not trivial here
+
+
+# ------------------------------------------------------------------------- the compiled scan
+
+#: states of the compiled-scan cases: spin rates [rad/s] x climb speeds [m/s] (hover, climb, descent)
+STATES = [(w, v) for w in (0.0, 2.0, 9.27, 20.0, 45.0) for v in (-0.6, -0.1, 0.0, 0.05, 0.4)]
+
+
+def _solve(rotor, air, section, scan, **kw):
+    om = np.array([w for w, _ in STATES])
+    va = np.array([v for _, v in STATES])
+    return solve_hover(rotor, air, section, om, v_axial_m_s=va, tol=1e-8, scan=scan, **kw)
+
+
+@pytest.mark.parametrize("kw", [dict(swirl=True), dict(swirl=False), dict(swirl=True, loss_average=False),
+                                dict(swirl=True, tip_loss=False, root_loss=False),
+                                dict(swirl=True, re_speed="omega_r")])
+@pytest.mark.parametrize("offset_deg", [*OFFSETS[:2], pytest.param(OFFSETS[2], marks=pytest.mark.slow)])
+def test_golden_compiled_scan_gives_the_numpy_scans_solve_bit_for_bit(paper_wing, kw, offset_deg):
+    pytest.importorskip("numba")
+    rotor, air, section = paper_wing
+    rot = with_offset(rotor, offset_deg)
+    a = _solve(rot, air, section, "numpy", **kw)
+    b = _solve(rot, air, section, "compiled", **kw)
+    for name in ("phi_rad", "v_i_m_s", "thrust_N", "torque_Nm", "cl", "cd", "F", "a_tangential"):
+        np.testing.assert_array_equal(getattr(b, name), getattr(a, name), err_msg=name)
+    # one state at a time gives the batch's numbers (a state's value does not depend on its batch)
+    for k in (3, 12, 17):
+        one = solve_hover(rot, air, section, STATES[k][0], v_axial_m_s=STATES[k][1], tol=1e-8,
+                          scan="compiled", **kw)
+        assert one.thrust_N == a.thrust_N[k] and one.torque_Nm == a.torque_Nm[k]
+
+
+def _problem(rotor, air, section, omega, v_axial, swirl):
+    from airfoil_tool.bem import _Problem
+
+    n = rotor.n_stations
+    omr = np.asarray(omega, float)[:, None] * rotor.r_m
+    va = np.asarray(v_axial, float)[:, None]
+    return _Problem(rotor=rotor, air=air, section=section, held=np.asarray(rotor.pitch_rad, float),
+                    hold_alpha=False, re_speed="W", swirl=swirl, tip=True, root=True, average=True,
+                    omr=omr, va=va, turning=omr > 0, lam=va / omr * np.ones((1, n)),
+                    four_pi_r=4 * np.pi * rotor.r_m, half_bc=0.5 * rotor.n_wings * rotor.chord_m,
+                    re_fixed=air.rho_kg_m3 * omr * rotor.chord_m / air.mu_Pa_s)
+
+
+@pytest.mark.parametrize("offset_deg", OFFSETS)
+def test_golden_compiled_scan_index_is_the_last_grid_point_beyond_phi0_on_g0s_side(paper_wing, offset_deg):
+    # the second method: the residual on every grid point, one station and state at a time, in a
+    # plain loop; the kernel skips the points its Re bounds decide, so this also holds the bounds
+    pytest.importorskip("numba")
+    from airfoil_tool.bem import residual, scan_grid
+    from airfoil_tool.bemscan import last_on_side
+
+    rotor, air, section = paper_wing
+    rot = with_offset(rotor, offset_deg)
+    om = np.array([2.0, 9.27, 9.27, 30.0])
+    va = np.array([0.3, -0.4, 0.0, 1.5])
+    prob = _problem(rot, air, section, om, va, swirl=True)
+    phi0 = np.arctan2(va[:, None] * np.ones((1, rot.n_stations)), prob.omr)
+    g0 = residual(phi0, prob)[0]
+    grid = scan_grid(prob)
+    got = last_on_side(prob, phi0, g0, np.zeros(phi0.shape, bool), grid)
+    Xp = grid[0]
+    hits = 0
+    for m in range(len(om)):
+        sign = np.where(g0[m] <= 0, 1.0, -1.0)
+        one = _problem(rot, air, section, om[m:m + 1], va[m:m + 1], swirl=True)
+        G = residual(sign[None, None, :] * Xp[:, None, None], one)[0][:, 0, :]      # every point
+        for i in range(rot.n_stations):
+            want = -1
+            for k in range(Xp.size - 1, -1, -1):
+                if not Xp[k] > sign[i] * phi0[m, i]:
+                    break
+                if np.sign(G[k, i]) == np.sign(g0[m, i]):
+                    want = k
+                    break
+            assert got[m, i] == want, (m, i)
+            hits += want >= 0
+    assert hits > rot.n_stations     # (the roots are inside the grid, not all at phi0)
+
+
+def test_robust_scan_option_is_checked_naming_the_field(paper_wing):
+    from airfoil_tool.errors import InputError
+
+    rotor, air, section = paper_wing
+    with pytest.raises(InputError) as err:
+        solve_hover(rotor, air, section, 9.27, scan="fast")
+    assert err.value.field == "scan"
+    with pytest.raises(InputError) as err:      # a plain function has no tables to compile against
+        solve_hover(rotor, air, lambda re, al: section(re, al), 9.27, scan="compiled")
+    assert err.value.field == "section"
+    # auto with a plain function section is the numpy scan, with no error
+    assert solve_hover(rotor, air, lambda re, al: section(re, al), 9.27, scan="auto").thrust_N > 0

@@ -282,6 +282,39 @@ class SectionPolars:
             return cl, cd
         return SectionCoeffs(cl, cd, a_ok, r_ok, gap)
 
+    def flat_tables(self) -> tuple:
+        """The evaluator's tables as flat arrays, for a compiled transcription of :meth:`__call__`
+        (:mod:`airfoil_tool.bemscan`), built once: ``(group, row0, base, R, dR, nR, cl, cd, ng,
+        grid0_deg, step_deg)``. Station ``i`` belongs to group ``group[i]`` whose Re nodes are
+        ``R[g, :nR[g]]`` (``dR`` their steps); its value at Re node ``j`` and alpha cell ``k`` is
+        ``cl[base[g] + (row0[i] + j) * ng + k]``."""
+        hit = getattr(self, "_flat", None)
+        if hit is not None:
+            return hit
+        n, G = self.n_stations, len(self._groups)
+        width = max(g.R.size for g in self._groups)
+        group = np.empty(n, np.intp)
+        row0 = np.empty(n, np.intp)
+        base = np.empty(G, np.intp)
+        R = np.zeros((G, width))
+        dR = np.ones((G, max(width - 1, 1)))
+        nR = np.empty(G, np.intp)
+        at = 0
+        for k, g in enumerate(self._groups):
+            idx = np.arange(n) if g.idx is None else g.idx
+            group[idx] = k
+            row0[idx] = g.row0
+            base[k] = at
+            at += g.cl.size
+            R[k, :g.R.size] = g.R
+            dR[k, :g.dR.size] = g.dR
+            nR[k] = g.R.size
+        cl = np.concatenate([g.cl for g in self._groups])
+        cd = np.concatenate([g.cd for g in self._groups])
+        self._flat = (group, row0, base, R, dR, nR, cl, cd, self.grid_deg.size,
+                      float(self.grid_deg[0]), GRID_STEP_DEG)
+        return self._flat
+
     def re_envelope(self, alpha_rad, a, b) -> tuple[np.ndarray, np.ndarray]:
         """The least and greatest value over all Re of ``a Cl + b Cd`` at ``alpha_rad`` [rad].
 
