@@ -40,10 +40,11 @@ nearest ``+-pi/2`` on the scan grid, the points of ``+-(pi/2) k / 180`` (0.5 deg
 ``phi0`` (:func:`scan_grid`; one grid for every state, so its loss factors are computed once per
 rotor). In hover the numpy scan evaluates only the points whose sign the envelope of the
 section's polars over Re leaves open, the same at every spin rate of a rotor (:func:`_hover_scan`,
-cached per rotor); the compiled scan (:mod:`airfoil_tool.bemscan`) walks each station's grid down
-from ``+-pi/2``, skips the points that envelope decides at any state and stops at the first
-point on ``g0``'s side. All find the same cell. :func:`solve_hover` then runs a vectorized safeguarded
-secant (regula falsi with bisection) until ``|g| <= tol 4 pi r``. Zero loading gives ``v_i = 0``
+cached per rotor); the compiled solve (:mod:`airfoil_tool.bemscan`) walks each station's grid
+down from ``+-pi/2``, skips the points that envelope decides at any state and stops at the first
+point on ``g0``'s side. All find the same cell. :func:`solve_hover` then runs a vectorized
+safeguarded secant (regula falsi with bisection; per element in the compiled solve) until
+``|g| <= tol 4 pi r``. Zero loading gives ``v_i = 0``
 exactly. Stations with ``omega r`` ~ 0 (the wing does not turn) get no induced velocity and only
 the blade-element forces of the axial wind.
 
@@ -360,7 +361,7 @@ def residual(phi_rad, prob: _Problem, F=None):
 
 
 def bracket(prob: _Problem, phi0: np.ndarray, g0: np.ndarray, skip: np.ndarray | None = None,
-            scanned=None, compiled: bool = False):
+            scanned=None):
     """A bracket ``[a, b]`` of the root per (state, station), the previous point and residual
     for the secant, and a first guess. ``g(a)`` has the sign of ``g0 = g(phi0)``, ``g(b)`` the
     opposite one (at ``+-pi/2`` only the sign is known a priori, ``|g| >= 4 pi r F``).
@@ -372,8 +373,7 @@ def bracket(prob: _Problem, phi0: np.ndarray, g0: np.ndarray, skip: np.ndarray |
     side. In hover the scan evaluates only the points whose sign the polars leave open
     (:func:`_hover_scan`); the cell is the one the whole scan gives. ``skip``: elements whose bracket is not needed
     (solved already); their output is some valid cell. ``scanned``: the scan's points evaluated
-    already with ``g0`` (:func:`_hover_first`). ``compiled``: find the cell with the compiled scan
-    (:mod:`airfoil_tool.bemscan`, the same cell; a section with ``flat_tables``)."""
+    already with ``g0`` (:func:`_hover_first`)."""
     sign = np.where(g0 <= 0.0, 1.0, -1.0)   # positive loading (g0 < 0): root above phi0
     a, b = phi0.copy(), sign * (0.5 * np.pi)
     if prob.hold_alpha:
@@ -384,14 +384,9 @@ def bracket(prob: _Problem, phi0: np.ndarray, g0: np.ndarray, skip: np.ndarray |
         return a, b, phi0, g0, guess
     K = BRANCH_SCAN_POINTS
     skip = np.zeros(g0.shape, bool) if skip is None else skip
-    if scanned is None and not (_hover_applies(prob) and np.all(np.isfinite(g0)) and not compiled):
+    if scanned is None and not (_hover_applies(prob) and np.all(np.isfinite(g0))):
         grid = scan_grid(prob)
-        if compiled:
-            from airfoil_tool.bemscan import last_on_side
-
-            k_last = last_on_side(prob, phi0, g0, skip, grid)
-        else:
-            k_last = _last_on_side(prob, phi0, g0, skip, sign, grid)
+        k_last = _last_on_side(prob, phi0, g0, skip, sign, grid)
         return _scan_cell(prob, phi0, g0, sign, k_last, grid[0])
     if scanned is not None:
         X, same, rows, G = scanned
@@ -588,11 +583,11 @@ def solve_hover(rotor: Rotor, air: Air, section: Callable, omega_rad_s, *, alpha
     v_inflow_m_s: an external axial inflow per station [m/s, + from above, like a climb], a
         propeller's slipstream (:mod:`airfoil_tool.slipstream`); added to ``v_axial_m_s``.
     tol: converge ``|g| <= tol 4 pi r`` (g = residual / (0.5 rho W^2), metres).
-    scan: how the pitch-held branch scan runs (:func:`bracket`): ``"numpy"``, ``"compiled"``
-        (:mod:`airfoil_tool.bemscan`; needs numba and a
-        :class:`~airfoil_tool.polars.section.SectionPolars`) or ``"auto"``: compiled when numba is
-        loaded in the process already (so a one-off solve never pays its import) and the section
-        allows it. Both find the same cell.
+    scan: how the pitch-held solve runs: ``"numpy"`` (:func:`bracket`, then the vectorized secant),
+        ``"compiled"`` (:mod:`airfoil_tool.bemscan`, the same scan and secant per element; needs numba
+        and a :class:`~airfoil_tool.polars.section.SectionPolars`) or ``"auto"``: compiled when numba
+        is loaded in the process already (so a one-off solve never pays its import) and the section
+        allows it. Both find the same cell and agree to rounding.
     """
     if re_speed not in ("W", "omega_r"):
         raise InputError(f"must be 'W' or 'omega_r', not '{re_speed}'", field="re_speed")
@@ -630,18 +625,29 @@ def solve_hover(rotor: Rotor, air: Air, section: Callable, omega_rad_s, *, alpha
         prob.const = _coeffs(section, re_fixed, np.broadcast_to(held, omr.shape))
 
     phi0 = np.arctan2(np.broadcast_to(va, omr.shape), np.where(turning, omr, 1.0))
-    compiled = _compiled_scan(scan, prob)
-    last, scanned = (None, None) if compiled else _hover_first(prob, phi0)
+    scale = tol * prob.four_pi_r
+    if _compiled_scan(scan, prob):
+        from airfoil_tool.bemscan import NOT_CONVERGED, solve
+
+        phi, it, status = solve(prob, phi0, scale, max_iter)
+        if np.any(status == NOT_CONVERGED):
+            raise SolverError(f"BEM did not converge in {max_iter} iterations")
+        if np.any(status != 0):
+            raise SolverError("BEM: the section polars gave a non-finite value "
+                              "(they must cover every alpha in [-180, 180] deg)")
+        res = _assemble(prob, phi, residual(phi, prob), it, batch, om_b, va_b)
+        if v_inflow_m_s is not None:
+            res.v_inflow_m_s = inflow
+        return res
+    last, scanned = _hover_first(prob, phi0)
     if last is None:
         last = residual(phi0, prob)
     g0 = last[0]
-    scale = tol * prob.four_pi_r
     done = (np.abs(g0) <= scale) | ~turning
     phi = phi0
     it = 0
     if not np.all(done):
-        a, b, x_prev, g_prev, x_cur = bracket(prob, phi0, g0, skip=done, scanned=scanned,
-                                              compiled=compiled)
+        a, b, x_prev, g_prev, x_cur = bracket(prob, phi0, g0, skip=done, scanned=scanned)
         x_cur = np.where(done, phi0, np.clip(x_cur, np.minimum(a, b) + 1e-9, np.maximum(a, b) - 1e-9))
         last = residual(x_cur, prob)
         g_cur = last[0]
@@ -679,7 +685,7 @@ def solve_hover(rotor: Rotor, air: Air, section: Callable, omega_rad_s, *, alpha
 
 
 def _compiled_scan(scan: str, prob: _Problem) -> bool:
-    """Whether :func:`solve_hover`'s ``scan`` option runs the compiled branch scan for ``prob``."""
+    """Whether :func:`solve_hover`'s ``scan`` option runs the compiled solve for ``prob``."""
     if scan not in ("auto", "numpy", "compiled"):
         raise InputError(f"must be 'auto', 'numpy' or 'compiled', not '{scan}'", field="scan")
     if scan == "numpy" or prob.hold_alpha:

@@ -1,21 +1,24 @@
-"""The compiled branch scan of the pitch-held BEM (:func:`airfoil_tool.bem.bracket`), in numba.
+"""The compiled pitch-held BEM solve (:func:`airfoil_tool.bem.solve_hover`'s branch scan and
+safeguarded secant), in numba.
 
-The scan looks, per (state, station), for the sign change of the residual nearest ``+-pi/2`` on
-the :data:`~airfoil_tool.bem.BRANCH_SCAN_POINTS`-point grid from ``phi0`` towards ``+-pi/2``: the
-last grid point on ``g0``'s side. The numpy scan evaluates the residual on the whole grid (or, in
-hover, on the points the polars' envelope leaves open) and then picks that point. This kernel
-walks each element's grid down from ``+-pi/2`` and stops at the first point on ``g0``'s side,
-which is the same point by definition, so it evaluates only the points above the root: typically
-a third to two thirds of the grid, without temporaries.
+The branch scan looks, per (state, station), for the sign change of the residual nearest
+``+-pi/2`` on the scan grid (:func:`airfoil_tool.bem.scan_grid`): the last grid point beyond
+``phi0`` on ``g0``'s side. The numpy scan evaluates the residual on the whole grid (or, in hover,
+on the points the polars' envelope leaves open) and then picks that point. This kernel walks each
+element's grid down from ``+-pi/2``, skips the points whose sign the polars' envelope over Re
+decides at any spin rate, climb speed and swirl (:func:`airfoil_tool.bem.scan_bounds`), and stops
+at the first point on ``g0``'s side, which is the same point by definition
+(:func:`last_on_side`). :func:`solve` then runs, per element, the safeguarded secant of
+:func:`~airfoil_tool.bem.solve_hover` (same steps, same bisection every 12th iteration, same
+stopping rule) from the same bracket.
 
-It is a transcription of :func:`airfoil_tool.bem.residual` (Prandtl's annulus loss of
+The residual is a transcription of :func:`airfoil_tool.bem.residual` (Prandtl's annulus loss of
 :func:`~airfoil_tool.bem.annulus_loss`, the swirl of :func:`~airfoil_tool.bem.swirl_ratio` with
 its Re update, the Reynolds number of the relative wind or of ``omega r``) and of
 :meth:`airfoil_tool.polars.section.SectionPolars.__call__` (linear in Re between polars, linear
-in alpha on the resampled grid), the same operations in the same order. Only the grid index is
-taken from it: the caller evaluates the bracket's ends with the numpy residual, so a solve gives
-the numbers of the numpy scan whenever both find the same cell (they could differ only where a
-residual on the grid is zero to rounding; the tests hold whole solves and wing-load tables equal).
+in alpha on the resampled grid), the same operations in the same order; its transcendental
+functions are libm's where numpy has its own, so a compiled solve agrees with the numpy one to
+rounding, not bit for bit (the tests hold the scan's index exactly and the solves to 1e-10).
 
 numba is optional (the ``fast`` extra); :func:`airfoil_tool.bem.solve_hover` uses this kernel
 when numba is loaded already (``scan="auto"``) or when asked (``scan="compiled"``). The JIT
@@ -29,15 +32,22 @@ import math
 import numba
 import numpy as np
 
-_jit = numba.njit(cache=True, nogil=True)
+_jit = numba.njit(cache=True, nogil=True, error_model="numpy")   # x / 0 is inf or nan, as in numpy
 _TWO_OVER_PI = 2.0 / math.pi
 _DEG_PER_RAD = 180.0 / math.pi
 _SIN_MIN = 1e-12
+#: per-station columns of the kernels' ``st`` array
+_HELD, _FOUR_PI_R, _HALF_BC, _BC, _EIGHT_PI_R, _CHORD = range(6)
+#: :func:`solve` status per element
+OK, NOT_CONVERGED, NOT_FINITE = 0, 1, 2
 
 
 @_jit
-def _coeff(re, alpha_rad, g, row0, base, R, dR, nR, cl_tab, cd_tab, ng, grid0, step):
-    """(cl, cd) of a station of section group ``g`` at ``re``, ``alpha_rad`` (SectionPolars)."""
+def _coeff(re, alpha_rad, i, sec):
+    """(cl, cd) of station ``i`` at ``re``, ``alpha_rad`` (``SectionPolars.__call__``); ``sec`` is
+    ``SectionPolars.flat_tables()``."""
+    group, row0, base, R, dR, nR, cl_tab, cd_tab, ng, grid0, step = sec
+    g = group[i]
     if re < 1.0:
         re = 1.0
     n = nR[g]
@@ -45,13 +55,11 @@ def _coeff(re, alpha_rad, g, row0, base, R, dR, nR, cl_tab, cd_tab, ng, grid0, s
         j0 = 0
         w = 0.0
     else:
-        lo = R[g, 0]
-        hi = R[g, n - 1]
         rc = re
-        if rc < lo:
-            rc = lo
-        if rc > hi:
-            rc = hi
+        if rc < R[g, 0]:
+            rc = R[g, 0]
+        if rc > R[g, n - 1]:
+            rc = R[g, n - 1]
         idx = 0
         while idx < n and R[g, idx] <= rc:          # searchsorted(side="right")
             idx += 1
@@ -71,13 +79,36 @@ def _coeff(re, alpha_rad, g, row0, base, R, dR, nR, cl_tab, cd_tab, ng, grid0, s
     if i0 > ng - 2:
         i0 = ng - 2
     t = x - i0
-    k0 = base[g] + (row0 + j0) * ng + i0
+    k0 = base[g] + (row0[i] + j0) * ng + i0
     k1 = k0 + ng if n > 1 else k0
     u = 1.0 - t
     v = 1.0 - w
     cl = v * (cl_tab[k0] * u + cl_tab[k0 + 1] * t) + w * (cl_tab[k1] * u + cl_tab[k1 + 1] * t)
     cd = v * (cd_tab[k0] * u + cd_tab[k0 + 1] * t) + w * (cd_tab[k1] * u + cd_tab[k1 + 1] * t)
     return cl, cd
+
+
+@_jit
+def _loss(i, s, loss):
+    """Prandtl's annulus loss (``bem.annulus_loss``) of station ``i`` at ``s = max(|sin phi|, 1e-12)``;
+    ``loss`` = (tip_num, r_den, root_num, r_root, has_tip, has_root, weights)."""
+    tip_num, r_den, root_num, r_root, has_tip, has_root, weights = loss
+    if not (has_tip or has_root):
+        return 1.0
+    F = 0.0
+    for p in range(weights.size):
+        f = 1.0
+        if has_tip:
+            f = _TWO_OVER_PI * math.acos(math.exp(-(tip_num[i, p] / (r_den[i, p] * s))))
+        if has_root:
+            fr = _TWO_OVER_PI * math.acos(math.exp(-(root_num[i, p] / (r_root * s))))
+            f = fr if not has_tip else f * fr
+        if f < 0.0:
+            f = 0.0
+        if f > 1.0:
+            f = 1.0
+        F += f * weights[p]
+    return F
 
 
 @_jit
@@ -93,116 +124,235 @@ def _swirl(kappa_f, s, co, cl, cd, lim):
 
 
 @_jit
-def _residual(s, co, F, i, alpha, rho_omr, lam, re_fixed, chord, mu, four_pi_r, half_bc, bc, eight_pi_r,
-              re_w, swirl, swirl_lim, group, row0, base, R, dR, nR, cl_tab, cd_tab, ng, grid0, step):
-    """:func:`airfoil_tool.bem.residual` ``g`` of station ``i`` (pitch held) at an inflow angle of
-    sine ``s`` and cosine ``co``, loss factor ``F`` there and angle of attack ``alpha``."""
-    g = group[i]
-    if re_w:
-        re = rho_omr / max(abs(co), 1e-12) * chord / mu
-    else:
-        re = re_fixed
-    cl, cd = _coeff(re, alpha, g, row0[i], base, R, dR, nR, cl_tab, cd_tab, ng, grid0, step)
+def _residual(s, co, F, i, alpha, rho_omr, lam, re_fixed, st, opts, sec):
+    """``bem.residual``'s ``g`` of station ``i`` (pitch held) at an inflow angle of sine ``s`` and
+    cosine ``co``, with loss factor ``F`` and angle of attack ``alpha`` there; ``opts`` =
+    (mu, re from W, swirl, swirl limit over |cos phi|)."""
+    mu, re_w, swirl, swirl_lim = opts
+    chord = st[i, _CHORD]
+    re = rho_omr / max(abs(co), 1e-12) * chord / mu if re_w else re_fixed
+    cl, cd = _coeff(re, alpha, i, sec)
     x = 0.0
     if swirl:
-        kf = bc[i] / (eight_pi_r[i] * max(F, 1e-12))
+        kf = st[i, _BC] / (st[i, _EIGHT_PI_R] * max(F, 1e-12))
         lim = abs(co) * swirl_lim
         x = _swirl(kf, s, co, cl, cd, lim)
         if re_w:
             re = rho_omr / max(abs(co + x), 1e-12) * chord / mu
-            cl, cd = _coeff(re, alpha, g, row0[i], base, R, dR, nR, cl_tab, cd_tab, ng, grid0, step)
+            cl, cd = _coeff(re, alpha, i, sec)
             x = _swirl(kf, s, co, cl, cd, lim)
-    return four_pi_r[i] * F * abs(s) * (s - lam * (co + x)) - half_bc[i] * (cl * co - cd * s)
+    return st[i, _FOUR_PI_R] * F * abs(s) * (s - lam * (co + x)) - st[i, _HALF_BC] * (cl * co - cd * s)
 
 
 @_jit
-def _last_on_side(phi0, g0, skip, Xp, S, C, F_tab, bounds, held, omr, lam, re_fixed, four_pi_r, half_bc, bc,
-                  eight_pi_r, chord, rho, mu, re_w, swirl, swirl_lim, group, row0, base, R, dR, nR,
-                  cl_tab, cd_tab, ng, grid0, step, k_last):
-    """Per (state, station) of the (m, n) arrays: the last index ``k`` of the scan grid
-    ``sign Xp[k]`` strictly beyond ``phi0`` whose residual has the sign of ``g0`` (``sign`` + where
-    ``g0 <= 0``), -1 when none has or when ``skip``; written into ``k_last``. A point whose sign
-    ``bounds`` decide (Cn's range over Re, ``(4, K, n)``: lo, hi up; lo, hi down) is not evaluated."""
+def _g(phi, i, rho_omr, lam, re_fixed, st, opts, sec, loss):
+    """The residual at any inflow angle ``phi`` (the loss factor computed there)."""
+    s = math.sin(phi)
+    sa = abs(s)
+    F = _loss(i, sa if sa > _SIN_MIN else _SIN_MIN, loss)
+    return _residual(s, math.cos(phi), F, i, st[i, _HELD] - phi, rho_omr, lam, re_fixed, st, opts, sec)
+
+
+@_jit
+def _walk(i, p0, gz, rho_omr, lam, re_fixed, grid, st, opts, sec):
+    """The scan of one element: the last index ``k`` of the grid whose point ``sign Xp[k]`` lies
+    strictly beyond ``p0`` and whose residual has the sign of ``gz`` (-1: none); points whose sign
+    the bounds decide are not evaluated. ``grid`` = (Xp, sin Xp, cos Xp, F (K, n), bounds
+    (4, K, n): Cn's least and greatest value over Re, up then down)."""
+    Xp, S, C, F_tab, bounds = grid
+    swirl, swirl_lim = opts[2], opts[3]
+    up = gz <= 0.0
+    for k in range(Xp.size - 1, -1, -1):
+        if up:
+            X = Xp[k]
+            if not X > p0:
+                break
+            s = S[k]
+            lo = bounds[0, k, i]
+            hi = bounds[1, k, i]
+        else:
+            X = -Xp[k]
+            if not X < p0:
+                break
+            s = -S[k]
+            lo = bounds[2, k, i]
+            hi = bounds[3, k, i]
+        co = C[k]
+        F = F_tab[k, i]
+        # the residual's range over all Re and swirl (|x| <= swirl_lim |cos phi|)
+        mom = st[i, _FOUR_PI_R] * F * abs(s)
+        hb = st[i, _HALF_BC]
+        t0 = s - lam * co
+        dt = abs(lam) * abs(co) * swirl_lim if swirl else 0.0
+        g_lo = mom * (t0 - dt) - hb * hi
+        g_hi = mom * (t0 + dt) - hb * lo
+        margin = 1e-9 * (mom * (abs(t0) + dt) + hb * max(abs(lo), abs(hi))) + 1e-300
+        if g_lo > margin:
+            if gz > 0.0:
+                return k
+            continue
+        if g_hi < -margin:
+            if gz < 0.0:
+                return k
+            continue
+        G = _residual(s, co, F, i, st[i, _HELD] - X, rho_omr, lam, re_fixed, st, opts, sec)
+        if (G > 0.0) if gz > 0.0 else (G < 0.0):
+            return k
+    return -1
+
+
+@_jit
+def _last_on_side(phi0, g0, skip, rho_omr, lam, re_fixed, grid, st, opts, sec, k_last):
     m, n = phi0.shape
-    K = Xp.size
     for a in range(m):
         for i in range(n):
             k_last[a, i] = -1
-            if skip[a, i]:
+            if not skip[a, i]:
+                k_last[a, i] = _walk(i, phi0[a, i], g0[a, i], rho_omr[a, i], lam[a, i],
+                                     re_fixed[a, i], grid, st, opts, sec)
+
+
+@_jit
+def _solve(phi0, turning, rho_omr, lam, re_fixed, scale, max_iter, grid, st, opts, sec, loss,
+           phi, iters, status):
+    """``bem.solve_hover``'s pitch-held solve per element: ``g0``, the scan's cell, then the
+    safeguarded secant; writes ``phi``, the iterations and the status of each element."""
+    Xp = grid[0]
+    K = Xp.size
+    half_pi = 0.5 * math.pi
+    m, n = phi0.shape
+    for e in range(m):
+        for i in range(n):
+            p0 = phi0[e, i]
+            phi[e, i] = p0
+            iters[e, i] = 0
+            status[e, i] = OK
+            if not turning[e, i]:
                 continue
-            gz = g0[a, i]
-            up = not (gz > 0.0)
-            p0 = phi0[a, i]
-            rho_omr = rho * omr[a, i]
-            for k in range(K - 1, -1, -1):
-                if up:
-                    X = Xp[k]
-                    if not X > p0:
-                        break
-                    s = S[k]
+            ro, la, rf, sc = rho_omr[e, i], lam[e, i], re_fixed[e, i], scale[i]
+            g0 = _g(p0, i, ro, la, rf, st, opts, sec, loss)
+            if abs(g0) <= sc:
+                continue
+            sign = 1.0 if g0 <= 0.0 else -1.0
+            k = _walk(i, p0, g0, ro, la, rf, grid, st, opts, sec)
+            # the cell (bem._scan_cell): [phi0 or the point, the next point or +-pi/2]
+            if k < 0:
+                a = p0
+                nxt = 0
+                while nxt < K and not Xp[nxt] > sign * p0:
+                    nxt += 1
+                g_a = g0
+            else:
+                a = sign * Xp[k]
+                nxt = k + 1
+                g_a = _g(a, i, ro, la, rf, st, opts, sec, loss)
+            b = sign * half_pi if nxt >= K else sign * Xp[nxt]
+            x_prev, g_prev = a, g_a
+            x_cur = 0.5 * (a + b)
+            lo, hi = min(a, b) + 1e-9, max(a, b) - 1e-9
+            x_cur = min(max(x_cur, lo), hi)       # np.clip
+            g_cur = _g(x_cur, i, ro, la, rf, st, opts, sec, loss)
+            it = 1
+            while True:
+                if (g_cur > 0.0) - (g_cur < 0.0) != (g0 > 0.0) - (g0 < 0.0):
+                    b = x_cur
                 else:
-                    X = -Xp[k]
-                    if not X < p0:
-                        break
-                    s = -S[k]
-                co = C[k]
-                F = F_tab[k, i]
-                # the residual's range over all Re and swirl (bounds: Cn's range over Re)
-                lo = bounds[0 if up else 2, k, i]
-                hi = bounds[1 if up else 3, k, i]
-                lm = lam[a, i]
-                mom = four_pi_r[i] * F * abs(s)
-                t0 = s - lm * co
-                dt = abs(lm) * abs(co) * swirl_lim if swirl else 0.0
-                g_lo = mom * (t0 - dt) - half_bc[i] * hi
-                g_hi = mom * (t0 + dt) - half_bc[i] * lo
-                margin = 1e-9 * (mom * (abs(t0) + dt) + half_bc[i] * max(abs(lo), abs(hi))) + 1e-300
-                if g_lo > margin:
-                    if gz > 0.0:
-                        k_last[a, i] = k
-                        break
-                    continue
-                if g_hi < -margin:
-                    if gz < 0.0:
-                        k_last[a, i] = k
-                        break
-                    continue
-                G = _residual(s, co, F, i, held[i] - X, rho_omr, lam[a, i], re_fixed[a, i],
-                              chord[i], mu, four_pi_r, half_bc, bc, eight_pi_r, re_w, swirl, swirl_lim,
-                              group, row0, base, R, dR, nR, cl_tab, cd_tab, ng, grid0, step)
-                if (G > 0.0) if gz > 0.0 else (G < 0.0):
-                    k_last[a, i] = k
+                    a = x_cur
+                phi[e, i] = x_cur
+                if abs(g_cur) <= sc or abs(b - a) <= 1e-15:
                     break
+                if it >= max_iter:
+                    status[e, i] = NOT_CONVERGED
+                    break
+                if not math.isfinite(g_cur):
+                    status[e, i] = NOT_FINITE
+                    break
+                it += 1
+                cand = x_cur - g_cur * (x_cur - x_prev) / (g_cur - g_prev)   # secant step
+                lo, hi = min(a, b), max(a, b)
+                if not math.isfinite(cand) or cand <= lo or cand >= hi or it % 12 == 0:
+                    cand = 0.5 * (lo + hi)
+                x_prev, g_prev = x_cur, g_cur
+                x_cur = cand
+                g_cur = _g(x_cur, i, ro, la, rf, st, opts, sec, loss)
+            iters[e, i] = it
 
 
-def last_on_side(prob, phi0: np.ndarray, g0: np.ndarray, skip: np.ndarray, grid) -> np.ndarray:
-    """The scan's last index on ``g0``'s side per (state, station) (int array shaped like
-    ``phi0``, -1 for none) for the pitch-held problem ``prob`` of
-    :func:`airfoil_tool.bem.solve_hover`, whose section is a
-    :class:`~airfoil_tool.polars.section.SectionPolars`; ``grid`` = ``(Xp, F)`` of
-    :func:`airfoil_tool.bem.scan_grid`."""
-    from airfoil_tool.bem import SWIRL_MAX
+def _arrays(prob, shape):
+    """The kernels' views of ``prob`` (a pitch-held :class:`airfoil_tool.bem._Problem`)."""
+    from airfoil_tool.bem import SWIRL_MAX, scan_bounds, scan_grid
 
     rotor = prob.rotor
-    shape = np.shape(phi0)
-    Xp, F = grid
 
-    def full(x, dtype=float):
-        return np.ascontiguousarray(np.broadcast_to(np.asarray(x, dtype), shape))
+    def full(x):
+        return np.ascontiguousarray(np.broadcast_to(np.asarray(x, float), shape))
 
-    def per_station(x):
-        return np.ascontiguousarray(np.broadcast_to(np.asarray(x, float), (rotor.n_stations,)))
-
-    from airfoil_tool.bem import scan_bounds
-
+    n = rotor.n_stations
+    st = np.empty((n, 6))
+    st[:, _HELD] = np.broadcast_to(prob.held, (n,))
+    st[:, _FOUR_PI_R] = prob.four_pi_r
+    st[:, _HALF_BC] = prob.half_bc
+    st[:, _BC] = rotor.n_wings * rotor.chord_m
+    st[:, _EIGHT_PI_R] = 8.0 * np.pi * rotor.r_m
+    st[:, _CHORD] = rotor.chord_m
+    Xp, F = scan_grid(prob)
+    grid = (Xp, np.sin(Xp), np.cos(Xp), np.ascontiguousarray(F),
+            np.ascontiguousarray(np.stack(scan_bounds(prob))))
+    opts = (float(prob.air.mu_Pa_s), prob.re_speed == "W", bool(prob.swirl),
+            SWIRL_MAX / (1.0 - SWIRL_MAX))
     group, row0, base, R, dR, nR, cl, cd, ng, grid0, step = prob.section.flat_tables()
-    bounds = np.ascontiguousarray(np.stack(scan_bounds(prob)))
+    sec = (group, row0, base, R, dR, nR, cl, cd, int(ng), float(grid0), float(step))
+    rho_omr = full(float(prob.air.rho_kg_m3) * np.asarray(prob.omr, float))
+    return rho_omr, full(prob.lam), full(prob.re_fixed), grid, st, opts, sec
+
+
+def _loss_arrays(prob):
+    from airfoil_tool.bem import _GL_W, _cached, _gauss_points, _prandtl_terms
+
+    rotor = prob.rotor
+    if prob.average:
+        tip_num, r_den, root_num, r_root, _ = _cached(
+            rotor, ("gauss points", prob.tip, prob.root),
+            lambda: _prandtl_terms(_gauss_points(rotor), rotor.r_root_m, rotor.tip_loss_radius_m,
+                                   rotor.n_wings, prob.tip, prob.root))
+        weights = _GL_W
+    else:
+        tip_num, r_den, root_num, r_root, _ = _prandtl_terms(
+            rotor.r_m[:, None], rotor.r_root_m, rotor.tip_loss_radius_m, rotor.n_wings, prob.tip, prob.root)
+        weights = np.ones(1)
+    r_den = np.ascontiguousarray(np.broadcast_to(r_den, (rotor.n_stations, weights.size)), dtype=float)
+    zero = np.zeros(r_den.shape)
+    return (zero if tip_num is None else np.ascontiguousarray(tip_num, dtype=float), r_den,
+            zero if root_num is None else np.ascontiguousarray(root_num, dtype=float), float(r_root),
+            tip_num is not None, root_num is not None, np.ascontiguousarray(weights, dtype=float))
+
+
+def last_on_side(prob, phi0: np.ndarray, g0: np.ndarray, skip: np.ndarray) -> np.ndarray:
+    """The scan's last index on ``g0``'s side per (state, station) (int array shaped like
+    ``phi0``, -1 for none or where ``skip``) for the pitch-held problem ``prob`` of
+    :func:`airfoil_tool.bem.solve_hover`, whose section is a
+    :class:`~airfoil_tool.polars.section.SectionPolars` (the numpy twin:
+    ``bem._last_on_side``)."""
+    shape = np.shape(phi0)
+    rho_omr, lam, re_fixed, grid, st, opts, sec = _arrays(prob, shape)
     k_last = np.empty(shape, np.intp)
-    _last_on_side(full(phi0), full(g0), full(skip, bool), Xp, np.sin(Xp), np.cos(Xp),
-                  np.ascontiguousarray(F), bounds, per_station(prob.held), full(prob.omr), full(prob.lam),
-                  full(prob.re_fixed), per_station(prob.four_pi_r), per_station(prob.half_bc),
-                  per_station(rotor.n_wings * rotor.chord_m), per_station(8.0 * np.pi * rotor.r_m),
-                  per_station(rotor.chord_m), float(prob.air.rho_kg_m3), float(prob.air.mu_Pa_s),
-                  prob.re_speed == "W", bool(prob.swirl), SWIRL_MAX / (1.0 - SWIRL_MAX),
-                  group, row0, base, R, dR, nR, cl, cd, int(ng), float(grid0), float(step), k_last)
+    _last_on_side(np.ascontiguousarray(phi0, dtype=float), np.ascontiguousarray(g0, dtype=float),
+                  np.ascontiguousarray(np.broadcast_to(skip, shape), dtype=bool), rho_omr, lam,
+                  re_fixed, grid, st, opts, sec, k_last)
     return k_last
+
+
+def solve(prob, phi0: np.ndarray, scale: np.ndarray, max_iter: int) -> tuple[np.ndarray, int, np.ndarray]:
+    """The inflow angle per (state, station) of the pitch-held problem ``prob`` from ``phi0``
+    (converged to ``|g| <= scale``, per station), the most iterations any element took, and the
+    status per element (:data:`OK`, :data:`NOT_CONVERGED`, :data:`NOT_FINITE`)."""
+    shape = np.shape(phi0)
+    rho_omr, lam, re_fixed, grid, st, opts, sec = _arrays(prob, shape)
+    phi = np.empty(shape)
+    iters = np.empty(shape, np.intp)
+    status = np.empty(shape, np.intp)
+    _solve(np.ascontiguousarray(phi0, dtype=float),
+           np.ascontiguousarray(np.broadcast_to(prob.turning, shape), dtype=bool), rho_omr, lam,
+           re_fixed, np.ascontiguousarray(np.broadcast_to(scale, (shape[-1],)), dtype=float),
+           int(max_iter), grid, st, opts, sec, _loss_arrays(prob), phi, iters, status)
+    return phi, int(iters.max(initial=0)), status

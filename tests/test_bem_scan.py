@@ -203,19 +203,23 @@ def _solve(rotor, air, section, scan, **kw):
                                 dict(swirl=True, tip_loss=False, root_loss=False),
                                 dict(swirl=True, re_speed="omega_r")])
 @pytest.mark.parametrize("offset_deg", [*OFFSETS[:2], pytest.param(OFFSETS[2], marks=pytest.mark.slow)])
-def test_golden_compiled_scan_gives_the_numpy_scans_solve_bit_for_bit(paper_wing, kw, offset_deg):
+def test_golden_compiled_solve_gives_the_numpy_solve_to_rounding(paper_wing, kw, offset_deg):
+    # the second method is the numpy solve: the same scan cell, the same secant steps; only libm's
+    # sin/exp/acos against numpy's own separate them
     pytest.importorskip("numba")
     rotor, air, section = paper_wing
     rot = with_offset(rotor, offset_deg)
     a = _solve(rot, air, section, "numpy", **kw)
     b = _solve(rot, air, section, "compiled", **kw)
-    for name in ("phi_rad", "v_i_m_s", "thrust_N", "torque_Nm", "cl", "cd", "F", "a_tangential"):
-        np.testing.assert_array_equal(getattr(b, name), getattr(a, name), err_msg=name)
+    np.testing.assert_allclose(b.phi_rad, a.phi_rad, rtol=0, atol=1e-11)
+    for name in ("v_i_m_s", "thrust_N", "torque_Nm", "cl", "cd", "F", "a_tangential"):
+        np.testing.assert_allclose(getattr(b, name), getattr(a, name), rtol=1e-10, atol=1e-13, err_msg=name)
+    assert b.residual == pytest.approx(a.residual, rel=1e-6, abs=1e-12)
     # one state at a time gives the batch's numbers (a state's value does not depend on its batch)
     for k in (3, 12, 17):
         one = solve_hover(rot, air, section, STATES[k][0], v_axial_m_s=STATES[k][1], tol=1e-8,
                           scan="compiled", **kw)
-        assert one.thrust_N == a.thrust_N[k] and one.torque_Nm == a.torque_Nm[k]
+        assert one.thrust_N == b.thrust_N[k] and one.torque_Nm == b.torque_Nm[k]
 
 
 def _problem(rotor, air, section, omega, v_axial, swirl):
@@ -246,9 +250,8 @@ def test_golden_compiled_scan_index_is_the_last_grid_point_beyond_phi0_on_g0s_si
     prob = _problem(rot, air, section, om, va, swirl=True)
     phi0 = np.arctan2(va[:, None] * np.ones((1, rot.n_stations)), prob.omr)
     g0 = residual(phi0, prob)[0]
-    grid = scan_grid(prob)
-    got = last_on_side(prob, phi0, g0, np.zeros(phi0.shape, bool), grid)
-    Xp = grid[0]
+    got = last_on_side(prob, phi0, g0, np.zeros(phi0.shape, bool))
+    Xp = scan_grid(prob)[0]
     hits = 0
     for m in range(len(om)):
         sign = np.where(g0[m] <= 0, 1.0, -1.0)
