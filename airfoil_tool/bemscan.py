@@ -356,3 +356,16 @@ def solve(prob, phi0: np.ndarray, scale: np.ndarray, max_iter: int) -> tuple[np.
            re_fixed, np.ascontiguousarray(np.broadcast_to(scale, (shape[-1],)), dtype=float),
            int(max_iter), grid, st, opts, sec, _loss_arrays(prob), phi, iters, status)
     return phi, int(iters.max(initial=0)), status
+
+
+def warm() -> None:
+    """Load (or compile, the first time on this machine) :func:`solve`'s kernel in this process
+    with the argument types it is called with, so that forked workers start with it loaded."""
+    f2, i1 = np.zeros((1, 1)), np.zeros(1, np.intp)
+    z1 = np.zeros(1)
+    grid = (z1, z1, z1, f2, np.zeros((4, 1, 1)))
+    sec = (i1, i1, i1, f2, f2, i1, z1, z1, 2, 0.0, 1.0)
+    loss = (f2, f2, f2, 0.0, False, False, z1)
+    i2 = np.zeros((1, 1), np.intp)
+    _solve(f2, np.zeros((1, 1), bool), f2, f2, f2, z1, 1, grid, np.zeros((1, 6)), (1.0, True, False, 1.0),
+           sec, loss, f2.copy(), i2, i2.copy())

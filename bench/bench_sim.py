@@ -3,7 +3,7 @@ the whole process, and a batch of designs through planform + simulate.
 
 Usage::
 
-    python bench/bench_sim.py                 # loop rows (30 s, both aero models)
+    python bench/bench_sim.py                 # loop rows (30 s, both aero models), the BEM solve
     python bench/bench_sim.py --startup       # what a whole `airfoil simulate` process spends
     python bench/bench_sim.py --batch 100     # 100 designs: planform + 30 s simulate, one batch,
                                               # against a CLI loop over a subset (--cli-subset)
@@ -71,6 +71,40 @@ def loop_rows(duration: float, repeats: int) -> list[dict]:
                      "sim_s_per_wall_s_python_loop": duration / p[1],
                      "vs_reference_simulate": REFERENCE_S_PER_S * duration / c[0]})
     return rows
+
+
+def bem_rows(repeats: int, batch: int = 3) -> dict:
+    """The nodes of a 30 s ``bemt`` simulate's load table, solved again in batches of ``batch`` (as
+    the look-ahead fills them): the numpy solve against the compiled one, taking turns."""
+    import numpy as np
+
+    from airfoil_tool.bem import solve_hover
+    from airfoil_tool.bemscan import warm as warm_bem
+    from airfoil_tool.sim import load_vehicle
+    from airfoil_tool.sim.aero import WingLoadTable
+    from airfoil_tool.sim.fastloop import warm
+    from airfoil_tool.sim.run import build_wing_model, simulate
+
+    ps = bundled_polars()
+    v = load_vehicle("paper-sim")
+    warm()
+    warm_bem()
+    model = build_wing_model(v, None, ps, "bemt")
+    table = WingLoadTable(model)
+    simulate(v, None, ps, aero="bemt", duration_s=30.0, table=table)
+    i, j = np.nonzero(table.node_solved)
+    om, va = i * table.dw, (j - table.jv_max) * table.dv
+    got: dict = {"numpy": [], "compiled": []}
+    for _ in range(repeats):
+        for scan in got:
+            t0 = time.perf_counter()
+            for k in range(0, om.size, batch):
+                solve_hover(model.rotor, model.air, model.section, om[k:k + batch], v_axial_m_s=va[k:k + batch],
+                            tol=1e-8, swirl=model.swirl, scan=scan)
+            got[scan].append(time.perf_counter() - t0)
+    med = {k: statistics.median(x) for k, x in got.items()}
+    return {"nodes": int(om.size), "batch": batch, "numpy_s": med["numpy"], "compiled_s": med["compiled"],
+            "ratio": med["numpy"] / med["compiled"]}
 
 
 def _timed(cmd: list[str], env: dict | None = None) -> float:
@@ -204,7 +238,7 @@ def main() -> None:
     if a.batch_only:
         print(json.dumps(batch_run(a.batch_only, a.workers, a.duration)))
         return
-    report: dict = {"loop": loop_rows(a.duration, a.repeats)}
+    report: dict = {"loop": loop_rows(a.duration, a.repeats), "bem": bem_rows(a.repeats)}
     if a.startup:
         report["startup"] = startup_rows(a.repeats)
     if a.batch:
@@ -229,6 +263,10 @@ def main() -> None:
               f"{r['simulate_ratio']:.1f}x; table fill {r['fill_compiled_s']:.3f} s in {r['solves_compiled']:.0f} "
               f"solves ({r['nodes_compiled']:.0f} nodes) vs {r['fill_python_s']:.3f} s in {r['solves_python']:.0f} "
               f"({r['nodes_python']:.0f} nodes); {r['vs_reference_simulate']:.0f}x the MuJoCo reference")
+    b = report["bem"]
+    print(f"bemt load table of a 30 s simulate, {b['nodes']} nodes in batches of {b['batch']}: numpy solve "
+          f"{b['numpy_s'] * 1e3:.0f} ms vs compiled {b['compiled_s'] * 1e3:.0f} ms = {b['ratio']:.1f}x "
+          f"({b['compiled_s'] / b['nodes'] * 1e3:.2f} ms per node compiled)")
     if "startup" in report:
         s = report["startup"]
         print(f"python start-up alone: {s['python_start_s']:.3f} s")

@@ -3,10 +3,11 @@
 Each member is one :func:`~airfoil_tool.sim.run.simulate` run, exactly as a call of its own
 would make it (same engine, same table fill, so the same numbers), run through one
 :class:`~airfoil_tool.executor.Executor`: the polars are loaded once and shared, the compiled
-loop is loaded once in the calling process before the workers start (with the ``fork`` start
-method they inherit it instead of loading it again), and members that fly the same wing on the
-same vehicle air share one lazily filled :class:`~airfoil_tool.sim.aero.WingLoadTable` inside a
-worker (a sweep of controller gains solves the wing's nodes once).
+loop (and, for ``bemt``, the compiled BEM solve) is loaded once in the calling process before
+the workers start (with the ``fork`` start method they inherit it instead of loading it again),
+and members that fly the same wing on the same vehicle air share one lazily filled
+:class:`~airfoil_tool.sim.aero.WingLoadTable` inside a worker (a sweep of controller gains solves
+the wing's nodes once).
 
 A member is a :class:`SimCase`, a :class:`~airfoil_tool.sim.vehicle.Vehicle` (flown with its own
 wing table), a wing table (a DataFrame, flown on ``vehicle=``) or a ``(vehicle, wing)`` pair.
@@ -137,9 +138,12 @@ def simulate_many(members: Sequence, *, vehicle=None, polars=None, aero: str = "
     cases = _cases(members, vehicle)
     engine = resolve_engine(engine)
     if engine == "compiled":
+        from airfoil_tool.bemscan import warm as warm_bem
         from airfoil_tool.sim.fastloop import warm
 
         warm()
+        if aero == "bemt":
+            warm_bem()
     st = _Settings(polars, aero, float(duration_s), float(dt_s), spin_rate_rad_s, float(record_dt_s),
                    engine, int(max_steps))
     ex = executor if executor is not None else default_executor(len(cases))
