@@ -447,7 +447,7 @@ def _last_on_side(prob: _Problem, phi0, g0, skip, sign, grid) -> np.ndarray:
     """Per (state, station) the last index ``k`` of the scan grid (:func:`scan_grid`) whose point
     ``sign Xp[k]`` lies strictly beyond ``phi0`` (towards ``sign pi/2``) and whose residual has the
     sign of ``g0``; -1 when none has, or where ``skip``. (The compiled twin is
-    :func:`airfoil_tool.bemscan.last_on_side`.)"""
+    :func:`compiled_last_on_side`.)"""
     Xp, F = grid
     K = Xp.size
     beyond = Xp.reshape((-1,) + (1,) * phi0.ndim) > (sign * phi0)[None]       # (K, m, n)
@@ -627,14 +627,7 @@ def solve_hover(rotor: Rotor, air: Air, section: Callable, omega_rad_s, *, alpha
     phi0 = np.arctan2(np.broadcast_to(va, omr.shape), np.where(turning, omr, 1.0))
     scale = tol * prob.four_pi_r
     if _compiled_scan(scan, prob):
-        from airfoil_tool.bemscan import NOT_CONVERGED, solve
-
-        phi, it, status = solve(prob, phi0, scale, max_iter)
-        if np.any(status == NOT_CONVERGED):
-            raise SolverError(f"BEM did not converge in {max_iter} iterations")
-        if np.any(status != 0):
-            raise SolverError("BEM: the section polars gave a non-finite value "
-                              "(they must cover every alpha in [-180, 180] deg)")
+        phi, it = compiled_solve(prob, phi0, scale, max_iter)
         res = _assemble(prob, phi, residual(phi, prob), it, batch, om_b, va_b)
         if v_inflow_m_s is not None:
             res.v_inflow_m_s = inflow
@@ -682,6 +675,96 @@ def solve_hover(rotor: Rotor, air: Air, section: Callable, omega_rad_s, *, alpha
     if v_inflow_m_s is not None:
         res.v_inflow_m_s = inflow
     return res
+
+
+def _kernel_arrays(prob: _Problem, shape) -> tuple:
+    """The compiled kernels' views of the pitch-held ``prob`` (:mod:`airfoil_tool.bemscan`):
+    ``(rho omega r, lam, re_fixed, grid, st, opts, sec)``."""
+    from airfoil_tool import bemscan as K
+
+    rotor = prob.rotor
+
+    def full(x):
+        return np.ascontiguousarray(np.broadcast_to(np.asarray(x, float), shape))
+
+    n = rotor.n_stations
+    st = np.empty((n, 6))
+    st[:, K.HELD] = np.broadcast_to(prob.held, (n,))
+    st[:, K.FOUR_PI_R] = prob.four_pi_r
+    st[:, K.HALF_BC] = prob.half_bc
+    st[:, K.BC] = rotor.n_wings * rotor.chord_m
+    st[:, K.EIGHT_PI_R] = 8.0 * np.pi * rotor.r_m
+    st[:, K.CHORD] = rotor.chord_m
+    Xp, F = scan_grid(prob)
+    grid = (Xp, np.sin(Xp), np.cos(Xp), np.ascontiguousarray(F),
+            np.ascontiguousarray(np.stack(scan_bounds(prob))))
+    opts = (float(prob.air.mu_Pa_s), prob.re_speed == "W", bool(prob.swirl), SWIRL_MAX / (1.0 - SWIRL_MAX))
+    group, row0, base, R, dR, nR, cl, cd, ng, grid0, step = prob.section.flat_tables()
+    sec = (group, row0, base, R, dR, nR, cl, cd, int(ng), float(grid0), float(step))
+    rho_omr = full(float(prob.air.rho_kg_m3) * np.asarray(prob.omr, float))
+    return rho_omr, full(prob.lam), full(prob.re_fixed), grid, st, opts, sec
+
+
+def _kernel_loss(prob: _Problem) -> tuple:
+    """What :func:`annulus_loss` evaluates, for the kernels: ``(tip_num, r_den, root_num, r_root_m,
+    has_tip, has_root, weights)`` on (n_stations, P) points (the 6 Gauss points of each annulus, or
+    the station itself with ``average=False``)."""
+    rotor = prob.rotor
+    if prob.average:
+        tip_num, r_den, root_num, r_root, _ = _cached(
+            rotor, ("gauss points", prob.tip, prob.root),
+            lambda: _prandtl_terms(_gauss_points(rotor), rotor.r_root_m, rotor.tip_loss_radius_m,
+                                   rotor.n_wings, prob.tip, prob.root))
+        weights = _GL_W
+    else:
+        tip_num, r_den, root_num, r_root, _ = _prandtl_terms(
+            rotor.r_m[:, None], rotor.r_root_m, rotor.tip_loss_radius_m, rotor.n_wings, prob.tip, prob.root)
+        weights = np.ones(1)
+    r_den = np.ascontiguousarray(np.broadcast_to(r_den, (rotor.n_stations, weights.size)), dtype=float)
+    zero = np.zeros(r_den.shape)
+    return (zero if tip_num is None else np.ascontiguousarray(tip_num, dtype=float), r_den,
+            zero if root_num is None else np.ascontiguousarray(root_num, dtype=float), float(r_root),
+            tip_num is not None, root_num is not None, np.ascontiguousarray(weights, dtype=float))
+
+
+def compiled_last_on_side(prob: _Problem, phi0: np.ndarray, g0: np.ndarray, skip: np.ndarray) -> np.ndarray:
+    """:func:`_last_on_side` by the compiled scan (:mod:`airfoil_tool.bemscan`): the scan's last
+    index on ``g0``'s side per (state, station), -1 for none or where ``skip``; ``prob``'s section
+    is a :class:`~airfoil_tool.polars.section.SectionPolars`."""
+    from airfoil_tool.bemscan import _last_on_side as kernel
+
+    shape = np.shape(phi0)
+    rho_omr, lam, re_fixed, grid, st, opts, sec = _kernel_arrays(prob, shape)
+    k_last = np.empty(shape, np.intp)
+    kernel(np.ascontiguousarray(phi0, dtype=float), np.ascontiguousarray(g0, dtype=float),
+           np.ascontiguousarray(np.broadcast_to(skip, shape), dtype=bool), rho_omr, lam, re_fixed, grid, st,
+           opts, sec, k_last)
+    return k_last
+
+
+def compiled_solve(prob: _Problem, phi0: np.ndarray, scale: np.ndarray,
+                   max_iter: int) -> tuple[np.ndarray, int]:
+    """The inflow angle per (state, station) of the pitch-held ``prob`` from ``phi0`` by the compiled
+    solve (:mod:`airfoil_tool.bemscan`: the scan's cell, then the safeguarded secant to
+    ``|g| <= scale``), and the most iterations any element took; raises :class:`SolverError` as
+    :func:`solve_hover` does."""
+    from airfoil_tool import bemscan as K
+
+    shape = np.shape(phi0)
+    rho_omr, lam, re_fixed, grid, st, opts, sec = _kernel_arrays(prob, shape)
+    phi = np.empty(shape)
+    iters = np.empty(shape, np.intp)
+    status = np.empty(shape, np.intp)
+    K._solve(np.ascontiguousarray(phi0, dtype=float),
+             np.ascontiguousarray(np.broadcast_to(prob.turning, shape), dtype=bool), rho_omr, lam, re_fixed,
+             np.ascontiguousarray(np.broadcast_to(scale, (shape[-1],)), dtype=float), int(max_iter), grid, st,
+             opts, sec, _kernel_loss(prob), phi, iters, status)
+    if np.any(status == K.NOT_CONVERGED):
+        raise SolverError(f"BEM did not converge in {max_iter} iterations")
+    if np.any(status != K.OK):
+        raise SolverError("BEM: the section polars gave a non-finite value "
+                          "(they must cover every alpha in [-180, 180] deg)")
+    return phi, int(iters.max(initial=0))
 
 
 def _compiled_scan(scan: str, prob: _Problem) -> bool:

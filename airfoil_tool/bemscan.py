@@ -7,10 +7,11 @@ The branch scan looks, per (state, station), for the sign change of the residual
 on the points the polars' envelope leaves open) and then picks that point. This kernel walks each
 element's grid down from ``+-pi/2``, skips the points whose sign the polars' envelope over Re
 decides at any spin rate, climb speed and swirl (:func:`airfoil_tool.bem.scan_bounds`), and stops
-at the first point on ``g0``'s side, which is the same point by definition
-(:func:`last_on_side`). :func:`solve` then runs, per element, the safeguarded secant of
+at the first point on ``g0``'s side, which is the same point by definition (:func:`_walk`).
+:func:`_solve` then runs, per element, the safeguarded secant of
 :func:`~airfoil_tool.bem.solve_hover` (same steps, same bisection every 12th iteration, same
-stopping rule) from the same bracket.
+stopping rule) from the same bracket. :mod:`airfoil_tool.bem` builds the kernels' arrays
+(``bem.compiled_solve``, ``bem.compiled_last_on_side``); this module holds only the kernels.
 
 The residual is a transcription of :func:`airfoil_tool.bem.residual` (Prandtl's annulus loss of
 :func:`~airfoil_tool.bem.annulus_loss`, the swirl of :func:`~airfoil_tool.bem.swirl_ratio` with
@@ -37,8 +38,8 @@ _TWO_OVER_PI = 2.0 / math.pi
 _DEG_PER_RAD = 180.0 / math.pi
 _SIN_MIN = 1e-12
 #: per-station columns of the kernels' ``st`` array
-_HELD, _FOUR_PI_R, _HALF_BC, _BC, _EIGHT_PI_R, _CHORD = range(6)
-#: :func:`solve` status per element
+HELD, FOUR_PI_R, HALF_BC, BC, EIGHT_PI_R, CHORD = range(6)
+#: :func:`_solve` status per element
 OK, NOT_CONVERGED, NOT_FINITE = 0, 1, 2
 
 
@@ -129,19 +130,19 @@ def _residual(s, co, F, i, alpha, rho_omr, lam, re_fixed, st, opts, sec):
     cosine ``co``, with loss factor ``F`` and angle of attack ``alpha`` there; ``opts`` =
     (mu, re from W, swirl, swirl limit over |cos phi|)."""
     mu, re_w, swirl, swirl_lim = opts
-    chord = st[i, _CHORD]
+    chord = st[i, CHORD]
     re = rho_omr / max(abs(co), 1e-12) * chord / mu if re_w else re_fixed
     cl, cd = _coeff(re, alpha, i, sec)
     x = 0.0
     if swirl:
-        kf = st[i, _BC] / (st[i, _EIGHT_PI_R] * max(F, 1e-12))
+        kf = st[i, BC] / (st[i, EIGHT_PI_R] * max(F, 1e-12))
         lim = abs(co) * swirl_lim
         x = _swirl(kf, s, co, cl, cd, lim)
         if re_w:
             re = rho_omr / max(abs(co + x), 1e-12) * chord / mu
             cl, cd = _coeff(re, alpha, i, sec)
             x = _swirl(kf, s, co, cl, cd, lim)
-    return st[i, _FOUR_PI_R] * F * abs(s) * (s - lam * (co + x)) - st[i, _HALF_BC] * (cl * co - cd * s)
+    return st[i, FOUR_PI_R] * F * abs(s) * (s - lam * (co + x)) - st[i, HALF_BC] * (cl * co - cd * s)
 
 
 @_jit
@@ -150,7 +151,7 @@ def _g(phi, i, rho_omr, lam, re_fixed, st, opts, sec, loss):
     s = math.sin(phi)
     sa = abs(s)
     F = _loss(i, sa if sa > _SIN_MIN else _SIN_MIN, loss)
-    return _residual(s, math.cos(phi), F, i, st[i, _HELD] - phi, rho_omr, lam, re_fixed, st, opts, sec)
+    return _residual(s, math.cos(phi), F, i, st[i, HELD] - phi, rho_omr, lam, re_fixed, st, opts, sec)
 
 
 @_jit
@@ -180,8 +181,8 @@ def _walk(i, p0, gz, rho_omr, lam, re_fixed, grid, st, opts, sec):
         co = C[k]
         F = F_tab[k, i]
         # the residual's range over all Re and swirl (|x| <= swirl_lim |cos phi|)
-        mom = st[i, _FOUR_PI_R] * F * abs(s)
-        hb = st[i, _HALF_BC]
+        mom = st[i, FOUR_PI_R] * F * abs(s)
+        hb = st[i, HALF_BC]
         t0 = s - lam * co
         dt = abs(lam) * abs(co) * swirl_lim if swirl else 0.0
         g_lo = mom * (t0 - dt) - hb * hi
@@ -195,7 +196,7 @@ def _walk(i, p0, gz, rho_omr, lam, re_fixed, grid, st, opts, sec):
             if gz < 0.0:
                 return k
             continue
-        G = _residual(s, co, F, i, st[i, _HELD] - X, rho_omr, lam, re_fixed, st, opts, sec)
+        G = _residual(s, co, F, i, st[i, HELD] - X, rho_omr, lam, re_fixed, st, opts, sec)
         if (G > 0.0) if gz > 0.0 else (G < 0.0):
             return k
     return -1
@@ -278,88 +279,8 @@ def _solve(phi0, turning, rho_omr, lam, re_fixed, scale, max_iter, grid, st, opt
             iters[e, i] = it
 
 
-def _arrays(prob, shape):
-    """The kernels' views of ``prob`` (a pitch-held :class:`airfoil_tool.bem._Problem`)."""
-    from airfoil_tool.bem import SWIRL_MAX, scan_bounds, scan_grid
-
-    rotor = prob.rotor
-
-    def full(x):
-        return np.ascontiguousarray(np.broadcast_to(np.asarray(x, float), shape))
-
-    n = rotor.n_stations
-    st = np.empty((n, 6))
-    st[:, _HELD] = np.broadcast_to(prob.held, (n,))
-    st[:, _FOUR_PI_R] = prob.four_pi_r
-    st[:, _HALF_BC] = prob.half_bc
-    st[:, _BC] = rotor.n_wings * rotor.chord_m
-    st[:, _EIGHT_PI_R] = 8.0 * np.pi * rotor.r_m
-    st[:, _CHORD] = rotor.chord_m
-    Xp, F = scan_grid(prob)
-    grid = (Xp, np.sin(Xp), np.cos(Xp), np.ascontiguousarray(F),
-            np.ascontiguousarray(np.stack(scan_bounds(prob))))
-    opts = (float(prob.air.mu_Pa_s), prob.re_speed == "W", bool(prob.swirl),
-            SWIRL_MAX / (1.0 - SWIRL_MAX))
-    group, row0, base, R, dR, nR, cl, cd, ng, grid0, step = prob.section.flat_tables()
-    sec = (group, row0, base, R, dR, nR, cl, cd, int(ng), float(grid0), float(step))
-    rho_omr = full(float(prob.air.rho_kg_m3) * np.asarray(prob.omr, float))
-    return rho_omr, full(prob.lam), full(prob.re_fixed), grid, st, opts, sec
-
-
-def _loss_arrays(prob):
-    from airfoil_tool.bem import _GL_W, _cached, _gauss_points, _prandtl_terms
-
-    rotor = prob.rotor
-    if prob.average:
-        tip_num, r_den, root_num, r_root, _ = _cached(
-            rotor, ("gauss points", prob.tip, prob.root),
-            lambda: _prandtl_terms(_gauss_points(rotor), rotor.r_root_m, rotor.tip_loss_radius_m,
-                                   rotor.n_wings, prob.tip, prob.root))
-        weights = _GL_W
-    else:
-        tip_num, r_den, root_num, r_root, _ = _prandtl_terms(
-            rotor.r_m[:, None], rotor.r_root_m, rotor.tip_loss_radius_m, rotor.n_wings, prob.tip, prob.root)
-        weights = np.ones(1)
-    r_den = np.ascontiguousarray(np.broadcast_to(r_den, (rotor.n_stations, weights.size)), dtype=float)
-    zero = np.zeros(r_den.shape)
-    return (zero if tip_num is None else np.ascontiguousarray(tip_num, dtype=float), r_den,
-            zero if root_num is None else np.ascontiguousarray(root_num, dtype=float), float(r_root),
-            tip_num is not None, root_num is not None, np.ascontiguousarray(weights, dtype=float))
-
-
-def last_on_side(prob, phi0: np.ndarray, g0: np.ndarray, skip: np.ndarray) -> np.ndarray:
-    """The scan's last index on ``g0``'s side per (state, station) (int array shaped like
-    ``phi0``, -1 for none or where ``skip``) for the pitch-held problem ``prob`` of
-    :func:`airfoil_tool.bem.solve_hover`, whose section is a
-    :class:`~airfoil_tool.polars.section.SectionPolars` (the numpy twin:
-    ``bem._last_on_side``)."""
-    shape = np.shape(phi0)
-    rho_omr, lam, re_fixed, grid, st, opts, sec = _arrays(prob, shape)
-    k_last = np.empty(shape, np.intp)
-    _last_on_side(np.ascontiguousarray(phi0, dtype=float), np.ascontiguousarray(g0, dtype=float),
-                  np.ascontiguousarray(np.broadcast_to(skip, shape), dtype=bool), rho_omr, lam,
-                  re_fixed, grid, st, opts, sec, k_last)
-    return k_last
-
-
-def solve(prob, phi0: np.ndarray, scale: np.ndarray, max_iter: int) -> tuple[np.ndarray, int, np.ndarray]:
-    """The inflow angle per (state, station) of the pitch-held problem ``prob`` from ``phi0``
-    (converged to ``|g| <= scale``, per station), the most iterations any element took, and the
-    status per element (:data:`OK`, :data:`NOT_CONVERGED`, :data:`NOT_FINITE`)."""
-    shape = np.shape(phi0)
-    rho_omr, lam, re_fixed, grid, st, opts, sec = _arrays(prob, shape)
-    phi = np.empty(shape)
-    iters = np.empty(shape, np.intp)
-    status = np.empty(shape, np.intp)
-    _solve(np.ascontiguousarray(phi0, dtype=float),
-           np.ascontiguousarray(np.broadcast_to(prob.turning, shape), dtype=bool), rho_omr, lam,
-           re_fixed, np.ascontiguousarray(np.broadcast_to(scale, (shape[-1],)), dtype=float),
-           int(max_iter), grid, st, opts, sec, _loss_arrays(prob), phi, iters, status)
-    return phi, int(iters.max(initial=0)), status
-
-
 def warm() -> None:
-    """Load (or compile, the first time on this machine) :func:`solve`'s kernel in this process
+    """Load (or compile, the first time on this machine) :func:`_solve`'s kernel in this process
     with the argument types it is called with, so that forked workers start with it loaded."""
     f2, i1 = np.zeros((1, 1)), np.zeros(1, np.intp)
     z1 = np.zeros(1)

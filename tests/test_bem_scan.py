@@ -240,8 +240,7 @@ def test_golden_compiled_scan_index_is_the_last_grid_point_beyond_phi0_on_g0s_si
     # the second method: the residual on every grid point, one station and state at a time, in a
     # plain loop; the kernel skips the points its Re bounds decide, so this also holds the bounds
     pytest.importorskip("numba")
-    from airfoil_tool.bem import residual, scan_grid
-    from airfoil_tool.bemscan import last_on_side
+    from airfoil_tool.bem import compiled_last_on_side, residual, scan_grid
 
     rotor, air, section = paper_wing
     rot = with_offset(rotor, offset_deg)
@@ -250,7 +249,7 @@ def test_golden_compiled_scan_index_is_the_last_grid_point_beyond_phi0_on_g0s_si
     prob = _problem(rot, air, section, om, va, swirl=True)
     phi0 = np.arctan2(va[:, None] * np.ones((1, rot.n_stations)), prob.omr)
     g0 = residual(phi0, prob)[0]
-    got = last_on_side(prob, phi0, g0, np.zeros(phi0.shape, bool))
+    got = compiled_last_on_side(prob, phi0, g0, np.zeros(phi0.shape, bool))
     Xp = scan_grid(prob)[0]
     hits = 0
     for m in range(len(om)):
