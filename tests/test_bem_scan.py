@@ -281,3 +281,18 @@ def test_robust_scan_option_is_checked_naming_the_field(paper_wing):
     assert err.value.field == "section"
     # auto with a plain function section is the numpy scan, with no error
     assert solve_hover(rotor, air, lambda re, al: section(re, al), 9.27, scan="auto").thrust_N > 0
+
+
+def test_golden_compiled_solve_with_a_slipstream_inflow_is_the_numpy_solve(paper_wing):
+    # an external axial inflow on part of the span (a propeller's wake) makes the climb ratio differ
+    # from station to station within one state
+    pytest.importorskip("numba")
+    rotor, air, section = paper_wing
+    inflow = np.where((rotor.r_m > 0.45) & (rotor.r_m < 0.55), 2.5, 0.0)
+    kw = dict(v_axial_m_s=np.array([0.0, 0.2, -0.3]), tol=1e-8, swirl=True, v_inflow_m_s=inflow)
+    a = solve_hover(rotor, air, section, np.array([6.0, 9.27, 12.0]), scan="numpy", **kw)
+    b = solve_hover(rotor, air, section, np.array([6.0, 9.27, 12.0]), scan="compiled", **kw)
+    np.testing.assert_allclose(b.phi_rad, a.phi_rad, rtol=0, atol=1e-11)
+    np.testing.assert_allclose(b.thrust_N, a.thrust_N, rtol=1e-10)
+    np.testing.assert_allclose(b.torque_Nm, a.torque_Nm, rtol=1e-10)
+    assert np.ptp(a.phi_rad[1]) > 0.05           # (the wake moves the inflow where it falls)
