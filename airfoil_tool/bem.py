@@ -677,6 +677,15 @@ def solve_hover(rotor: Rotor, air: Air, section: Callable, omega_rad_s, *, alpha
     return res
 
 
+def _kernel_input(x, shape=None, dtype=float) -> np.ndarray:
+    """``x`` (broadcast to ``shape``) as the compiled kernels take it: C-ordered and writeable, so
+    that every call has the argument types the JIT cache holds (a read-only array is another type)."""
+    x = np.asarray(x, dtype)
+    if shape is not None:
+        x = np.broadcast_to(x, shape)
+    return np.require(x, dtype, ["C", "W"])
+
+
 def _kernel_arrays(prob: _Problem, shape) -> tuple:
     """The compiled kernels' views of the pitch-held ``prob`` (:mod:`airfoil_tool.bemscan`):
     ``(rho omega r, lam, re_fixed, grid, st, opts, sec)``."""
@@ -685,7 +694,7 @@ def _kernel_arrays(prob: _Problem, shape) -> tuple:
     rotor = prob.rotor
 
     def full(x):
-        return np.ascontiguousarray(np.broadcast_to(np.asarray(x, float), shape))
+        return _kernel_input(x, shape)
 
     n = rotor.n_stations
     st = np.empty((n, 6))
@@ -696,11 +705,11 @@ def _kernel_arrays(prob: _Problem, shape) -> tuple:
     st[:, K.EIGHT_PI_R] = 8.0 * np.pi * rotor.r_m
     st[:, K.CHORD] = rotor.chord_m
     Xp, F = scan_grid(prob)
-    grid = (Xp, np.sin(Xp), np.cos(Xp), np.ascontiguousarray(F),
-            np.ascontiguousarray(np.stack(scan_bounds(prob))))
+    grid = (_kernel_input(Xp), np.sin(Xp), np.cos(Xp), _kernel_input(F), np.stack(scan_bounds(prob)))
     opts = (float(prob.air.mu_Pa_s), prob.re_speed == "W", bool(prob.swirl), SWIRL_MAX / (1.0 - SWIRL_MAX))
     group, row0, base, R, dR, nR, cl, cd, ng, grid0, step = prob.section.flat_tables()
-    sec = (group, row0, base, R, dR, nR, cl, cd, int(ng), float(grid0), float(step))
+    sec = (*(_kernel_input(a, dtype=a.dtype) for a in (group, row0, base, R, dR, nR, cl, cd)), int(ng),
+           float(grid0), float(step))
     rho_omr = full(float(prob.air.rho_kg_m3) * np.asarray(prob.omr, float))
     return rho_omr, full(prob.lam), full(prob.re_fixed), grid, st, opts, sec
 
@@ -720,11 +729,11 @@ def _kernel_loss(prob: _Problem) -> tuple:
         tip_num, r_den, root_num, r_root, _ = _prandtl_terms(
             rotor.r_m[:, None], rotor.r_root_m, rotor.tip_loss_radius_m, rotor.n_wings, prob.tip, prob.root)
         weights = np.ones(1)
-    r_den = np.ascontiguousarray(np.broadcast_to(r_den, (rotor.n_stations, weights.size)), dtype=float)
-    zero = np.zeros(r_den.shape)
-    return (zero if tip_num is None else np.ascontiguousarray(tip_num, dtype=float), r_den,
-            zero if root_num is None else np.ascontiguousarray(root_num, dtype=float), float(r_root),
-            tip_num is not None, root_num is not None, np.ascontiguousarray(weights, dtype=float))
+    shape = (rotor.n_stations, weights.size)
+    zero = np.zeros(shape)
+    return (zero if tip_num is None else _kernel_input(tip_num, shape), _kernel_input(r_den, shape),
+            zero if root_num is None else _kernel_input(root_num, shape), float(r_root),
+            tip_num is not None, root_num is not None, _kernel_input(weights))
 
 
 def compiled_last_on_side(prob: _Problem, phi0: np.ndarray, g0: np.ndarray, skip: np.ndarray) -> np.ndarray:
@@ -736,9 +745,8 @@ def compiled_last_on_side(prob: _Problem, phi0: np.ndarray, g0: np.ndarray, skip
     shape = np.shape(phi0)
     rho_omr, lam, re_fixed, grid, st, opts, sec = _kernel_arrays(prob, shape)
     k_last = np.empty(shape, np.intp)
-    kernel(np.ascontiguousarray(phi0, dtype=float), np.ascontiguousarray(g0, dtype=float),
-           np.ascontiguousarray(np.broadcast_to(skip, shape), dtype=bool), rho_omr, lam, re_fixed, grid, st,
-           opts, sec, k_last)
+    kernel(_kernel_input(phi0), _kernel_input(g0), _kernel_input(skip, shape, bool), rho_omr, lam, re_fixed,
+           grid, st, opts, sec, k_last)
     return k_last
 
 
@@ -755,10 +763,9 @@ def compiled_solve(prob: _Problem, phi0: np.ndarray, scale: np.ndarray,
     phi = np.empty(shape)
     iters = np.empty(shape, np.intp)
     status = np.empty(shape, np.intp)
-    K._solve(np.ascontiguousarray(phi0, dtype=float),
-             np.ascontiguousarray(np.broadcast_to(prob.turning, shape), dtype=bool), rho_omr, lam, re_fixed,
-             np.ascontiguousarray(np.broadcast_to(scale, (shape[-1],)), dtype=float), int(max_iter), grid, st,
-             opts, sec, _kernel_loss(prob), phi, iters, status)
+    K._solve(_kernel_input(phi0), _kernel_input(prob.turning, shape, bool), rho_omr, lam, re_fixed,
+             _kernel_input(scale, (shape[-1],)), int(max_iter), grid, st, opts, sec, _kernel_loss(prob),
+             phi, iters, status)
     if np.any(status == K.NOT_CONVERGED):
         raise SolverError(f"BEM did not converge in {max_iter} iterations")
     if np.any(status != K.OK):

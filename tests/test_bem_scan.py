@@ -296,3 +296,18 @@ def test_golden_compiled_solve_with_a_slipstream_inflow_is_the_numpy_solve(paper
     np.testing.assert_allclose(b.thrust_N, a.thrust_N, rtol=1e-10)
     np.testing.assert_allclose(b.torque_Nm, a.torque_Nm, rtol=1e-10)
     assert np.ptp(a.phi_rad[1]) > 0.05           # (the wake moves the inflow where it falls)
+
+
+def test_invariant_the_warmed_kernel_serves_every_solve_without_compiling_again(paper_wing):
+    # a read-only or non-contiguous argument is another type to numba: a second compile (seconds,
+    # in every worker of a batch) would follow the load that warm() made before forking
+    pytest.importorskip("numba")
+    from airfoil_tool.bemscan import _solve, warm
+
+    rotor, air, section = paper_wing
+    warm()
+    for kw in (dict(swirl=True), dict(swirl=False, loss_average=False), dict(tip_loss=False, root_loss=False),
+               dict(re_speed="omega_r"), dict(v_axial_m_s=np.array([0.3, -0.2]))):
+        solve_hover(rotor, air, section, np.array([4.0, 9.27]), tol=1e-8, scan="compiled", **kw)
+        solve_hover(rotor, air, section, 9.27, tol=1e-8, scan="compiled", **kw)
+    assert len(_solve.signatures) == 1
