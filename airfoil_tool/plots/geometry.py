@@ -5,8 +5,13 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Sequence
 
+from airfoil_tool.plots.layout import Margins
+
 #: height of one legend row below the outlines [inch]; the figure grows with the legend
 LEGEND_ROW_IN = 0.18
+#: margins of the outlines figure (the legend's height is added to the bottom one): y tick labels
+#: of up to 5 characters and the y label on the left, the x tick labels and label below, the title
+OUTLINES_MARGINS = Margins(left_in=0.8, right_in=0.1, bottom_in=0.55, top_in=0.32)
 
 
 def plot_outlines(foils: Sequence, path, labels: Sequence[str] | None = None, camber: bool = True,
@@ -18,19 +23,22 @@ def plot_outlines(foils: Sequence, path, labels: Sequence[str] | None = None, ca
     InputError naming the field ``path``, raised before drawing); the file is written
     atomically and an existing one is replaced only with ``force``. Returns ``path``.
     """
+    import dataclasses
+
     from airfoil_tool.plots.figures import check_figure_path, save_figure
+    from airfoil_tool.plots.layout import fixed_subplots, legend_size_in, set_margins
 
     check_figure_path(path, force)
     import matplotlib
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     import numpy as np
 
     labels = list(labels) if labels is not None else [f.name for f in foils]
     ncol = 1 if len(foils) <= 8 else 2
     rows = -(-len(foils) // ncol)
-    fig, ax = plt.subplots(figsize=(10, 3.0 + LEGEND_ROW_IN * rows), layout="constrained")
+    m = OUTLINES_MARGINS
+    fig, ax = fixed_subplots(figsize=(10, 3.0 + LEGEND_ROW_IN * rows), margins=m)
     xs = 0.5 * (1.0 - np.cos(np.linspace(0.0, np.pi, 201)))
     for i, (f, lab) in enumerate(zip(foils, labels)):
         color = f"C{i % 10}"
@@ -46,7 +54,12 @@ def plot_outlines(foils: Sequence, path, labels: Sequence[str] | None = None, ca
     ax.set_xlabel("x/c [-]")
     ax.set_ylabel("y/c [-]")
     ax.grid(True, lw=0.3, alpha=0.6)
-    fig.legend(loc="outside lower center", fontsize=8, ncol=ncol, frameon=False)
+    foot_in = 0.05
+    legend = fig.legend(loc="lower center", bbox_to_anchor=(0.5, foot_in / fig.get_size_inches()[1]),
+                        fontsize=8, ncol=ncol, frameon=False)
     if title:
         ax.set_title(title)
+    else:
+        m = dataclasses.replace(m, top_in=0.15)
+    set_margins(fig, dataclasses.replace(m, bottom_in=m.bottom_in + foot_in + legend_size_in(fig, legend)[1]))
     return save_figure(fig, path, force=force, dpi=dpi)

@@ -24,8 +24,16 @@ from pathlib import Path
 
 import numpy as np
 
+from airfoil_tool.plots.layout import Margins, set_margins
+
 #: at most this many chord labels on the top view (more stations are labelled in wing.csv)
 MAX_CHORD_LABELS = 9
+
+#: margins of the planform figure (the bottom one is set by the legends: :func:`_fit_legends_below`):
+#: tick labels of up to 5 characters and the y label left of each panel, two-line titles above
+PLANFORM_MARGINS = Margins(left_in=0.85, right_in=0.25, bottom_in=1.6, top_in=0.62, wspace_in=0.9)
+#: the legends hang this fraction of their panel's height below it (under the two-line x label)
+LEGEND_DROP = 0.1
 
 
 def _pyplot():
@@ -79,6 +87,7 @@ def plot_planform(pf, path, force: bool = False, transition_m=None) -> Path:
 
     from airfoil_tool.planform import TRANSITION_REGION_M
     from airfoil_tool.plots.figures import check_figure_path, save_figure
+    from airfoil_tool.plots.layout import fixed_subplots
     from airfoil_tool.plots.palette import foil_color
 
     check_figure_path(path, force)
@@ -98,7 +107,8 @@ def plot_planform(pf, path, force: bool = False, transition_m=None) -> Path:
     le, te = 0.25 * cn, -0.75 * cn
     cmax = float(cn.max())
 
-    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(14.0, 7.4), gridspec_kw={"width_ratios": [1.0, 1.35]})
+    fig, (ax, ax2) = fixed_subplots(1, 2, figsize=(14.0, 7.4), gridspec_kw={"width_ratios": [1.0, 1.35]},
+                                    margins=PLANFORM_MARGINS)
     handles = []
 
     # foil regions: each run of equal foils from half-way to its neighbours
@@ -126,9 +136,9 @@ def plot_planform(pf, path, force: bool = False, transition_m=None) -> Path:
     ax.plot([r1, r1], [te[-1], le[-1]], color="#1f2d3d", lw=1.6, zorder=3)
     (qc,) = ax.plot([r0, r1], [0, 0], color="0.35", lw=0.8, ls="--", zorder=3, label="quarter-chord line")
     handles.append(qc)
-    if len(r) <= 60:
-        for ri, ci in zip(r, c):
-            ax.plot([ri, ri], [-0.75 * ci, 0.25 * ci], color="0.3", lw=0.5, ls=":", zorder=2)
+    if len(r) <= 60:    # one line, broken between the stations
+        ax.plot(np.repeat(r, 3), np.column_stack([-0.75 * c, 0.25 * c, np.full(len(r), np.nan)]).ravel(),
+                color="0.3", lw=0.5, ls=":", zorder=2)
         handles.append(plt.Line2D([], [], color="0.3", lw=0.5, ls=":", label=f"the {len(r)} stations"))
 
     # chord labels: thinned so that none overlap
@@ -154,8 +164,8 @@ def plot_planform(pf, path, force: bool = False, transition_m=None) -> Path:
     ax.set_ylim(-0.75 * cmax - 30, ytop + 18)
     ax.set_xlim(r0 - 12, r1 + 12)
     ax.set_aspect("equal", adjustable="box")
-    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.1), fontsize=8, frameon=False,
-              ncol=2, title="foil of each station (J-score choice)", title_fontsize=8)
+    legends = [ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -LEGEND_DROP), fontsize=8,
+                         frameon=False, ncol=2, title="foil of each station (J-score choice)", title_fontsize=8)]
 
     # angles
     lim = t["twist_limited"].to_numpy(bool) if "twist_limited" in t.columns else np.zeros(len(r), bool)
@@ -184,13 +194,25 @@ def plot_planform(pf, path, force: bool = False, transition_m=None) -> Path:
     ax2.set_ylabel("angle [deg]")
     ax2.set_xlim(r0 - 12, r1 + 12)
     ax2.grid(alpha=0.3)
-    ax2.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.1), frameon=False, ncol=2)
+    legends.append(ax2.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -LEGEND_DROP), frameon=False,
+                              ncol=2))
     tot = pf.totals
     ab = tot.get("as_built") or {}
     ax2.set_title(f"Angles of every station\n({tot['n_wings']} wings: BEM thrust {tot['thrust_N']:.3g} N with "
                   f"alpha* held, {ab.get('thrust_N', tot['thrust_N']):.3g} N as built)", fontsize=10)
-    fig.tight_layout()
+    _fit_legends_below(fig, legends)
     return save_figure(fig, path, force=force)
+
+
+def _fit_legends_below(fig, legends) -> None:
+    """Set the bottom margin of the planform figure to fit the taller of ``legends``."""
+    import dataclasses
+
+    from airfoil_tool.plots.layout import hung_legend_margin_in, legend_size_in
+
+    m = PLANFORM_MARGINS
+    bottom = hung_legend_margin_in(fig, m, "bottom", LEGEND_DROP, legend_size_in(fig, *legends)[1])
+    set_margins(fig, dataclasses.replace(m, bottom_in=bottom))
 
 
 def _view(elev_deg: float, azim_deg: float):
@@ -315,5 +337,5 @@ def render_mesh(mesh, path, force: bool = False, elev: float = 25.0, azim: float
                     va="top", fontsize=9, color="0.2", annotation_clip=False,
                     bbox=dict(boxstyle="round,pad=0.2", fc="white", ec="none", alpha=0.85))
     ax.set_title(title or f"Wing loft ({u}): seen from above, behind the trailing edge", fontsize=10)
-    fig.tight_layout()
+    fig.tight_layout()      # no tick labels to measure: cheap here, and it keeps the root and tip labels in
     return save_figure(fig, path, force=force)

@@ -13,6 +13,11 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from airfoil_tool.fileio import atomic_path
+from airfoil_tool.plots.layout import Margins
+
+#: margins of the polar figure: y tick labels of up to 6 characters beside the y labels, the upper
+#: row's alpha / Cd labels and the lower row's titles between the rows
+POLARS_MARGINS = Margins(left_in=0.9, right_in=0.2, bottom_in=0.6, top_in=0.7, wspace_in=0.9, hspace_in=0.85)
 
 
 def _break_gaps(a: np.ndarray, *ys: np.ndarray):
@@ -43,11 +48,12 @@ def plot_polars(ps, re: float, path: str | Path, foils: Sequence[str] | None = N
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from airfoil_tool.plots.layout import fig_y, fixed_subplots
     from airfoil_tool.plots.palette import foil_color
 
     names = [ps.resolve(f, option="--foils") for f in foils] if foils else list(ps.foils)
     names = [n for n in names if ps.polars_for(n)] if not foils else names
-    fig, axs = plt.subplots(2, 2, figsize=(11, 8.5))
+    fig, axs = fixed_subplots(2, 2, figsize=(11, 8.5), margins=POLARS_MARGINS)
     (a_cl, a_polar), (a_ratio, a_cp) = axs
     any_cp = False
     for n in names:
@@ -91,8 +97,7 @@ def plot_polars(ps, re: float, path: str | Path, foils: Sequence[str] | None = N
     for ax in axs.flat:
         ax.grid(True, alpha=0.3)
     a_cl.legend(fontsize=7.5, loc="lower right")
-    fig.suptitle(title or f"Polars at Re = {re:.0f}")
-    fig.tight_layout()
+    fig.suptitle(title or f"Polars at Re = {re:.0f}", y=fig_y(fig, 0.15), va="top")
     p = Path(path)
     try:
         with atomic_path(p, force) as tmp:

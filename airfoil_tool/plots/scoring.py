@@ -12,6 +12,14 @@ from typing import Sequence
 
 import numpy as np
 
+from airfoil_tool.plots.layout import Margins
+
+#: margins of the J* sweep figure (the right one is set by the legend beside the upper panel): y tick
+#: labels of up to 5 characters beside the y labels, the tick labels and the Re label below
+SWEEP_MARGINS = Margins(left_in=0.75, right_in=2.8, bottom_in=0.55, top_in=0.3, hspace_in=0.18)
+#: the legend begins this fraction of the panel width right of the upper panel
+LEGEND_GAP = 0.01
+
 
 def _pyplot():
     import matplotlib
@@ -37,7 +45,10 @@ def _save(fig, path, force: bool) -> Path:
 
 def plot_sweep(results, path, force: bool = False, title: str | None = None) -> Path:
     """J* (top) and alpha* (bottom) against Re for every scored foil; the winner per Re is ringed."""
+    import dataclasses
+
     from airfoil_tool.plots.figures import check_figure_path
+    from airfoil_tool.plots.layout import fixed_subplots, hung_legend_margin_in, legend_size_in, set_margins
     from airfoil_tool.scoring import sweep_table
 
     check_figure_path(path, force)
@@ -46,7 +57,7 @@ def plot_sweep(results, path, force: bool = False, title: str | None = None) -> 
     t = sweep_table(results)
     names = list(dict.fromkeys(t["foil"]))
     col = _colors(names)
-    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(11, 7.5), sharex=True, constrained_layout=True)
+    fig, (ax1, ax2) = fixed_subplots(2, 1, figsize=(11, 7.5), sharex=True, margins=SWEEP_MARGINS)
     for n in names:
         g = t[t["foil"] == n].sort_values("re")
         ax1.plot(g["re"], g["J"], "o-", ms=4, color=col[n], label=n)
@@ -59,8 +70,11 @@ def plot_sweep(results, path, force: bool = False, title: str | None = None) -> 
     ax2.set_xlabel("Reynolds number Re [-]")
     for ax in (ax1, ax2):
         ax.grid(True, alpha=0.3)
-    ax1.legend(ncol=3, fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
+    legend = ax1.legend(ncol=3, fontsize=8, loc="upper left", bbox_to_anchor=(1.0 + LEGEND_GAP, 1.0),
+                        frameon=False)
     ax1.set_title(title or f"J* vs Re, per-Re normalization ({opts.header()})", fontsize=8)
+    right = hung_legend_margin_in(fig, SWEEP_MARGINS, "right", LEGEND_GAP, legend_size_in(fig, legend)[0])
+    set_margins(fig, dataclasses.replace(SWEEP_MARGINS, right_in=right))
     return _save(fig, path, force)
 
 

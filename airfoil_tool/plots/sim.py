@@ -9,14 +9,20 @@ Units are written ``[unit]``. Files are written atomically and never overwrite w
 
 from __future__ import annotations
 
-from airfoil_tool.errors import InputError
-
 from pathlib import Path
 from typing import Mapping
 
 import numpy as np
 
+from airfoil_tool.errors import InputError
+from airfoil_tool.plots.layout import Margins
+
 FIGURES = ("sim_torque.png", "sim_lift.png", "sim_convergence.png", "sim_power.png")
+
+
+#: margins of the runs figure: y tick labels of up to 6 characters beside the y labels, the torque
+#: panel's time label and the next row's titles between the rows, two-line run names under the bars
+RUNS_MARGINS = Margins(left_in=0.85, right_in=0.2, bottom_in=0.62, top_in=0.7, wspace_in=0.85, hspace_in=0.85)
 
 
 def _pyplot():
@@ -127,9 +133,8 @@ def power_history(res, vehicle) -> np.ndarray:
     h = res.history
     cols = [h[c].to_numpy(float) for c in ("motor_thrust_total_N", "motor_yaw_torque_Nm",
                                            "wing_drag_torque_Nm", "yaw_rate_rad_s")]
-    return np.array([power_budget(T, tm, tw, w, vehicle.weight_N, vehicle.prop_area_m2,
-                                  vehicle.air.rho_kg_m3, vehicle.motor_efficiency)["total_W"]
-                     for T, tm, tw, w in zip(*cols)])
+    W, A, rho, eta = vehicle.weight_N, vehicle.prop_area_m2, vehicle.air.rho_kg_m3, vehicle.motor_efficiency
+    return np.array([power_budget(T, tm, tw, w, W, A, rho, eta)["total_W"] for T, tm, tw, w in zip(*cols)])
 
 
 def plot_runs(results: Mapping[str, object], vehicle, path, force: bool = False,
@@ -143,11 +148,13 @@ def plot_runs(results: Mapping[str, object], vehicle, path, force: bool = False,
     colour (:func:`airfoil_tool.plots.palette.run_color`) in every panel.
     """
     from airfoil_tool.plots.figures import check_figure_path, save_figure
+    from airfoil_tool.plots.layout import fig_y, fixed_subplots
     from airfoil_tool.plots.palette import run_color
+    from airfoil_tool.plots.series import thin_line
 
     check_figure_path(path, force)
     plt = _pyplot()
-    fig, axs = plt.subplots(3, 2, figsize=(12.0, 10.5))
+    fig, axs = fixed_subplots(3, 2, figsize=(12.0, 10.5), margins=RUNS_MARGINS)
     (a_w, a_z), (a_l, a_q), (a_p, a_b) = axs
     labels = list(results)
     for i, label in enumerate(labels):
@@ -156,13 +163,16 @@ def plot_runs(results: Mapping[str, object], vehicle, path, force: bool = False,
         t = h["t_s"].to_numpy()
         s = r.steady
         col = run_color(label, i)
-        a_w.plot(t, h["yaw_rate_rad_s"], color=col, lw=1.6, label=f"{label}: {s['yaw_rate_rad_s']:.3f} rad/s")
-        a_z.plot(t, h["z_m"], color=col, lw=1.6, label=f"{label}: {s['altitude_m']:.3f} m")
-        a_l.plot(t, h["wing_lift_N"], color=col, lw=1.6, label=f"{label}: {s['wing_lift_N']:.2f} N")
-        a_q.plot(t, h["motor_yaw_torque_Nm"], color=col, lw=1.6)
-        a_q.plot(t, h["wing_drag_torque_Nm"], color=col, lw=1.0, ls="--")
-        a_p.plot(t, power_history(r, vehicle), color=col, lw=1.6,
-                 label=f"{label}: {s['power']['total_W']:.1f} W")
+
+        def line(ax, y, **kw):
+            ax.plot(*thin_line(t, y), color=col, **kw)
+
+        line(a_w, h["yaw_rate_rad_s"], lw=1.6, label=f"{label}: {s['yaw_rate_rad_s']:.3f} rad/s")
+        line(a_z, h["z_m"], lw=1.6, label=f"{label}: {s['altitude_m']:.3f} m")
+        line(a_l, h["wing_lift_N"], lw=1.6, label=f"{label}: {s['wing_lift_N']:.2f} N")
+        line(a_q, h["motor_yaw_torque_Nm"], lw=1.6)
+        line(a_q, h["wing_drag_torque_Nm"], lw=1.0, ls="--")
+        line(a_p, power_history(r, vehicle), lw=1.6, label=f"{label}: {s['power']['total_W']:.1f} W")
         p = s["power"]
         a_b.bar([i], [p["thrust_W"]], color=col, alpha=0.9)
         a_b.bar([i], [p["yaw_W"]], bottom=[p["thrust_W"]], color=col, alpha=0.45, hatch="//",
@@ -196,9 +206,11 @@ def plot_runs(results: Mapping[str, object], vehicle, path, force: bool = False,
                                    first.steady["power"]["baseline_W"]))
     for ax in axs.flat:
         ax.grid(alpha=0.3)
-    for ax in (a_w, a_z, a_l, a_q, a_p, a_b):
-        ax.legend(fontsize=7.5, loc="best")
+    # spin, altitude and lift rise from zero to a plateau, torque and power fall from their start-up
+    # peak: those corners stay clear (a fixed corner instead of "best", which searches every point)
+    for ax, loc in ((a_w, "lower right"), (a_z, "lower right"), (a_l, "lower right"), (a_q, "upper right"),
+                    (a_p, "upper right"), (a_b, "best")):
+        ax.legend(fontsize=7.5, loc=loc)
     fig.suptitle(title or f"Simulated runs on {vehicle.name} (steady state: mean of the last 15 %)",
-                 fontsize=11)
-    fig.tight_layout()
+                 fontsize=11, y=fig_y(fig, 0.18), va="top")
     return save_figure(fig, path, force=force, dpi=110)

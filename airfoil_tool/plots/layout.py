@@ -1,0 +1,97 @@
+"""Fixed figure layouts: margins and gaps given in inches, titles at a fixed height.
+
+``tight_layout`` and ``layout="constrained"`` measure every tick label, title and legend of a
+figure before it is drawn, and drawing measures them again; and an axes title whose height is left
+to matplotlib measures its axes' tick labels once more to stay clear of them. On a multi-panel
+figure these passes of text layout are most of the drawing time. The toolkit's figures have known
+sizes and labels of known length, so each is made by :func:`fixed_subplots`: the panel grid placed
+by :class:`Margins` (inches around the grid and between its panels, wide enough for the tick
+labels, axis labels, titles and legends the figure draws; the figure tests check that nothing is
+clipped or overlaps a neighbour) and every title at the top of its axes (none of these figures has
+tick labels above an axes, where a title would have to move up).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class Margins:
+    """Space [inch] between the figure edges and the panel grid (``left_in`` ... ``top_in``) and
+    between neighbouring columns (``wspace_in``) and rows (``hspace_in``) of panels."""
+
+    left_in: float
+    right_in: float
+    bottom_in: float
+    top_in: float
+    wspace_in: float = 0.0
+    hspace_in: float = 0.0
+
+
+def set_margins(fig, m: Margins) -> None:
+    """Place the panel grid of ``fig`` (made by ``plt.subplots``) with the margins ``m``.
+
+    ``fig.subplots_adjust`` takes the gaps as fractions of the mean panel width and height; they
+    are worked out here from the figure size and the grid's shape. Raises ValueError when the
+    margins leave no room for the panels."""
+    w_in, h_in = fig.get_size_inches()
+    nrows, ncols = fig.axes[0].get_gridspec().get_geometry() if fig.axes else (1, 1)
+    panel_w = (w_in - m.left_in - m.right_in - (ncols - 1) * m.wspace_in) / ncols
+    panel_h = (h_in - m.top_in - m.bottom_in - (nrows - 1) * m.hspace_in) / nrows
+    if panel_w <= 0 or panel_h <= 0:
+        raise ValueError(f"margins leave no room for the panels of a {w_in:g} x {h_in:g} in figure")
+    fig.subplots_adjust(left=m.left_in / w_in, right=1.0 - m.right_in / w_in, bottom=m.bottom_in / h_in,
+                        top=1.0 - m.top_in / h_in, wspace=m.wspace_in / panel_w, hspace=m.hspace_in / panel_h)
+
+
+def fixed_subplots(nrows: int = 1, ncols: int = 1, *, margins: Margins, **kwargs):
+    """``plt.subplots(nrows, ncols, **kwargs)`` with the panel grid placed by ``margins``
+    (:func:`set_margins`) and every axes title at a fixed height, just above its axes. Returns
+    ``(fig, axes)`` as ``plt.subplots`` does. pyplot must be set up already (the Agg backend)."""
+    import matplotlib.pyplot as plt
+
+    with plt.rc_context({"axes.titley": 1.0}):     # axes made here never move their title
+        fig, axs = plt.subplots(nrows, ncols, **kwargs)
+    set_margins(fig, margins)
+    return fig, axs
+
+
+def fig_y(fig, from_top_in: float) -> float:
+    """The figure coordinate (0 bottom, 1 top) ``from_top_in`` inches below the top edge of ``fig``
+    (where a suptitle goes, given ``va="top"``)."""
+    return 1.0 - from_top_in / fig.get_size_inches()[1]
+
+
+def legend_size_in(fig, *legends) -> tuple[float, float]:
+    """The largest width and the largest height [inch] that ``legends`` of ``fig`` take from the
+    point they are anchored at: each one's box and its ``borderaxespad`` between that point and
+    the box. Only the legends' own entries are laid out, not the rest of the figure."""
+    renderer = fig.canvas.get_renderer()
+    w = h = 0.0
+    for lg in legends:
+        b = lg.get_window_extent(renderer)
+        pad_in = lg.borderaxespad * lg.prop.get_size_in_points() / 72.0
+        w, h = max(w, b.width / fig.dpi + pad_in), max(h, b.height / fig.dpi + pad_in)
+    return w, h
+
+
+def hung_legend_margin_in(fig, m: Margins, side: str, offset: float, legend_in: float,
+                          foot_in: float = 0.08) -> float:
+    """The ``side`` margin [inch] (``"bottom"`` or ``"right"``) in which a legend ``legend_in``
+    inches deep fits, hung from the last row (bottom) or column (right) of panels ``offset``
+    panel heights (widths) outside it (its ``bbox_to_anchor`` of ``-offset`` or ``1 + offset``),
+    with ``foot_in`` inches left to the figure edge.
+
+    With n panels of size p across the figure (size s, far margin f, gaps g) and the margin b:
+    ``b = offset * p + legend_in + foot_in`` and ``p = (s - f - b - (n - 1) g) / n``, so
+    ``b = (offset (s - f - (n - 1) g) / n + legend_in + foot_in) / (1 + offset / n)``."""
+    w_in, h_in = fig.get_size_inches()
+    nrows, ncols = fig.axes[0].get_gridspec().get_geometry()
+    if side == "bottom":
+        s, far, n, gap = h_in, m.top_in, nrows, m.hspace_in
+    elif side == "right":
+        s, far, n, gap = w_in, m.left_in, ncols, m.wspace_in
+    else:
+        raise ValueError(f"side must be 'bottom' or 'right', not {side!r}")
+    return (offset * (s - far - (n - 1) * gap) / n + legend_in + foot_in) / (1.0 + offset / n)
