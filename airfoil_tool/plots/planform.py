@@ -259,18 +259,24 @@ def shade_raster(vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray, v
     tri, z = P[f], depth[f]                                # (F, 3, 2), (F, 3)
     x0 = np.floor(tri[..., 0].min(axis=1)).astype(int)
     y0 = np.floor(tri[..., 1].min(axis=1)).astype(int)
-    size = np.maximum(np.ceil(tri[..., 0].max(axis=1)).astype(int) - x0,
-                      np.ceil(tri[..., 1].max(axis=1)).astype(int) - y0) + 1
-    bucket = 2 ** np.ceil(np.log2(np.maximum(size, 1))).astype(int)
+    def pow2(n):
+        return 2 ** np.ceil(np.log2(np.maximum(n, 1))).astype(int)
+
+    # each face's box of candidate pixels: width and height rounded up to powers of two, so faces
+    # fall into a few groups of equal boxes (long, thin faces get long, thin boxes)
+    bw = pow2(np.ceil(tri[..., 0].max(axis=1)).astype(int) - x0 + 1)
+    bh = pow2(np.ceil(tri[..., 1].max(axis=1)).astype(int) - y0 + 1)
+    bucket = bw * (2 * int(bh.max()) + 1) + bh              # one key per (width, height)
     light = d + 0.6 * up - 0.3 * right
     light /= np.linalg.norm(light)
     lam = vn @ light                                       # per vertex; interpolated below
     zbuf = np.full(H * W, -np.inf)
     cbuf = np.zeros(H * W)
-    for b in np.unique(bucket):
-        ox, oy = (g.ravel() for g in np.meshgrid(np.arange(b), np.arange(b)))
-        all_sel = np.nonzero(bucket == b)[0]
-        step = max(1, chunk // (b * b))
+    for key in np.unique(bucket):
+        all_sel = np.nonzero(bucket == key)[0]
+        bx_n, by_n = int(bw[all_sel[0]]), int(bh[all_sel[0]])
+        ox, oy = (g.ravel() for g in np.meshgrid(np.arange(bx_n), np.arange(by_n)))
+        step = max(1, chunk // (bx_n * by_n))
         for start in range(0, all_sel.size, step):
             sel = all_sel[start:start + step]
             (ax, ay), (bx, by), (cx, cy) = (tri[sel, k].T for k in range(3))
@@ -279,20 +285,21 @@ def shade_raster(vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray, v
             den = (by - cy) * (ax - cx) + (cx - bx) * (ay - cy)
             ok_den = np.abs(den) > 1e-12
             den = np.where(ok_den, den, 1.0)[:, None]
-            l1 = ((by - cy)[:, None] * (px - cx[:, None]) + (cx - bx)[:, None] * (py - cy[:, None])) / den
-            l2 = ((cy - ay)[:, None] * (px - cx[:, None]) + (ax - cx)[:, None] * (py - cy[:, None])) / den
+            dx, dy = px - cx[:, None], py - cy[:, None]
+            l1 = ((by - cy)[:, None] * dx + (cx - bx)[:, None] * dy) / den
+            l2 = ((cy - ay)[:, None] * dx + (ax - cx)[:, None] * dy) / den
             l3 = 1.0 - l1 - l2
             e = -1e-9
             inside = ((l1 >= e) & (l2 >= e) & (l3 >= e) & ok_den[:, None]
                       & (px >= 0) & (px < W) & (py >= 0) & (py < H))
-            if not inside.any():
+            fi, ci = np.nonzero(inside)                     # (face, candidate) of the pixels inside
+            if not fi.size:
                 continue
-            zs = l1 * z[sel, 0, None] + l2 * z[sel, 1, None] + l3 * z[sel, 2, None]
-            rows = (H - 1 - py.astype(int))
-            idx = (rows * W + px.astype(int))[inside]
-            zs = zs[inside]
-            lv = lam[f[sel]]
-            col = (l1 * lv[:, 0, None] + l2 * lv[:, 1, None] + l3 * lv[:, 2, None])[inside]
+            l1, l2, l3 = l1[fi, ci], l2[fi, ci], l3[fi, ci]
+            zf, lv = z[sel][fi], lam[f[sel]][fi]
+            zs = l1 * zf[:, 0] + l2 * zf[:, 1] + l3 * zf[:, 2]
+            idx = (H - 1 - py[fi, ci].astype(int)) * W + px[fi, ci].astype(int)
+            col = l1 * lv[:, 0] + l2 * lv[:, 1] + l3 * lv[:, 2]
             order = np.lexsort((-zs, idx))                  # per pixel, the nearest first
             idx, zs, col = idx[order], zs[order], col[order]
             first = np.ones(idx.size, bool)
