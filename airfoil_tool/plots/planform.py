@@ -266,7 +266,7 @@ def shade_raster(vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray, v
     # fall into a few groups of equal boxes (long, thin faces get long, thin boxes)
     bw = pow2(np.ceil(tri[..., 0].max(axis=1)).astype(int) - x0 + 1)
     bh = pow2(np.ceil(tri[..., 1].max(axis=1)).astype(int) - y0 + 1)
-    bucket = bw * (2 * int(bh.max()) + 1) + bh              # one key per (width, height)
+    bucket = bw * (2 * int(bh.max(initial=1)) + 1) + bh     # one key per (width, height)
     light = d + 0.6 * up - 0.3 * right
     light /= np.linalg.norm(light)
     lam = vn @ light                                       # per vertex; interpolated below
