@@ -1,8 +1,9 @@
 """Figure files: the accepted formats, the check before drawing, and the atomic save.
 
-A figure's format follows the extension of its path (:data:`FIGURE_SUFFIXES`). Files are written
-to a temporary file beside the target and renamed (:func:`airfoil_tool.fileio.atomic_path`), and
-an existing file is replaced only with ``force``. matplotlib is imported only when saving.
+A figure's format follows the extension of its path (:data:`FIGURE_SUFFIXES`; PNG files are
+compressed at :data:`PNG_COMPRESS_LEVEL`). Files are written to a temporary file beside the
+target and renamed (:func:`airfoil_tool.fileio.atomic_path`), and an existing file is replaced
+only with ``force``. matplotlib is imported only when saving.
 """
 
 from __future__ import annotations
@@ -13,6 +14,16 @@ from airfoil_tool.errors import InputError
 
 #: figure formats, chosen by the path's extension
 FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
+
+#: zlib level of the PNG files: 3 encodes in about half the time of the default 6, for files 2-10 %
+#: larger (the pixels are the same)
+PNG_COMPRESS_LEVEL = 3
+
+
+def encoder_options(suffix: str) -> dict:
+    """Extra ``savefig`` keywords for a file named with ``suffix``: for ``.png`` the compression
+    level :data:`PNG_COMPRESS_LEVEL`, else none."""
+    return {"pil_kwargs": {"compress_level": PNG_COMPRESS_LEVEL}} if suffix.lower() == ".png" else {}
 
 
 def check_figure_path(path: str | Path, force: bool = False) -> Path:
@@ -39,7 +50,7 @@ def save_figure(fig, path: str | Path, force: bool = False, dpi: int = 150) -> P
     try:
         p = check_figure_path(path, force)
         with atomic_path(p, force) as tmp:
-            fig.savefig(tmp, format=p.suffix.lstrip(".").lower(), dpi=dpi)
+            fig.savefig(tmp, format=p.suffix.lstrip(".").lower(), dpi=dpi, **encoder_options(p.suffix))
     finally:
         plt.close(fig)
     return p
