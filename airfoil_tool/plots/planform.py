@@ -33,7 +33,7 @@ MAX_CHORD_LABELS = 9
 #: tick labels of up to 5 characters and the y label left of each panel, two-line titles above
 PLANFORM_MARGINS = Margins(left_in=0.85, right_in=0.25, bottom_in=1.6, top_in=0.62, wspace_in=0.9)
 #: the legends hang this fraction of their panel's height below it (under the two-line x label)
-LEGEND_DROP = 0.1
+LEGEND_DROP = 0.11
 
 
 def _pyplot():

@@ -1,0 +1,162 @@
+"""The design's figures have fixed layouts (margins in inches, :mod:`airfoil_tool.plots.layout`):
+every tick label, axis label, title and legend lies inside the figure, and none runs into a
+neighbouring panel or another panel's labels; legends hung outside a panel get the room they take,
+however many entries they have. The runs figure draws long flights thinned to the drawing budget.
+
+Figures are drawn, not written: ``save_figure`` is replaced by one that keeps the figure.
+"""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from test_design_figures import _FakeAtomic, _planform, _run
+
+
+@pytest.fixture
+def kept(monkeypatch):
+    figs = []
+
+    def save(fig, path, force=False, dpi=150):
+        figs.append(fig)
+        return path
+
+    monkeypatch.setattr("airfoil_tool.plots.figures.save_figure", save)
+    return figs
+
+
+def _boxes(fig):
+    """(owner, parent axes index or None, box) of every piece of text of ``fig`` as drawn: per axes
+    its x axis, y axis (tick labels and label) and title; each legend on its own (owned by the axes
+    it belongs to); the figure's suptitle and legends."""
+    if not hasattr(fig.canvas, "get_renderer"):      # closed by pyplot after saving
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+        FigureCanvasAgg(fig)
+    fig.canvas.draw()
+    r = fig.canvas.get_renderer()
+    out = []
+    for i, ax in enumerate(fig.axes):
+        for axis in (ax.xaxis, ax.yaxis):
+            bb = axis.get_tightbbox(r)
+            if bb is not None and bb.width > 0:
+                out.append((("ax", i), i, bb))
+        if ax.get_title():
+            out.append((("ax", i), i, ax.title.get_window_extent(r)))
+        if ax.get_legend() is not None:
+            out.append((("legend", i), i, ax.get_legend().get_window_extent(r)))
+    for k, lg in enumerate(fig.legends):
+        out.append((("figlegend", k), None, lg.get_window_extent(r)))
+    if fig._suptitle is not None and fig._suptitle.get_text():
+        out.append((("suptitle", 0), None, fig._suptitle.get_window_extent(r)))
+    return out
+
+
+def _layout_problems(fig) -> list[str]:
+    """What is clipped by the figure's edge or runs into a piece of another panel."""
+    boxes = _boxes(fig)
+    W, H = fig.bbox.width, fig.bbox.height
+    tol = 1.0                                        # px
+    bad = []
+    for owner, _, b in boxes:
+        if b.x0 < -tol or b.y0 < -tol or b.x1 > W + tol or b.y1 > H + tol:
+            bad.append(f"{owner} clipped: {b.bounds} in {W}x{H}")
+    for i, (o1, _, b1) in enumerate(boxes):
+        for o2, _, b2 in boxes[i + 1:]:
+            if o1 != o2 and b1.overlaps(b2):
+                bad.append(f"{o1} overlaps {o2} ({b1.bounds} / {b2.bounds})")
+    for owner, parent, b in boxes:
+        for j, ax in enumerate(fig.axes):
+            if j != parent and b.overlaps(ax.bbox):
+                bad.append(f"{owner} runs into panel {j}")
+    return bad
+
+
+@pytest.mark.slow
+def test_invariant_runs_figure_fits_its_labels_and_draws_a_long_flight_within_the_budget(kept, tmp_path):
+    from airfoil_tool.plots.series import MAX_LINE_POINTS
+    from airfoil_tool.plots.sim import plot_runs
+    from airfoil_tool.sim.vehicle import load_vehicle
+
+    runs = {"design wing, bemt aero": _run(7.6, n=3001), "design wing, paper aero": _run(8.5, n=3001),
+            "paper wing, paper aero": _run(9.4, n=3001)}
+    plot_runs(runs, load_vehicle("paper-sim"), tmp_path / "s.png", design_omega_rad_s=7.6)
+    fig = kept[0]
+    assert _layout_problems(fig) == []
+    spin = fig.axes[0]
+    line = next(ln for ln in spin.get_lines() if ln.get_label().startswith("paper wing"))
+    x, y = np.asarray(line.get_xdata()), np.asarray(line.get_ydata())
+    assert len(x) <= MAX_LINE_POINTS
+    assert x[0] == 0.0 and x[-1] == 5.0                       # the whole flight
+    assert y.max() == pytest.approx(9.4 * (1 - np.exp(-5.0)))  # its highest point
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("n_foils", [2, 9])
+def test_invariant_polar_figure_fits_its_labels(tmp_path, monkeypatch, n_foils):
+    from airfoil_tool.plots import polars as P
+
+    a = np.arange(-6.0, 21.0)
+    pols = {}
+    for k in range(n_foils):
+        cl = 0.11 * (a + k) - 0.002 * a ** 2
+        data = pd.DataFrame({"alpha_deg": a, "cl": cl, "cd": 0.012 + 0.0004 * a ** 2 + 0.01 * k,
+                             "cpmin": -0.25 * a - 0.4 - 0.1 * k})
+        pols[f"foil-{k}"] = SimpleNamespace(data=data, re=60000.0,
+                                            values=lambda key, d=data: (d["cl"] / d["cd"]).to_numpy())
+    ps = SimpleNamespace(foils=list(pols), resolve=lambda f, **k: f, polars_for=lambda n: [pols[n]],
+                         at_re=lambda n, re: pols[n])
+    saved = []
+    monkeypatch.setattr(P, "atomic_path", _FakeAtomic(saved))
+    P.plot_polars(ps, 60000.0, tmp_path / "p.png", marks={f: 8.0 for f in pols},
+                  title="Shortlisted foils at Re = 60000 (star: alpha*, Cp,min reward)")
+    assert _layout_problems(saved[0]) == []
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("n_foils", [3, 10])
+def test_invariant_score_figure_makes_room_for_its_legend_however_many_foils(kept, tmp_path, monkeypatch,
+                                                                           n_foils):
+    from airfoil_tool.plots.scoring import plot_sweep
+
+    re = np.arange(30000.0, 100001.0, 10000.0)
+    rows = []
+    for k in range(n_foils):
+        for j, r in enumerate(re):
+            rows.append({"foil": f"blend-{k}-of-a-long-name", "re": r, "J": 0.5 + 0.03 * k + 0.01 * j,
+                         "alpha_deg": 3.0 + k, "rank": 1 if k == n_foils - 1 else 2})
+    table = pd.DataFrame(rows)
+    monkeypatch.setattr("airfoil_tool.scoring.sweep_table", lambda results: table)
+    opts = SimpleNamespace(header=lambda: "J = 0.5,0.3,0.2 x (Cl/Cd, Cl, Cp,min); norm=max")
+    plot_sweep([SimpleNamespace(options=opts)], tmp_path / "j.png", title="J* vs Re")
+    fig = kept[0]
+    assert _layout_problems(fig) == []
+    # the legend is not squeezed: it ends inside the figure and begins right of the panel
+    r = fig.canvas.get_renderer()
+    lg = fig.axes[0].get_legend().get_window_extent(r)
+    assert lg.x0 >= fig.axes[0].bbox.x1 and lg.x1 <= fig.bbox.width
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("n", [12, 30])
+def test_invariant_planform_figure_makes_room_for_its_legends(kept, tmp_path, n):
+    from airfoil_tool.plots.planform import plot_planform
+
+    pf = _planform(n, limited=(0, n - 1))
+    plot_planform(pf, tmp_path / "w.png")
+    assert _layout_problems(kept[0]) == []
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("names", [["s1223", "sd7037"], ["s1223", "sd7037", "ag14", "rg14", "rg15", "sd7032",
+                                                          "sd7062", "naca4412", "franky", "franky-2"]])
+def test_invariant_outlines_figure_makes_room_for_its_legend(kept, tmp_path, names):
+    from airfoil_tool.geometry import load_foil
+    from airfoil_tool.plots.geometry import plot_outlines
+
+    plot_outlines([load_foil(n) for n in names], tmp_path / "o.png", title="Parents and blends")
+    assert _layout_problems(kept[0]) == []
