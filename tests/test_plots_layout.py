@@ -41,7 +41,7 @@ def _boxes(fig):
     r = fig.canvas.get_renderer()
     out = []
     for i, ax in enumerate(fig.axes):
-        for axis in (ax.xaxis, ax.yaxis):
+        for axis in (ax.xaxis, ax.yaxis) if ax.axison else ():
             bb = axis.get_tightbbox(r)
             if bb is not None and bb.width > 0:
                 out.append((("ax", i), i, bb))
@@ -160,3 +160,30 @@ def test_invariant_outlines_figure_makes_room_for_its_legend(kept, tmp_path, nam
 
     plot_outlines([load_foil(n) for n in names], tmp_path / "o.png", title="Parents and blends")
     assert _layout_problems(kept[0]) == []
+
+
+@pytest.mark.slow
+def test_invariant_render_keeps_the_root_and_tip_labels_inside_the_figure(kept, tmp_path):
+    from airfoil_tool.plots.planform import render_mesh
+
+    # a flat plate from r = 400 to 650 mm, 100 mm chord: seen from the default view its tip is at
+    # the right edge of the picture, where a label centred under it would be cut
+    ys = np.linspace(400.0, 650.0, 11)
+    v = np.array([[x, y, 0.0] for y in ys for x in (-50.0, 50.0)])
+    faces = []
+    for k in range(len(ys) - 1):
+        a, b, c, d = 2 * k, 2 * k + 1, 2 * k + 2, 2 * k + 3
+        faces += [[a, b, d], [a, d, c]]
+    faces = np.array(faces)
+    mesh = SimpleNamespace(vertices=v, faces=faces, units="mm",
+                           face_normals=lambda: np.tile([0.0, 0.0, 1.0], (len(faces), 1)))
+    render_mesh(mesh, tmp_path / "r.png")
+    fig = kept[0]
+    fig.canvas.draw()
+    r = fig.canvas.get_renderer()
+    texts = [t for t in fig.axes[0].texts if t.get_text().startswith(("root", "tip"))]
+    assert len(texts) == 2
+    for t in texts:
+        b = t.get_window_extent(r)
+        assert b.x0 >= 0 and b.x1 <= fig.bbox.width and b.y0 >= 0, t.get_text()
+    assert _layout_problems(fig) == []

@@ -32,6 +32,8 @@ MAX_CHORD_LABELS = 9
 #: margins of the planform figure (the bottom one is set by the legends: :func:`_fit_legends_below`):
 #: tick labels of up to 5 characters and the y label left of each panel, two-line titles above
 PLANFORM_MARGINS = Margins(left_in=0.85, right_in=0.25, bottom_in=1.6, top_in=0.62, wspace_in=0.9)
+#: margins of the render (axes off): the title above, the root and tip labels below the picture
+RENDER_MARGINS = Margins(left_in=0.1, right_in=0.1, bottom_in=0.25, top_in=0.4)
 #: the legends hang this fraction of their panel's height below it (under the two-line x label)
 LEGEND_DROP = 0.11
 
@@ -323,26 +325,42 @@ def render_mesh(mesh, path, force: bool = False, elev: float = 25.0, azim: float
     view looks down on the wing from behind its trailing edge, on the root side, so the taper
     and the twist (the pitch steps where the foil changes) both show."""
     from airfoil_tool.plots.figures import check_figure_path, save_figure
+    from airfoil_tool.plots.layout import fixed_subplots
 
     check_figure_path(path, force)
-    plt = _pyplot()
+    _pyplot()
     v = np.asarray(mesh.vertices, float)
     view = _view(elev, azim)
     img, ext = shade_raster(v, mesh.faces, mesh.face_normals(), view, width_px=900)
-    fig, ax = plt.subplots(figsize=(6.5, 6.5 * img.shape[0] / img.shape[1] + 0.9))
+    fig, ax = fixed_subplots(figsize=(6.5, 6.5 * img.shape[0] / img.shape[1] + 0.9), margins=RENDER_MARGINS)
     ax.imshow(img, extent=ext, interpolation="antialiased")
     ax.set_aspect("equal")
     ax.axis("off")
     _, right, up = view
     u = mesh.units
     y = v[:, 1]
+    labels = []
     for sel, what in ((y <= y.min() + 1e-9, "root"), (y >= y.max() - 1e-9, "tip")):
         p = v[sel]
         q = p[np.argmin(p @ up)]              # the section's lowest point on screen
-        ax.annotate(f"{what}, r = {q[1]:.0f} {u}" if u == "mm" else f"{what}, r = {q[1]:.3g} {u}",
-                    (q @ right, q @ up), xytext=(0, -10), textcoords="offset points", ha="center",
-                    va="top", fontsize=9, color="0.2", annotation_clip=False,
-                    bbox=dict(boxstyle="round,pad=0.2", fc="white", ec="none", alpha=0.85))
+        labels.append(ax.annotate(f"{what}, r = {q[1]:.0f} {u}" if u == "mm" else f"{what}, r = {q[1]:.3g} {u}",
+                                  (q @ right, q @ up), xytext=(0, -10), textcoords="offset points",
+                                  ha="center", va="top", fontsize=9, color="0.2", annotation_clip=False,
+                                  bbox=dict(boxstyle="round,pad=0.2", fc="white", ec="none", alpha=0.85)))
     ax.set_title(title or f"Wing loft ({u}): seen from above, behind the trailing edge", fontsize=10)
-    fig.tight_layout()      # no tick labels to measure: cheap here, and it keeps the root and tip labels in
+    _keep_inside(fig, ax, labels)
     return save_figure(fig, path, force=force)
+
+
+def _keep_inside(fig, ax, labels, pad_in: float = 0.06) -> None:
+    """A label centred under its point that would cross the left (right) edge of ``fig`` begins
+    (ends) at the point instead; only the labels are measured."""
+    ax.apply_aspect()                          # the picture's place in the figure, as drawn
+    renderer = fig.canvas.get_renderer()
+    pad = pad_in * fig.dpi
+    for lb in labels:
+        b = lb.get_window_extent(renderer)
+        if b.x1 > fig.bbox.x1 - pad:
+            lb.set_horizontalalignment("right")
+        elif b.x0 < pad:
+            lb.set_horizontalalignment("left")
