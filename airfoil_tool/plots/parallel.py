@@ -9,6 +9,9 @@ jobs run one after another in this process. :func:`start_figures` draws jobs in 
 process and returns at once, so figures whose data is ready can be drawn while the caller computes
 the rest.
 
+matplotlib is imported by the calling process before it forks (:func:`_load_matplotlib`), so the
+forked processes share it instead of each importing it again.
+
 Workers ignore SIGINT (the parent handles it and stops the pool) and die with the parent
 (``PR_SET_PDEATHSIG`` on Linux), so an interrupted or killed run leaves no drawing process behind.
 """
@@ -65,6 +68,15 @@ def _raise(outcome) -> None:
     raise RuntimeError(f"drawing a figure failed: {name}: {message}")
 
 
+def _load_matplotlib() -> None:
+    """Import matplotlib's pyplot (Agg) here, once, before forking: the forked processes share the
+    loaded modules instead of each importing them (about 0.7 s of CPU per process)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot  # noqa: F401
+
+
 def default_figure_workers(n_jobs: int) -> int:
     """Worker processes for ``n_jobs`` figures: one per core, at most one per job."""
     return max(1, min(n_jobs, os.cpu_count() or 1))
@@ -90,6 +102,7 @@ def draw_figures(jobs: Sequence[Callable[[], object]], workers: int | None = Non
         for job in jobs:
             job()
         return meanwhile() if meanwhile is not None else None
+    _load_matplotlib()
     _JOBS = jobs
     try:
         with mp.get_context("fork").Pool(n, initializer=_worker_init) as pool:
@@ -151,6 +164,7 @@ def start_figures(jobs: Sequence[Callable[[], object]]) -> Drawing | None:
     jobs = list(jobs)
     if not jobs or (os.cpu_count() or 1) <= 1 or "fork" not in mp.get_all_start_methods():
         return None
+    _load_matplotlib()
     ctx = mp.get_context("fork")
     recv, send = ctx.Pipe(duplex=False)
     _JOBS = jobs
