@@ -4,7 +4,6 @@ highest point of every bucket (so every spike), and the breaks of a line."""
 from __future__ import annotations
 
 import numpy as np
-import pytest
 
 from airfoil_tool.plots.series import thin_indices, thin_line
 

@@ -15,7 +15,7 @@ from airfoil_tool.errors import InputError
 #: figure formats, chosen by the path's extension
 FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
 
-#: zlib level of the PNG files: 3 encodes in about half the time of the default 6, for files 2-10 %
+#: zlib level of the PNG files: 3 encodes in about half the time of the default 6, for files 2-30 %
 #: larger (the pixels are the same)
 PNG_COMPRESS_LEVEL = 3
 

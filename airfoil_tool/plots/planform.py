@@ -261,6 +261,7 @@ def shade_raster(vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray, v
     tri, z = P[f], depth[f]                                # (F, 3, 2), (F, 3)
     x0 = np.floor(tri[..., 0].min(axis=1)).astype(int)
     y0 = np.floor(tri[..., 1].min(axis=1)).astype(int)
+
     def pow2(n):
         return 2 ** np.ceil(np.log2(np.maximum(n, 1))).astype(int)
 

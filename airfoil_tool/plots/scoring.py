@@ -53,7 +53,7 @@ def plot_sweep(results, path, force: bool = False, title: str | None = None) -> 
 
     check_figure_path(path, force)
 
-    plt = _pyplot()
+    _pyplot()
     t = sweep_table(results)
     names = list(dict.fromkeys(t["foil"]))
     col = _colors(names)

@@ -146,7 +146,9 @@ def plot_runs(results: Mapping[str, object], vehicle, path, force: bool = False,
     given), altitude [m] with its target, wing lift [N] with the weight, motor yaw torque and wing
     drag torque [N m], electrical power [W] with the motor-only baseline, all against time [s];
     and the steady power budget per run (P_thrust + P_yaw against the baseline). Each run has one
-    colour (:func:`airfoil_tool.plots.palette.run_color`) in every panel.
+    colour (:func:`airfoil_tool.plots.palette.run_color`) in every panel. Each time series is drawn
+    thinned to what a panel shows (:func:`airfoil_tool.plots.series.thin_line`: ends and extremes
+    kept); the layout is fixed (:data:`RUNS_MARGINS`).
     """
     from airfoil_tool.plots.figures import check_figure_path, save_figure
     from airfoil_tool.plots.layout import fig_y, fixed_subplots
@@ -154,7 +156,7 @@ def plot_runs(results: Mapping[str, object], vehicle, path, force: bool = False,
     from airfoil_tool.plots.series import thin_line
 
     check_figure_path(path, force)
-    plt = _pyplot()
+    _pyplot()
     fig, axs = fixed_subplots(3, 2, figsize=(12.0, 10.5), margins=RUNS_MARGINS)
     (a_w, a_z), (a_l, a_q), (a_p, a_b) = axs
     labels = list(results)
@@ -164,16 +166,14 @@ def plot_runs(results: Mapping[str, object], vehicle, path, force: bool = False,
         t = h["t_s"].to_numpy()
         s = r.steady
         col = run_color(label, i)
-
-        def line(ax, y, **kw):
-            ax.plot(*thin_line(t, y), color=col, **kw)
-
-        line(a_w, h["yaw_rate_rad_s"], lw=1.6, label=f"{label}: {s['yaw_rate_rad_s']:.3f} rad/s")
-        line(a_z, h["z_m"], lw=1.6, label=f"{label}: {s['altitude_m']:.3f} m")
-        line(a_l, h["wing_lift_N"], lw=1.6, label=f"{label}: {s['wing_lift_N']:.2f} N")
-        line(a_q, h["motor_yaw_torque_Nm"], lw=1.6)
-        line(a_q, h["wing_drag_torque_Nm"], lw=1.0, ls="--")
-        line(a_p, power_history(r, vehicle), lw=1.6, label=f"{label}: {s['power']['total_W']:.1f} W")
+        a_w.plot(*thin_line(t, h["yaw_rate_rad_s"]), color=col, lw=1.6,
+                 label=f"{label}: {s['yaw_rate_rad_s']:.3f} rad/s")
+        a_z.plot(*thin_line(t, h["z_m"]), color=col, lw=1.6, label=f"{label}: {s['altitude_m']:.3f} m")
+        a_l.plot(*thin_line(t, h["wing_lift_N"]), color=col, lw=1.6, label=f"{label}: {s['wing_lift_N']:.2f} N")
+        a_q.plot(*thin_line(t, h["motor_yaw_torque_Nm"]), color=col, lw=1.6)
+        a_q.plot(*thin_line(t, h["wing_drag_torque_Nm"]), color=col, lw=1.0, ls="--")
+        a_p.plot(*thin_line(t, power_history(r, vehicle)), color=col, lw=1.6,
+                 label=f"{label}: {s['power']['total_W']:.1f} W")
         p = s["power"]
         a_b.bar([i], [p["thrust_W"]], color=col, alpha=0.9)
         a_b.bar([i], [p["yaw_W"]], bottom=[p["thrust_W"]], color=col, alpha=0.45, hatch="//",
