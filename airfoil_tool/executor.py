@@ -179,6 +179,9 @@ class LocalExecutor:
         from concurrent.futures.process import BrokenProcessPool
 
         out: list[Outcome | None] = [None] * len(items)
+        from airfoil_tool.forking import defer_signals_in_forks
+
+        defer_signals_in_forks()
         with ProcessPoolExecutor(max_workers=n, mp_context=self._context(), initializer=_install,
                                  initargs=(fn,)) as pool:
             futures = {pool.submit(_worker_call, i, item): i for i, item in enumerate(items)}

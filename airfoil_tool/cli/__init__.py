@@ -107,6 +107,10 @@ class _Interrupted(BaseException):
 def _on_signal(signum, frame):
     import signal
 
+    from airfoil_tool.forking import deferred_by_fork    # (imported by main already)
+
+    if deferred_by_fork(signum):                # inside a fork's hooks: raised there, it would be lost
+        return
     for s in (signal.SIGINT, signal.SIGTERM):
         signal.signal(s, signal.SIG_IGN)        # the cleanup that follows is not cut short
     raise _Interrupted(signum)
@@ -118,6 +122,7 @@ def main(argv: list[str] | None = None) -> None:
     import signal
     import threading
 
+    import airfoil_tool.forking  # noqa: F401  (the signal handler asks it; not imported inside a handler)
     from airfoil_tool.paths import NO_CACHE_ENV
 
     old = ({s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}

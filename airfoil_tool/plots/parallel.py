@@ -105,6 +105,9 @@ def draw_figures(jobs: Sequence[Callable[[], object]], workers: int | None = Non
     _load_matplotlib()
     _JOBS = jobs
     try:
+        from airfoil_tool.forking import defer_signals_in_forks
+
+        defer_signals_in_forks()
         with mp.get_context("fork").Pool(n, initializer=_worker_init) as pool:
             pending = pool.map_async(_run, range(len(jobs)), chunksize=1)
             got = meanwhile() if meanwhile is not None else None
@@ -165,6 +168,9 @@ def start_figures(jobs: Sequence[Callable[[], object]]) -> Drawing | None:
     if not jobs or (os.cpu_count() or 1) <= 1 or "fork" not in mp.get_all_start_methods():
         return None
     _load_matplotlib()
+    from airfoil_tool.forking import defer_signals_in_forks
+
+    defer_signals_in_forks()
     ctx = mp.get_context("fork")
     recv, send = ctx.Pipe(duplex=False)
     _JOBS = jobs

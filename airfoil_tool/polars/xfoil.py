@@ -92,9 +92,13 @@ def _death_signal_setter(sig: int):
 
     The ctypes function is looked up here, in the parent; the child only calls it (no import,
     no lock), so it is safe to use from a threaded parent. If the parent died before the call,
-    the child sends itself ``sig``."""
+    the child sends itself ``sig``. A ``preexec_fn`` makes the fork run Python's fork hooks, so an
+    interrupt arriving in them is deferred (:mod:`airfoil_tool.forking`)."""
     if not sys.platform.startswith("linux"):
         return None
+    from airfoil_tool.forking import defer_signals_in_forks
+
+    defer_signals_in_forks()
     try:
         import ctypes
 
