@@ -111,5 +111,32 @@ class Columns:
 
         return pd.DataFrame({k: np.array(v) for k, v in self._cols.items()})
 
+    def to_csv(self, float_format: str | None = None) -> str:
+        """The table as CSV text, the bytes ``self.to_frame().to_csv(index=False,
+        float_format=float_format, lineterminator="\\n")`` gives, without pandas: a header line, then
+        one line per row; floats in their shortest round-trip form (numpy's, which is pandas') or
+        ``float_format % x``; NaN as an empty field; a text field quoted when it holds a comma, a
+        quote or a line break (quotes doubled)."""
+        fields = []
+        for v in self._cols.values():
+            if v.dtype.kind == "f":
+                nan = np.isnan(v)
+                out = (v.astype(str) if float_format is None
+                       else np.array([float_format % x for x in v.tolist()], dtype=object))
+                out = np.where(nan, "", out).astype(object)
+            else:
+                out = np.array([_csv_field(str(x)) for x in v.tolist()], dtype=object)
+            fields.append(out.tolist())
+        lines = [",".join(_csv_field(c) for c in self._cols)]
+        lines += [",".join(row) for row in zip(*fields)]
+        return "\n".join(lines) + "\n"
+
     def __repr__(self) -> str:
         return f"Columns({len(self)} rows: {', '.join(self._cols)})"
+
+
+def _csv_field(text: str) -> str:
+    """``text`` as a CSV field (quoted as the csv module's QUOTE_MINIMAL quotes it)."""
+    if any(ch in text for ch in ',"\n\r'):
+        return '"' + text.replace('"', '""') + '"'
+    return text

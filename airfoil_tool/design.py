@@ -1101,7 +1101,7 @@ def _write_files(res: DesignResult, root: Path, plan: dict[str, Path],
         for label, r in res.sims.items():
             tag = _tag(label)
             write_text(P[f"sim_{tag}_json"], dumps_json(r.to_json()) + "\n")
-            write_text(P[f"sim_{tag}_csv"], r.history.to_csv(index=False))
+            write_text(P[f"sim_{tag}_csv"], r.records.to_csv())
         return build_sections(res, {k: root / v for k, v in rel.items()})
 
     ready = early.keys if early is not None else ()

@@ -66,6 +66,31 @@ def test_roundtrip_a_polar_through_a_pandas_frame_gives_its_table_back_bit_for_b
     assert np.array_equal(q.data.to_numpy().view(np.uint64), p.data.to_numpy().view(np.uint64))
 
 
+@pytest.mark.parametrize("float_format", [None, "%.6g", "%.3e"])
+def test_golden_csv_text_is_the_bytes_pandas_writes(float_format):
+    # the second method is pandas' own writer on the same table
+    import pandas as pd
+
+    rng = np.random.default_rng(3)
+    x = rng.normal(0.0, 1.0, 400) * 10.0 ** rng.integers(-20, 20, 400)
+    x[:12] = [0.0, -0.0, np.nan, np.inf, -np.inf, 1e16, 1e-5, 0.1 + 0.2, 5e-324, 1e308, 100.0, 2.5]
+    t = Columns({"t_s": np.arange(400) * 0.01, "x": x, "flag": x > 0,
+                 "name": np.array(["a", 'b,"c"', "d e", "f\ng"] * 100, dtype=object), "n": np.arange(400)})
+    want = t.to_frame().to_csv(index=False, float_format=float_format, lineterminator="\n")
+    assert t.to_csv(float_format) == want
+    assert Columns({"a": np.array([])}).to_csv() == pd.DataFrame({"a": []}).to_csv(index=False)
+
+
+def test_golden_a_simulated_history_as_csv_is_the_bytes_pandas_writes():
+    from airfoil_tool.polars.formats import load_polar_set
+    from airfoil_tool.sim import load_vehicle
+    from airfoil_tool.sim.run import simulate
+
+    r = simulate(load_vehicle("paper-sim"), None, load_polar_set(None), aero="paper", duration_s=1.0)
+    assert r.records.to_csv() == r.history.to_csv(index=False)
+    assert r.records.to_csv("%.6g") == r.history.to_csv(index=False, float_format="%.6g")
+
+
 @pytest.mark.slow
 def test_invariant_simulate_trim_stability_and_score_run_without_importing_pandas():
     code = ("import sys\n"

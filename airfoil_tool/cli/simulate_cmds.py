@@ -199,7 +199,7 @@ def simulate_cmd(
                 write_sim_log(res, curve, log, force=force)
             if csv is not None:
                 with atomic_path(csv, force) as tmp:
-                    res.history.to_csv(tmp, index=False, float_format="%.6g")
+                    tmp.write_text(res.records.to_csv("%.6g"), encoding="utf-8")
             if plot is not None:
                 from airfoil_tool.plots import sim as sim_plots
 
