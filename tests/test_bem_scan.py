@@ -202,7 +202,8 @@ def _solve(rotor, air, section, scan, **kw):
 @pytest.mark.parametrize("kw", [dict(swirl=True), dict(swirl=False), dict(swirl=True, loss_average=False),
                                 dict(swirl=True, tip_loss=False, root_loss=False),
                                 dict(swirl=True, re_speed="omega_r")])
-@pytest.mark.parametrize("offset_deg", [*OFFSETS[:2], pytest.param(OFFSETS[2], marks=pytest.mark.slow)])
+@pytest.mark.parametrize("offset_deg", OFFSETS)
+@pytest.mark.slow
 def test_golden_compiled_solve_gives_the_numpy_solve_to_rounding(paper_wing, kw, offset_deg):
     # the second method is the numpy solve: the same scan cell, the same secant steps; only libm's
     # sin/exp/acos against numpy's own separate them
@@ -236,6 +237,7 @@ def _problem(rotor, air, section, omega, v_axial, swirl):
 
 
 @pytest.mark.parametrize("offset_deg", OFFSETS)
+@pytest.mark.slow
 def test_golden_compiled_scan_index_is_the_last_grid_point_beyond_phi0_on_g0s_side(paper_wing, offset_deg):
     # the second method: the residual on every grid point, one station and state at a time, in a
     # plain loop; the kernel skips the points its Re bounds decide, so this also holds the bounds
@@ -283,6 +285,7 @@ def test_robust_scan_option_is_checked_naming_the_field(paper_wing):
     assert solve_hover(rotor, air, lambda re, al: section(re, al), 9.27, scan="auto").thrust_N > 0
 
 
+@pytest.mark.slow
 def test_golden_compiled_solve_with_a_slipstream_inflow_is_the_numpy_solve(paper_wing):
     # an external axial inflow on part of the span (a propeller's wake) makes the climb ratio differ
     # from station to station within one state
@@ -298,6 +301,7 @@ def test_golden_compiled_solve_with_a_slipstream_inflow_is_the_numpy_solve(paper
     assert np.ptp(a.phi_rad[1]) > 0.05           # (the wake moves the inflow where it falls)
 
 
+@pytest.mark.slow
 def test_invariant_the_warmed_kernel_serves_every_solve_without_compiling_again(paper_wing):
     # a read-only or non-contiguous argument is another type to numba: a second compile (seconds,
     # in every worker of a batch) would follow the load that warm() made before forking
