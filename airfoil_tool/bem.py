@@ -148,11 +148,15 @@ def annulus_loss(rotor: Rotor, phi_rad, *, tip: bool = True, root: bool = True,
     if not average:
         return prandtl_loss(rotor.r_m, rotor.r_root_m, rotor.tip_loss_radius_m, rotor.n_wings, phi,
                             tip=tip, root=root)
-    terms = _cached(rotor, ("gauss points", tip, root),
-                    lambda: _prandtl_terms(_gauss_points(rotor), rotor.r_root_m, rotor.tip_loss_radius_m,
-                                           rotor.n_wings, tip, root))   # on (n, 6) points
     s = np.maximum(np.abs(np.sin(phi)), _SIN_MIN)
-    return _prandtl(terms, s[..., None]) @ _GL_W
+    return _prandtl(_gauss_terms(rotor, tip, root), s[..., None]) @ _GL_W
+
+
+def _gauss_terms(rotor: Rotor, tip: bool, root: bool) -> tuple:
+    """:func:`_prandtl_terms` on the (n, 6) Gauss points of the annuli, cached per rotor."""
+    return _cached(rotor, ("gauss points", tip, root),
+                   lambda: _prandtl_terms(_gauss_points(rotor), rotor.r_root_m, rotor.tip_loss_radius_m,
+                                          rotor.n_wings, tip, root))
 
 
 def _gauss_points(rotor: Rotor) -> np.ndarray:
@@ -693,25 +697,31 @@ def _kernel_arrays(prob: _Problem, shape) -> tuple:
 
     rotor = prob.rotor
 
-    def full(x):
-        return _kernel_input(x, shape)
+    def make():                      # what depends on the rotor, its held pitch and the section only
+        n = rotor.n_stations
+        st = np.empty((n, 6))
+        st[:, K.HELD] = np.broadcast_to(prob.held, (n,))
+        st[:, K.FOUR_PI_R] = prob.four_pi_r
+        st[:, K.HALF_BC] = prob.half_bc
+        st[:, K.BC] = rotor.n_wings * rotor.chord_m
+        st[:, K.EIGHT_PI_R] = 8.0 * np.pi * rotor.r_m
+        st[:, K.CHORD] = rotor.chord_m
+        Xp, F = scan_grid(prob)
+        grid = (_kernel_input(Xp), np.sin(Xp), np.cos(Xp), _kernel_input(F), np.stack(scan_bounds(prob)))
+        group, row0, base, R, dR, nR, cl, cd, ng, grid0, step = prob.section.flat_tables()
+        sec = (*(_kernel_input(a, dtype=a.dtype) for a in (group, row0, base, R, dR, nR, cl, cd)), int(ng),
+               float(grid0), float(step))
+        return prob.section, grid, st, sec
 
-    n = rotor.n_stations
-    st = np.empty((n, 6))
-    st[:, K.HELD] = np.broadcast_to(prob.held, (n,))
-    st[:, K.FOUR_PI_R] = prob.four_pi_r
-    st[:, K.HALF_BC] = prob.half_bc
-    st[:, K.BC] = rotor.n_wings * rotor.chord_m
-    st[:, K.EIGHT_PI_R] = 8.0 * np.pi * rotor.r_m
-    st[:, K.CHORD] = rotor.chord_m
-    Xp, F = scan_grid(prob)
-    grid = (_kernel_input(Xp), np.sin(Xp), np.cos(Xp), _kernel_input(F), np.stack(scan_bounds(prob)))
+    key = ("kernel arrays", id(prob.section), prob.tip, prob.root, prob.average,
+           np.asarray(prob.held).tobytes())
+    entry = _cached(rotor, key, make)
+    if entry[0] is not prob.section:     # (the entry holds its section, so its id is not reused)
+        entry = make()
+    _, grid, st, sec = entry
     opts = (float(prob.air.mu_Pa_s), prob.re_speed == "W", bool(prob.swirl), SWIRL_MAX / (1.0 - SWIRL_MAX))
-    group, row0, base, R, dR, nR, cl, cd, ng, grid0, step = prob.section.flat_tables()
-    sec = (*(_kernel_input(a, dtype=a.dtype) for a in (group, row0, base, R, dR, nR, cl, cd)), int(ng),
-           float(grid0), float(step))
-    rho_omr = full(float(prob.air.rho_kg_m3) * np.asarray(prob.omr, float))
-    return rho_omr, full(prob.lam), full(prob.re_fixed), grid, st, opts, sec
+    rho_omr = _kernel_input(float(prob.air.rho_kg_m3) * np.asarray(prob.omr, float), shape)
+    return rho_omr, _kernel_input(prob.lam, shape), _kernel_input(prob.re_fixed, shape), grid, st, opts, sec
 
 
 def _kernel_loss(prob: _Problem) -> tuple:
@@ -720,10 +730,7 @@ def _kernel_loss(prob: _Problem) -> tuple:
     the station itself with ``average=False``)."""
     rotor = prob.rotor
     if prob.average:
-        tip_num, r_den, root_num, r_root, _ = _cached(
-            rotor, ("gauss points", prob.tip, prob.root),
-            lambda: _prandtl_terms(_gauss_points(rotor), rotor.r_root_m, rotor.tip_loss_radius_m,
-                                   rotor.n_wings, prob.tip, prob.root))
+        tip_num, r_den, root_num, r_root, _ = _gauss_terms(rotor, prob.tip, prob.root)
         weights = _GL_W
     else:
         tip_num, r_den, root_num, r_root, _ = _prandtl_terms(

@@ -190,21 +190,17 @@ def rotor_of(values: dict, spec: OptimizeSpec):
                  alpha_design_rad=pitch)
 
 
-_COMPILED_BEM: list = []
-
-
+@functools.cache
 def _load_compiled_bem() -> None:
     """Load the compiled BEM solve (:mod:`airfoil_tool.bemscan`) once per process when numba is
     installed: a search makes hundreds of trims, each a few BEM solves, which it halves; every
     process that evaluates (serial, pool or cluster worker) then solves the same way."""
-    if not _COMPILED_BEM:
-        from airfoil_tool.sim.run import compiled_available
+    from airfoil_tool.sim.run import compiled_available
 
-        if compiled_available():
-            from airfoil_tool.bemscan import warm
+    if compiled_available():
+        from airfoil_tool.bemscan import warm
 
-            warm()
-        _COMPILED_BEM.append(True)
+        warm()
 
 
 class Evaluator:
