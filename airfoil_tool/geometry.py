@@ -423,21 +423,34 @@ class _SurfaceFunctions:
         return self._y(1, x)
 
 
-def _maximize(f) -> tuple[float, float]:
-    """Maximum of f(x) on [0, 1]: cosine grid then bounded refinement. Returns (f_max, x)."""
-    from scipy.optimize import minimize_scalar
+#: points of each refining pass of :func:`_maximize` (the bracket narrows 32x per pass)
+_REFINE_POINTS = 65
 
+
+def _maximize(f, xatol: float = 1e-10) -> tuple[float, float]:
+    """Maximum of a vectorized ``f(x)`` on [0, 1]: a 1001-point cosine grid, then the bracket of
+    the best point (its two neighbours) searched again on a grid of :data:`_REFINE_POINTS` points,
+    pass after pass, until it is narrower than ``xatol``. Each pass is one call of ``f`` on an
+    array (five passes from the cosine grid to 1e-10). NaN values (outside the surface) are
+    skipped. Returns (f_max, x)."""
     xg = 0.5 * (1.0 - np.cos(np.linspace(0.0, np.pi, 1001)))
     fg = np.asarray(f(xg), dtype=float)
     if not np.any(np.isfinite(fg)):
         return float("nan"), float("nan")
     i = int(np.nanargmax(fg))
+    best_f, best_x = float(fg[i]), float(xg[i])
     lo, hi = xg[max(i - 1, 0)], xg[min(i + 1, len(xg) - 1)]
-    r = minimize_scalar(lambda x: -float(f(np.array([x]))[0]), bounds=(lo, hi), method="bounded",
-                        options={"xatol": 1e-10})
-    if np.isfinite(r.fun) and -r.fun >= fg[i]:
-        return float(-r.fun), float(r.x)
-    return float(fg[i]), float(xg[i])
+    n = _REFINE_POINTS
+    while hi - lo > xatol:
+        x = np.linspace(lo, hi, n)
+        fx = np.asarray(f(x), dtype=float)
+        if not np.any(np.isfinite(fx)):
+            break
+        j = int(np.nanargmax(fx))
+        if fx[j] >= best_f:
+            best_f, best_x = float(fx[j]), float(x[j])
+        lo, hi = x[max(j - 1, 0)], x[min(j + 1, n - 1)]
+    return best_f, best_x
 
 
 def _signed_area(xy: np.ndarray) -> float:

@@ -269,3 +269,33 @@ def test_golden_a_foil_upside_down_has_the_opposite_camber():
     c, x = f.max_camber
     cf, xf = flipped.max_camber
     assert c > 0.05 and cf == pytest.approx(-c, rel=1e-3) and xf == pytest.approx(x, abs=2e-3)
+
+
+# ---------------------------------------------------------------- the maximum search
+
+@pytest.mark.parametrize("x0", [0.0, 1e-4, 0.3, 0.61803, 1.0])
+def test_golden_maximize_finds_an_analytic_peak_to_its_tolerance(x0):
+    from airfoil_tool.geometry import _maximize
+
+    calls = []
+
+    def f(x):
+        calls.append(np.size(x))
+        return 0.1 - 3.0 * (x - x0) ** 2
+
+    fmax, x = _maximize(f)
+    # f is flat to rounding (3 dx^2 < half an ulp of 0.1) within 1.5e-9 of the peak
+    assert abs(x - x0) <= 3e-9 and fmax == pytest.approx(0.1, abs=1e-17)
+    assert len(calls) <= 6 and min(calls) > 1          # a few vectorized passes, no scalar search
+
+
+def test_golden_maximize_skips_nan_and_keeps_a_sharp_peak():
+    from airfoil_tool.geometry import _maximize
+
+    def f(x):     # a kink at 0.4 (not smooth), undefined beyond 0.9
+        y = 0.05 - np.abs(x - 0.4)
+        return np.where(x > 0.9, np.nan, y)
+
+    fmax, x = _maximize(f)
+    assert abs(x - 0.4) <= 1e-10 and abs(fmax - 0.05) <= 1e-10
+    assert np.isnan(_maximize(lambda x: np.full(np.shape(x), np.nan))[0])
