@@ -549,7 +549,8 @@ def _tag(label: str) -> str:
 
 def compute_design(cfg: DesignConfig, vehicle: "Vehicle | None" = None, *, optimize: bool = False,
                    progress: Progress | None = None, log: Log | None = None,
-                   scored: Callable[[Scored], None] | None = None) -> DesignResult:
+                   scored: Callable[[Scored], None] | None = None,
+                   built: Callable[["Planform", "WingMesh"], None] | None = None) -> DesignResult:
     """Run the design chain of ``cfg`` and return every result; no file is written.
 
     ``vehicle`` defaults to the one of ``[simulate] vehicle``. Checks come first (the vehicle,
@@ -559,7 +560,8 @@ def compute_design(cfg: DesignConfig, vehicle: "Vehicle | None" = None, *, optim
     stage. No file is written in any output folder; polars it has to compute are kept in the
     polar store (:mod:`airfoil_tool.polars.store`), so a later design does not compute them again.
     ``scored(Scored)`` is called once the foils are scored, before the wing is designed (what is
-    known by then: :class:`Scored`).
+    known by then: :class:`Scored`). ``built(planform, mesh)`` is called once the wing is final
+    (after the spin matching and the loft), before it is flown.
     With ``optimize`` the vehicle-level search of ``[optimize]`` runs last on the same vehicle and
     polars (:func:`airfoil_tool.optimize_report.run_search`), with the chain's wing in its comparison.
     """
@@ -686,6 +688,8 @@ def compute_design(cfg: DesignConfig, vehicle: "Vehicle | None" = None, *, optim
     if p["match_spin"]:
         pf, flown, spin_match = _match_spin(build, pf, p["omega_rad_s"], reach, say)
     mesh = _loft(cfg, pf, foils)
+    if built is not None:
+        built(pf, mesh)
     job = job_of(pf.table)
     flown_vehicle = flying(pf.table)
     lap("planform")
@@ -921,13 +925,14 @@ SCRATCH_PREFIX = ".design-"
 
 
 def write_design(result: DesignResult, out_dir: str | Path, *, force: bool = False,
-                 figures: bool = True, early: "EarlyFigures | None" = None) -> dict[str, Path]:
+                 figures: bool = True, drawing: "DesignFigures | None" = None) -> dict[str, Path]:
     """Write every file of ``result`` and the report into ``out_dir``; return key -> path.
 
     The figures are drawn in parallel worker processes (:func:`airfoil_tool.plots.parallel.draw_figures`)
     while this process writes the data files and lays out the report; without ``figures`` none is
-    drawn and the report has tables only. ``early``: the :data:`EARLY_FIGURES` drawn already while
-    the result was computed (:class:`EarlyFigures`); they are copied instead of drawn.
+    drawn and the report has tables only. ``drawing``: the process that drew figures already while
+    the result was computed (:class:`DesignFigures`); it is handed the rest, and its figures are
+    copied instead of drawn here.
 
     Every output path is checked first (:func:`check_outputs`): an existing one is refused unless
     ``force``, and then nothing is written. The files are written into a scratch folder inside
@@ -950,7 +955,7 @@ def write_design(result: DesignResult, out_dir: str | Path, *, force: bool = Fal
         out.mkdir(parents=True, exist_ok=True)
         clean_stale_owned_dirs(out, SCRATCH_PREFIX)    # left by a run killed with SIGKILL
         scratch = make_owned_dir(SCRATCH_PREFIX, out)
-        staged = _write_files(result, scratch, plan, early)
+        staged = _write_files(result, scratch, plan, drawing)
         files = _move_into_place(scratch, out, staged)
     except BaseException:
         if scratch is not None:
@@ -963,8 +968,10 @@ def write_design(result: DesignResult, out_dir: str | Path, *, force: bool = Fal
 
 
 #: the figures drawn from the blends, polars and scores alone: :func:`run_design` has them drawn
-#: beside the computation of the wing and its flights (:class:`EarlyFigures`)
+#: beside the computation of the wing and its flights (:class:`DesignFigures`)
 EARLY_FIGURES = ("polar_comparison", "score_plot_other", "score_plot", "blend_shapes")
+#: the early figures in two batches of about equal drawing time, drawn side by side
+EARLY_BATCHES = (("polar_comparison", "blend_shapes"), ("score_plot_other", "score_plot"))
 
 
 @dataclass(frozen=True)
@@ -983,45 +990,85 @@ class Scored:
     scores_other: tuple["ScoreResult", ...]
 
 
-def _figure_jobs(res, P: Mapping[str, Path]) -> dict[str, Callable[[], object]]:
-    """Figure key -> the job that draws it from ``res`` (a :class:`DesignResult`, or a
-    :class:`Scored` for the :data:`EARLY_FIGURES`) into ``P[key]``; slowest first (the pool hands
-    them out in this order)."""
+def _figure_jobs(res, P: Mapping[str, Path], keys: Sequence[str]) -> dict[str, Callable[[], object]]:
+    """Figure key -> the job that draws it from ``res`` into ``P[key]``, for the ``keys`` asked for,
+    in the order of :data:`FIGURES` (slowest first: a pool hands them out in this order). ``res``
+    is a :class:`DesignResult`, or what the figures asked for need of it: a :class:`Scored` for the
+    :data:`EARLY_FIGURES`, a :class:`WingAndRuns` for the others."""
     from airfoil_tool.plots.geometry import plot_outlines
     from airfoil_tool.plots.planform import plot_planform, render_mesh
     from airfoil_tool.plots.polars import plot_polars
     from airfoil_tool.plots.scoring import plot_sweep
     from airfoil_tool.plots.sim import plot_runs
 
-    b = res.config["blend"]
-    opts = res.score_options
-    mid = min(res.scores, key=lambda r: abs(r.re - 60000.0))
-    stars = {str(b.foil): float(b.alpha_deg) for b in mid.best.itertuples(index=False)}
-    return {
+    def mid():
+        return min(res.scores, key=lambda r: abs(r.re - 60000.0))
+
+    def polar_comparison():
+        m, opts = mid(), res.score_options
+        stars = {str(b.foil): float(b.alpha_deg) for b in m.best.itertuples(index=False)}
+        return plot_polars(res.polarset, m.re, P["polar_comparison"], foils=list(res.shortlist), marks=stars,
+                           title=f"Shortlisted foils at Re = {m.re:.0f} (star: alpha*, Cp,min {opts.cpmin})")
+
+    def blend_shapes():
+        b = res.config["blend"]
+        return plot_outlines([*res.parents, *res.blends.values()], P["blend_shapes"],
+                             labels=[b["parent_a"], b["parent_b"], *res.blends], title="Parents and blends")
+
+    jobs = {
         "sim_compare": lambda: plot_runs(res.sims, res.vehicle, P["sim_compare"],
                                          design_omega_rad_s=res.planform.totals["omega_rad_s"]),
-        "blend_shapes": lambda: plot_outlines([*res.parents, *res.blends.values()], P["blend_shapes"],
-                                              labels=[b["parent_a"], b["parent_b"], *res.blends],
-                                              title="Parents and blends"),
-        "score_plot": lambda: plot_sweep(list(res.scores), P["score_plot"], title=f"J* vs Re ({opts.header()})"),
+        "blend_shapes": blend_shapes,
+        "score_plot": lambda: plot_sweep(list(res.scores), P["score_plot"],
+                                         title=f"J* vs Re ({res.score_options.header()})"),
         "score_plot_other": lambda: plot_sweep(list(res.scores_other), P["score_plot_other"],
-                                               title=f"J* vs Re ({_other_sense(opts).header()})"),
-        "polar_comparison": lambda: plot_polars(
-            res.polarset, mid.re, P["polar_comparison"], foils=list(res.shortlist), marks=stars,
-            title=f"Shortlisted foils at Re = {mid.re:.0f} (star: alpha*, Cp,min {opts.cpmin})"),
+                                               title=f"J* vs Re ({_other_sense(res.score_options).header()})"),
+        "polar_comparison": polar_comparison,
         "wing_png": lambda: plot_planform(res.planform, P["wing_png"]),
         "wing_render": lambda: render_mesh(res.mesh, P["wing_render"]),
     }
+    return {k: jobs[k] for k in FIGURES if k in keys}
 
 
-class EarlyFigures:
-    """The :data:`EARLY_FIGURES` drawn in a forked process while the design goes on computing.
+#: every figure of a design, slowest first
+FIGURES = ("sim_compare", "polar_comparison", "wing_png", "wing_render", "score_plot_other", "score_plot",
+           "blend_shapes")
+#: the figures of the wing alone: drawn from the moment it is final, beside its flights
+WING_FIGURES = ("wing_png", "wing_render")
+#: the figures drawn while the design computes run this many steps lower in priority (``os.nice``):
+#: the computation, which the last figures wait for, keeps its core
+BESIDE_NICE = 5
 
-    :meth:`start` (``compute_design``'s ``scored`` callback) starts drawing them into a private
-    temporary folder (:func:`airfoil_tool.plots.parallel.start_figures`); :func:`write_design` waits
-    for them and copies them into its scratch folder instead of drawing them; :meth:`close` stops
-    the process and removes the folder. Where nothing could be started, :func:`write_design` draws
-    every figure itself.
+
+@dataclass(frozen=True)
+class WingAndRuns:
+    """What the figures after the :data:`EARLY_FIGURES` draw (the attributes of a
+    :class:`DesignResult` they read): the wing, its mesh and, once flown, the runs and their vehicle.
+    It is sent to the drawing process (pickled)."""
+
+    planform: "Planform"
+    mesh: "WingMesh | None"
+    sims: Mapping[str, "SimResult"] = field(default_factory=dict)
+    vehicle: "Vehicle | None" = None
+
+
+def _jobs_of(payload: tuple) -> list[Callable[[], object]]:
+    """The jobs of a batch sent to the drawing process: ``(WingAndRuns, paths, keys)``."""
+    data, P, keys = payload
+    return list(_figure_jobs(data, P, keys).values())
+
+
+class DesignFigures:
+    """The figures of a design drawn by a forked drawing process while the design goes on computing
+    (:func:`airfoil_tool.plots.parallel.start_drawing`), into a private temporary folder.
+
+    :meth:`start` (``compute_design``'s ``scored`` callback) starts it with the
+    :data:`EARLY_FIGURES` (it imports matplotlib itself, so this process goes on computing at once);
+    :meth:`wing` (the ``built`` callback) has the :data:`WING_FIGURES` drawn beside the flights;
+    :func:`write_design` hands it the rest (:meth:`rest`), writes the data files meanwhile and then
+    waits for every figure and copies it into its scratch folder (:meth:`collect`). The batches
+    handed after the start are sent to the process pickled. :meth:`close` stops the process and removes the folder.
+    Where nothing could be started, :func:`write_design` draws every figure itself.
     """
 
     def __init__(self):
@@ -1031,26 +1078,45 @@ class EarlyFigures:
         self.paths: dict[str, Path] = {}
 
     def start(self, scored: Scored) -> None:
+        """Start the drawing process with the :data:`EARLY_FIGURES` (in :data:`EARLY_BATCHES`)."""
         import tempfile
 
-        from airfoil_tool.plots.parallel import start_figures
+        from airfoil_tool.plots.parallel import start_drawing
 
         self.folder = Path(tempfile.mkdtemp(prefix="airfoil-figures-"))
         plan = design_outputs(scored.config)
-        P = {k: self.folder / plan[k].name for k in EARLY_FIGURES}
-        jobs = _figure_jobs(scored, P)
-        self.drawing = start_figures([jobs[k] for k in EARLY_FIGURES])
-        self.keys = EARLY_FIGURES if self.drawing is not None else ()
-        self.paths = P
+        self.paths = {k: self.folder / plan[k].name for k in FIGURES if k in plan}
+        jobs = _figure_jobs(scored, self.paths, EARLY_FIGURES)
+        self.drawing = start_drawing([[jobs[k] for k in batch if k in jobs] for batch in EARLY_BATCHES],
+                                     nice=BESIDE_NICE)
+        if self.drawing is not None:
+            self.keys = tuple(jobs)
+
+    def _submit(self, data: WingAndRuns, keys: Sequence[str], nice: int) -> None:
+        keys = tuple(k for k in FIGURES if k in keys and k in self.paths and k not in self.keys)
+        if self.drawing is None or not keys:
+            return
+        self.drawing.submit(_jobs_of, (data, {k: self.paths[k] for k in keys}, keys), nice=nice)
+        self.keys += keys
+
+    def wing(self, planform: "Planform", mesh: "WingMesh") -> None:
+        """Have the :data:`WING_FIGURES` of the final wing drawn."""
+        self._submit(WingAndRuns(planform, mesh), WING_FIGURES, BESIDE_NICE)
+
+    def rest(self, res: DesignResult) -> None:
+        """Have every figure not handed over yet drawn from the finished ``res``."""
+        self._submit(WingAndRuns(res.planform, res.mesh, dict(res.sims), res.vehicle), FIGURES, 0)
 
     def collect(self, P: Mapping[str, Path]) -> None:
-        """Wait for the figures and copy each to ``P[key]`` (the first drawing error is raised)."""
+        """Wait for the figures and copy those ``P`` names to ``P[key]`` (the first drawing error is
+        raised)."""
         if self.drawing is None:
             return
         self.drawing.wait()
         self.drawing = None
         for k in self.keys:
-            shutil.copyfile(self.paths[k], P[k])
+            if k in P:
+                shutil.copyfile(self.paths[k], P[k])
 
     def close(self) -> None:
         if self.drawing is not None:
@@ -1062,7 +1128,7 @@ class EarlyFigures:
 
 
 def _write_files(res: DesignResult, root: Path, plan: dict[str, Path],
-                 early: "EarlyFigures | None" = None) -> dict[str, Path]:
+                 drawing: "DesignFigures | None" = None) -> dict[str, Path]:
     """Write every planned file under ``root``; returns key -> relative path of the files written."""
     from airfoil_tool import scoring
     from airfoil_tool.design_report import build_sections
@@ -1081,7 +1147,6 @@ def _write_files(res: DesignResult, root: Path, plan: dict[str, Path],
         P[k].parent.mkdir(parents=True, exist_ok=True)
 
     pf = res.planform
-    figures = _figure_jobs(res, P)
     rel = dict(plan)
 
     def data():
@@ -1104,11 +1169,14 @@ def _write_files(res: DesignResult, root: Path, plan: dict[str, Path],
             write_text(P[f"sim_{tag}_csv"], r.records.to_csv())
         return build_sections(res, {k: root / v for k, v in rel.items()})
 
-    ready = early.keys if early is not None else ()
-    sections = draw_figures([job for key, job in figures.items() if key in plan and key not in ready],
-                            meanwhile=data)
-    if early is not None and any(k in plan for k in ready):
-        early.collect(P)
+    ready: tuple[str, ...] = ()
+    if drawing is not None:
+        drawing.rest(res)
+        ready = drawing.keys
+    here = [k for k in FIGURES if k in plan and k not in ready]
+    sections = draw_figures(list(_figure_jobs(res, P, here).values()), meanwhile=data)
+    if drawing is not None:
+        drawing.collect(P)
     if res.print_job is not None:
         from airfoil_tool.fabrication.job import write_print_job
 
@@ -1170,15 +1238,17 @@ def run_design(cfg: DesignConfig, out_dir: str | Path, *, force: bool = False, f
     The output files known from ``cfg`` alone are checked before the computation starts, so an
     existing one is refused at once. Without ``figures`` no PNG is drawn (batch runs); with them
     the :data:`EARLY_FIGURES` are drawn in a forked process from the moment the foils are scored,
-    beside the design of the wing and its flights (:class:`EarlyFigures`).
+    beside the design of the wing and its flights, and the others as their data comes
+    (:class:`DesignFigures`).
     """
     vehicle = design_vehicle(cfg)
     check_outputs(out_dir, design_outputs(cfg, figures=figures, optimized=optimize), force)
-    early = EarlyFigures() if figures else None
+    drawing = DesignFigures() if figures else None
     try:
         result = compute_design(cfg, vehicle, optimize=optimize, progress=progress, log=log,
-                                scored=early.start if early is not None else None)
-        return result, write_design(result, out_dir, force=force, figures=figures, early=early)
+                                scored=drawing.start if drawing is not None else None,
+                                built=drawing.wing if drawing is not None else None)
+        return result, write_design(result, out_dir, force=force, figures=figures, drawing=drawing)
     finally:
-        if early is not None:
-            early.close()
+        if drawing is not None:
+            drawing.close()

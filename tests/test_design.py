@@ -765,7 +765,7 @@ def test_robust_a_computation_failing_while_figures_are_drawn_stops_them_and_lea
     monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
     cfg = small_design(tmp_path)
     started = []
-    real = D.EarlyFigures.start
+    real = D.DesignFigures.start
 
     def start(self, scored):
         real(self, scored)
@@ -774,7 +774,7 @@ def test_robust_a_computation_failing_while_figures_are_drawn_stops_them_and_lea
     def fail(*a, **k):
         raise InputError("must be > 0", field="duration_s")
 
-    monkeypatch.setattr(D.EarlyFigures, "start", start)
+    monkeypatch.setattr(D.DesignFigures, "start", start)
     monkeypatch.setattr("airfoil_tool.sim.run.simulate", fail)
     out = tmp_path / "out"
     with pytest.raises(InputError, match="must be > 0"):

@@ -76,3 +76,159 @@ def test_robust_an_error_of_the_callers_work_stops_the_workers_and_is_raised(tmp
     with pytest.raises(InputError, match="cannot write the data"):
         draw_figures(_jobs(tmp_path), workers=2, meanwhile=meanwhile)
     assert mp.active_children() == []
+
+
+# ------------------------------------------------------------- the drawing process (start_drawing)
+
+def _outline_jobs(payload):
+    """A batch handed to the drawing process: (foil ids, folder, tag) -> one outline figure per id."""
+    ids, folder, tag = payload
+    foils = [load_foil(f) for f in ids]
+    return [lambda i=i: plot_outlines(foils[: i + 1], folder / f"{tag}{i}.png", title=f"{i + 1} foils")
+            for i in range(len(foils))]
+
+
+def _pid_jobs(payload):
+    """Jobs that write the pid and niceness of the process that runs them."""
+    folder, tag, n = payload
+    import os
+
+    def job(i):
+        (folder / f"{tag}{i}.txt").write_text(f"{os.getpid()} {os.nice(0)}")
+    return [lambda i=i: job(i) for i in range(n)]
+
+
+def _bad_jobs(payload):
+    raise InputError("no such figure", field=payload)
+
+
+def _pid_alive(pid: int) -> bool:
+    import os
+
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    try:          # a zombie (not reaped yet) is gone as well
+        return open(f"/proc/{pid}/stat").read().split()[2] != "Z"
+    except OSError:
+        return False
+
+
+@pytest.mark.slow
+def test_invariant_batches_handed_to_the_drawing_process_are_the_bytes_drawn_here(tmp_path):
+    from airfoil_tool.plots.parallel import start_drawing
+
+    ids = ("s1223", "sd7037", "franky")
+    (tmp_path / "here").mkdir()
+    for job in _outline_jobs((ids, tmp_path / "here", "f")):
+        job()
+    (tmp_path / "there").mkdir()
+    first = _outline_jobs((ids[:1], tmp_path / "there", "a"))       # closures, known at the start
+    drawing = start_drawing([first])
+    if drawing is None:
+        pytest.skip("no fork or one core: the caller draws itself")
+    drawing.submit(_outline_jobs, (ids, tmp_path / "there", "f"))   # pickled, made later
+    drawing.wait()
+    for i in range(3):
+        assert (tmp_path / "there" / f"f{i}.png").read_bytes() == (tmp_path / "here" / f"f{i}.png").read_bytes()
+    assert (tmp_path / "there" / "a0.png").read_bytes() == (tmp_path / "here" / "f0.png").read_bytes()
+    assert mp.active_children() == []
+
+
+@pytest.mark.slow
+def test_invariant_each_batch_runs_in_its_own_process_at_its_priority(tmp_path):
+    import os
+
+    from airfoil_tool.plots.parallel import start_drawing
+
+    drawing = start_drawing([_pid_jobs((tmp_path, "a", 2)), _pid_jobs((tmp_path, "b", 1))], nice=3)
+    if drawing is None:
+        pytest.skip("no fork or one core")
+    drawing.submit(_pid_jobs, (tmp_path, "c", 2), nice=0)
+    drawing.submit(_pid_jobs, (tmp_path, "d", 1), nice=7)
+    drawing.wait()
+    got = {p.stem: tuple(int(x) for x in p.read_text().split()) for p in tmp_path.glob("*.txt")}
+    base = os.nice(0)
+    assert got["a0"] == got["a1"] and got["c0"] == got["c1"]                 # one process per batch
+    assert len({got[k][0] for k in ("a0", "b0", "c0", "d0")} | {os.getpid()}) == 5
+    assert [got[k][1] - base for k in ("a0", "b0", "c0", "d0")] == [3, 3, 0, 7]
+
+
+@pytest.mark.slow
+def test_robust_an_error_in_a_handed_batch_is_raised_here_and_the_others_still_finish(tmp_path):
+    from airfoil_tool.plots.parallel import start_drawing
+
+    drawing = start_drawing([_pid_jobs((tmp_path, "a", 1))])
+    if drawing is None:
+        pytest.skip("no fork or one core")
+    drawing.submit(_bad_jobs, "figure")
+    drawing.submit(_pid_jobs, (tmp_path, "b", 1))
+    with pytest.raises(InputError, match="no such figure") as e:
+        drawing.wait()
+    assert e.value.field == "figure"
+    assert (tmp_path / "a0.txt").is_file() and (tmp_path / "b0.txt").is_file()
+    assert mp.active_children() == []
+
+
+def _sleep_jobs(payload):
+    folder, n = payload
+    import os
+    import time
+
+    def job(i):
+        (folder / f"s{i}.pid").write_text(str(os.getpid()))
+        time.sleep(60)
+    return [lambda i=i: job(i) for i in range(n)]
+
+
+@pytest.mark.slow
+def test_robust_stop_ends_the_drawing_process_and_every_batch_it_draws(tmp_path):
+    import time
+
+    from airfoil_tool.plots.parallel import start_drawing
+
+    drawing = start_drawing([_sleep_jobs((tmp_path, 1))])
+    if drawing is None:
+        pytest.skip("no fork or one core")
+    (tmp_path / "x").mkdir()
+    drawing.submit(_sleep_jobs, (tmp_path / "x", 1))
+    t0 = time.monotonic()
+    while not ((tmp_path / "s0.pid").exists() and (tmp_path / "x" / "s0.pid").exists()):
+        assert time.monotonic() - t0 < 30
+        time.sleep(0.05)
+    pids = [int((tmp_path / "s0.pid").read_text()), int((tmp_path / "x" / "s0.pid").read_text())]
+    assert all(_pid_alive(p) for p in pids)
+    drawing.stop()
+    t0 = time.monotonic()
+    while any(_pid_alive(p) for p in pids) and time.monotonic() - t0 < 10:
+        time.sleep(0.05)
+    assert not any(_pid_alive(p) for p in pids)       # the batches die with the drawing process
+    assert mp.active_children() == []
+
+
+@pytest.mark.slow
+def test_invariant_the_caller_never_imports_matplotlib(tmp_path):
+    import subprocess
+    import sys
+
+    code = (
+        "import sys\n"
+        "from pathlib import Path\n"
+        "from airfoil_tool.geometry import load_foil\n"
+        "from airfoil_tool.plots.parallel import start_drawing\n"
+        "import test_plots_parallel as T\n"
+        f"d = start_drawing([T._outline_jobs((('s1223',), Path({str(tmp_path)!r}), 'f'))])\n"
+        "if d is None:\n"
+        "    print('none')\n"
+        "else:\n"
+        "    d.wait()\n"
+        "    print('matplotlib' in sys.modules)\n")
+    from pathlib import Path
+
+    env = dict(__import__("os").environ, PYTHONPATH=str(Path(__file__).parent) + ":" + str(Path(__file__).parents[1]))
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120)
+    assert r.returncode == 0, r.stderr
+    if r.stdout.strip() == "none":
+        pytest.skip("no fork or one core")
+    assert r.stdout.strip() == "False" and (tmp_path / "f0.png").stat().st_size > 1000

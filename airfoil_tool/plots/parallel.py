@@ -5,12 +5,13 @@ rendering, text layout and PNG encoding. :func:`draw_figures` runs independent f
 callable that writes its own file) in a pool of forked workers, so they share the parent's loaded
 modules and data without pickling them; the calling process does other work meanwhile (a
 design writes its data files). Where ``fork`` does not exist, or with one core or one job, the
-jobs run one after another in this process. :func:`start_figures` draws jobs in one forked
-process and returns at once, so figures whose data is ready can be drawn while the caller computes
-the rest.
+jobs run one after another in this process. :func:`start_drawing` forks a drawing process and returns at once: it
+draws the jobs whose data is ready and, later, the batches the caller submits as their data comes
+(:meth:`Drawing.submit`), each batch in a process of its own, while the caller computes the rest.
 
-matplotlib is imported by the calling process before it forks (:func:`_load_matplotlib`), so the
-forked processes share it instead of each importing it again.
+matplotlib is imported once before the drawing processes fork (:func:`_load_matplotlib`: by the
+caller for :func:`draw_figures`, by the drawing process for :func:`start_drawing`), so they share
+it instead of each importing it again.
 
 Workers ignore SIGINT (the parent handles it and stops the pool) and die with the parent
 (``PR_SET_PDEATHSIG`` on Linux), so an interrupted or killed run leaves no drawing process behind.
@@ -121,19 +122,33 @@ def draw_figures(jobs: Sequence[Callable[[], object]], workers: int | None = Non
 
 
 class Drawing:
-    """Figure jobs being drawn by one forked process while the caller goes on (:func:`start_figures`)."""
+    """A forked drawing process that draws batches of figure jobs while the caller goes on
+    (:func:`start_drawing`).
+
+    Each batch (the first one given at the start, later ones by :meth:`submit`) is drawn by a
+    process of its own, forked from the drawing process once it has imported matplotlib, so the
+    batches are drawn side by side and every one shares the loaded modules.
+    """
 
     def __init__(self, proc, conn):
         self._proc, self._conn = proc, conn
 
+    def submit(self, make_jobs: Callable[[T], Sequence[Callable[[], object]]], payload: T,
+               nice: int = 0) -> None:
+        """Have the jobs ``make_jobs(payload)`` drawn, by a process ``nice`` steps below this
+        one's scheduling priority (``os.nice``). ``make_jobs`` is a module-level function and
+        ``payload`` a picklable object: both are sent to the drawing process, which was forked
+        before the payload existed."""
+        self._conn.send(("jobs", make_jobs, payload, int(nice)))
+
     def wait(self) -> None:
-        """Wait until every job has run; the first job that raised is raised here (as
-        :func:`draw_figures` does)."""
+        """Wait until every job of every batch has run; the first job that raised is raised here
+        (as :func:`draw_figures` does)."""
         try:
+            self._conn.send(("done",))
             outcomes = self._conn.recv()
-        except EOFError:       # the process ended without reporting (killed)
-            outcomes = [("other", "RuntimeError", "the drawing process ended before it had drawn every figure",
-                         None, None)]
+        except (EOFError, OSError):    # the process ended without reporting (killed)
+            outcomes = [_LOST]
         finally:
             self._proc.join()
             self._conn.close()
@@ -142,42 +157,108 @@ class Drawing:
                 _raise(o)
 
     def stop(self) -> None:
-        """End the drawing process if it still runs (the caller failed or was interrupted)."""
+        """End the drawing process (and the batches it draws) if it still runs: the caller failed
+        or was interrupted."""
         if self._proc.is_alive():
             self._proc.terminate()
         self._proc.join()
         self._conn.close()
 
 
-def _draw_all(n: int, conn) -> None:
+_LOST = ("other", "RuntimeError", "a drawing process ended before it had drawn every figure", None, None)
+
+
+def _fork_batch(jobs: Sequence[Callable[[], object]], nice: int = 0):
+    """Draw ``jobs`` in a forked child of this (drawing) process, ``nice`` steps lower in priority;
+    returns (pid, connection) on which the child sends its outcomes."""
+    global _JOBS
+    import multiprocessing.connection as mpc
+
+    recv, send = mpc.Pipe(duplex=False)
+    _JOBS = list(jobs)
+    pid = os.fork()
+    if pid == 0:         # pragma: no cover - runs in the child (its coverage is not collected)
+        code = 1
+        try:
+            recv.close()
+            _worker_init()
+            if nice > 0:
+                os.nice(nice)
+            send.send([_run(i) for i in range(len(_JOBS))])
+            code = 0
+        finally:
+            os._exit(code)
+    send.close()
+    _JOBS = []
+    return pid, recv
+
+
+def _failing(error: Exception) -> Callable[[], object]:
+    def job():
+        raise error
+    return job
+
+
+def _serve(sizes: Sequence[int], nice: int, conn) -> None:
+    """The drawing process: import matplotlib, draw the first batches (``_JOBS`` cut into batches of
+    ``sizes`` jobs, with ``nice``) and every batch the caller submits, each in a forked child;
+    report every outcome when told ``done``."""
     _worker_init()
-    conn.send([_run(i) for i in range(n)])
+    _load_matplotlib()
+    first, batches = list(_JOBS), []
+    for n in sizes:
+        batches.append(_fork_batch(first[:n], nice))
+        first = first[n:]
+    while True:
+        msg = conn.recv()
+        if msg[0] != "jobs":
+            break
+        try:
+            jobs = msg[1](msg[2])
+        except Exception as e:       # building the jobs failed: reported as the batch's failure
+            jobs = [_failing(e)]
+        batches.append(_fork_batch(jobs, msg[3]))
+    outcomes: list = []
+    for pid, recv in batches:
+        try:
+            outcomes += recv.recv()
+        except EOFError:
+            outcomes.append(_LOST)
+        recv.close()
+        os.waitpid(pid, 0)
+    conn.send(outcomes)
     conn.close()
 
 
-def start_figures(jobs: Sequence[Callable[[], object]]) -> Drawing | None:
-    """Start drawing the figure ``jobs`` one after another in a forked process and return at once
-    (:meth:`Drawing.wait` collects them). The process sees the caller's data as it is now; it
-    ignores SIGINT and dies with the caller, like the workers of :func:`draw_figures`. Returns None
-    (nothing started: the caller draws the jobs itself) where ``fork`` does not exist or with one
-    core, where drawing beside the caller gains nothing."""
+def start_drawing(batches: Sequence[Sequence[Callable[[], object]]], nice: int = 0) -> Drawing | None:
+    """Start a drawing process that draws the figure jobs of ``batches`` (closures over the
+    caller's data as it is now: the process is forked; each batch in a process of its own) and,
+    later, the batches given to :meth:`Drawing.submit`; return at once (:meth:`Drawing.wait`
+    collects every outcome). ``nice``: these first batches are drawn that many steps lower in
+    scheduling priority (``os.nice``), so the caller's own work, when it is what the last figures
+    wait for, keeps its core.
+
+    matplotlib is imported by the drawing process, not by the caller, so the caller goes on
+    computing meanwhile. The process and the ones it draws in ignore SIGINT and die with their
+    parent, like the workers of :func:`draw_figures`. Returns None (nothing started: the caller
+    draws the jobs itself) where ``fork`` does not exist or with one core, where drawing beside the
+    caller gains nothing."""
     global _JOBS
     import multiprocessing as mp
 
-    jobs = list(jobs)
-    if not jobs or (os.cpu_count() or 1) <= 1 or "fork" not in mp.get_all_start_methods():
+    batches = [list(b) for b in batches if len(b)]
+    if not batches or (os.cpu_count() or 1) <= 1 or "fork" not in mp.get_all_start_methods():
         return None
-    _load_matplotlib()
     from airfoil_tool.forking import defer_signals_in_forks
 
     defer_signals_in_forks()
     ctx = mp.get_context("fork")
-    recv, send = ctx.Pipe(duplex=False)
-    _JOBS = jobs
+    here, there = ctx.Pipe(duplex=True)
+    _JOBS = [job for b in batches for job in b]
     try:
-        proc = ctx.Process(target=_draw_all, args=(len(jobs), send), daemon=True)
+        proc = ctx.Process(target=_serve, args=([len(b) for b in batches], int(nice), there), daemon=True)
         proc.start()
     finally:
         _JOBS = []
-        send.close()
-    return Drawing(proc, recv)
+        there.close()
+    return Drawing(proc, here)
