@@ -41,7 +41,7 @@ from typing import TYPE_CHECKING, Callable, Mapping, Sequence
 import numpy as np
 
 from airfoil_tool.designcfg import DesignConfig
-from airfoil_tool.errors import InputError, SolverError, fields_named, warn
+from airfoil_tool.errors import InputError, SolverError, collect_warnings, fields_named, warn
 from airfoil_tool.ids import foil_key
 
 if TYPE_CHECKING:
@@ -441,7 +441,7 @@ def reach_spin(cfg: DesignConfig, vehicle: "Vehicle", table, ps, aero: str, fly)
     return Reached(float(sim.steady["yaw_rate_rad_s"]), "flight", why, sim)
 
 
-def _match_spin(build, pf, omega0: float, reach, say, *, relax: float = 0.5, tol_rad_s: float = 0.01,
+def _match_spin(build, omega0: float, reach, say, *, relax: float = 0.5, tol_rad_s: float = 0.01,
                 max_passes: int = 8):
     """Redesign the wing at the spin rate it reaches until the two agree.
 
@@ -462,6 +462,10 @@ def _match_spin(build, pf, omega0: float, reach, say, *, relax: float = 0.5, tol
       is the same cycle;
     * after ``max_passes`` passes (``not converged``; the pass with the smallest |g| is kept).
 
+    The warnings of each pass (of ``build`` and ``reach``: twist-limited stations, gaps in the
+    polars) are held back; those of the kept pass are emitted once the loop ends, so a user reads
+    about the wing kept, not about every wing tried.
+
     Returns (planform, SimResult of its flight or None when the kept pass was trimmed,
     :class:`~airfoil_tool.design_checks.SpinMatch`); the planform is the design of the kept pass.
     """
@@ -473,6 +477,8 @@ def _match_spin(build, pf, omega0: float, reach, say, *, relax: float = 0.5, tol
     pos = neg = None          # passes with g > 0 and g < 0 nearest to the root seen so far
 
     def done(status, kept, partner=None):
+        for note in made[kept][2]:
+            warn(note)
         m = SpinMatch(tuple(passes), kept, status, tol_rad_s, max_passes, partner)
         if status == "not converged":
             warn(f"match spin: {m.describe()}")
@@ -484,12 +490,12 @@ def _match_spin(build, pf, omega0: float, reach, say, *, relax: float = 0.5, tol
         return min(cands, key=lambda i: abs(passes[i].residual_rad_s))
 
     for k in range(max_passes):
-        if k:
+        with collect_warnings() as noted:
             pf = build(om)
-        got = reach(pf.table)
+            got = reach(pf.table)
         w = float(got.omega_rad_s)
         passes.append(SpinPass(om, w, got.method, got.reason))
-        made.append((pf, got.sim))
+        made.append((pf, got.sim, noted))
         say(f"match spin: pass {k + 1}: designed at {om:.3f} rad/s, {passes[-1].verb} {w:.3f} rad/s"
             + (f" ({got.reason})" if got.reason else ""))
         g = w - om
@@ -683,10 +689,11 @@ def compute_design(cfg: DesignConfig, vehicle: "Vehicle | None" = None, *, optim
         passes_run.append(len(passes_run) + 1)
         return reach_spin(cfg, flying(table), table, ps, flown_aero, fly)
 
-    pf = build(p["omega_rad_s"])
     spin_match = flown = None
     if p["match_spin"]:
-        pf, flown, spin_match = _match_spin(build, pf, p["omega_rad_s"], reach, say)
+        pf, flown, spin_match = _match_spin(build, p["omega_rad_s"], reach, say)
+    else:
+        pf = build(p["omega_rad_s"])
     mesh = _loft(cfg, pf, foils)
     if built is not None:
         built(pf, mesh)

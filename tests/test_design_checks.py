@@ -113,7 +113,7 @@ def _loop(spin_map, omega0=9.27, **kw):
         return D.Reached(spin_map(table[1]), "flight", "", SimpleNamespace(design=table[1]))
 
     lines = []
-    pf, sim, m = D._match_spin(build, build(omega0), omega0, reach, lines.append, **kw)
+    pf, sim, m = D._match_spin(build, omega0, reach, lines.append, **kw)
     return pf, sim, m, flown, lines
 
 
@@ -161,6 +161,29 @@ def test_robust_spin_loop_that_cannot_converge_warns_and_says_so():
                for w in caught)
     c = by_name(design_point_checks(planform(), steady(7.6, 4.3), Tolerances(), m))["spin_match"]
     assert not c.ok and c.value == 5 and c.limit == 5
+
+
+def test_invariant_spin_loop_reports_the_warnings_of_the_wing_it_keeps_once():
+    from airfoil_tool.errors import warn
+
+    def build(om):
+        warn(f"station note of the wing designed at {om:.4f} rad/s")
+        warn("a note every wing has")
+        return SimpleNamespace(table=("table", om))
+
+    def reach(table):
+        warn(f"flight note at {table[1]:.4f} rad/s")
+        om = table[1]
+        return D.Reached(7.6 - 0.5 * (om - 7.6), "flight", "", SimpleNamespace(design=om))
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        pf, sim, m = D._match_spin(build, 9.27, reach, lambda line: None)
+    notes = [str(w.message) for w in caught if issubclass(w.category, AirfoilWarning)]
+    kept = f"{m.kept_pass.design_omega_rad_s:.4f}"
+    assert len(m.passes) > 2
+    assert notes == [f"station note of the wing designed at {kept} rad/s", "a note every wing has",
+                     f"flight note at {kept} rad/s"]
 
 
 def test_invariant_spin_match_describes_the_pass_it_keeps():
