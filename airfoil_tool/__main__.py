@@ -1,4 +1,4 @@
-from airfoil_tool.cli import main
+from airfoil_tool.cli import run
 
 if __name__ == "__main__":
-    main()
+    run()

@@ -113,3 +113,62 @@ def test_robust_internal_error_is_one_line_exit_70_and_debug_shows_it(monkeypatc
     monkeypatch.setenv("AIRFOIL_DEBUG", "1")
     with pytest.raises(ZeroDivisionError):
         invoke("info", "naca4412")
+
+
+# ------------------------------------------------------------------ the console entry's exit
+
+def _run_entry(prelude: str, *argv: str, entry: str = "run", timeout: float = 120):
+    """Run ``airfoil_tool.cli.<entry>`` after ``prelude`` in a subprocess: ``run`` is the console
+    script, ``main`` the same command with the interpreter's normal exit."""
+    import os
+
+    code = (f"import sys\n{prelude}\nfrom airfoil_tool.cli import {entry}\n"
+            f"sys.argv = ['airfoil', *{list(argv)!r}]\n{entry}()\n")
+    env = dict(os.environ, PYTHONPATH=str(REPO))
+    return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=timeout, env=env,
+                          cwd=REPO)
+
+
+@pytest.mark.slow
+def test_e2e_the_console_entry_skips_teardown_but_not_the_exit_work(tmp_path):
+    mark = tmp_path / "thread.txt"
+    prelude = (
+        "import atexit, threading, time\n"
+        "atexit.register(lambda: print('atexit handler ran', flush=False))\n"
+        "def late():\n"
+        "    time.sleep(0.3)\n"
+        f"    open({str(mark)!r}, 'w').write('joined')\n"
+        "threading.Thread(target=late).start()\n"
+        "import logging\n"
+        f"h = logging.FileHandler({str(tmp_path / 'log.txt')!r}, delay=False)\n"
+        "logging.getLogger('t').addHandler(h); logging.getLogger('t').warning('logged before exit')\n"
+        "import weakref\n"
+        "class Box: pass\n"
+        "keep = Box()\n"
+        "weakref.finalize(keep, print, 'finalizer ran')\n")
+    r = _run_entry(prelude, "--help")
+    assert r.returncode == 0 and "Usage" in r.stdout
+    assert "atexit handler ran" in r.stdout and "finalizer ran" in r.stdout        # atexit work, flushed
+    assert mark.read_text() == "joined"                                              # the thread was joined
+    assert (tmp_path / "log.txt").read_text().strip() == "logged before exit"
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("argv,status", [(("no-such-command",), 2), (("--version",), 0)])
+def test_e2e_the_console_entry_exits_with_mains_status_and_its_whole_output(argv, status):
+    r = _run_entry("", *argv)
+    ref = _run_entry("", *argv, entry="main")          # the interpreter's normal exit
+    assert r.returncode == status == ref.returncode
+    assert (r.stdout, r.stderr) == (ref.stdout, ref.stderr)
+
+
+def test_golden_the_exit_status_of_every_sys_exit_value(monkeypatch):
+    from airfoil_tool import cli
+
+    got = []
+    monkeypatch.setattr("os._exit", lambda s: got.append(s))
+    monkeypatch.setattr("atexit._run_exitfuncs", lambda: None)
+    monkeypatch.setattr("threading._shutdown", lambda: None)      # not this test process's threads
+    for code in (None, 0, 2, 130, "airfoil: stopped"):
+        cli._exit_now(code)
+    assert got == [0, 0, 2, 130, 1]                                # a message: printed, status 1

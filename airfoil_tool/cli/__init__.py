@@ -141,6 +141,51 @@ def main(argv: list[str] | None = None) -> None:
             signal.signal(s, h if h is not None else signal.SIG_DFL)
 
 
+def run() -> None:
+    """The ``airfoil`` console script and ``python -m airfoil_tool``: :func:`main`, then an exit
+    that skips the interpreter's teardown.
+
+    Freeing the modules a command loaded (numba's compiler, scipy, pandas, matplotlib) takes
+    0.1-0.6 s and has no effect outside the process, so the process ends with ``os._exit`` once
+    what the normal exit does first has run: non-daemon threads are joined, the ``atexit``
+    handlers run (logging flushes its files, temporary folders go, multiprocessing cleans up) and
+    the standard streams are flushed. The exit status is :func:`main`'s. (:func:`main` itself
+    exits normally: in-process callers keep their interpreter.)
+    """
+    try:
+        main()
+        code = 0
+    except SystemExit as e:
+        code = e.code
+    _exit_now(code)
+
+
+def _exit_now(code) -> None:
+    """End the process with the status of ``sys.exit(code)``, after the exit work of the
+    interpreter (see :func:`run`) but without its teardown."""
+    import atexit
+    import os
+    import threading
+
+    if code is None:
+        status = 0
+    elif isinstance(code, int):
+        status = code
+    else:
+        print(code, file=sys.stderr)
+        status = 1
+    shutdown = getattr(threading, "_shutdown", None)   # what the interpreter's exit runs first
+    if shutdown is not None:
+        shutdown()
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):        # a closed pipe or stream: nothing more can be said
+            pass
+    os._exit(status)
+
+
 def _main(argv: list[str] | None) -> None:
     try:  # typer >= 0.20 vendors click as typer._click; older ones use click itself
         from typer._click import exceptions as click_exc
