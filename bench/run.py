@@ -134,16 +134,16 @@ def main() -> None:
                      "median_wall_s": cl["per_design_s"], "runs": cl["designs_run"], "peak_mib": float("nan")})
         rows.append(ratio("  CLI loop / one batch", rows[-1], batch, "estimated_total"))
     if not a.quick:
-        serial = ("import sys, airfoil_tool.plots.parallel as P; P.default_figure_workers = lambda n: 1; "
-                  "from airfoil_tool.cli import main; main(sys.argv[1:])")
+        serial = ("import airfoil_tool.plots.parallel as P; P.default_figure_workers = lambda n: 1; "
+                  "P.start_drawing = lambda *a, **k: None; from airfoil_tool.cli import run; run()")
         one_by_one = bench("airfoil design, figures drawn one by one (the serial path)", None, 3,
                            argv_fn=lambda d: ["-c", serial, "design", "--out", str(d / "design")])
         design = bench("airfoil design (bundled data, all polars present)",
                        lambda d: ["design", "--out", str(d / "design")], 3)
         bare = bench("airfoil design --no-figures", lambda d: ["design", "--out", str(d / "design"),
                                                                "--no-figures"], 3)
-        every = ("import sys, airfoil_tool.design as D; D.flight_only_reason = lambda v: 'flown'; "
-                 "from airfoil_tool.cli import main; main(sys.argv[1:])")
+        every = ("import airfoil_tool.design as D; D.flight_only_reason = lambda v: 'flown'; "
+                 "from airfoil_tool.cli import run; run()")
         flown = bench("airfoil design --no-figures, every spin-matching pass flown (30 s each)", None, 3,
                       argv_fn=lambda d: ["-c", every, "design", "--out", str(d / "design"), "--no-figures"])
         rows += [one_by_one, design, ratio("  figures one by one / in parallel workers", one_by_one, design),
