@@ -318,6 +318,25 @@ def test_golden_power_budget_reproduces_the_paper():
     assert p["reduction"] == pytest.approx(0.571, abs=0.002)
 
 
+def test_golden_power_terms_of_a_history_are_the_momentum_budget_of_each_state():
+    from airfoil_tool.sim.power import power_terms
+
+    rng = np.random.default_rng(3)
+    n = 200
+    T = rng.uniform(-1.0, 8.0, n)            # a negative total thrust counts as none
+    tm, tw = rng.uniform(-1.5, 1.5, n), rng.uniform(-1.5, 1.5, n)
+    w = rng.uniform(-12.0, 12.0, n)
+    A, rho, eta = 4 * math.pi * 0.05 ** 2, 1.2, 0.7
+    got = power_terms(T, tm, tw, w, A, rho, eta)
+    for i in range(n):                        # P = T sqrt(T / (2 rho A)) / eta + |tau_m| |omega| / eta
+        t = max(T[i], 0.0)
+        p_t = t * math.sqrt(t / (2 * rho * A)) / eta
+        p_y = abs(tm[i]) * abs(w[i]) / eta
+        assert got["total_W"][i] == pytest.approx(p_t + p_y, rel=1e-14, abs=1e-14)
+        assert got["thrust_W"][i] == pytest.approx(p_t, rel=1e-14, abs=1e-14)
+        assert got["wing_W"][i] == pytest.approx(abs(tw[i]) * abs(w[i]), rel=1e-14)
+
+
 def test_invariant_spin_rate_loop_reaches_a_reachable_target():
     v = load_vehicle("config-1")
     v = vehicle_from_dict({**_doc(v), "motors": [{"position_m": list(m.position_m), "cant_deg": m.cant_deg,

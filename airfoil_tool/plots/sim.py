@@ -128,14 +128,13 @@ def write_figures(res, vehicle, folder, force: bool = False) -> list[Path]:
 
 def power_history(res, vehicle) -> np.ndarray:
     """Electrical power [W] at every record of ``res.history``: the paper's budget
-    (:func:`airfoil_tool.sim.power.power_budget`) of the instantaneous thrust, torques and spin."""
-    from airfoil_tool.sim.power import power_budget
+    (:func:`airfoil_tool.sim.power.power_terms`) of the instantaneous thrust, torques and spin."""
+    from airfoil_tool.sim.power import power_terms
 
     h = res.history
     cols = [h[c].to_numpy(float) for c in ("motor_thrust_total_N", "motor_yaw_torque_Nm",
                                            "wing_drag_torque_Nm", "yaw_rate_rad_s")]
-    W, A, rho, eta = vehicle.weight_N, vehicle.prop_area_m2, vehicle.air.rho_kg_m3, vehicle.motor_efficiency
-    return np.array([power_budget(T, tm, tw, w, W, A, rho, eta)["total_W"] for T, tm, tw, w in zip(*cols)])
+    return power_terms(*cols, vehicle.prop_area_m2, vehicle.air.rho_kg_m3, vehicle.motor_efficiency)["total_W"]
 
 
 def plot_runs(results: Mapping[str, object], vehicle, path, force: bool = False,
