@@ -204,6 +204,48 @@ def _two_xfoils(pid, out):
     return sum(n == "xfoil" for _, n in kids) >= 2 and any(n == "Xvfb" for _, n in kids)
 
 
+def _descendants(pid):
+    from procs import children
+
+    out, todo = [], [pid]
+    while todo:
+        for kid in children(todo.pop()):
+            out.append(kid)
+            todo.append(kid[0])
+    return out
+
+
+def _drawing_batches(pid, out):
+    """The design's drawing process is drawing: it has a child (a batch) of its own."""
+    from procs import children
+
+    return any(children(k) for k, _ in children(pid))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("signum", ["SIGINT", "SIGTERM", "SIGKILL"])
+def test_e2e_a_signal_while_figures_are_drawn_ends_every_drawing_process(tmp_path, signum):
+    import signal
+    import time
+
+    from procs import alive
+
+    p, out, tmpdir = _start_design(tmp_path, QUICK, _drawing_batches)
+    kids = _descendants(p.pid)
+    assert len(kids) >= 2                       # the drawing process and at least one batch
+    p.send_signal(getattr(signal, signum))
+    _, err = p.communicate(timeout=60)
+    if signum == "SIGKILL":
+        assert p.returncode == -signal.SIGKILL
+    else:
+        assert p.returncode == 130 and err.strip().splitlines()[-1] == "airfoil: interrupted", err[-2000:]
+        assert not out.exists()
+    t0 = time.monotonic()
+    while [k for k in kids if alive(k[0])] and time.monotonic() - t0 < 10:
+        time.sleep(0.05)
+    assert [k for k in kids if alive(k[0])] == []     # the drawing process and its batches went too
+
+
 @pytest.mark.parametrize("signum", ["SIGINT", "SIGTERM"])
 def test_e2e_signal_while_design_writes_leaves_no_output_folder(tmp_path, signum):
     import signal
