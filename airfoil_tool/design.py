@@ -1074,8 +1074,9 @@ class DesignFigures:
     :meth:`wing` (the ``built`` callback) has the :data:`WING_FIGURES` drawn beside the flights;
     :func:`write_design` hands it the rest (:meth:`rest`), writes the data files meanwhile and then
     waits for every figure and copies it into its scratch folder (:meth:`collect`). The batches
-    handed after the start are sent to the process pickled. :meth:`close` stops the process and removes the folder.
-    Where nothing could be started, :func:`write_design` draws every figure itself.
+    handed after the start are sent to the process pickled. :meth:`close` stops the process and
+    removes the folder. Where nothing could be started, :func:`write_design` draws every figure
+    itself.
     """
 
     def __init__(self):

@@ -5,9 +5,10 @@ rendering, text layout and PNG encoding. :func:`draw_figures` runs independent f
 callable that writes its own file) in a pool of forked workers, so they share the parent's loaded
 modules and data without pickling them; the calling process does other work meanwhile (a
 design writes its data files). Where ``fork`` does not exist, or with one core or one job, the
-jobs run one after another in this process. :func:`start_drawing` forks a drawing process and returns at once: it
-draws the jobs whose data is ready and, later, the batches the caller submits as their data comes
-(:meth:`Drawing.submit`), each batch in a process of its own, while the caller computes the rest.
+jobs run one after another in this process. :func:`start_drawing` forks a drawing process and
+returns at once: it draws the jobs whose data is ready and, later, the batches the caller submits
+as their data comes (:meth:`Drawing.submit`), each batch in a process of its own, while the caller
+computes the rest.
 
 matplotlib is imported once before the drawing processes fork (:func:`_load_matplotlib`: by the
 caller for :func:`draw_figures`, by the drawing process for :func:`start_drawing`), so they share
@@ -138,8 +139,11 @@ class Drawing:
         """Have the jobs ``make_jobs(payload)`` drawn, by a process ``nice`` steps below this
         one's scheduling priority (``os.nice``). ``make_jobs`` is a module-level function and
         ``payload`` a picklable object: both are sent to the drawing process, which was forked
-        before the payload existed."""
-        self._conn.send(("jobs", make_jobs, payload, int(nice)))
+        before the payload existed. A drawing process that is gone is reported by :meth:`wait`."""
+        try:
+            self._conn.send(("jobs", make_jobs, payload, int(nice)))
+        except OSError:                # the process ended (killed): wait() says so
+            pass
 
     def wait(self) -> None:
         """Wait until every job of every batch has run; the first job that raised is raised here
@@ -210,7 +214,10 @@ def _serve(sizes: Sequence[int], nice: int, conn) -> None:
         batches.append(_fork_batch(first[:n], nice))
         first = first[n:]
     while True:
-        msg = conn.recv()
+        try:
+            msg = conn.recv()
+        except EOFError:             # the caller is gone: so are the batches (they die with this process)
+            return
         if msg[0] != "jobs":
             break
         try:
