@@ -232,3 +232,21 @@ def test_invariant_the_caller_never_imports_matplotlib(tmp_path):
     if r.stdout.strip() == "none":
         pytest.skip("no fork or one core")
     assert r.stdout.strip() == "False" and (tmp_path / "f0.png").stat().st_size > 1000
+
+
+@pytest.mark.slow
+def test_robust_a_drawing_process_killed_midway_is_reported_by_wait_not_by_submit(tmp_path):
+    import os
+    import signal
+
+    from airfoil_tool.plots.parallel import start_drawing
+
+    drawing = start_drawing([_pid_jobs((tmp_path, "a", 1))])
+    if drawing is None:
+        pytest.skip("no fork or one core")
+    os.kill(drawing._proc.pid, signal.SIGKILL)
+    drawing._proc.join()
+    drawing.submit(_pid_jobs, (tmp_path, "b", 1))        # no broken pipe raised here
+    with pytest.raises(RuntimeError, match="ended before it had drawn every figure"):
+        drawing.wait()
+    assert mp.active_children() == []
