@@ -1065,6 +1065,10 @@ def _jobs_of(payload: tuple) -> list[Callable[[], object]]:
     return list(_figure_jobs(data, P, keys).values())
 
 
+#: name prefix of the temporary folder a design's drawing process draws into
+FIGURES_PREFIX = "airfoil-figures-"
+
+
 class DesignFigures:
     """The figures of a design drawn by a forked drawing process while the design goes on computing
     (:func:`airfoil_tool.plots.parallel.start_drawing`), into a private temporary folder.
@@ -1086,12 +1090,19 @@ class DesignFigures:
         self.paths: dict[str, Path] = {}
 
     def start(self, scored: Scored) -> None:
-        """Start the drawing process with the :data:`EARLY_FIGURES` (in :data:`EARLY_BATCHES`)."""
+        """Start the drawing process with the :data:`EARLY_FIGURES` (in :data:`EARLY_BATCHES`).
+
+        The figures go into a folder of the temporary directory marked as this process's
+        (:func:`~airfoil_tool.fileio.make_owned_dir`); such folders left by killed runs are removed
+        first, once stale."""
         import tempfile
 
+        from airfoil_tool.fileio import clean_stale_owned_dirs, make_owned_dir
         from airfoil_tool.plots.parallel import start_drawing
 
-        self.folder = Path(tempfile.mkdtemp(prefix="airfoil-figures-"))
+        tmp = tempfile.gettempdir()
+        clean_stale_owned_dirs(tmp, FIGURES_PREFIX)
+        self.folder = make_owned_dir(FIGURES_PREFIX, tmp)
         plan = design_outputs(scored.config)
         self.paths = {k: self.folder / plan[k].name for k in FIGURES if k in plan}
         jobs = _figure_jobs(scored, self.paths, EARLY_FIGURES)

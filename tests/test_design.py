@@ -783,3 +783,37 @@ def test_robust_a_computation_failing_while_figures_are_drawn_stops_them_and_lea
 
     assert started == [(os.cpu_count() or 1) > 1]    # drawing had started (on 2+ cores) when the simulation failed
     assert not out.exists() and _no_drawing_left(tmp_path)
+
+
+@pytest.mark.slow
+def test_robust_a_figure_folder_left_by_a_killed_design_is_removed_by_the_next(tmp_path, monkeypatch,
+                                                                             quick_figures):
+    import os
+    import subprocess
+    import sys
+    import tempfile
+    import time
+
+    from airfoil_tool.fileio import OWNER_MARKER, STALE_AFTER_S
+
+    tmp = tmp_path / "tmp"
+    tmp.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp))
+    gone = subprocess.Popen([sys.executable, "-c", "pass"])
+    gone.wait()
+    old = time.time() - 2 * STALE_AFTER_S
+
+    def left(name, pid):
+        d = tmp / name
+        d.mkdir()
+        (d / OWNER_MARKER).write_text(f"{pid}\n")
+        (d / "score_vs_re.png").write_bytes(b"x")
+        for p in (d / OWNER_MARKER, d / "score_vs_re.png", d):
+            os.utime(p, (old, old))
+        return d
+
+    stale = left(f"{D.FIGURES_PREFIX}killed", gone.pid)
+    running = left(f"{D.FIGURES_PREFIX}running", os.getpid())      # a design that still runs
+    D.run_design(small_design(tmp_path), tmp_path / "out")
+    assert not stale.exists() and running.is_dir()
+    assert sorted(p.name for p in tmp.iterdir()) == [running.name]  # this run's own folder is gone too
