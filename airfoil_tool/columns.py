@@ -120,13 +120,13 @@ class Columns:
         fields = []
         for v in self._cols.values():
             if v.dtype.kind == "f":
-                nan = np.isnan(v)
-                out = (v.astype(str) if float_format is None
-                       else np.array([float_format % x for x in v.tolist()], dtype=object))
-                out = np.where(nan, "", out).astype(object)
+                xs = v.tolist()          # Python floats: repr is the shortest round trip, as numpy's str
+                out = list(map(repr, xs)) if float_format is None else [float_format % x for x in xs]
+                for i in np.flatnonzero(np.isnan(v)).tolist():
+                    out[i] = ""
             else:
-                out = np.array([_csv_field(str(x)) for x in v.tolist()], dtype=object)
-            fields.append(out.tolist())
+                out = [_csv_field(str(x)) for x in v.tolist()]
+            fields.append(out)
         lines = [",".join(_csv_field(c) for c in self._cols)]
         lines += [",".join(row) for row in zip(*fields)]
         return "\n".join(lines) + "\n"
