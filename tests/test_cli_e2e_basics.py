@@ -172,3 +172,16 @@ def test_golden_the_exit_status_of_every_sys_exit_value(monkeypatch):
     for code in (None, 0, 2, 130, "airfoil: stopped"):
         cli._exit_now(code)
     assert got == [0, 0, 2, 130, 1]                                # a message: printed, status 1
+
+
+@pytest.mark.slow
+def test_e2e_a_reader_that_stops_early_is_not_a_failed_check():
+    import os
+
+    env = dict(os.environ, PYTHONPATH=str(REPO))
+    p = subprocess.Popen([sys.executable, "-m", "airfoil_tool", "score", "--re", "30000,60000,90000"],
+                         stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=REPO, env=env)
+    p.stdout.close()                     # the reader is gone before the first line (`... | head -0`)
+    err = p.stderr.read()
+    p.wait(timeout=120)
+    assert p.returncode == 0 and err == b""

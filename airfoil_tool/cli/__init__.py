@@ -196,6 +196,10 @@ def _main(argv: list[str] | None) -> None:
     warnings.simplefilter("default", AirfoilWarning)
     try:
         rv = app(args=argv, standalone_mode=False, prog_name="airfoil")
+    except SystemExit as e:
+        if e.code == 1 and type(sys.stdout).__name__ == "PacifyFlushWrapper":
+            sys.exit(0)      # click's exit for a closed stdout (EPIPE: `airfoil ... | head`), not a failed check
+        raise
     except _Interrupted:
         print("airfoil: interrupted", file=sys.stderr)
         sys.exit(130)
