@@ -2,7 +2,10 @@
 """One table of the performance figures of the toolkit, each the median of several runs.
 
 Every figure is a whole process (``python -m airfoil_tool ...``), timed by wall clock, with its
-peak resident memory read from the child's own rusage (``os.wait4``). Run on demand:
+peak resident memory and the CPU time of its whole process tree (user + system, of the process and
+every process it waited for: figure workers, XFOIL) read from the child's own rusage
+(``os.wait4``). On a shared or virtual machine whose speed drifts, the CPU time tells the work
+done more steadily than the wall time. Run on demand:
 
     python bench/run.py            # all
     python bench/run.py --quick    # fewer repeats, skips the slow ones (polars with 2 workers, design)
@@ -33,9 +36,9 @@ COORD = REPO / "data" / "coordinates"
 
 
 def run_once(args: list[str], cwd: Path, env: dict | None = None,
-             argv: list[str] | None = None) -> tuple[float, float, int]:
+             argv: list[str] | None = None) -> tuple[float, float, int, float]:
     """Run ``python -m airfoil_tool *args`` (or ``python *argv``) with ``env`` added to the
-    environment; return (wall s, peak RSS MiB, exit status)."""
+    environment; return (wall s, peak RSS MiB, exit status, CPU s of the process tree)."""
     env = dict(os.environ, PYTHONPATH=str(REPO), **(env or {}))
     cmd = [sys.executable, *argv] if argv is not None else [sys.executable, "-m", "airfoil_tool", *args]
     t0 = time.perf_counter()
@@ -46,39 +49,42 @@ def run_once(args: list[str], cwd: Path, env: dict | None = None,
     err = p.stderr.read().decode(errors="replace") if p.stderr else ""
     if p.returncode not in (0, 1):
         print(f"  ! {' '.join(args)} exited {p.returncode}: {err.strip().splitlines()[-1:]}", file=sys.stderr)
-    return wall, ru.ru_maxrss / 1024.0, p.returncode
+    return wall, ru.ru_maxrss / 1024.0, p.returncode, ru.ru_utime + ru.ru_stime
 
 
 def bench(name: str, args_fn, repeats: int, per: float = 1.0, unit: str = "s", invert: float | None = None,
           env: dict | None = None, argv_fn=None):
-    walls, mems = [], []
+    walls, mems, cpus = [], [], []
     for i in range(repeats):
         with tempfile.TemporaryDirectory() as td:
-            w, m, rc = run_once(args_fn(Path(td)) if args_fn else [], Path(td), env,
+            w, m, rc, c = run_once(args_fn(Path(td)) if args_fn else [], Path(td), env,
                                 argv_fn(Path(td)) if argv_fn else None)
             walls.append(w)
             mems.append(m)
+            cpus.append(c)
     med = statistics.median(walls)
     value = (invert / med) if invert else med / per
     return {"name": name, "value": value, "unit": unit, "median_wall_s": med, "runs": repeats,
-            "peak_mib": max(mems)}
+            "peak_mib": max(mems), "median_cpu_s": statistics.median(cpus)}
 
 
 def ratio(name: str, base: dict, new: dict, key: str = "median_wall") -> dict:
     """A row: the baseline's median wall time over the new one's (both measured in this run)."""
     b = base["value"] if key == "estimated_total" else base["median_wall_s"]
     return {"name": name, "value": b / new["median_wall_s"], "unit": "x", "median_wall_s": new["median_wall_s"],
-            "runs": new["runs"], "peak_mib": new["peak_mib"]}
+            "runs": new["runs"], "peak_mib": new["peak_mib"], "median_cpu_s": new.get("median_cpu_s", float("nan"))}
 
 
 def print_rows(rows: list[dict]) -> None:
-    """The rows as one table: name, value, unit, median wall time, runs, peak memory."""
+    """The rows as one table: name, value, unit, median wall time, median CPU time of the process
+    tree, runs, peak memory."""
     w = max(len(r["name"]) for r in rows)
-    print(f"{'figure':<{w}}  {'value':>10}  {'unit':<4}  {'median wall s':>13}  {'runs':>4}  {'peak MiB':>8}")
-    print(f"{'-' * w}  {'-' * 10}  {'-' * 4}  {'-' * 13}  {'-' * 4}  {'-' * 8}")
+    print(f"{'figure':<{w}}  {'value':>10}  {'unit':<4}  {'median wall s':>13}  {'median cpu s':>12}  {'runs':>4}  "
+          f"{'peak MiB':>8}")
+    print(f"{'-' * w}  {'-' * 10}  {'-' * 4}  {'-' * 13}  {'-' * 12}  {'-' * 4}  {'-' * 8}")
     for r in rows:
         print(f"{r['name']:<{w}}  {r['value']:>10.3f}  {r['unit']:<4}  {r['median_wall_s']:>13.3f}  "
-              f"{r['runs']:>4}  {r['peak_mib']:>8.1f}")
+              f"{r.get('median_cpu_s', float('nan')):>12.3f}  {r['runs']:>4}  {r['peak_mib']:>8.1f}")
 
 
 def main() -> None:
