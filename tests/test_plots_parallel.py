@@ -177,7 +177,9 @@ def _sleep_jobs(payload):
     import time
 
     def job(i):
-        (folder / f"s{i}.pid").write_text(str(os.getpid()))
+        tmp = folder / f"s{i}.pid.part"          # written whole, then renamed: read only when complete
+        tmp.write_text(str(os.getpid()))
+        os.replace(tmp, folder / f"s{i}.pid")
         time.sleep(60)
     return [lambda i=i: job(i) for i in range(n)]
 
@@ -191,15 +193,17 @@ def test_robust_stop_ends_the_drawing_process_and_every_batch_it_draws(tmp_path)
     drawing = start_drawing([_sleep_jobs((tmp_path, 1))])
     if drawing is None:
         pytest.skip("no fork or one core")
-    (tmp_path / "x").mkdir()
-    drawing.submit(_sleep_jobs, (tmp_path / "x", 1))
-    t0 = time.monotonic()
-    while not ((tmp_path / "s0.pid").exists() and (tmp_path / "x" / "s0.pid").exists()):
-        assert time.monotonic() - t0 < 30
-        time.sleep(0.05)
-    pids = [int((tmp_path / "s0.pid").read_text()), int((tmp_path / "x" / "s0.pid").read_text())]
-    assert all(_pid_alive(p) for p in pids)
-    drawing.stop()
+    try:
+        (tmp_path / "x").mkdir()
+        drawing.submit(_sleep_jobs, (tmp_path / "x", 1))
+        t0 = time.monotonic()
+        while not ((tmp_path / "s0.pid").exists() and (tmp_path / "x" / "s0.pid").exists()):
+            assert time.monotonic() - t0 < 30
+            time.sleep(0.05)
+        pids = [int((tmp_path / "s0.pid").read_text()), int((tmp_path / "x" / "s0.pid").read_text())]
+        assert all(_pid_alive(p) for p in pids)
+    finally:
+        drawing.stop()
     t0 = time.monotonic()
     while any(_pid_alive(p) for p in pids) and time.monotonic() - t0 < 10:
         time.sleep(0.05)
