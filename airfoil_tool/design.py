@@ -974,11 +974,11 @@ def write_design(result: DesignResult, out_dir: str | Path, *, force: bool = Fal
     return files
 
 
-#: the figures drawn from the blends, polars and scores alone: :func:`run_design` has them drawn
-#: beside the computation of the wing and its flights (:class:`DesignFigures`)
-EARLY_FIGURES = ("polar_comparison", "score_plot_other", "score_plot", "blend_shapes")
-#: the early figures in two batches of about equal drawing time, drawn side by side
+#: the figures drawn from the blends, polars and scores alone, in two batches of about equal drawing
+#: time: :func:`run_design` has them drawn side by side, beside the computation of the wing and its
+#: flights (:class:`DesignFigures`)
 EARLY_BATCHES = (("polar_comparison", "blend_shapes"), ("score_plot_other", "score_plot"))
+EARLY_FIGURES = tuple(k for batch in EARLY_BATCHES for k in batch)
 
 
 @dataclass(frozen=True)

@@ -189,15 +189,17 @@ def _exit_now(code) -> None:
 def _main(argv: list[str] | None) -> None:
     try:  # typer >= 0.20 vendors click as typer._click; older ones use click itself
         from typer._click import exceptions as click_exc
+        from typer._click.utils import PacifyFlushWrapper
     except ImportError:  # pragma: no cover
         from click import exceptions as click_exc
+        from click.utils import PacifyFlushWrapper
 
     warnings.showwarning = _show_warning
     warnings.simplefilter("default", AirfoilWarning)
     try:
         rv = app(args=argv, standalone_mode=False, prog_name="airfoil")
     except SystemExit as e:
-        if e.code == 1 and type(sys.stdout).__name__ == "PacifyFlushWrapper":
+        if e.code == 1 and isinstance(sys.stdout, PacifyFlushWrapper):
             sys.exit(0)      # click's exit for a closed stdout (EPIPE: `airfoil ... | head`), not a failed check
         raise
     except _Interrupted:
