@@ -10,7 +10,9 @@ command-line handler would be lost there, and the run would go on to its end.
 a handler asks :func:`deferred_by_fork` whether it runs inside them. If it does, the signal is
 noted and the handler returns; :data:`RESEND_AFTER_S` after the fork the signal is sent again to
 this process (from a short-lived thread: a signal unblocked or raised inside a hook would be
-handled there again), and the handler then runs in the code that forked.
+handled there again), and the handler then runs in the code that forked. The same holds in the
+child: a signal sent to it while its hooks run (a parent that stops a process it has just
+forked) reaches it once they are done.
 """
 
 from __future__ import annotations
@@ -37,9 +39,9 @@ RESEND_AFTER_S = 0.05
 
 
 def _resend() -> None:
-    signum, _STATE["deferred"] = _STATE["deferred"], None
-    if signum is not None:
-        os.kill(os.getpid(), signum)
+    got, _STATE["deferred"] = _STATE["deferred"], None
+    if got is not None:
+        os.kill(os.getpid(), got[1])
 
 
 def _after_in_parent() -> None:
@@ -51,7 +53,10 @@ def _after_in_parent() -> None:
 
 def _after_in_child() -> None:
     _STATE["forking"] = False
-    _STATE["deferred"] = None          # the signal was the parent's
+    got, _STATE["deferred"] = _STATE["deferred"], None
+    if got is not None and got[0] == os.getpid():    # this child's own (one noted before the fork was the parent's)
+        _STATE["deferred"] = got
+        threading.Timer(RESEND_AFTER_S, _resend).start()
 
 
 def defer_signals_in_forks() -> None:
@@ -72,6 +77,6 @@ def deferred_by_fork(signum: int) -> bool:
     """For a signal handler: True when it runs inside the fork hooks of the main thread; the signal
     is then sent again once the fork is done, and the handler should return at once."""
     if _STATE["forking"]:
-        _STATE["deferred"] = signum
+        _STATE["deferred"] = (os.getpid(), signum)
         return True
     return False

@@ -1,6 +1,6 @@
 """Forks keep an interrupt (airfoil_tool.forking): a SIGINT that arrives while a fork runs its
 Python hooks reaches the command-line handler in the code that forked, not inside a hook, where
-the interrupt it raises would be dropped."""
+the interrupt it raises would be dropped; in the parent and in the child."""
 
 from __future__ import annotations
 
@@ -47,3 +47,39 @@ def test_robust_an_interrupt_during_a_forks_hooks_reaches_the_code_that_forked()
     bare = run("bare")
     assert bare.stdout.strip() == "not interrupted"
     assert "Exception ignored" in bare.stderr
+
+
+CHILD = r"""
+import os, signal, sys, time
+from airfoil_tool import cli
+
+signal.signal(signal.SIGTERM, cli._on_signal)
+os.register_at_fork(after_in_child=lambda: time.sleep(1.5))    # a slow hook in the child
+if sys.argv[1] == "deferred":
+    from airfoil_tool.forking import defer_signals_in_forks
+    defer_signals_in_forks()
+pid = os.fork()
+if pid == 0:
+    try:
+        time.sleep(3.0)
+        print("child not interrupted", flush=True)
+    except cli._Interrupted:
+        print("child interrupted", flush=True)
+    os._exit(0)
+time.sleep(0.3)
+os.kill(pid, signal.SIGTERM)          # while the child still runs its hooks
+os.waitpid(pid, 0)
+"""
+
+
+@pytest.mark.slow
+def test_robust_a_signal_to_a_child_during_its_fork_hooks_reaches_the_child():
+    def child(mode):
+        return subprocess.run([sys.executable, "-c", CHILD, mode], cwd=REPO, capture_output=True, text=True,
+                              timeout=60, env={"PYTHONPATH": str(REPO), "PATH": "/usr/bin:/bin"})
+
+    deferred = child("deferred")
+    assert deferred.stdout.strip() == "child interrupted", deferred.stderr
+    assert "Exception ignored" not in deferred.stderr
+    bare = child("bare")                  # the second method: without the deferral it is lost in the hook
+    assert bare.stdout.strip() == "child not interrupted" and "Exception ignored" in bare.stderr
