@@ -565,12 +565,13 @@ def test_robust_retry_rounds_ask_only_for_lost_alphas_and_stop_after_a_round_tha
     run = X.run_xfoil_polar(naca4("0012"), 1e5, range(10))
     plain = list(map(float, range(10)))            # 3, 4 fail, then 5..9 are spoiled
     round1 = [3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0]   # fresh XFOIL after 3, 4: 5-7 and 9 converge
-    round2 = [3.0, 4.0, 8.0]                       # 8 now starts cold (new history): still fails
+    # round 2 would solve 3 cold and 4 after it (both tried in round 1), then 8 cold: only 8 is new
+    round2 = [8.0]
     assert alfa_log() == plain + round1 + round2   # and no third round after one that gained 0
     assert list(run.polar.data["alpha_deg"]) == [0.0, 1.0, 2.0, 5.0, 6.0, 7.0, 9.0]
     assert run.polar.n_failed == 3 and run.n_attempted == 10
-    assert run.info == {"restarts": 0, "hangs": 0, "fresh_starts": 2, "passes": 3,
-                        "retried": 10, "recovered": 4}
+    assert run.info == {"restarts": 0, "hangs": 0, "fresh_starts": 1, "passes": 3,
+                        "retried": 8, "recovered": 4}
     assert run.polar.data["cl"].tolist() == pytest.approx([0.0, 0.1, 0.2, 0.5, 0.6, 0.7, 0.9])
 
 
@@ -582,6 +583,23 @@ def test_robust_retry_round_that_would_repeat_a_tried_history_is_not_run(flaky_x
     # round 1 recovers 5..9; round 2 would solve 3 cold then 4 after it, both tried in round 1
     assert alfa_log() == list(map(float, range(10))) + [3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0]
     assert run.polar.n_failed == 2 and run.info["passes"] == 2 and run.info["recovered"] == 5
+
+
+def test_invariant_a_retry_plan_leaves_out_only_points_whose_history_was_tried():
+    INIT, tried = X.INIT, {(3.0,): False, (3.0, 4.0): False, (5.0,): True, (5.0, 6.0): False,
+                           (-1.0,): False, (-1.0, -2.0): True}
+    # 3, 4 fail from a cold start: a fresh XFOIL goes on with 8, cold either way; 8 is new
+    assert X._unknown_part([3.0, 4.0, 8.0], 2, tried) == [8.0]
+    # without fresh starts (k = 0) what follows 3, 4 depends on them: nothing can be left out
+    assert X._unknown_part([3.0, 4.0, 8.0], 0, tried) == [3.0, 4.0, 8.0]
+    # a point never tried keeps the rest of its block, even points tried after it
+    assert X._unknown_part([5.0, 7.0, 3.0, 4.0], 2, tried) == [5.0, 7.0, 3.0, 4.0]
+    # 5 converges, so 6 (tried after 5) is no fresh start: 6, 9 stay
+    assert X._unknown_part([5.0, 6.0, 9.0], 2, tried) == [5.0, 6.0, 9.0]
+    # a block tried throughout goes whole, with its INIT; the next block starts the plan
+    assert X._unknown_part([5.0, INIT, -1.0, -2.0], 2, tried) == []
+    assert X._unknown_part([3.0, 4.0, INIT, -1.0, -3.0], 2, tried) == [-1.0, -3.0]
+    assert X._unknown_part([8.0, INIT, 3.0, 4.0, 2.0], 2, tried) == [8.0, INIT, 2.0]
 
 
 def test_robust_few_lost_points_get_no_second_pass(flaky_xfoil):

@@ -744,25 +744,41 @@ def retry_plan(lost_deg: Sequence[float], requested_deg: Sequence[float]) -> lis
     return up + ([INIT] + down if up and down else down)
 
 
-def _would_repeat(plan: Sequence, restart_after: int, tried: dict) -> bool:
-    """True when every point of ``plan`` would be solved from a history already tried (so the
-    run can only give the answers it gave before), following the fresh starts that
-    ``restart_after`` consecutive failures would cause. A point never reported (a crash or
-    hang) is unknown."""
-    chain: list[float] = []
-    consec = 0
+def _unknown_part(plan: Sequence, restart_after: int, tried: dict) -> list:
+    """``plan`` without the runs of points that would be solved from histories already tried.
+
+    XFOIL is deterministic, so a point whose history key (see :func:`_history_keys`) was tried
+    gives the answer it gave before. Following the fresh starts that ``restart_after``
+    consecutive failures would cause, a block of the plan (up to an ``INIT``) is cut at each
+    such fresh start into segments. A segment whose every point was tried is left out while
+    it leads its block (the next segment starts cold either way: after the fresh start, or at
+    the start of the plan or after an ``INIT``); a block tried throughout is left out whole.
+    From the first point never tried (or never reported: a crash or hang) the rest of its
+    block is kept, since what follows depends on how that point ends. Returns the plan left
+    (an empty list when every point is known)."""
+    blocks: list[list] = [[]]
     for item in plan:
         if isinstance(item, str):
-            chain = []
-            continue
-        chain.append(item)
-        conv = tried.get(tuple(chain))
-        if conv is None:
-            return False
-        consec = 0 if conv else consec + 1
-        if restart_after and consec >= restart_after:
-            chain, consec = [], 0
-    return True
+            blocks.append([])
+        else:
+            blocks[-1].append(item)
+    out: list = []
+    for block in blocks:
+        start, chain, consec = 0, [], 0
+        for i, a in enumerate(block):
+            chain.append(a)
+            conv = tried.get(tuple(chain))
+            if conv is None:
+                break
+            consec = 0 if conv else consec + 1
+            if restart_after and consec >= restart_after:
+                start, chain, consec = i + 1, [], 0
+        else:
+            start = len(block)
+        rest = block[start:]
+        if rest:
+            out += ([INIT] if out else []) + rest
+    return out
 
 
 #: Stop the retry rounds of the automatic second pass after this many (a safety bound).
@@ -802,13 +818,14 @@ def run_xfoil_polar(foil, re: float, alphas_deg: Iterable[float], ncrit: float =
     :data:`AUTO_FRESH_FRACTION` of the points (and at least 3), retry rounds follow. Each round
     solves only the alphas still lost (:func:`retry_plan`: up from the pivot, then down) with
     k = :data:`RESTART_AFTER_FAILURES`, and its converged points join the polar (an alpha keeps
-    its first converged value). The rounds stop after a round that converged no new point, when
-    nothing is lost, when the next round would solve every point from a history already tried
-    (the alphas solved since the last cold start; XFOIL is deterministic, so it would give the
-    same answers), when the time is up (the points so far are kept; a plain sweep out of time
-    fails the polar) or after :data:`MAX_RETRY_ROUNDS` rounds. ``info["passes"]`` is the number
-    of sweeps run (1 + rounds), ``info["retried"]`` the lost alphas handed to the rounds (summed
-    over them), ``info["recovered"]`` the points the rounds added; restarts, hangs and fresh
+    its first converged value). A round leaves out the runs of points it would solve from a
+    history already tried (the alphas solved since the last cold start; XFOIL is deterministic, so
+    they would give the same answers: :func:`_unknown_part`). The rounds stop after a round that
+    converged no new point, when nothing is lost, when nothing is left to try, when the time is up
+    (the points so far are kept; a plain sweep out of time fails the polar) or after
+    :data:`MAX_RETRY_ROUNDS` rounds. ``info["passes"]`` is the number of sweeps run
+    (1 + rounds), ``info["retried"]`` the alphas the rounds solved (summed over them),
+    ``info["recovered"]`` the points the rounds added; restarts, hangs and fresh
     starts are counted over all passes. Measured (S1223, Re 60k, 49 alphas): 40 points from the
     plain sweep, 44 after one round of its 9 lost alphas, where the whole sweep run again with
     k = 2 gave 41.
@@ -846,13 +863,13 @@ def run_xfoil_polar(foil, re: float, alphas_deg: Iterable[float], ncrit: float =
             and len(lost) > max(2, AUTO_FRESH_FRACTION * len(requested)):
         passes, retried, n_first = 1, 0, len(s.got)
         while lost and passes <= MAX_RETRY_ROUNDS:
-            rplan = retry_plan(lost, requested)
-            if _would_repeat(rplan, RESTART_AFTER_FAILURES, s.tried):
+            rplan = _unknown_part(retry_plan(lost, requested), RESTART_AFTER_FAILURES, s.tried)
+            if not rplan:
                 break
             n_before = len(s.got)
             s = run(rplan, RESTART_AFTER_FAILURES, s)
             passes += 1
-            retried += len(lost)
+            retried += sum(not isinstance(x, str) for x in rplan)
             lost = [a for a in requested if a not in s.got]
             if s.timed_out or len(s.got) == n_before:
                 break
