@@ -16,7 +16,8 @@ Conventions (see ``docs/geometry.md``):
 * :func:`blend` with ``method="arc"`` is XFOIL's ``INTE`` / XFLR5's "Interpolate foils"
   (paper, Sec. "Custom Airfoil Generation": Franky = 26 % S1223 + 74 % SD7037).
 
-numpy is imported at module level; scipy is imported inside the functions that spline.
+numpy and :mod:`airfoil_tool.numerics` (numpy alone: the outline spline, the bounded searches)
+are imported at module level; nothing here imports scipy.
 """
 
 from __future__ import annotations
@@ -31,6 +32,7 @@ from typing import Iterable
 import numpy as np
 
 from airfoil_tool.errors import InputError, warn
+from airfoil_tool.numerics import NotAKnotSpline, minimize_bounded
 
 __all__ = [
     "Airfoil",
@@ -323,8 +325,6 @@ class _OutlineSpline:
     """Cubic spline x(s), y(s) of an outline against the cumulative chord length s."""
 
     def __init__(self, xy: np.ndarray):
-        from scipy.interpolate import CubicSpline
-
         xy = np.asarray(xy, dtype=float)
         # drop zero-length steps (duplicated points) for the parametrization
         d = np.hypot(*np.diff(xy, axis=0).T)
@@ -334,7 +334,7 @@ class _OutlineSpline:
             raise InputError("outline has fewer than 3 distinct points")
         self.xy = xy
         self.s = _arc_length(xy)
-        self.cs = CubicSpline(self.s, xy, axis=0, bc_type="not-a-knot")
+        self.cs = NotAKnotSpline(self.s, xy)
         self.d1 = self.cs.derivative(1)
         self.d2 = self.cs.derivative(2)
 
@@ -350,8 +350,6 @@ class _OutlineSpline:
     @cached_property
     def s_le(self) -> float:
         """Arc length of the point farthest from the TE midpoint (XFOIL LEFIND)."""
-        from scipy.optimize import minimize_scalar
-
         te = 0.5 * (self.xy[0] + self.xy[-1])
         d2 = np.sum((self.xy - te) ** 2, axis=1)
         i = int(np.argmax(d2))
@@ -364,24 +362,19 @@ class _OutlineSpline:
             p = self.cs(s)
             return -((p[0] - te[0]) ** 2 + (p[1] - te[1]) ** 2)
 
-        r = minimize_scalar(neg_d2, bounds=(lo, hi), method="bounded",
-                            options={"xatol": 1e-12 * max(1.0, self.s[-1])})
-        return float(r.x)
+        return minimize_bounded(neg_d2, lo, hi, xatol=1e-12 * max(1.0, self.s[-1]))
 
 
     @cached_property
     def s_xmin(self) -> float:
         """Arc length of the leftmost point of the spline (XFOIL XLFIND)."""
-        from scipy.optimize import minimize_scalar
-
         i = int(np.argmin(self.xy[:, 0]))
         lo = self.s[max(i - 1, 0)]
         hi = self.s[min(i + 1, len(self.s) - 1)]
         if hi <= lo:
             return float(self.s[i])
-        r = minimize_scalar(lambda s: float(self.cs(s)[0]), bounds=(lo, hi), method="bounded",
-                            options={"xatol": 1e-12 * max(1.0, self.s[-1])})
-        return float(r.x)
+        return minimize_bounded(lambda s: float(self.cs(s)[0]), lo, hi,
+                                xatol=1e-12 * max(1.0, self.s[-1]))
 
 
 class _SurfaceFunctions:

@@ -39,6 +39,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from airfoil_tool.errors import InputError
+from airfoil_tool.numerics import find_root
 
 #: the fastest spin the bracket searches [rad/s]
 OMEGA_MAX_RAD_S = 60.0
@@ -146,8 +147,6 @@ def _budget(vehicle, T_total, tau_m, tau_w, omega):
 def trim(vehicle, wing_model, *, omega_max_rad_s: float = OMEGA_MAX_RAD_S, xtol_rad_s: float = 1e-6) -> Trim:
     """The steady spin of ``vehicle`` with the wings of ``wing_model`` (a
     :class:`~airfoil_tool.sim.aero.WingModel`, None for no wings); see the module docstring."""
-    from scipy.optimize import brentq
-
     al = allocation(vehicle)
     W = vehicle.weight_N
     g = al.g_arm_m
@@ -214,7 +213,8 @@ def trim(vehicle, wing_model, *, omega_max_rad_s: float = OMEGA_MAX_RAD_S, xtol_
         li, qi = loads(w)
         return (W - li) * g - qi - extra(w, li)
 
-    omega = brentq(hfun, lo, hi, xtol=xtol_rad_s, rtol=1e-12) if hi > lo else lo
+    omega = (find_root(hfun, lo, hi, xtol=xtol_rad_s, rtol=1e-12, field="omega_rad_s")
+             if hi > lo else lo)
     Lw, Qw = loads(omega)
     f = al.share * (W - Lw)
     bad = [(i, x, m) for i, (x, m) in enumerate(zip(f, vehicle.motors))
@@ -257,8 +257,6 @@ def trim_cant(vehicle, wing_model, spin_rate_rad_s: float, *, cant_range_deg=(0.
     A trimmed spin rate that rises with the cant is bracketed on a scan of cants and refined by
     Brent's method; ``ok`` False (with the reason) when no cant in ``cant_range_deg`` reaches it.
     """
-    from scipy.optimize import brentq
-
     target = float(spin_rate_rad_s)
     if not (math.isfinite(target) and target > 0):
         raise InputError(f"{spin_rate_rad_s!r} rad/s must be a finite spin rate > 0", field="spin_rate_rad_s")
@@ -277,7 +275,8 @@ def trim_cant(vehicle, wing_model, spin_rate_rad_s: float, *, cant_range_deg=(0.
         return dataclasses.replace(best, ok=False, reason=(
             f"no cant in {cant_range_deg[0]:g}..{cant_range_deg[1]:g} deg trims at {target:g} rad/s "
             f"(reachable {min(reach):.3g}..{max(reach):.3g} rad/s)" if reach else "no cant trims"))
-    c = brentq(lambda x: at(x).omega_rad_s - target, scan[k[0]], scan[k[0] + 1], xtol=1e-7)
+    c = find_root(lambda x: at(x).omega_rad_s - target, scan[k[0]], scan[k[0] + 1], xtol=1e-7,
+                  field="cant_deg")
     t = at(c)
     return t if t.ok else dataclasses.replace(t, reason=t.reason + f" (at cant {c:.3f} deg)")
 
