@@ -279,8 +279,9 @@ def find_root(f: Callable[[float], float], a: float, b: float, *, xtol: float = 
         fb = float(f(b))
         if math.isnan(fb):
             raise SolverError(f"the function is NaN at {b:.17g} inside the bracket", field=field)
+    lo, hi = sorted((b, c) if (fb > 0.0) != (fc > 0.0) else (a, b))
     raise SolverError(f"root search did not converge in {maxiter} iterations (bracket "
-                      f"[{min(b, c):.17g}, {max(b, c):.17g}])", field=field)
+                      f"[{lo:.17g}, {hi:.17g}])", field=field)
 
 
 # --------------------------------------------------------------------------------------------
