@@ -57,7 +57,7 @@ def main() -> None:
     a, b = read_airfoil(c / "s1223.dat"), read_airfoil(c / "sd7037.dat")
     first = time.perf_counter()
     blend(a, b, 0.26)
-    print(f"first blend (scipy import)     {1000 * (time.perf_counter() - first):7.1f} ms")
+    print(f"first blend (imports included){1000 * (time.perf_counter() - first):7.1f} ms")
     for method, pts in (("arc", None), ("arc", 161), ("camber-thickness", None)):
         def run():
             # fresh parents each time so cached splines are rebuilt (worst case)
