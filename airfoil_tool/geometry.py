@@ -322,7 +322,8 @@ def _arc_length(xy: np.ndarray) -> np.ndarray:
 
 
 class _OutlineSpline:
-    """Cubic spline x(s), y(s) of an outline against the cumulative chord length s."""
+    """Cubic spline x(s), y(s) of an outline against the cumulative chord length s (not-a-knot,
+    :class:`~airfoil_tool.numerics.NotAKnotSpline`)."""
 
     def __init__(self, xy: np.ndarray):
         xy = np.asarray(xy, dtype=float)
