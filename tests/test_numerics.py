@@ -308,7 +308,8 @@ def test_invariant_blend_measure_and_trim_import_no_scipy():
         "        ws = np.asarray(ws, float)\n"
         "        return 0.06 * ws ** 2, 0.015 * ws ** 2, 0.0 * ws\n"
         "assert trim(load_vehicle('paper-sim'), Wing()).ok\n"
-        "print(','.join(sorted(m for m in sys.modules if m.split('.')[0] == 'scipy')))\n")
+        "print(','.join(sorted({'.'.join(m.split('.')[:2]) for m in sys.modules\n"
+        "                       if m.split('.')[0] == 'scipy'})))\n")
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=REPO)
     assert r.returncode == 0, r.stderr
     assert r.stdout.strip() == "", f"scipy modules imported: {r.stdout.strip()}"
