@@ -44,7 +44,8 @@ EPS = float(np.finfo(float).eps)
 def solve_tridiagonal(lower, diag, upper, rhs) -> np.ndarray:
     """Solve the tridiagonal system ``lower[i] u[i-1] + diag[i] u[i] + upper[i] u[i+1] = rhs[i]``
     (``lower[0]`` and ``upper[-1]`` unused) by the Thomas sweep: forward elimination without
-    pivoting, then back substitution (Golub and Van Loan, *Matrix Computations*, Sec. 4.3).
+    pivoting, then back substitution (Golub and Van Loan, *Matrix Computations*, Sec. 4.3, banded
+    systems).
 
     Stable when the matrix is diagonally dominant after the first elimination step (the spline
     systems here are). ``rhs`` has shape (n,) or (n, k); the solution has the same shape.
@@ -72,7 +73,7 @@ def _not_a_knot_slopes(h: np.ndarray, delta: np.ndarray) -> np.ndarray:
     """Knot slopes ``m`` of the not-a-knot cubic spline, from the interval widths ``h`` (n-1,)
     and the divided differences ``delta`` (n-1, k); n >= 4.
 
-    Interior knots (continuity of the second derivative, de Boor ch. IV eq. (9))::
+    Interior knots (continuity of the second derivative; de Boor ch. IV)::
 
         h[i] m[i-1] + 2 (h[i-1] + h[i]) m[i] + h[i-1] m[i+1] = 3 (h[i] delta[i-1] + h[i-1] delta[i])
 
