@@ -1060,7 +1060,7 @@ class WingAndRuns:
 
 
 def _jobs_of(payload: tuple) -> list[Callable[[], object]]:
-    """The jobs of a batch sent to the drawing process: ``(WingAndRuns, paths, keys)``."""
+    """The jobs of a batch sent to the drawing process: ``(Scored or WingAndRuns, paths, keys)``."""
     data, P, keys = payload
     return list(_figure_jobs(data, P, keys).values())
 
@@ -1073,14 +1073,15 @@ class DesignFigures:
     """The figures of a design drawn by a forked drawing process while the design goes on computing
     (:func:`airfoil_tool.plots.parallel.start_drawing`), into a private temporary folder.
 
-    :meth:`start` (``compute_design``'s ``scored`` callback) starts it with the
-    :data:`EARLY_FIGURES` (it imports matplotlib itself, so this process goes on computing at once);
+    :meth:`open` forks the drawing process before the computation starts; it imports matplotlib
+    while this process blends the foils, so it is ready when they are scored. :meth:`start`
+    (``compute_design``'s ``scored`` callback) hands it the :data:`EARLY_FIGURES`;
     :meth:`wing` (the ``built`` callback) has the :data:`WING_FIGURES` drawn beside the flights;
     :func:`write_design` hands it the rest (:meth:`rest`), writes the data files meanwhile and then
-    waits for every figure and copies it into its scratch folder (:meth:`collect`). The batches
-    handed after the start are sent to the process pickled. :meth:`close` stops the process and
-    removes the folder. Where nothing could be started, :func:`write_design` draws every figure
-    itself.
+    waits for every figure and copies it into its scratch folder (:meth:`collect`). Every batch is
+    sent to the process pickled (the scored foils and polars: about 1.2 MB, 20 ms) and drawn in a
+    process of its own. :meth:`close` stops the process and removes the folder. Where nothing
+    could be started, :func:`write_design` draws every figure itself.
     """
 
     def __init__(self):
@@ -1089,13 +1090,17 @@ class DesignFigures:
         self.keys: tuple[str, ...] = ()
         self.paths: dict[str, Path] = {}
 
-    def start(self, scored: Scored) -> None:
-        """Start the drawing process with the :data:`EARLY_FIGURES` (in :data:`EARLY_BATCHES`).
+    def open(self, cfg: DesignConfig) -> None:
+        """Fork the drawing process for the design of ``cfg``.
 
-        The figures go into a folder of the temporary directory marked as this process's
+        pandas, which the chain loads anyway (the screen's and the scores' tables), is imported
+        first, so the drawing process shares it: it needs it to read the batches it is sent. The
+        figures go into a folder of the temporary directory marked as this process's
         (:func:`~airfoil_tool.fileio.make_owned_dir`); such folders left by killed runs are removed
         first, once stale."""
         import tempfile
+
+        import pandas  # noqa: F401
 
         from airfoil_tool.fileio import clean_stale_owned_dirs, make_owned_dir
         from airfoil_tool.plots.parallel import start_drawing
@@ -1103,15 +1108,16 @@ class DesignFigures:
         tmp = tempfile.gettempdir()
         clean_stale_owned_dirs(tmp, FIGURES_PREFIX)
         self.folder = make_owned_dir(FIGURES_PREFIX, tmp)
-        plan = design_outputs(scored.config)
+        plan = design_outputs(cfg)
         self.paths = {k: self.folder / plan[k].name for k in FIGURES if k in plan}
-        jobs = _figure_jobs(scored, self.paths, EARLY_FIGURES)
-        self.drawing = start_drawing([[jobs[k] for k in batch if k in jobs] for batch in EARLY_BATCHES],
-                                     nice=BESIDE_NICE)
-        if self.drawing is not None:
-            self.keys = tuple(jobs)
+        self.drawing = start_drawing([])
 
-    def _submit(self, data: WingAndRuns, keys: Sequence[str], nice: int) -> None:
+    def start(self, scored: Scored) -> None:
+        """Have the :data:`EARLY_FIGURES` drawn (one process per batch of :data:`EARLY_BATCHES`)."""
+        for batch in EARLY_BATCHES:
+            self._submit(scored, batch, BESIDE_NICE)
+
+    def _submit(self, data: "Scored | WingAndRuns", keys: Sequence[str], nice: int) -> None:
         keys = tuple(k for k in FIGURES if k in keys and k in self.paths and k not in self.keys)
         if self.drawing is None or not keys:
             return
@@ -1264,6 +1270,8 @@ def run_design(cfg: DesignConfig, out_dir: str | Path, *, force: bool = False, f
     check_outputs(out_dir, design_outputs(cfg, figures=figures, optimized=optimize), force)
     drawing = DesignFigures() if figures else None
     try:
+        if drawing is not None:
+            drawing.open(cfg)
         result = compute_design(cfg, vehicle, optimize=optimize, progress=progress, log=log,
                                 scored=drawing.start if drawing is not None else None,
                                 built=drawing.wing if drawing is not None else None)

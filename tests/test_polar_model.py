@@ -71,6 +71,22 @@ def test_invariant_clamps_outside_re_range_and_warns_once_per_side():
     assert "RG-15 8.9%" in w[1] and "90000" in w[1] and "above" in w[1]
 
 
+def test_invariant_a_pickled_set_looks_up_the_same_and_keeps_its_selection_and_warnings():
+    import pickle
+
+    ps = PolarSet([lin_polar("f", 2e4, 0.1), lin_polar("f", 4e4, 0.2), lin_polar("f", 4e4, 0.3, ncrit=5.0)],
+                  ncrit=9.0)
+    with collect_warnings() as w:
+        ps.at("f", 1e4, 2.0)                      # below the range: warned once, here
+        ps.lookup("f", ["cl", "cd"])(3e4, 2.0)    # a cached lookup (a closure) is not pickled
+        back = pickle.loads(pickle.dumps(ps))
+        assert back.at("f", 25e3, 4.0) == pytest.approx(0.125 * 4.0)     # the Ncrit 9 polars only
+        assert back.at("f", 3e4, 2.0, "cd") == pytest.approx(0.5 * (0.01 + 0.0004) + 0.5 * (0.01 + 0.0008))
+        assert back.at("f", 5e3, 2.0) == pytest.approx(0.2)               # clamped, not warned again
+    assert len(w) == 1 and "below" in w[0]
+    assert back.ncrit == 9.0 and back.mach is None and len(back) == 3 and back.foils == ["f"]
+
+
 def test_golden_gap_wider_than_1p5_steps_gives_nan_not_a_bridge():
     a = np.array([0.0, 0.5, 1.0, 1.5, 2.5, 3.0, 3.5, 5.0, 5.5])   # 2.0 missing; 4.0, 4.5 missing
     ps = PolarSet([Polar("g", 6e4, pd.DataFrame({"alpha_deg": a, "cl": a * 0.1}))])

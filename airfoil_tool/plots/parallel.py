@@ -164,7 +164,7 @@ class Drawing:
         """End the drawing process (and the batches it draws) if it still runs: the caller failed
         or was interrupted."""
         if self._proc.is_alive():
-            self._proc.terminate()
+            self._proc.kill()          # it has nothing to clean up; its batches die with it (PDEATHSIG)
         self._proc.join()
         self._conn.close()
 
@@ -241,7 +241,9 @@ def start_drawing(batches: Sequence[Sequence[Callable[[], object]]], nice: int =
     """Start a drawing process that draws the figure jobs of ``batches`` (closures over the
     caller's data as it is now: the process is forked; each batch in a process of its own) and,
     later, the batches given to :meth:`Drawing.submit`; return at once (:meth:`Drawing.wait`
-    collects every outcome). ``nice``: these first batches are drawn that many steps lower in
+    collects every outcome). With no ``batches`` the process imports matplotlib and waits for the
+    first :meth:`Drawing.submit`: started before the caller's data exists, it has matplotlib loaded
+    by the time the data comes. ``nice``: these first batches are drawn that many steps lower in
     scheduling priority (``os.nice``), so the caller's own work, when it is what the last figures
     wait for, keeps its core.
 
@@ -254,7 +256,7 @@ def start_drawing(batches: Sequence[Sequence[Callable[[], object]]], nice: int =
     import multiprocessing as mp
 
     batches = [list(b) for b in batches if len(b)]
-    if not batches or (os.cpu_count() or 1) <= 1 or "fork" not in mp.get_all_start_methods():
+    if (os.cpu_count() or 1) <= 1 or "fork" not in mp.get_all_start_methods():
         return None
     from airfoil_tool.forking import defer_signals_in_forks
 

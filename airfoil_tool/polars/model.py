@@ -311,6 +311,14 @@ class PolarSet:
         self._warned: set[tuple[str, str]] = set()
         self._lookups: dict[tuple, Callable] = {}
 
+    def __getstate__(self) -> dict:
+        """A set pickles as its polars, its selection and the warnings it gave (not its caches)."""
+        return {"polars": self.polars, "ncrit": self.ncrit, "mach": self.mach, "warned": self._warned}
+
+    def __setstate__(self, state: dict) -> None:
+        self.__init__(state["polars"], ncrit=state["ncrit"], mach=state["mach"])
+        self._warned = set(state["warned"])
+
     def __len__(self) -> int:
         return len(self.polars)
 
