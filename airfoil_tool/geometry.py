@@ -16,8 +16,8 @@ Conventions (see ``docs/geometry.md``):
 * :func:`blend` with ``method="arc"`` is XFOIL's ``INTE`` / XFLR5's "Interpolate foils"
   (paper, Sec. "Custom Airfoil Generation": Franky = 26 % S1223 + 74 % SD7037).
 
-numpy and :mod:`airfoil_tool.numerics` (numpy alone: the outline spline, the bounded searches)
-are imported at module level; nothing here imports scipy.
+numpy and :mod:`airfoil_tool.numerics` (numpy alone: the outline spline, the bounded searches,
+the chordwise maximum) are imported at module level; nothing here imports scipy.
 """
 
 from __future__ import annotations
@@ -32,7 +32,7 @@ from typing import Iterable
 import numpy as np
 
 from airfoil_tool.errors import InputError, warn
-from airfoil_tool.numerics import NotAKnotSpline, minimize_bounded
+from airfoil_tool.numerics import NotAKnotSpline, maximize_on_chord, minimize_bounded
 
 __all__ = [
     "Airfoil",
@@ -262,13 +262,13 @@ class Airfoil:
     @cached_property
     def max_thickness(self) -> tuple[float, float]:
         """(t/c, x/c) of the maximum thickness."""
-        return _maximize(self.thickness)
+        return maximize_on_chord(self.thickness)
 
     @cached_property
     def max_camber(self) -> tuple[float, float]:
         """(camber/c, x/c) of the largest camber magnitude (sign kept; 0 for a symmetric foil)."""
-        cmax, xmax = _maximize(self.camber)
-        cmin, xmin = _maximize(lambda x: -self.camber(x))
+        cmax, xmax = maximize_on_chord(self.camber)
+        cmin, xmin = maximize_on_chord(lambda x: -self.camber(x))
         if cmin > cmax:
             return -cmin, xmin
         return cmax, xmax
@@ -415,36 +415,6 @@ class _SurfaceFunctions:
 
     def y_lower(self, x):
         return self._y(1, x)
-
-
-#: points of each refining pass of :func:`_maximize` (the bracket narrows 32x per pass)
-_REFINE_POINTS = 65
-
-
-def _maximize(f, xatol: float = 1e-10) -> tuple[float, float]:
-    """Maximum of a vectorized ``f(x)`` on [0, 1]: a 1001-point cosine grid, then the bracket of
-    the best point (its two neighbours) searched again on a grid of :data:`_REFINE_POINTS` points,
-    pass after pass, until it is narrower than ``xatol``. Each pass is one call of ``f`` on an
-    array (five passes from the cosine grid to 1e-10). NaN values (outside the surface) are
-    skipped. Returns (f_max, x)."""
-    xg = 0.5 * (1.0 - np.cos(np.linspace(0.0, np.pi, 1001)))
-    fg = np.asarray(f(xg), dtype=float)
-    if not np.any(np.isfinite(fg)):
-        return float("nan"), float("nan")
-    i = int(np.nanargmax(fg))
-    best_f, best_x = float(fg[i]), float(xg[i])
-    lo, hi = xg[max(i - 1, 0)], xg[min(i + 1, len(xg) - 1)]
-    n = _REFINE_POINTS
-    while hi - lo > xatol:
-        x = np.linspace(lo, hi, n)
-        fx = np.asarray(f(x), dtype=float)
-        if not np.any(np.isfinite(fx)):
-            break
-        j = int(np.nanargmax(fx))
-        if fx[j] >= best_f:
-            best_f, best_x = float(fx[j]), float(x[j])
-        lo, hi = x[max(j - 1, 0)], x[min(j + 1, n - 1)]
-    return best_f, best_x
 
 
 def _signed_area(xy: np.ndarray) -> float:

@@ -16,6 +16,9 @@ these, so a command that only blends, scores or trims never loads a large numeri
   (golden section and parabolic interpolation; Brent 1973, ch. 5; Forsythe, Malcolm and Moler
   1977, routine FMIN).
 
+* :func:`maximize_on_chord`: the maximum of a vectorized function on [0, 1] by grids refined
+  around the best point (one array call per pass).
+
 Errors: a bad argument raises :class:`~airfoil_tool.errors.InputError`, a search that does not
 converge :class:`~airfoil_tool.errors.SolverError`; both name the ``field`` the caller passes.
 """
@@ -31,7 +34,7 @@ import numpy as np
 
 from airfoil_tool.errors import InputError, SolverError
 
-__all__ = ["NotAKnotSpline", "find_root", "minimize_bounded", "solve_tridiagonal"]
+__all__ = ["NotAKnotSpline", "find_root", "maximize_on_chord", "minimize_bounded", "solve_tridiagonal"]
 
 #: the machine epsilon of a float (2**-52)
 EPS = float(np.finfo(float).eps)
@@ -368,3 +371,37 @@ def minimize_bounded(f: Callable[[float], float], lo: float, hi: float, *, xatol
                 v, fv = u, fu
     raise SolverError(f"bounded minimization did not converge in {maxiter} evaluations "
                       f"(interval [{a:.17g}, {b:.17g}])", field=field)
+
+
+# --------------------------------------------------------------------------------------------
+# the maximum of a vectorized function on the chord
+# --------------------------------------------------------------------------------------------
+
+#: points of each refining pass of :func:`maximize_on_chord` (the bracket narrows 32x per pass)
+_REFINE_POINTS = 65
+
+
+def maximize_on_chord(f: Callable[[np.ndarray], np.ndarray], xatol: float = 1e-10) -> tuple[float, float]:
+    """Maximum of a vectorized ``f(x)`` on [0, 1] (x/c: thickness, camber): a 1001-point cosine grid, then the bracket of
+    the best point (its two neighbours) searched again on a grid of :data:`_REFINE_POINTS` points,
+    pass after pass, until it is narrower than ``xatol``. Each pass is one call of ``f`` on an
+    array (five passes from the cosine grid to 1e-10). NaN values (outside the surface) are
+    skipped. Returns (f_max, x)."""
+    xg = 0.5 * (1.0 - np.cos(np.linspace(0.0, np.pi, 1001)))
+    fg = np.asarray(f(xg), dtype=float)
+    if not np.any(np.isfinite(fg)):
+        return float("nan"), float("nan")
+    i = int(np.nanargmax(fg))
+    best_f, best_x = float(fg[i]), float(xg[i])
+    lo, hi = xg[max(i - 1, 0)], xg[min(i + 1, len(xg) - 1)]
+    n = _REFINE_POINTS
+    while hi - lo > xatol:
+        x = np.linspace(lo, hi, n)
+        fx = np.asarray(f(x), dtype=float)
+        if not np.any(np.isfinite(fx)):
+            break
+        j = int(np.nanargmax(fx))
+        if fx[j] >= best_f:
+            best_f, best_x = float(fx[j]), float(x[j])
+        lo, hi = x[max(j - 1, 0)], x[min(j + 1, n - 1)]
+    return best_f, best_x

@@ -275,7 +275,7 @@ def test_golden_a_foil_upside_down_has_the_opposite_camber():
 
 @pytest.mark.parametrize("x0", [0.0, 1e-4, 0.3, 0.61803, 1.0])
 def test_golden_maximize_finds_an_analytic_peak_to_its_tolerance(x0):
-    from airfoil_tool.geometry import _maximize
+    from airfoil_tool.numerics import maximize_on_chord as _maximize
 
     calls = []
 
@@ -290,7 +290,7 @@ def test_golden_maximize_finds_an_analytic_peak_to_its_tolerance(x0):
 
 
 def test_golden_maximize_skips_nan_and_keeps_a_sharp_peak():
-    from airfoil_tool.geometry import _maximize
+    from airfoil_tool.numerics import maximize_on_chord as _maximize
 
     def f(x):     # a kink at 0.4 (not smooth), undefined beyond 0.9
         y = 0.05 - np.abs(x - 0.4)
