@@ -98,6 +98,15 @@ def _pid_jobs(payload):
     return [lambda i=i: job(i) for i in range(n)]
 
 
+def _frozen_jobs(payload):
+    """A job that writes how many objects its process's collector still walks; ``payload`` is
+    (folder, data), the data made in the drawing process when it reads the batch."""
+    import gc
+
+    folder, data = payload
+    return [lambda: (folder / "walked.txt").write_text(f"{len(gc.get_objects())} {len(data)}")]
+
+
 def _bad_jobs(payload):
     raise InputError("no such figure", field=payload)
 
@@ -253,4 +262,23 @@ def test_robust_a_drawing_process_killed_midway_is_reported_by_wait_not_by_submi
     drawing.submit(_pid_jobs, (tmp_path, "b", 1))        # no broken pipe raised here
     with pytest.raises(RuntimeError, match="ended before it had drawn every figure"):
         drawing.wait()
+    assert mp.active_children() == []
+
+
+@pytest.mark.slow
+def test_invariant_a_batch_inherits_its_parents_objects_frozen_and_this_process_collects_as_before(tmp_path):
+    import gc
+
+    from airfoil_tool.plots.parallel import start_drawing
+
+    drawing = start_drawing([])
+    if drawing is None:
+        pytest.skip("no fork or one core")
+    assert gc.get_freeze_count() == 0     # given back here once the drawing process was forked
+    drawing.submit(_frozen_jobs, (tmp_path, [[i] for i in range(50_000)]))   # 50,000 lists made there
+    drawing.wait()
+    walked, made = map(int, (tmp_path / "walked.txt").read_text().split())
+    # the drawing process froze what it holds, the lists it read included, before forking the batch
+    assert made == 50_000 and walked < 20_000
+    assert gc.get_freeze_count() == 0
     assert mp.active_children() == []

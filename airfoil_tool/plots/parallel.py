@@ -20,6 +20,7 @@ Workers ignore SIGINT (the parent handles it and stops the pool) and die with th
 
 from __future__ import annotations
 
+import contextlib
 import os
 import signal
 import sys
@@ -70,6 +71,24 @@ def _raise(outcome) -> None:
     raise RuntimeError(f"drawing a figure failed: {name}: {message}")
 
 
+@contextlib.contextmanager
+def _frozen_for_fork():
+    """Hold every object of this process out of the garbage collector's reach (:func:`gc.freeze`)
+    while it forks, and give them back afterwards (:func:`gc.unfreeze`): a forked child keeps them
+    frozen, so its collections do not walk, and so copy page by page, every object it inherited
+    (a drawing process spent about 10 % more CPU per figure that way). This process collects as
+    before; a child of :func:`os.fork` that leaves the block keeps its objects frozen."""
+    import gc
+
+    me = os.getpid()
+    gc.freeze()
+    try:
+        yield
+    finally:
+        if os.getpid() == me:
+            gc.unfreeze()
+
+
 def _load_matplotlib() -> None:
     """Import matplotlib's pyplot (Agg) here, once, before forking: the forked processes share the
     loaded modules instead of each importing them (about 0.7 s of CPU per process)."""
@@ -110,7 +129,9 @@ def draw_figures(jobs: Sequence[Callable[[], object]], workers: int | None = Non
         from airfoil_tool.forking import defer_signals_in_forks
 
         defer_signals_in_forks()
-        with mp.get_context("fork").Pool(n, initializer=_worker_init) as pool:
+        with _frozen_for_fork():
+            pool = mp.get_context("fork").Pool(n, initializer=_worker_init)
+        with pool:
             pending = pool.map_async(_run, range(len(jobs)), chunksize=1)
             got = meanwhile() if meanwhile is not None else None
             outcomes = pending.get()
@@ -180,7 +201,8 @@ def _fork_batch(jobs: Sequence[Callable[[], object]], nice: int = 0):
 
     recv, send = mpc.Pipe(duplex=False)
     _JOBS = list(jobs)
-    pid = os.fork()
+    with _frozen_for_fork():
+        pid = os.fork()
     if pid == 0:         # pragma: no cover - runs in the child (its coverage is not collected)
         code = 1
         try:
@@ -266,7 +288,8 @@ def start_drawing(batches: Sequence[Sequence[Callable[[], object]]], nice: int =
     _JOBS = [job for b in batches for job in b]
     try:
         proc = ctx.Process(target=_serve, args=([len(b) for b in batches], int(nice), there), daemon=True)
-        proc.start()
+        with _frozen_for_fork():
+            proc.start()
     finally:
         _JOBS = []
         there.close()
