@@ -23,17 +23,20 @@ rounding, not bit for bit (the tests hold the scan's index exactly and the solve
 
 numba is optional (the ``fast`` extra); :func:`airfoil_tool.bem.solve_hover` uses this kernel
 when numba is loaded already (``scan="auto"``) or when asked (``scan="compiled"``). The JIT
-cache is kept on disk as for :mod:`airfoil_tool.sim.fastloop`.
+cache is kept on disk as for :mod:`airfoil_tool.sim.fastloop`; importing this module starts numba
+(:func:`airfoil_tool.jit.setup`).
 """
 
 from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 
-_jit = numba.njit(cache=True, nogil=True, error_model="numpy")   # x / 0 is inf or nan, as in numpy
+from airfoil_tool.jit import njit, setup
+
+_jit = njit(error_model="numpy")   # x / 0 is inf or nan, as in numpy
+setup()
 _TWO_OVER_PI = 2.0 / math.pi
 _DEG_PER_RAD = 180.0 / math.pi
 _SIN_MIN = 1e-12

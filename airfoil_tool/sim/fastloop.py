@@ -22,10 +22,10 @@ decides which nodes are solved together, and a node's value does not depend on t
 
 numba is an optional dependency (the ``fast`` extra;
 :func:`airfoil_tool.sim.run.compiled_available` says whether it is importable, without importing
-it). The JIT cache is kept on disk (``cache=True``: numba's ``__pycache__`` beside this file, or its
-per-user cache folder when that is read-only, or ``NUMBA_CACHE_DIR``), so only the first run after
-an install or a change of this file compiles (about 5 s); later processes load it (numba's own
-start-up, about 0.4 s, most of it importing numba and the registries it loads).
+it). The JIT cache is kept on disk (:func:`airfoil_tool.jit.njit`), so only the first run after
+an install or a change of this file compiles (about 5 s); later processes load it. Importing this
+module starts numba (:func:`airfoil_tool.jit.setup`: about 0.45 s to import it and 0.35 s to set
+its CPU target up, here).
 
 The history columns are :data:`airfoil_tool.sim.run.HISTORY_COLUMNS`, in the order
 :func:`_record` writes them.
@@ -35,8 +35,9 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
+
+from airfoil_tool.jit import njit, setup
 
 #: kernel return status
 DONE, MISS, LOOKAHEAD_FULL = 0, 1, 2
@@ -50,7 +51,8 @@ _NEAR = 12
 _REACH = 8
 _IDLE = 500
 
-_jit = numba.njit(cache=True, nogil=True)
+_jit = njit()
+setup()
 
 
 @_jit
