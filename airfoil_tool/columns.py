@@ -1,12 +1,16 @@
 """A small immutable table of named, equal-length 1-D numpy columns.
 
-:class:`Columns` holds what a polar's points are (``alpha_deg``, ``cl``, ``cd``, ...) without
-pandas, so the commands that only read polars and compute (``simulate``, ``trim``, ``score``,
-``polar``) never import it. It reads like the few parts of a DataFrame the toolkit uses:
-``len(t)`` is the number of rows, ``t["cl"]`` one column (a read-only float array),
-``t[["alpha_deg", "cl"]]`` a sub-table, ``"cl" in t`` asks for a column, ``t.columns`` names them,
-``t.to_numpy()`` is the (rows, columns) block. :meth:`Columns.to_frame` gives a pandas DataFrame
-for the places that want one (tables written as CSV, interactive use).
+:class:`Columns` is the toolkit's one table class: a polar's points (``alpha_deg``, ``cl``, ``cd``,
+...), a wing table, the screening and scoring tables, a simulation's records. It needs no pandas, so
+the commands that read, compute and write these tables (``design``, ``planform``, ``score``,
+``screen``, ``simulate``, ...) never import it. It reads like the few parts
+of a DataFrame the toolkit uses: ``len(t)`` is the number of rows, ``t["cl"]`` one column (a
+read-only array), ``t[["alpha_deg", "cl"]]`` a sub-table, ``t[mask]`` / ``t[:5]`` rows, ``"cl" in
+t`` asks for a column, ``t.columns`` names them, ``t.to_numpy()`` is the (rows, columns) block,
+:meth:`~Columns.records` the rows as dicts, :meth:`~Columns.sort_by` a sorted copy,
+:meth:`~Columns.with_column` one more column. :meth:`Columns.to_csv` writes the bytes pandas'
+``to_csv(index=False)`` writes; :meth:`Columns.to_frame` gives a pandas DataFrame for the places
+that want one (interactive use), and :meth:`Columns.of` takes one back.
 """
 
 from __future__ import annotations
@@ -20,8 +24,9 @@ class Columns:
     """Named 1-D columns of one length; immutable (every column array is read-only).
 
     ``Columns({"alpha_deg": a, "cl": cl})``: the mapping's order is the column order; every value
-    must be 1-D and all of one length. Numeric values are stored as float64 (other dtypes, e.g.
-    the foil names of a wing table, are kept as they are).
+    must be 1-D and all of one length. Each column keeps its dtype as numpy gives it (float, int,
+    bool, text); a list of lists (e.g. the flags of a score table) is kept as an object column of
+    those lists.
     """
 
     __slots__ = ("_cols", "_n")
@@ -30,9 +35,7 @@ class Columns:
         out: dict[str, np.ndarray] = {}
         n = None
         for name, v in (cols or {}).items():
-            a = np.asarray(v)
-            if a.dtype.kind in "iub":
-                a = a.astype(float)
+            a = _column(v)
             if a.ndim != 1:
                 raise ValueError(f"column '{name}' is {a.ndim}-D, expected 1-D")
             if n is None:
@@ -56,6 +59,38 @@ class Columns:
         t._cols = {str(c): b[i] for i, c in enumerate(names)}
         t._n = b.shape[1] if b.ndim == 2 else 0
         return t
+
+    @classmethod
+    def from_rows(cls, rows: Iterable[Iterable], names: Iterable[str]) -> "Columns":
+        """A table of ``rows`` (one sequence of values per row, in the order of ``names``), each
+        column typed as numpy types its values (no rows: empty float columns)."""
+        names = [str(c) for c in names]
+        rows = [tuple(r) for r in rows]
+        for r in rows:
+            if len(r) != len(names):
+                raise ValueError(f"a row of {len(r)} values for {len(names)} columns")
+        cols = list(zip(*rows)) if rows else [() for _ in names]
+        return cls({c: list(v) for c, v in zip(names, cols)})
+
+    @classmethod
+    def of(cls, table) -> "Columns":
+        """``table`` as Columns: itself when it is one, else a pandas DataFrame's columns (read
+        through ``columns`` and ``to_numpy``, without importing pandas) or a mapping of columns."""
+        if isinstance(table, Columns):
+            return table
+        if hasattr(table, "columns") and hasattr(table, "to_numpy"):        # a pandas DataFrame
+            return cls({str(c): table[c].to_numpy() for c in table.columns})
+        return cls(table)
+
+    @classmethod
+    def concat(cls, tables: Iterable["Columns"], names: Iterable[str]) -> "Columns":
+        """The rows of ``tables`` one after another, columns ``names`` (each table must have them);
+        no table: empty float columns."""
+        tables, names = list(tables), [str(c) for c in names]
+        if not tables:
+            return cls({c: np.zeros(0) for c in names})
+        return cls({c: _column([x for t in tables for x in t[c].tolist()]) if any(
+            t[c].dtype.kind == "O" for t in tables) else np.concatenate([t[c] for t in tables]) for c in names})
 
     # -- reading --------------------------------------------------------------------------
     @property
@@ -92,6 +127,54 @@ class Columns:
             return np.zeros((self._n, 0), dtype=dtype)
         return np.column_stack([np.asarray(v, dtype=dtype) for v in self._cols.values()])
 
+    def records(self) -> list[dict]:
+        """One dict per row, column name -> value as a Python scalar (``float``, ``int``, ``bool``,
+        ``str``; the objects of an object column), what ``DataFrame.to_dict(orient="records")``
+        gives."""
+        names = list(self._cols)
+        return [dict(zip(names, row)) for row in zip(*(v.tolist() for v in self._cols.values()))]
+
+    def row(self, i: int) -> dict:
+        """Row ``i`` (negative counts from the end) as a dict of Python scalars."""
+        return {k: v[i].item() if isinstance(v[i], np.generic) else v[i] for k, v in self._cols.items()}
+
+    # -- new tables -----------------------------------------------------------------------
+    def sort_by(self, name: str, descending: bool = False) -> "Columns":
+        """The rows sorted by column ``name``, stably (equal values keep their order, also when
+        ``descending``), NaN last: the order of pandas' ``sort_values(name, kind="stable")``."""
+        v = self[name]
+        nan = np.isnan(v) if v.dtype.kind == "f" else np.zeros(len(v), dtype=bool)
+        idx = np.flatnonzero(~nan)
+        vals = v[idx]
+        if descending:
+            idx, vals = idx[::-1], vals[::-1]
+        order = idx[np.argsort(vals, kind="stable")]
+        if descending:
+            order = order[::-1]
+        return self[np.concatenate([order, np.flatnonzero(nan)])]
+
+    def with_column(self, name: str, values, at: int | None = None) -> "Columns":
+        """A copy with column ``name`` set to ``values`` (a scalar fills every row): in place of the
+        column of that name, else inserted at position ``at`` (default last)."""
+        a = _column(values)
+        if a.ndim == 0:
+            a = np.full(self._n, a.item(), dtype=a.dtype if a.dtype.kind != "U" else object)
+        cols = dict(self._cols)
+        if name in cols or at is None:
+            cols[name] = a
+        else:
+            items = list(cols.items())
+            items.insert(at, (name, a))
+            cols = dict(items)
+        return Columns(cols)
+
+    def renamed(self, names: Mapping[str, str]) -> "Columns":
+        """A copy with the columns of ``names`` (old -> new) renamed, in the same order."""
+        t = object.__new__(Columns)
+        t._cols = {names.get(k, k): v for k, v in self._cols.items()}
+        t._n = self._n
+        return t
+
     def equals(self, other: "Columns") -> bool:
         """Same column names in the same order and equal values (NaN equal to NaN)."""
         if not isinstance(other, Columns) or self.columns != other.columns or len(self) != len(other):
@@ -105,6 +188,7 @@ class Columns:
                 return False
         return True
 
+    # -- other forms ----------------------------------------------------------------------
     def to_frame(self):
         """A pandas DataFrame of the same columns (imports pandas)."""
         import pandas as pd
@@ -115,8 +199,9 @@ class Columns:
         """The table as CSV text, the bytes ``self.to_frame().to_csv(index=False,
         float_format=float_format, lineterminator="\\n")`` gives, without pandas: a header line, then
         one line per row; floats in their shortest round-trip form (numpy's, which is pandas') or
-        ``float_format % x``; NaN as an empty field; a text field quoted when it holds a comma, a
-        quote or a line break (quotes doubled)."""
+        ``float_format % x``; NaN (and None in a text column) as an empty field; ints as ``1``,
+        bools as ``True``/``False``; a text field quoted when it holds a comma, a quote or a line
+        break (quotes doubled)."""
         fields = []
         for v in self._cols.values():
             if v.dtype.kind == "f":
@@ -125,14 +210,41 @@ class Columns:
                 for i in np.flatnonzero(np.isnan(v)).tolist():
                     out[i] = ""
             else:
-                out = [_csv_field(str(x)) for x in v.tolist()]
+                out = [_csv_field(_text(x)) for x in v.tolist()]
             fields.append(out)
         lines = [",".join(_csv_field(c) for c in self._cols)]
         lines += [",".join(row) for row in zip(*fields)]
         return "\n".join(lines) + "\n"
 
+    def __getstate__(self):
+        return self._cols, self._n
+
+    def __setstate__(self, state):
+        cols, n = state
+        for a in cols.values():           # an unpickled array comes back writable
+            a.setflags(write=False)
+        self._cols, self._n = cols, n
+
     def __repr__(self) -> str:
         return f"Columns({len(self)} rows: {', '.join(self._cols)})"
+
+
+def _column(v) -> np.ndarray:
+    """``v`` as a column array: numpy's array of it, or an object array of its items when they are
+    lists or tuples (one per row)."""
+    if isinstance(v, (list, tuple)) and any(isinstance(x, (list, tuple)) for x in v):
+        a = np.empty(len(v), dtype=object)
+        for i, x in enumerate(v):
+            a[i] = x
+        return a
+    return np.asarray(v)
+
+
+def _text(x) -> str:
+    """A cell of a column that is not float, as pandas writes it (None and NaN empty)."""
+    if x is None or (isinstance(x, float) and x != x):
+        return ""
+    return str(x)
 
 
 def _csv_field(text: str) -> str:

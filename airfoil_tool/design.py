@@ -45,8 +45,7 @@ from airfoil_tool.errors import InputError, SolverError, collect_warnings, field
 from airfoil_tool.ids import foil_key
 
 if TYPE_CHECKING:
-    import pandas as pd
-
+    from airfoil_tool.columns import Columns
     from airfoil_tool.design_checks import DesignCheck, SpinMatch
     from airfoil_tool.geometry import Airfoil
     from airfoil_tool.loft import WingMesh
@@ -100,7 +99,7 @@ class DesignResult:
     polarset: the PolarSet every stage used; polar_runs: the backend runs of this computation;
     polar_provenance: where each (foil, Re) polar came from (bundled, user, store, computed...;
     the computed ones are copied under ``polars/`` by :func:`write_design`);
-    screen: the DataFrame of :func:`airfoil_tool.scoring.screen`; shortlist: the foils scored;
+    screen: the table of :func:`airfoil_tool.scoring.screen` (Columns); shortlist: the foils scored;
     scores / scores_other: ScoreResult per Re under the configured Cp,min sense and the other;
     n_wings: the wing count (the vehicle's); rho_kg_m3, mu_Pa_s: the vehicle's air;
     planform: the designed wing; mesh: its loft; sims: run label -> SimResult;
@@ -127,7 +126,7 @@ class DesignResult:
     polarset: "PolarSet"
     polar_runs: tuple
     polar_provenance: tuple["PolarProvenance", ...]
-    screen: "pd.DataFrame"
+    screen: "Columns"
     shortlist: tuple[str, ...]
     score_options: "ScoreOptions"
     scores: tuple["ScoreResult", ...]
@@ -633,7 +632,7 @@ def compute_design(cfg: DesignConfig, vehicle: "Vehicle | None" = None, *, optim
     with fields_named(KEYS["screen"], as_keys=True, path=cfg.source):
         scr = scoring.screen(ps, (sc["re_min"], sc["re_max"]), (sc["alpha_min_deg"], sc["alpha_max_deg"]),
                              min_cl=sc["min_cl"] or None, k=sc["keep"], foils=study)
-        shortlist = list(scr.loc[scr["kept"], "foil"])
+        shortlist = scoring.kept_foils(scr)
         for extra in sc["always_keep"]:
             name = resolve_foil(extra, ps.foils, field="always_keep")
             if name not in shortlist:
@@ -1013,7 +1012,7 @@ def _figure_jobs(res, P: Mapping[str, Path], keys: Sequence[str]) -> dict[str, C
 
     def polar_comparison():
         m, opts = mid(), res.score_options
-        stars = {str(b.foil): float(b.alpha_deg) for b in m.best.itertuples(index=False)}
+        stars = {str(f): float(a) for f, a in zip(m.best["foil"].tolist(), m.best["alpha_deg"].tolist())}
         return plot_polars(res.polarset, m.re, P["polar_comparison"], foils=list(res.shortlist), marks=stars,
                            title=f"Shortlisted foils at Re = {m.re:.0f} (star: alpha*, Cp,min {opts.cpmin})")
 
@@ -1093,14 +1092,11 @@ class DesignFigures:
     def open(self, cfg: DesignConfig) -> None:
         """Fork the drawing process for the design of ``cfg``.
 
-        pandas, which the chain loads anyway (the screen's and the scores' tables), is imported
-        first, so the drawing process shares it: it needs it to read the batches it is sent. The
-        figures go into a folder of the temporary directory marked as this process's
-        (:func:`~airfoil_tool.fileio.make_owned_dir`); such folders left by killed runs are removed
-        first, once stale."""
+        The batches it is sent hold numpy arrays and :class:`~airfoil_tool.columns.Columns` tables,
+        so neither process imports pandas. The figures go into a folder of the temporary directory
+        marked as this process's (:func:`~airfoil_tool.fileio.make_owned_dir`); such folders left by
+        killed runs are removed first, once stale."""
         import tempfile
-
-        import pandas  # noqa: F401
 
         from airfoil_tool.fileio import clean_stale_owned_dirs, make_owned_dir
         from airfoil_tool.plots.parallel import start_drawing
@@ -1182,9 +1178,9 @@ def _write_files(res: DesignResult, root: Path, plan: dict[str, Path],
             key = f"polar_{foil_key(prov.foil)}_{prov.re:g}"
             write_bytes(P[key + "_sidecar"], sidecar_path(prov.source).read_bytes())
             write_bytes(P[key], Path(prov.source).read_bytes())
-        write_text(P["screen"], res.screen.to_csv(index=False))
+        write_text(P["screen"], res.screen.to_csv())
         write_text(P["score_json"], dumps_json([r.to_dict() for r in res.scores]) + "\n")
-        write_text(P["score_csv"], scoring.sweep_table(list(res.scores)).to_csv(index=False))
+        write_text(P["score_csv"], scoring.sweep_table(list(res.scores)).to_csv())
         write_wing_table(pf.table, P["wing_csv"])
         write_text(P["wing_json"], dumps_json(pf.to_dict()) + "\n")
         write_mesh(res.mesh, P["wing_stl"])

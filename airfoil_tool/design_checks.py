@@ -254,10 +254,10 @@ def _spin_match_check(m: SpinMatch) -> DesignCheck:
 
 def _alpha_check(pf: "Planform", tol: Tolerances) -> DesignCheck:
     t = pf.table
-    r = t["r_m"].to_numpy(float)
-    a = t["alpha_deg"].to_numpy(float)
-    ab = t["alpha_built_deg"].to_numpy(float) if "alpha_built_deg" in t.columns else np.full(r.size, np.nan)
-    lim = (t["twist_limited"].to_numpy(bool) if "twist_limited" in t.columns else np.zeros(r.size, bool))
+    r = np.asarray(t["r_m"], dtype=float)
+    a = np.asarray(t["alpha_deg"], dtype=float)
+    ab = np.asarray(t["alpha_built_deg"], dtype=float) if "alpha_built_deg" in t.columns else np.full(r.size, np.nan)
+    lim = (np.asarray(t["twist_limited"], dtype=bool) if "twist_limited" in t.columns else np.zeros(r.size, bool))
     diff = ab - a
     held = ~lim if not tol.alpha_twist_limited else np.ones(r.size, bool)
     key = "[checks] alpha_tolerance_deg"

@@ -17,6 +17,8 @@ import math
 from pathlib import Path
 from typing import Mapping, Sequence
 
+import numpy as np
+
 from airfoil_tool.numfmt import format_check
 from airfoil_tool.report import Figure, Section, Table
 
@@ -80,10 +82,10 @@ def _j_of(result, foil: str):
     from airfoil_tool.ids import foil_key
 
     b = result.best
-    hit = b[[foil_key(f) == foil_key(foil) for f in b["foil"]]]
-    if hit.empty:
+    hit = [i for i, f in enumerate(b["foil"].tolist()) if foil_key(f) == foil_key(foil)]
+    if not hit:
         return None
-    return float(hit["alpha_deg"].iloc[0]), float(hit["J"].iloc[0])
+    return float(b["alpha_deg"][hit[0]]), float(b["J"][hit[0]])
 
 
 def build_sections(res, files: Mapping[str, Path]) -> list[Section]:
@@ -252,8 +254,8 @@ def _screening(res) -> Section:
         + (f", plus {', '.join(sc['always_keep'])}" if sc["always_keep"] else "") + ". "
         f"Shortlist: **{', '.join(res.shortlist)}**."],
         [Table(["rank", "foil", "mean max Cl/Cd", "worst", "peak", "alpha at peak [deg]", "Re at peak", "kept"],
-               [[r.rank, r.foil, r.cl_cd_mean, r.cl_cd_min, r.cl_cd_peak, r.alpha_peak_deg, _re(r.re_peak), r.kept]
-                for r in scr.itertuples(index=False)])])
+               [[r["rank"], r["foil"], r["cl_cd_mean"], r["cl_cd_min"], r["cl_cd_peak"], r["alpha_peak_deg"],
+                 _re(r["re_peak"]), r["kept"]] for r in scr.records()])])
 
 
 # ------------------------------------------------------------------------------- 5: scores
@@ -267,20 +269,20 @@ def _scores(res, files, claims) -> Section:
     rows = []
     agree = 0
     for a, bb in zip(res.scores, res.scores_other):
-        ba, bo = a.best.iloc[0], bb.best.iloc[0]
+        ba, bo = a.best.row(0), bb.best.row(0)
         claim = paper.best_foil(a.re)
         if claim is None:
             verdict, why = "-", ""
-        elif foil_key(ba.foil) == foil_key(claim.foil):
+        elif foil_key(ba["foil"]) == foil_key(claim.foil):
             verdict, why = "reproduced", ""
             agree += 1
         else:
             verdict = "differs"
             theirs = _j_of(a, claim.foil)
-            why = (f"{claim.foil} J* {theirs[1]:.3f} at {theirs[0]:g} deg against {ba.J:.3f}"
+            why = (f"{claim.foil} J* {theirs[1]:.3f} at {theirs[0]:g} deg against {ba['J']:.3f}"
                    if theirs else f"{claim.foil} not on the shortlist")
-        rows.append([_re(a.re), ba.foil, ba.alpha_deg, ba.J, claim.foil if claim else "-", verdict, why,
-                     bo.foil, bo.alpha_deg])
+        rows.append([_re(a.re), ba["foil"], ba["alpha_deg"], ba["J"], claim.foil if claim else "-", verdict, why,
+                     bo["foil"], bo["alpha_deg"]])
     winners = _ranges([(r.re, r.winner) for r in res.scores])
     winners_other = _ranges([(r.re, r.winner) for r in res.scores_other])
     sd, fr = paper.BEST_FOIL
@@ -352,7 +354,7 @@ def _planform(res, files, claims) -> Section:
         paras.append(f"**Open chain.** The wing is designed at `[planform] omega_rad_s` = {tt['omega_rad_s']:g} rad/s "
                      "and not redesigned at the spin rate it reaches (`[planform] match_spin = false`); "
                      "section 8 compares the two.")
-    lim = t["twist_limited"].to_numpy(bool) if "twist_limited" in t.columns else None
+    lim = np.asarray(t["twist_limited"], dtype=bool) if "twist_limited" in t.columns else None
     n_lim = int(lim.sum()) if lim is not None else 0
     paras.append(
         f"omega = {tt['omega_rad_s']:.4g} rad/s, {res.n_wings} wings (the vehicle's), r = {p['r_root_m']:g} to "
@@ -377,19 +379,19 @@ def _planform(res, files, claims) -> Section:
     cols = [(h, c) for h, c in cols if c in t.columns]
     body = []
     for i in rows:
-        rec = t.iloc[i]
+        rec = t.row(i)
         body.append([_re(rec[c]) if c == "Re" else (bool(rec[c]) if c == "twist_limited" else
                      (rec[c] if c == "foil" else _f(rec[c], 4))) for _, c in cols])
     tables.append(Table([h for h, _ in cols], body,
                         caption=f"{len(rows)} of {len(t)} stations (every twist-limited one; all in wing.csv)"))
 
     # the paper's table beside this run's stations
-    r = t["r_m"].to_numpy(float)
+    r = np.asarray(t["r_m"], dtype=float)
     prow = []
     n_same = 0
     for row in paper.PLANFORM_TABLE:
         i = int(abs(r - row.r_m).argmin())
-        rec = t.iloc[i]
+        rec = t.row(i)
         same = foil_key(rec["foil"]) == foil_key(row.foil)
         n_same += same
         prow.append([row.r_m, row.foil, row.alpha_deg, row.cl, _f(rec["r_m"], 4), rec["foil"], _f(rec["alpha_deg"], 3),

@@ -503,12 +503,16 @@ def _winglet(base, rg: np.ndarray, h: float, sections: int):
 
 
 def loft_table(table, **kw) -> WingMesh:
-    """Loft a wing table (DataFrame with ``r_m``, ``chord_m``, ``pitch_deg`` (else ``alpha_deg``),
-    ``foil``); keyword arguments as :func:`loft_sections`."""
-    pcol = "pitch_deg" if "pitch_deg" in table.columns else "alpha_deg"
-    t = table.sort_values("r_m")
-    return loft_sections(t["r_m"].to_numpy(), t["chord_m"].to_numpy(), t[pcol].to_numpy(),
-                         list(t["foil"]), **kw)
+    """Loft a wing table (:class:`~airfoil_tool.columns.Columns`, or a pandas DataFrame, with
+    ``r_m``, ``chord_m``, ``pitch_deg`` (else ``alpha_deg``), ``foil``); keyword arguments as
+    :func:`loft_sections`."""
+    from airfoil_tool.columns import Columns
+
+    t = Columns.of(table)
+    pcol = "pitch_deg" if "pitch_deg" in t.columns else "alpha_deg"
+    t = t.sort_by("r_m")
+    return loft_sections(np.asarray(t["r_m"], dtype=float), np.asarray(t["chord_m"], dtype=float),
+                         np.asarray(t[pcol], dtype=float), [str(f) for f in t["foil"].tolist()], **kw)
 
 
 def foil_coords_from(foils) -> Callable[[str], np.ndarray]:

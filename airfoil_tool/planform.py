@@ -33,6 +33,7 @@ from typing import Sequence
 
 import numpy as np
 
+from airfoil_tool.columns import Columns
 from airfoil_tool.errors import InputError, collect_warnings, warn
 from airfoil_tool.rotor import Air, ChordLaw, Rotor
 
@@ -94,10 +95,11 @@ def pitch_for_alpha(rotor: Rotor, air: Air, section, omega_rad_s: float, alpha_r
 class Planform:
     """Result of :func:`design_planform`.
 
-    table: DataFrame with :data:`airfoil_tool.wingtable.WING_COLUMNS` then :data:`EXTRA_COLUMNS`
-        (``F`` loss factor, ``v_i_m_s`` induced velocity, ``W_m_s`` relative wind,
+    table: a :class:`~airfoil_tool.columns.Columns` table of :data:`airfoil_tool.wingtable.WING_COLUMNS`
+        then :data:`EXTRA_COLUMNS` (``F`` loss factor, ``v_i_m_s`` induced velocity, ``W_m_s`` relative wind,
         ``bem_thrust_N_per_m`` / ``bem_torque_Nm_per_m`` per wing from the BEM, ``dr_m`` the
-        annulus width, ``J`` the score of the chosen foil).
+        annulus width, ``J`` the score of the chosen foil, ``twist_limited`` bools);
+        ``table.to_frame()`` is it as a pandas DataFrame.
     totals: dict of floats (see :func:`design_planform`).
     inputs: every input, JSON-ready.
     warnings: warnings raised while designing (Re clamping, score flags...).
@@ -105,7 +107,7 @@ class Planform:
     rotor: the designed :class:`~airfoil_tool.rotor.Rotor` (foils and built pitch); air: its air.
     """
 
-    table: "pd.DataFrame"  # noqa: F821
+    table: Columns
     totals: dict
     inputs: dict
     warnings: list = field(default_factory=list)
@@ -114,10 +116,8 @@ class Planform:
     air: Air | None = None
 
     def to_dict(self) -> dict:
-        rows = []
-        for rec in self.table.to_dict(orient="records"):
-            rows.append({k: (v.item() if hasattr(v, "item") else v) for k, v in rec.items()})
-        return {"inputs": self.inputs, "totals": self.totals, "table": rows, "warnings": list(self.warnings)}
+        return {"inputs": self.inputs, "totals": self.totals, "table": self.table.records(),
+                "warnings": list(self.warnings)}
 
 
 
@@ -163,8 +163,6 @@ def design_planform(ps, omega_rad_s: float, rotor: Rotor | None = None, *, air: 
     wing, sum c dr), ``n_wings``, ``omega_rad_s``, ``as_built`` (the pitch-held totals).
     """
     import math
-
-    import pandas as pd
 
     from airfoil_tool import scoring
     from airfoil_tool.polars.section import SectionPolars
@@ -245,7 +243,7 @@ def design_planform(ps, omega_rad_s: float, rotor: Rotor | None = None, *, air: 
              "of the nearest station with F >= that, so these stations fly below alpha*")
     q = 0.5 * air.rho_kg_m3 * V ** 2 * c
     nan = np.full(n, np.nan)
-    table = pd.DataFrame({
+    cols = {
         "r_m": r, "V_m_s": V, "Re": re, "foil": chosen, "alpha_deg": a_star,
         "phi_deg": np.degrees(bem.phi_rad), "pitch_deg": np.degrees(built.pitch_rad),
         "chord_m": c, "cl": cl, "cd": cd, "cl_cd": cl / cd,
@@ -256,9 +254,10 @@ def design_planform(ps, omega_rad_s: float, rotor: Rotor | None = None, *, air: 
         "alpha_built_deg": np.degrees(as_built.alpha_rad) if as_built is not None else nan,
         "cl_built": as_built.cl if as_built is not None else nan,
         "lift_built_N_per_m": as_built.dT_dr_N_per_m if as_built is not None else nan,
-    })[WING_COLUMNS + EXTRA_COLUMNS]
+    }
+    table = Columns({k: cols[k] for k in WING_COLUMNS + EXTRA_COLUMNS})
     B = rotor.n_wings
-    lift_w = float(np.sum(table["lift_N_per_m"].to_numpy() * rotor.dr_m))
+    lift_w = float(np.sum(table["lift_N_per_m"] * rotor.dr_m))
     totals = {
         "n_wings": B, "omega_rad_s": omega,
         "lift_paper_N_per_wing": lift_w, "lift_paper_N": B * lift_w,

@@ -60,16 +60,14 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import TYPE_CHECKING, Iterable, Sequence
+from typing import Iterable, Sequence
 
 import numpy as np
 
+from airfoil_tool.columns import Columns
 from airfoil_tool.errors import InputError, collect_warnings, warn
 from airfoil_tool.numfmt import format_re, format_span
 from airfoil_tool.polars.model import median_steps
-
-if TYPE_CHECKING:  # pragma: no cover
-    import pandas as pd
 
 POINT_COLUMNS = ["foil", "alpha_deg", "cl", "cd", "cl_cd", "cpmin", "n_cl_cd", "n_cl", "n_cpmin", "J"]
 BEST_COLUMNS = ["foil", "alpha_deg", "cl", "cd", "cl_cd", "cpmin", "J", "flags"]
@@ -143,11 +141,12 @@ class ScoreOptions:
 class ScoreResult:
     """Scores of one Reynolds-number group: group ``index`` of a :class:`ScoreGroups`.
 
-    points: every pooled point; columns :data:`POINT_COLUMNS` (``n_*`` are the normalized terms,
-        ``n_cpmin`` NaN for foils without Cp,min).
-    best: one row per foil at alpha*, sorted by J descending; columns :data:`BEST_COLUMNS`
-        (``flags`` is a list of strings, see module docstring).
-    Both tables are built from the group's arrays on first use.
+    points: every pooled point; a :class:`~airfoil_tool.columns.Columns` table of
+        :data:`POINT_COLUMNS` (``n_*`` are the normalized terms, ``n_cpmin`` NaN for foils without
+        Cp,min).
+    best: one row per foil at alpha*, sorted by J descending; a Columns table of
+        :data:`BEST_COLUMNS` (``flags`` is a list of strings per row, see module docstring).
+    Both tables are built from the group's arrays on first use (``.to_frame()`` for a DataFrame).
     warnings: the warnings raised while scoring this group (also re-emitted through ``warn``).
     """
 
@@ -158,12 +157,12 @@ class ScoreResult:
     warnings: list[str] = field(default_factory=list)
 
     @cached_property
-    def points(self) -> pd.DataFrame:
-        return self.groups.points_frame(self.index)
+    def points(self) -> Columns:
+        return self.groups.points_table(self.index)
 
     @cached_property
-    def best(self) -> pd.DataFrame:
-        return self.groups.best_frame(self.index)
+    def best(self) -> Columns:
+        return self.groups.best_table(self.index)
 
     def to_dict(self) -> dict:
         """This group as a JSON-ready dict: re, weights, norm, cpmin, results (one per foil at
@@ -178,7 +177,7 @@ class ScoreResult:
                 "results": rows, "warnings": list(self.warnings)}
 
     def best_rows(self) -> list[tuple]:
-        """The ``best`` table as plain rows (:data:`BEST_COLUMNS`, best first), without pandas."""
+        """The ``best`` table as plain rows (:data:`BEST_COLUMNS`, best first)."""
         return self.groups.best_rows(self.index)
 
     @property
@@ -513,22 +512,18 @@ class ScoreGroups:
                          list(self.flags[k][i])))
         return rows
 
-    def best_frame(self, k: int) -> pd.DataFrame:
+    def best_table(self, k: int) -> Columns:
         """Group ``k``'s ``best`` table (see :class:`ScoreResult`)."""
-        import pandas as pd
+        return Columns.from_rows(self.best_rows(k), BEST_COLUMNS)
 
-        return pd.DataFrame(self.best_rows(k), columns=BEST_COLUMNS)
-
-    def points_frame(self, k: int) -> pd.DataFrame:
+    def points_table(self, k: int) -> Columns:
         """Group ``k``'s ``points`` table (see :class:`ScoreResult`)."""
         s = slice(int(self.start[k]), int(self.start[k + 1]))
-        import pandas as pd
-
         names = np.array(self.foils, dtype=object)
-        return pd.DataFrame({"foil": names[self.foil[s]], "alpha_deg": self.alpha_deg[s],
-                             "cl": self.cl[s], "cd": self.cd[s], "cl_cd": self.cl_cd[s],
-                             "cpmin": self.cpmin[s], "n_cl_cd": self.n_cl_cd[s], "n_cl": self.n_cl[s],
-                             "n_cpmin": self.n_cpmin[s], "J": self.J[s]})[POINT_COLUMNS]
+        return Columns({"foil": names[self.foil[s]], "alpha_deg": self.alpha_deg[s],
+                        "cl": self.cl[s], "cd": self.cd[s], "cl_cd": self.cl_cd[s],
+                        "cpmin": self.cpmin[s], "n_cl_cd": self.n_cl_cd[s], "n_cl": self.n_cl[s],
+                        "n_cpmin": self.n_cpmin[s], "J": self.J[s]})
 
     def result(self, k: int) -> ScoreResult:
         """Group ``k`` as a :class:`ScoreResult`."""
@@ -722,14 +717,14 @@ def score(ps, res: Iterable[float], foils: list[str] | None = None,
 class ScoreStudy:
     """A scoring run: the optional screening table, then one :class:`ScoreResult` per Re.
 
-    screening: the :func:`screen` table (``None`` when the run did not screen).
+    screening: the :func:`screen` table, Columns (``None`` when the run did not screen).
     results: the scored groups in the order of the Reynolds numbers asked for.
     foils: the foils that were scored (the screened ones; ``None`` = every foil of the set).
     options: how J was built (weights, normalization, Cp,min sense, alpha window).
     screen_k, min_cl: the screening step's "keep the best K" and minimum Cl (``None`` = unset).
     """
 
-    screening: pd.DataFrame | None
+    screening: Columns | None
     results: tuple[ScoreResult, ...]
     foils: tuple[str, ...] | None = None
     options: ScoreOptions = ScoreOptions()
@@ -751,7 +746,7 @@ class ScoreStudy:
         screening = None
         if self.screening is not None:
             screening = {"keep": self.screen_k, "min_cl": self.min_cl,
-                         "rows": self.screening.to_dict(orient="records")}
+                         "rows": self.screening.records()}
         return {"weights": [float(w) for w in o.weights], "norm": o.norm, "cpmin": o.cpmin,
                 "alpha_range_deg": None if o.alpha_range_deg is None else [float(x) for x in o.alpha_range_deg],
                 "re": [g["re"] for g in groups],
@@ -776,7 +771,7 @@ def score_study(ps, res: Iterable[float], foils: list[str] | None = None,
     if screen_k is not None:
         table = screen(ps, (min(res), max(res)), options.alpha_range_deg, min_cl=min_cl, k=screen_k,
                        foils=foils)
-        foils = [str(f) for f in table.loc[table["kept"], "foil"]]
+        foils = kept_foils(table)
     results = tuple(score(ps, res, foils, options))
     return ScoreStudy(table, results, None if foils is None else tuple(foils), options,
                       screen_k, min_cl)
@@ -785,27 +780,20 @@ def score_study(ps, res: Iterable[float], foils: list[str] | None = None,
 RESULT_COLUMNS = ["re", "rank", *BEST_COLUMNS, "weights", "norm", "cpmin_sense"]
 
 
-def results_table(results: Sequence[ScoreResult]) -> pd.DataFrame:
-    """One row per (Re, foil) at alpha* over several results: columns :data:`RESULT_COLUMNS`
-    (``rank`` 1 = best J* at that Re, ``flags`` and ``weights`` joined with ``;``)."""
-    import pandas as pd
-
-    frames = []
+def results_table(results: Sequence[ScoreResult]) -> Columns:
+    """One row per (Re, foil) at alpha* over several results, a Columns table of
+    :data:`RESULT_COLUMNS` (``rank`` 1 = best J* at that Re, ``flags`` and ``weights`` joined
+    with ``;``)."""
+    rows = []
     for res in results:
-        b = res.best.copy()
-        b.insert(0, "rank", range(1, len(b) + 1))
-        b.insert(0, "re", res.re)
-        b["flags"] = [";".join(f) for f in b["flags"]]
-        b["weights"] = ";".join(f"{w:g}" for w in res.options.weights)
-        b["norm"] = res.options.norm
-        b["cpmin_sense"] = res.options.cpmin
-        frames.append(b)
-    if not frames:
-        return pd.DataFrame(columns=RESULT_COLUMNS)
-    return pd.concat(frames, ignore_index=True)[RESULT_COLUMNS]
+        o = res.options
+        weights = ";".join(f"{w:g}" for w in o.weights)
+        for rank, (foil, a, cl, cd, e, cp, j, fl) in enumerate(res.best_rows(), start=1):
+            rows.append((float(res.re), rank, foil, a, cl, cd, e, cp, j, ";".join(fl), weights, o.norm, o.cpmin))
+    return Columns.from_rows(rows, RESULT_COLUMNS)
 
 
-def sweep_table(results: Sequence[ScoreResult]) -> pd.DataFrame:
+def sweep_table(results: Sequence[ScoreResult]) -> Columns:
     """Long table of J* and alpha* per (re, foil) over several results: re, foil, alpha_deg, J, rank."""
     return results_table(results)[["re", "foil", "alpha_deg", "J", "rank"]]
 
@@ -816,7 +804,7 @@ def sweep_table(results: Sequence[ScoreResult]) -> pd.DataFrame:
 
 def screen(ps, re_range: tuple[float, float], alpha_range_deg: tuple[float, float] | None,
            min_cl: float | None = None, k: int | None = None, foils: list[str] | None = None,
-           n_re: int = 5) -> pd.DataFrame:
+           n_re: int = 5) -> Columns:
     """The paper's screening step (Sec. "Candidate Airfoils and Screening Procedure").
 
     Each foil is rated by its best Cl/Cd inside the operating envelope: at ``n_re`` Reynolds
@@ -825,8 +813,9 @@ def screen(ps, re_range: tuple[float, float], alpha_range_deg: tuple[float, floa
     ``cl_cd_mean`` is the mean of these maxima (an Re where no point qualifies counts 0), the
     ranking metric; ``cl_cd_min`` the worst of them; ``cl_cd_peak`` / ``alpha_peak_deg`` /
     ``re_peak`` the best point of the envelope; ``n_re_ok`` how many Re had a qualifying point.
-    The best ``k`` (all when None) are marked ``kept``. Columns :data:`SCREEN_COLUMNS`, sorted
-    by ``cl_cd_mean`` descending.
+    The best ``k`` (all when None) are marked ``kept``. A :class:`~airfoil_tool.columns.Columns`
+    table of :data:`SCREEN_COLUMNS` (``rank``, ``n_re_ok``, ``n_re`` ints, ``kept`` bools), sorted
+    by ``cl_cd_mean`` descending (stably: equal means keep the order of the foils).
     """
     lo, hi = (float(re_range[0]), float(re_range[1]))
     if not (np.isfinite(hi) and lo > 0 and hi >= lo):
@@ -869,17 +858,16 @@ def screen(ps, re_range: tuple[float, float], alpha_range_deg: tuple[float, floa
                 peak = (float(e[i]), float(a[m][i]), float(re))
         b = np.array(best_per_re)
         ok = np.isfinite(b)
-        rows.append({"foil": name, "cl_cd_mean": float(np.where(ok, b, 0.0).mean()),
-                     "cl_cd_min": float(np.nanmin(b)) if ok.all() else 0.0,
-                     "cl_cd_peak": peak[0] if ok.any() else np.nan, "alpha_peak_deg": peak[1],
-                     "re_peak": peak[2], "n_re_ok": int(ok.sum()), "n_re": int(grid.size)})
+        rows.append((name, float(np.where(ok, b, 0.0).mean()), float(np.nanmin(b)) if ok.all() else 0.0,
+                     peak[0] if ok.any() else np.nan, peak[1], peak[2], int(ok.sum()), int(grid.size)))
         if not ok.all():
             warn(f"screen: {name} has no point in the envelope at {int((~ok).sum())} of {grid.size} Re "
                  f"({', '.join(format_re(x) for x in grid[~ok])})")
-    import pandas as pd
+    t = Columns.from_rows(rows, SCREEN_COLUMNS[1:-1]).sort_by("cl_cd_mean", descending=True)
+    t = t.with_column("rank", np.arange(1, len(t) + 1), at=0)
+    return t.with_column("kept", t["rank"] <= (k if k is not None else len(t)))
 
-    df = pd.DataFrame(rows)
-    df = df.sort_values("cl_cd_mean", ascending=False, kind="stable").reset_index(drop=True)
-    df.insert(0, "rank", np.arange(1, len(df) + 1))
-    df["kept"] = df["rank"] <= (k if k is not None else len(df))
-    return df[SCREEN_COLUMNS]
+
+def kept_foils(table: Columns) -> list[str]:
+    """The foils a :func:`screen` table keeps (its ``kept`` rows), in rank order."""
+    return [str(f) for f, kept in zip(table["foil"].tolist(), table["kept"].tolist()) if kept]

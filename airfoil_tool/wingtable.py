@@ -182,18 +182,19 @@ def read_wing_columns(path) -> Columns:
     return Columns({c: v[order] for c, v in cols.items()})
 
 
-def write_wing_table(df, path, force: bool = False) -> Path:
-    """Write ``df`` as a wing-table CSV: the :data:`WING_COLUMNS` present first, then extras.
+def write_wing_table(table, path, force: bool = False) -> Path:
+    """Write ``table`` (:class:`~airfoil_tool.columns.Columns`, or a pandas DataFrame) as a
+    wing-table CSV sorted by ``r_m``: the :data:`WING_COLUMNS` present first, then extras.
 
-    Floats are written at full precision (``repr``), so :func:`read_wing_table` gives the
+    Floats are written at full precision (``repr``), so :func:`read_wing_columns` gives the
     same numbers back. Atomic; refuses to overwrite unless ``force``.
     """
-    missing = [c for c in REQUIRED_COLUMNS if c not in df.columns]
-    if missing or ("pitch_deg" not in df.columns and "alpha_deg" not in df.columns):
+    t = Columns.of(table)
+    missing = [c for c in REQUIRED_COLUMNS if c not in t.columns]
+    if missing or ("pitch_deg" not in t.columns and "alpha_deg" not in t.columns):
         raise InputError(f"wing table lacks column(s) {', '.join(missing or ['pitch_deg/alpha_deg'])}")
-    cols = [c for c in WING_COLUMNS if c in df.columns] + [c for c in df.columns if c not in WING_COLUMNS]
-    out = df[cols].sort_values("r_m", kind="stable")
-    text = out.to_csv(index=False, lineterminator="\n")
+    cols = [c for c in WING_COLUMNS if c in t.columns] + [c for c in t.columns if c not in WING_COLUMNS]
+    text = t[cols].sort_by("r_m").to_csv()
     with atomic_path(path, force) as tmp:
         tmp.write_text(text, encoding="utf-8")
     return Path(path)

@@ -95,8 +95,8 @@ def plot_planform(pf, path, force: bool = False, transition_m=None) -> Path:
     check_figure_path(path, force)
     plt = _pyplot()
     t = pf.table
-    r = t["r_m"].to_numpy(float) * 1000.0
-    c = t["chord_m"].to_numpy(float) * 1000.0
+    r = np.asarray(t["r_m"], dtype=float) * 1000.0
+    c = np.asarray(t["chord_m"], dtype=float) * 1000.0
     foils = [str(f) for f in t["foil"]]
     inp = pf.inputs
     r0, r1 = inp["r_root_m"] * 1000.0, inp["r_tip_m"] * 1000.0
@@ -170,10 +170,10 @@ def plot_planform(pf, path, force: bool = False, transition_m=None) -> Path:
                          frameon=False, ncol=2, title="foil of each station (J-score choice)", title_fontsize=8)]
 
     # angles
-    lim = t["twist_limited"].to_numpy(bool) if "twist_limited" in t.columns else np.zeros(len(r), bool)
-    a_d = t["alpha_deg"].to_numpy(float)
-    pitch = t["pitch_deg"].to_numpy(float)
-    a_b = t["alpha_built_deg"].to_numpy(float) if "alpha_built_deg" in t.columns else np.full(len(r), np.nan)
+    lim = np.asarray(t["twist_limited"], dtype=bool) if "twist_limited" in t.columns else np.zeros(len(r), bool)
+    a_d = np.asarray(t["alpha_deg"], dtype=float)
+    pitch = np.asarray(t["pitch_deg"], dtype=float)
+    a_b = np.asarray(t["alpha_built_deg"], dtype=float) if "alpha_built_deg" in t.columns else np.full(len(r), np.nan)
     for a, b, on in _runs([bool(x) for x in lim]):
         if on:
             lo = edges[a] if a > 0 else r0
@@ -186,7 +186,7 @@ def plot_planform(pf, path, force: bool = False, transition_m=None) -> Path:
                  label="alpha as built (what the station meets)")
         ax2.plot(r, pitch - a_b, "^--", ms=3, color="0.45", lw=1,
                  label="inflow phi as built (pitch - alpha)")
-    phi_d = t["phi_deg"].to_numpy(float)
+    phi_d = np.asarray(t["phi_deg"], dtype=float)
     if lim.any():
         ax2.plot(r[lim], phi_d[lim], "x", ms=5, color="0.45",
                  label="phi that holding alpha* would need")

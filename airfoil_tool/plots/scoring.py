@@ -59,7 +59,7 @@ def plot_sweep(results, path, force: bool = False, title: str | None = None) -> 
     col = _colors(names)
     fig, (ax1, ax2) = fixed_subplots(2, 1, figsize=(11, 7.5), sharex=True, margins=SWEEP_MARGINS)
     for n in names:
-        g = t[t["foil"] == n].sort_values("re")
+        g = t[t["foil"] == n].sort_by("re")
         ax1.plot(g["re"], g["J"], "o-", ms=4, color=col[n], label=n)
         ax2.plot(g["re"], g["alpha_deg"], "o-", ms=4, color=col[n], label=n)
     win = t[t["rank"] == 1]
@@ -89,21 +89,20 @@ def plot_comparison(ps, result, path, force: bool = False) -> Path:
     check_figure_path(path, force)
     plt = _pyplot()
     pts = result.points
-    best = result.best.set_index("foil")
-    names = list(result.best["foil"])
+    best = {b["foil"]: b for b in result.best.records()}
+    names = list(best)
     col = _colors(names)
     fig, axs = plt.subplots(2, 2, figsize=(11, 8.5), constrained_layout=True)
     (a_cl, a_e), (a_cp, a_pol) = axs
     for n in names:
         from airfoil_tool.plots.polars import _break_gaps
 
-        g = pts[pts["foil"] == n].sort_values("alpha_deg")
-        b = best.loc[n]
+        g = pts[pts["foil"] == n].sort_by("alpha_deg")
+        b = best[n]
         c = col[n]
         lab = f"{n} (alpha*={b['alpha_deg']:g}, J*={b['J']:.3f})"
-        a, cl_, cd_, ld, cp = _break_gaps(g["alpha_deg"].to_numpy(float), g["cl"].to_numpy(float),
-                                          g["cd"].to_numpy(float), g["cl_cd"].to_numpy(float),
-                                          g["cpmin"].to_numpy(float))   # never bridge a gap
+        a, cl_, cd_, ld, cp = _break_gaps(g["alpha_deg"], g["cl"], g["cd"], g["cl_cd"],
+                                          g["cpmin"])   # never bridge a gap
         a_cl.plot(a, cl_, "-", color=c, label=lab)
         a_cl.plot([b["alpha_deg"]], [b["cl"]], "*", ms=12, color=c, mec="k")
         a_e.plot(a, ld, "-", color=c)

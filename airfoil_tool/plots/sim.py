@@ -50,8 +50,8 @@ def write_figures(res, vehicle, folder, force: bool = False) -> list[Path]:
         from airfoil_tool.fileio import os_problem
 
         raise os_problem(e, folder, "cannot make the folder") from None
-    h = res.history
-    t = h["t_s"].to_numpy()
+    h = res.records
+    t = np.asarray(h["t_s"])
     s = res.steady
     title = f"{res.vehicle}, aero {res.aero}"
     figs = []
@@ -71,8 +71,8 @@ def write_figures(res, vehicle, folder, force: bool = False) -> list[Path]:
     figs.append((fig, "sim_torque.png"))
 
     fig, ax = plt.subplots(figsize=(7, 4))
-    lift = h["wing_lift_N"].to_numpy()
-    mot = h["motor_thrust_vertical_N"].to_numpy()
+    lift = np.asarray(h["wing_lift_N"])
+    mot = np.asarray(h["motor_thrust_vertical_N"])
     ax.stackplot(t, lift, mot, labels=["wing lift", "motor thrust (vertical)"], alpha=0.8)
     ax.axhline(vehicle.weight_N, color="k", ls="--", lw=1, label=f"weight {vehicle.weight_N:.2f} N")
     ax.set_xlabel("time [s]")
@@ -127,12 +127,12 @@ def write_figures(res, vehicle, folder, force: bool = False) -> list[Path]:
 
 
 def power_history(res, vehicle) -> np.ndarray:
-    """Electrical power [W] at every record of ``res.history``: the paper's budget
+    """Electrical power [W] at every record of ``res.records``: the paper's budget
     (:func:`airfoil_tool.sim.power.power_terms`) of the instantaneous thrust, torques and spin."""
     from airfoil_tool.sim.power import power_terms
 
-    h = res.history
-    cols = [h[c].to_numpy(float) for c in ("motor_thrust_total_N", "motor_yaw_torque_Nm",
+    h = res.records
+    cols = [np.asarray(h[c], dtype=float) for c in ("motor_thrust_total_N", "motor_yaw_torque_Nm",
                                            "wing_drag_torque_Nm", "yaw_rate_rad_s")]
     return power_terms(*cols, vehicle.prop_area_m2, vehicle.air.rho_kg_m3, vehicle.motor_efficiency)["total_W"]
 
@@ -161,8 +161,8 @@ def plot_runs(results: Mapping[str, object], vehicle, path, force: bool = False,
     labels = list(results)
     for i, label in enumerate(labels):
         r = results[label]
-        h = r.history
-        t = h["t_s"].to_numpy()
+        h = r.records
+        t = np.asarray(h["t_s"])
         s = r.steady
         col = run_color(label, i)
         a_w.plot(*thin_line(t, h["yaw_rate_rad_s"]), color=col, lw=1.6,
