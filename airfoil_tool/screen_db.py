@@ -116,24 +116,25 @@ def rank_polars(ps, re_range, alpha_range_deg, min_cl=None, n_re: int = 5, rank_
     column, the mean over ``n_re`` Reynolds numbers of the window of the best merit with alpha in
     ``alpha_range_deg`` and Cl >= ``min_cl`` (an Re without a qualifying point counts 0), sorted by
     it (best first; ties keep the Cl/Cd order) and ranked again; the best ``k`` (all when None) are
-    ``kept``. ``foils``: the ids to rank (default every foil of ``ps``)."""
+    ``kept``. ``foils``: the ids to rank (default every foil of ``ps``). Returns a
+    :class:`~airfoil_tool.columns.Columns` table."""
     from airfoil_tool.scoring import ScoreOptions, polar_arrays, score, screen
 
     if rank_by not in RANKINGS:
         raise InputError(f"unknown ranking '{rank_by}'; choose {', '.join(RANKINGS)}", field="rank_by")
     if rank_by == "lq" and not (np.isfinite(solidity) and 0 < solidity < 2):
         raise InputError(f"local solidity {solidity!r} must be in (0, 2)", field="solidity")
-    df = screen(ps, re_range, alpha_range_deg, min_cl=min_cl, n_re=n_re, k=k, foils=foils)
+    t = screen(ps, re_range, alpha_range_deg, min_cl=min_cl, n_re=n_re, k=k, foils=foils)
     lo, hi = (float(v) for v in re_range)
     grid = [lo] if hi == lo else [float(r) for r in np.linspace(lo, hi, max(2, int(n_re)))]
-    names = list(df["foil"])
+    names = [str(f) for f in t["foil"].tolist()]
     if rank_by == "clcd":
-        merit = df["cl_cd_mean"].to_numpy(float)
+        merit = np.asarray(t["cl_cd_mean"], dtype=float)
     elif rank_by == "j":
         opts = ScoreOptions(alpha_range_deg=tuple(alpha_range_deg) if alpha_range_deg else None)
         total = dict.fromkeys(names, 0.0)
         for r in score(ps, grid, foils=names, options=opts):
-            for f, j in zip(r.best["foil"], r.best["J"]):
+            for f, j in zip(r.best["foil"].tolist(), r.best["J"].tolist()):
                 total[f] += float(j)
         merit = np.array([total[f] / len(grid) for f in names])
     else:
@@ -151,11 +152,9 @@ def rank_polars(ps, re_range, alpha_range_deg, min_cl=None, n_re: int = 5, rank_
                     m &= cl >= min_cl
                 if m.any():
                     merit[i] += float(np.max(lift_to_torque_merit(cl[m], cd[m], solidity))) / len(grid)
-    df = df.assign(merit=merit)
-    df = df.sort_values("merit", ascending=False, kind="stable").reset_index(drop=True)
-    df["rank"] = np.arange(1, len(df) + 1)
-    df["kept"] = df["rank"] <= (k if k is not None else len(df))
-    return df
+    t = t.with_column("merit", merit).sort_by("merit", descending=True)
+    t = t.with_column("rank", np.arange(1, len(t) + 1))
+    return t.with_column("kept", t["rank"] <= (k if k is not None else len(t)))
 
 
 def _rank(polars, re_range, alpha_range_deg, min_cl, n_re, rank_by, solidity):
@@ -227,7 +226,7 @@ def screen_database(folder: str | os.PathLike, re_range: tuple[float, float],
     if not polars:
         return DatabaseScreen(pd.DataFrame(columns=list(TABLE_COLUMNS)), tuple(unreadable),
                               failed_rows, _empty_set(), prescreen, (lo, hi), (a0, a1), rank_by)
-    pre = _rank(polars, (lo, hi), (a0, a1), min_cl, len(res1), rank_by, solidity)
+    pre = _rank(polars, (lo, hi), (a0, a1), min_cl, len(res1), rank_by, solidity).to_frame()
     pre = pre.rename(columns={"rank": "prescreen_rank", "merit": "prescreen_merit"})
     best = list(pre["foil"][: int(top_k)])
 
@@ -243,7 +242,7 @@ def screen_database(folder: str | os.PathLike, re_range: tuple[float, float],
     confirmed_set = PolarSet(conf_polars) if conf_polars else _empty_set()
     rows = []
     if conf_polars:
-        conf = _rank(conf_polars, (lo, hi), (a0, a1), min_cl, len(res2), rank_by, solidity)
+        conf = _rank(conf_polars, (lo, hi), (a0, a1), min_cl, len(res2), rank_by, solidity).to_frame()
         for r in conf.itertuples(index=False):
             rows.append({"foil": r.foil, "confirmed": True, "merit": r.merit, "cl_cd_mean": r.cl_cd_mean,
                          "cl_cd_min": r.cl_cd_min, "alpha_peak_deg": r.alpha_peak_deg,

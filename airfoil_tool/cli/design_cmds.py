@@ -106,7 +106,7 @@ def design_cmd(
     if as_json:
         doc = {
             "design": cfg.source, "out": str(out), "shortlist": list(res.shortlist), "n_wings": res.n_wings,
-            "winners": [{"re": r.re, "foil": r.winner, "alpha_deg": float(r.best["alpha_deg"].iloc[0])}
+            "winners": [{"re": r.re, "foil": r.winner, "alpha_deg": float(r.best["alpha_deg"][0])}
                         for r in res.scores],
             "planform": res.planform.totals,
             "spin_match": res.spin_match.to_dict() if res.spin_match is not None else None,

@@ -47,10 +47,10 @@ def _parse_exports(values: Optional[List[str]]) -> list[str]:
 def _print_planform(pf, file=None) -> None:
     t = pf.table
     rows = []
-    for rec in t.itertuples(index=False):
-        rows.append([rec.r_m, rec.V_m_s, format_re(rec.Re), rec.foil, rec.alpha_deg, rec.phi_deg, rec.pitch_deg,
-                     rec.chord_m, rec.cl, rec.cd, rec.cl_cd, rec.lift_N_per_m, rec.drag_N_per_m,
-                     rec.F, rec.v_i_m_s])
+    for rec in t.records():
+        rows.append([rec["r_m"], rec["V_m_s"], format_re(rec["Re"]), rec["foil"], rec["alpha_deg"], rec["phi_deg"],
+                     rec["pitch_deg"], rec["chord_m"], rec["cl"], rec["cd"], rec["cl_cd"], rec["lift_N_per_m"],
+                     rec["drag_N_per_m"], rec["F"], rec["v_i_m_s"]])
     inp = pf.inputs
     title = (f"Wing sections at omega = {format_number(inp['omega_rad_s'])} rad/s, {inp['n_wings']} wings, "
              f"r = {format_span(inp['r_root_m'], inp['r_tip_m'])} m (V = omega*r, Re = rho*V*c/mu)")

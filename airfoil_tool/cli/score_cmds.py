@@ -4,7 +4,7 @@ Each command parses its options, calls the library (:func:`airfoil_tool.scoring.
 :func:`airfoil_tool.scoring.screen`) and prints; the library checks the values and names the
 field it checked, mapped to the option the user typed by
 :func:`~airfoil_tool.errors.fields_named`. Only typer/pathlib/stdlib at top level;
-numpy/pandas/matplotlib are imported inside the commands.
+numpy/matplotlib are imported inside the commands.
 """
 
 from __future__ import annotations
@@ -64,12 +64,12 @@ def _rows(result):
             for foil, a, cl, cd, e, cp, j, fl in result.best_rows()]
 
 
-def _print_screen(df, header: str, file=None) -> None:
-    if "merit" not in df.columns:        # the paper's screen: the merit is the mean best Cl/Cd
-        df = df.assign(merit=df["cl_cd_mean"])
-    rows = [[r.rank, r.foil, r.merit, r.cl_cd_mean, r.cl_cd_min, r.cl_cd_peak, r.alpha_peak_deg,
-             format_re(r.re_peak), f"{r.n_re_ok}/{r.n_re}", bool(r.kept)]
-            for r in df.itertuples(index=False)]
+def _print_screen(table, header: str, file=None) -> None:
+    """The rows of a screen table; the paper's screen has no ``merit`` column: its merit is the mean
+    best Cl/Cd."""
+    rows = [[r["rank"], r["foil"], r.get("merit", r["cl_cd_mean"]), r["cl_cd_mean"], r["cl_cd_min"],
+             r["cl_cd_peak"], r["alpha_peak_deg"], format_re(r["re_peak"]), f"{r['n_re_ok']}/{r['n_re']}",
+             bool(r["kept"])] for r in table.records()]
     print_table(rows, SCREEN_HEAD, title=header, file=file)
 
 
@@ -177,7 +177,7 @@ def _write_score_outputs(ps, results, study, opts, pre, csv, plot, force) -> Non
     if csv is not None:
         from airfoil_tool.fileio import write_text
 
-        write_text(csv, scoring.results_table(results).to_csv(index=False, float_format="%.6g"),
+        write_text(csv, scoring.results_table(results).to_csv(float_format="%.6g"),
                    force=force)
     if plot is not None:
         from airfoil_tool.plots import scoring as splots
@@ -257,22 +257,22 @@ def screen_cmd(
         try:
             with collect_warnings() as caught:
                 ps = load_polar_set(polars)
-                df = rank_polars(ps, (lo, hi), win, min_cl, n_re, rank, sigma, k=keep, foils=foil_ids)
+                table = rank_polars(ps, (lo, hi), win, min_cl, n_re, rank, sigma, k=keep, foils=foil_ids)
         finally:  # also when the run stops on an error
             for m in caught:
                 warn(m)
     if as_json:
         print_json({"re_range": [lo, hi], "alpha_range_deg": list(win) if win else None, "min_cl": min_cl,
-                    "keep": keep, "n_re": int(df["n_re"].iloc[0]) if len(df) else n_re,
+                    "keep": keep, "n_re": int(table["n_re"][0]) if len(table) else n_re,
                     "rank_by": rank, "solidity": sigma,
-                    "results": df.to_dict(orient="records"), "warnings": list(caught)})
+                    "results": table.records(), "warnings": list(caught)})
     else:
-        _print_screen(df, f"Screening by {RANK_TITLES[rank]} over {_envelope(lo, hi, win, min_cl)} "
-                      f"({df['n_re'].iloc[0]} samples)" + (f": keep best {keep}" if keep else ""))
+        _print_screen(table, f"Screening by {RANK_TITLES[rank]} over {_envelope(lo, hi, win, min_cl)} "
+                      f"({table['n_re'][0]} samples)" + (f": keep best {keep}" if keep else ""))
     if csv is not None:
         from airfoil_tool.fileio import write_text
 
-        write_text(csv, df.to_csv(index=False, float_format="%.6g"), force=force)
+        write_text(csv, table.to_csv(float_format="%.6g"), force=force)
 
 
 DATABASE_OPTIONS = {"re_range": "--re", "alpha_range_deg": "--alpha", "min_cl": "--min-cl",
