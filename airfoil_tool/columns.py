@@ -7,7 +7,8 @@ the commands that read, compute and write these tables (``design``, ``planform``
 of a DataFrame the toolkit uses: ``len(t)`` is the number of rows, ``t["cl"]`` one column (a
 read-only array), ``t[["alpha_deg", "cl"]]`` a sub-table, ``t[mask]`` / ``t[:5]`` rows, ``"cl" in
 t`` asks for a column, ``t.columns`` names them, ``t.to_numpy()`` is the (rows, columns) block,
-:meth:`~Columns.records` the rows as dicts, :meth:`~Columns.sort_by` a sorted copy,
+:meth:`~Columns.records` the rows as dicts (:meth:`~Columns.by` keyed by a column),
+:meth:`~Columns.sort_by` a sorted copy,
 :meth:`~Columns.with_column` one more column. :meth:`Columns.to_csv` writes the bytes pandas'
 ``to_csv(index=False)`` writes; :meth:`Columns.to_frame` gives a pandas DataFrame for the places
 that want one (interactive use), and :meth:`Columns.of` takes one back.
@@ -138,6 +139,14 @@ class Columns:
         """Row ``i`` (negative counts from the end) as a dict of Python scalars."""
         return {k: v[i].item() if isinstance(v[i], np.generic) else v[i] for k, v in self._cols.items()}
 
+    def by(self, name: str) -> dict:
+        """The rows keyed by the values of column ``name`` (each value once): value -> :meth:`row`
+        dict, in row order (what ``DataFrame.set_index(name).loc[value]`` reads)."""
+        keys = self[name].tolist()
+        if len(set(keys)) != len(keys):
+            raise ValueError(f"column '{name}' repeats a value; it is no key")
+        return dict(zip(keys, self.records()))
+
     # -- new tables -----------------------------------------------------------------------
     def sort_by(self, name: str, descending: bool = False) -> "Columns":
         """The rows sorted by column ``name``, stably (equal values keep their order, also when
@@ -187,6 +196,17 @@ class Columns:
             elif not np.array_equal(a, b):
                 return False
         return True
+
+    def digest(self) -> str:
+        """A SHA-1 hex digest of the column names, dtypes and values: equal tables, equal digests
+        (a key for caches of results per table)."""
+        import hashlib
+
+        h = hashlib.sha1()
+        for k, v in self._cols.items():
+            h.update(f"{k}\0{v.dtype.str}\0".encode())
+            h.update(repr(v.tolist()).encode() if v.dtype.kind == "O" else np.ascontiguousarray(v).tobytes())
+        return h.hexdigest()
 
     # -- other forms ----------------------------------------------------------------------
     def to_frame(self):

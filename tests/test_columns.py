@@ -23,7 +23,7 @@ def test_invariant_columns_are_read_only_and_never_freeze_or_alias_the_callers_a
         t["x"][0] = 9.0
     a[0] = 5.0                                 # the caller's array stays writable ...
     assert t["x"][0] == 1.0                    # ... and the table does not see the change
-    assert t["n"].dtype == float and len(t) == 3 and t.columns == ("x", "n") and t.size == 6
+    assert t["n"].dtype.kind == "i" and len(t) == 3 and t.columns == ("x", "n") and t.size == 6
 
 
 @pytest.mark.parametrize("bad, words", [({"x": [1.0, 2.0], "y": [1.0]}, "column 'y' has 1 rows, expected 2"),

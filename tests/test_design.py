@@ -499,7 +499,7 @@ def test_invariant_score_section_says_this_runs_winners_where_the_paper_claims_i
         assert cells[1] == r.winner and cells[4] == claimed
         assert cells[5] == ("reproduced" if foil_key(r.winner) == foil_key(claimed) else "differs")
         if cells[5] == "differs":     # why: the claimed foil's own J* at this Re, beside the winner's
-            assert cells[6].startswith(f"{claimed} J* ") and f"against {float(r.best['J'].iloc[0]):.3f}" in cells[6]
+            assert cells[6].startswith(f"{claimed} J* ") and f"against {float(r.best['J'][0]):.3f}" in cells[6]
 
 
 def test_invariant_summary_lists_the_claims_and_the_checks(computed, tmp_path, quick_figures):

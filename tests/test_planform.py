@@ -56,7 +56,7 @@ def test_golden_v_re_chord_law_and_pitch_follow_their_formulas(ps):
     np.testing.assert_array_equal(t["Re"], RHO * t["V_m_s"] * t["chord_m"] / MU)
     # the paper's chord law at its nodes, linear in between
     np.testing.assert_allclose(t["chord_m"], [0.10, 0.19, 0.285, 0.27, 0.255, 0.24], rtol=1e-12)
-    free = ~t["twist_limited"].to_numpy()
+    free = ~t["twist_limited"]
     assert free.sum() >= 3  # only the loss-dominated end stations may be limited
     np.testing.assert_allclose((t["pitch_deg"] - t["alpha_deg"])[free], t["phi_deg"][free], atol=1e-12)
     np.testing.assert_allclose(np.tan(np.radians(t["phi_deg"])) * t["V_m_s"], t["v_i_m_s"], rtol=1e-9)
@@ -69,13 +69,13 @@ def test_golden_v_re_chord_law_and_pitch_follow_their_formulas(ps):
 
 def test_golden_foil_and_alpha_are_the_j_optimum_at_each_re(ps):
     pf = design_planform(ps, 8.0, geo(n_stations=7))
-    for row in pf.table.itertuples():
-        best = scoring.score_at_re(ps, row.Re).best.iloc[0]
-        assert row.foil == best["foil"] and row.alpha_deg == best["alpha_deg"]
-        assert row.cl == pytest.approx(ps.at(row.foil, row.Re, row.alpha_deg, "cl"), rel=1e-9)
-        assert row.cd == pytest.approx(ps.at(row.foil, row.Re, row.alpha_deg, "cd"), rel=1e-9)
+    for row in pf.table.records():
+        best = scoring.score_at_re(ps, row["Re"]).best.row(0)
+        assert row["foil"] == best["foil"] and row["alpha_deg"] == best["alpha_deg"]
+        assert row["cl"] == pytest.approx(ps.at(row["foil"], row["Re"], row["alpha_deg"], "cl"), rel=1e-9)
+        assert row["cd"] == pytest.approx(ps.at(row["foil"], row["Re"], row["alpha_deg"], "cd"), rel=1e-9)
     # with these polars the low-Re root prefers SD7037 and the outer wing Franky (paper's pattern)
-    assert pf.table["foil"].iloc[0] == "SD7037" and pf.table["foil"].iloc[-1] == "Franky"
+    assert pf.table["foil"][0] == "SD7037" and pf.table["foil"][-1] == "Franky"
 
 
 def test_invariant_momentum_equals_blade_element_at_every_station(ps):
@@ -213,11 +213,11 @@ def test_invariant_twist_limit_holds_the_inflow_of_the_nearest_healthy_station(p
     np.testing.assert_allclose(raw["pitch_deg"] - raw["alpha_deg"], raw["phi_deg"], atol=1e-12)
     assert not raw["twist_limited"].any()
     lim = design_planform(ps, 9.27, geo(n_stations=11), twist_limit_F=0.5).table
-    F = lim["F"].to_numpy()
+    F = lim["F"]
     bad = F < 0.5 * F.max()
-    assert bad.any() and (lim["twist_limited"].to_numpy() == bad).all()
-    twist = (lim["pitch_deg"] - lim["alpha_deg"]).to_numpy()
-    phi = lim["phi_deg"].to_numpy()
+    assert bad.any() and (lim["twist_limited"] == bad).all()
+    twist = lim["pitch_deg"] - lim["alpha_deg"]
+    phi = lim["phi_deg"]
     ok = np.flatnonzero(~bad)
     # limited end stations take the inflow angle of the nearest healthy one
     for i in np.flatnonzero(bad):
@@ -270,7 +270,7 @@ def test_invariant_swirl_keeps_the_designed_pitch_and_lowers_the_loads_as_the_be
         plain = design_planform(ps, 9.27)
         swirl = design_planform(ps, 9.27, swirl=True)
     # in hover the swirl-free balance sets phi, so the sections and their pitch are the same wing
-    pd.testing.assert_frame_equal(plain.table[WING_COLUMNS], swirl.table[WING_COLUMNS])
+    assert plain.table[WING_COLUMNS].equals(swirl.table[WING_COLUMNS])
     assert swirl.totals["thrust_N"] < 0.9 * plain.totals["thrust_N"]
     assert swirl.inputs["swirl"] is True and plain.inputs["swirl"] is False
     # the as-built loads are a pitch-held BEM with swirl of the built rotor (a second solve)

@@ -168,7 +168,7 @@ def test_invariant_as_built_wing_meets_its_design_alpha_where_not_twist_limited(
     geo = Rotor.from_chord_law(4, 0.40, 0.65, ChordLaw.default(), n_stations=13)
     pf = design_planform(ps, 9.27, geo, foils=["foilA"])
     t = pf.table
-    free = ~t["twist_limited"].to_numpy()
+    free = ~t["twist_limited"]
     # a second method: fly the built rotor with its pitch held
     built = solve_hover(pf.rotor, Air(), SectionPolars(ps, pf.rotor.foil), 9.27, re_speed="omega_r")
     np.testing.assert_allclose(np.degrees(built.alpha_rad), t["alpha_built_deg"], atol=1e-9)

@@ -96,12 +96,12 @@ def test_golden_hand_computed_alpha_star_and_ranking(norm, sense):
     r = score_at_re(two_foils(), 50e3, options=ScoreOptions(norm=norm, cpmin=sense))
     win, a_a, a_b = WINNERS[norm, sense]
     assert r.winner == win
-    best = r.best.set_index("foil")
-    assert best.loc["A", "alpha_deg"] == a_a and best.loc["B", "alpha_deg"] == a_b
+    best = r.best.by("foil")
+    assert best["A"]["alpha_deg"] == a_a and best["B"]["alpha_deg"] == a_b
     assert list(r.best["J"]) == sorted(r.best["J"], reverse=True)
-    assert best.loc["A", "J"] == pytest.approx(EXPECTED[norm, sense][("A", a_a)])
+    assert best["A"]["J"] == pytest.approx(EXPECTED[norm, sense][("A", a_a)])
     # the best row carries the polar values at alpha*
-    assert best.loc["B", "cl_cd"] == pytest.approx({4: 15, 2: 25}[a_b])
+    assert best["B"]["cl_cd"] == pytest.approx({4: 15, 2: 25}[a_b])
 
 
 def test_golden_weights_used_as_given_not_divided_by_their_sum():
@@ -123,12 +123,12 @@ def test_golden_polar_without_cpmin_drops_term_and_renormalizes():
     c = r.points[r.points["foil"] == "C"]
     # group max Cl/Cd 25, max Cl 1.2
     assert list(c["J"]) == pytest.approx([.625 * 20 / 25 + .375 * .5 / 1.2, .625 * 20 / 25 + .375 * .9 / 1.2])
-    assert math.isnan(c["n_cpmin"].iloc[0])
-    row = r.best.set_index("foil").loc["C"]
+    assert math.isnan(c["n_cpmin"][0])
+    row = r.best.by("foil")["C"]
     assert "no-cpmin" in row["flags"] and row["alpha_deg"] == 2
     assert any("no Cp,min" in m for m in r.warnings)
     # the other foils' Cp,min normalization is unchanged by C
-    a4 = r.points[(r.points["foil"] == "A") & (r.points["alpha_deg"] == 4)]["J"].iloc[0]
+    a4 = r.points[(r.points["foil"] == "A") & (r.points["alpha_deg"] == 4)]["J"][0]
     assert a4 == pytest.approx(EXPECTED["max", "reward"][("A", 4)])
 
 
@@ -138,8 +138,8 @@ def test_invariant_sense_of_cpmin_in_both_norms():
     for norm in ("max", "minmax"):
         rew = score_at_re(ps, 1e5, options=ScoreOptions(norm=norm, cpmin="reward"))
         pen = score_at_re(ps, 1e5, options=ScoreOptions(norm=norm, cpmin="penalize"))
-        assert rew.best["alpha_deg"].iloc[0] == 1  # most negative Cp,min scores 1
-        assert pen.best["alpha_deg"].iloc[0] == 0  # mildest scores 1
+        assert rew.best["alpha_deg"][0] == 1  # most negative Cp,min scores 1
+        assert pen.best["alpha_deg"][0] == 0  # mildest scores 1
         assert rew.points["n_cpmin"].max() == pytest.approx(1.0)
         assert pen.points["n_cpmin"].max() == pytest.approx(1.0)
 
@@ -169,16 +169,16 @@ def test_golden_re_interpolation_between_two_polars():
         pol("M", 60e3, [0, 2, 4], [.25, .55, .85], [.03, .03, .03], [-.7, -1.1, -1.5]),
     ])
     r = score_at_re(ps, 60e3)
-    L = r.points[r.points["foil"] == "L"].set_index("alpha_deg")
+    L = r.points[r.points["foil"] == "L"]
     assert list(L["cl"]) == pytest.approx([.25, .6, .9])
     assert list(L["cd"]) == pytest.approx([.03, .03, .045])
     assert list(L["cpmin"]) == pytest.approx([-.7, -1.1, -1.8])
     # Cl/Cd of the interpolated polar = interpolated Cl / interpolated Cd
-    assert L.loc[2, "cl_cd"] == pytest.approx(.6 / .03)
+    assert L.by("alpha_deg")[2]["cl_cd"] == pytest.approx(.6 / .03)
     r50 = score_at_re(ps, 50e3, foils=["L"])
-    L50 = r50.points.set_index("alpha_deg")
-    assert L50.loc[4, "cl"] == pytest.approx(.75 * .8 + .25 * 1.0)
-    assert not any("re-clamped" in f for f in r.best["flags"].sum())
+    L50 = r50.points.by("alpha_deg")
+    assert L50[4]["cl"] == pytest.approx(.75 * .8 + .25 * 1.0)
+    assert not any("re-clamped" in f for fl in r.best["flags"] for f in fl)
 
 
 def test_robust_re_outside_every_polar_is_clamped_flagged_and_warned():
@@ -192,12 +192,12 @@ def test_robust_re_outside_every_polar_is_clamped_flagged_and_warned():
     assert any(issubclass(x.category, AirfoilWarning) for x in w)
     assert r.warnings, "clamping must be reported in the result"
     assert list(r.points["cl"]) == pytest.approx([.2, .5, .8])  # the 40k polar
-    assert "re-clamped" in r.best["flags"].iloc[0]
+    assert "re-clamped" in r.best["flags"][0]
     with pytest.warns(AirfoilWarning, match=r"Re 500k is outside its polar range 40k\.\.80k; "
                                             r"clamped to the Re 80k polar"):
         hi = score_at_re(ps, 500e3)
     assert list(hi.points["cl"]) == pytest.approx([.3, .7, 1.0])
-    assert "re-clamped" in hi.best["flags"].iloc[0]
+    assert "re-clamped" in hi.best["flags"][0]
     assert any("clamp" in m.lower() or "range" in m for m in hi.warnings)
 
 
@@ -226,12 +226,12 @@ def test_golden_flags_alpha_edge_window_edge_and_gap():
             [-1, -1, -1, -1, -1, -1]),
     ])
     r = score_at_re(ps, 1e5)
-    f = r.best.set_index("foil")["flags"]
+    f = {k: row["flags"] for k, row in r.best.by("foil").items()}
     assert "alpha-edge" in f["E"]          # best at the last computed alpha
     assert "gap" in f["G"] and "alpha-edge" not in f["G"]
     w = score_at_re(ps, 1e5, options=ScoreOptions(alpha_range_deg=(0, 2)))
-    fw = w.best.set_index("foil")["flags"]
-    assert fw["E"] == ["window-edge"] and w.best.set_index("foil").loc["E", "alpha_deg"] == 2
+    fw = {k: row["flags"] for k, row in w.best.by("foil").items()}
+    assert fw["E"] == ["window-edge"] and w.best.by("foil")["E"]["alpha_deg"] == 2
     # points outside the window never enter the group: max Cl of the group is .6
     assert w.points["cl"].max() == pytest.approx(.6)
 
@@ -254,7 +254,7 @@ def test_invariant_score_many_re_matches_one_by_one():
     many = score(ps, [50e3, 50e3])
     one = score_at_re(ps, 50e3)
     assert len(many) == 2
-    pd.testing.assert_frame_equal(many[0].best, one.best)
+    assert many[0].best.equals(one.best)
     d = one.to_dict()
     assert d["re"] == 50000 and d["weights"] == [.5, .3, .2] and d["norm"] == "max"
     assert [x["foil"] for x in d["results"]] == list(one.best["foil"])
@@ -271,15 +271,15 @@ def test_golden_screen_ranks_by_cl_cd_in_envelope():
     # Re 40k, 80k; alpha 0..4: A max Cl/Cd 25 (40k: 10,20,25) and 30 (80k: 20,30,25); B 20 / 20
     df = screen(ps, (40e3, 80e3), (0, 4), n_re=2)
     assert list(df["foil"]) == ["A", "B"]
-    assert df.set_index("foil").loc["A", "cl_cd_mean"] == pytest.approx((25 + 30) / 2)
-    assert df.set_index("foil").loc["A", "alpha_peak_deg"] == 2
-    assert df.set_index("foil").loc["A", "re_peak"] == 80e3
+    assert df.by("foil")["A"]["cl_cd_mean"] == pytest.approx((25 + 30) / 2)
+    assert df.by("foil")["A"]["alpha_peak_deg"] == 2
+    assert df.by("foil")["A"]["re_peak"] == 80e3
     # with alpha up to 6 B reaches 1.3/.05 = 26 at both Re; min Cl 1.1 leaves A only 1.2/.1 = 12
     df2 = screen(ps, (40e3, 80e3), (0, 6), min_cl=1.1, k=1, n_re=2)
     assert list(df2["foil"]) == ["B", "A"]
     assert list(df2["kept"]) == [True, False]
-    assert df2.set_index("foil").loc["B", "cl_cd_mean"] == pytest.approx(26)
-    assert df2.set_index("foil").loc["A", "cl_cd_mean"] == pytest.approx(12)
+    assert df2.by("foil")["B"]["cl_cd_mean"] == pytest.approx(26)
+    assert df2.by("foil")["A"]["cl_cd_mean"] == pytest.approx(12)
 
 
 def test_invariant_fast_polar_arrays_equal_polarset_at_re():

@@ -106,12 +106,12 @@ def test_golden_bundled_polars_match_the_reference_j_at_every_re(bundled, norm, 
         results = score(bundled, RES, options=opts)
     for re, r in zip(RES, results):
         ref = reference_scores(bundled, bundled.foils, re, norm, sense, window=window)
-        best = r.best.set_index("foil")
-        assert set(best.index) == set(ref)
+        best = r.best.by("foil")
+        assert set(best) == set(ref)
         for f, (a, j, flags) in ref.items():
-            assert best.loc[f, "alpha_deg"] == a, (re, f)
-            assert best.loc[f, "J"] == pytest.approx(j, rel=1e-9, abs=1e-12), (re, f)
-            assert list(best.loc[f, "flags"]) == flags, (re, f)
+            assert best[f]["alpha_deg"] == a, (re, f)
+            assert best[f]["J"] == pytest.approx(j, rel=1e-9, abs=1e-12), (re, f)
+            assert list(best[f]["flags"]) == flags, (re, f)
         ranked = sorted(ref, key=lambda f: -ref[f][1])
         assert list(r.best["foil"]) == ranked
 
@@ -124,7 +124,7 @@ def test_golden_weights_other_than_the_paper_match_the_reference(bundled):
             rs = score(bundled, [30e3, 75e3], foils, ScoreOptions(weights=weights))
         for r in rs:
             ref = reference_scores(bundled, foils, r.re, weights=weights)
-            got = {row.foil: (row.alpha_deg, row.J) for row in r.best.itertuples()}
+            got = {row["foil"]: (row["alpha_deg"], row["J"]) for row in r.best.records()}
             for f, (a, j, _) in ref.items():
                 assert got[f][0] == a and got[f][1] == pytest.approx(j, rel=1e-9)
 
@@ -137,9 +137,9 @@ def test_invariant_foil_order_does_not_change_any_result(bundled):
         a = score_groups(bundled, RES, names)
         b = score_groups(bundled, RES, list(rng.permutation(names)))
     for k in range(len(RES)):
-        ra = a.result(k).best.set_index("foil").sort_index()
-        rb = b.result(k).best.set_index("foil").sort_index()
-        pd.testing.assert_frame_equal(ra, rb)
+        ra = a.result(k).best.sort_by("foil")
+        rb = b.result(k).best.sort_by("foil")
+        assert ra.equals(rb)
 
 
 def test_invariant_many_re_at_once_equal_each_re_alone(bundled):
@@ -150,8 +150,8 @@ def test_invariant_many_re_at_once_equal_each_re_alone(bundled):
         many = score_groups(bundled, RES[::-1], None, opts)
         for k, re in enumerate(RES[::-1]):
             one = score_at_re(bundled, re, None, opts)
-            pd.testing.assert_frame_equal(many.result(k).best, one.best)
-            pd.testing.assert_frame_equal(many.result(k).points, one.points)
+            assert many.result(k).best.equals(one.best)
+            assert many.result(k).points.equals(one.points)
 
 
 def _copy(p: Polar, foil: str, cd_factor: float = 1.0) -> Polar:
@@ -170,7 +170,7 @@ def test_invariant_one_cd_factor_for_every_foil_changes_nothing(bundled):
         warnings.simplefilter("ignore")
         for re in (40e3, 55e3):
             a, b = score_at_re(base, re), score_at_re(halved, re)
-            pd.testing.assert_series_equal(a.best["J"], b.best["J"])
+            np.testing.assert_array_equal(a.best["J"], b.best["J"])
             assert list(a.best["foil"]) == list(b.best["foil"])
             assert list(a.best["alpha_deg"]) == list(b.best["alpha_deg"])
 
@@ -185,10 +185,10 @@ def test_invariant_a_copy_with_half_the_drag_ranks_first_by_a_known_margin(bundl
         top = plain.winner
         twin = [_copy(p, "twin", 0.5) for p in keep if p.foil == top]
         r = score_at_re(PolarSet(keep + twin), 60e3, options=ScoreOptions(weights=(1, 0, 0)))
-        best = r.best.set_index("foil")
-        assert r.winner == "twin" and best.loc["twin", "J"] == 1.0
-        assert best.loc[top, "J"] == pytest.approx(0.5, rel=1e-12)
-        assert best.loc[top, "alpha_deg"] == best.loc["twin", "alpha_deg"]
+        best = r.best.by("foil")
+        assert r.winner == "twin" and best["twin"]["J"] == 1.0
+        assert best[top]["J"] == pytest.approx(0.5, rel=1e-12)
+        assert best[top]["alpha_deg"] == best["twin"]["alpha_deg"]
         # with the paper's weights the twin still beats its original (more Cl/Cd, same Cl, Cp,min)
         r2 = score_at_re(PolarSet(keep + twin), 60e3)
         order = list(r2.best["foil"])

@@ -89,7 +89,7 @@ def plot_comparison(ps, result, path, force: bool = False) -> Path:
     check_figure_path(path, force)
     plt = _pyplot()
     pts = result.points
-    best = {b["foil"]: b for b in result.best.records()}
+    best = result.best.by("foil")
     names = list(best)
     col = _colors(names)
     fig, axs = plt.subplots(2, 2, figsize=(11, 8.5), constrained_layout=True)

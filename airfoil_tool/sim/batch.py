@@ -10,7 +10,7 @@ and members that fly the same wing on the same vehicle air share one lazily fill
 the wing's nodes once).
 
 A member is a :class:`SimCase`, a :class:`~airfoil_tool.sim.vehicle.Vehicle` (flown with its own
-wing table), a wing table (a DataFrame, flown on ``vehicle=``) or a ``(vehicle, wing)`` pair.
+wing table), a wing table (Columns or a DataFrame, flown on ``vehicle=``) or a ``(vehicle, wing)`` pair.
 Failures come back as data (:class:`~airfoil_tool.executor.Outcome`), in input order.
 """
 
@@ -78,12 +78,9 @@ def _table_key(case: SimCase, st: _Settings):
     if w is None:
         wing_id = ("file", v.wings.table)
     else:
-        import hashlib
+        from airfoil_tool.columns import Columns
 
-        import pandas.util
-
-        wing_id = ("table", hashlib.sha1(pandas.util.hash_pandas_object(w, index=True).values.tobytes()
-                                         + repr(list(w.columns)).encode()).hexdigest())
+        wing_id = ("table", Columns.of(w).digest())
     # every field of [wings] and [air] (the model is built from them), the model and the polars
     return (wing_id, repr(v.wings), repr(v.air), st.aero, id(st.polars))
 
