@@ -56,6 +56,27 @@ def test_e2e_design_writes_report_and_every_step_file(design):
     assert abs(checks["design_spin"]["value"]) <= 0.02 and abs(checks["design_lift"]["value"]) <= 0.05
 
 
+def test_invariant_design_imports_no_pandas_in_any_of_its_processes(tmp_path):
+    # -X importtime lists every module each process imports on stderr; the forked drawing processes
+    # inherit the flag and stderr, so the listing covers the whole process tree of the command
+    import os
+    import subprocess
+    import sys
+
+    from conftest import REPO
+
+    env = dict(os.environ)
+    env.setdefault("PYTHONPATH", str(REPO))
+    r = subprocess.run([sys.executable, "-X", "importtime", "-m", "airfoil_tool", "design", "--out",
+                        str(tmp_path / "d")], cwd=REPO, capture_output=True, text=True, timeout=600, env=env)
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert (tmp_path / "d" / "sim_compare.png").is_file() and (tmp_path / "d" / "score_vs_re.png").is_file()
+    imported = [line.rsplit("|", 1)[-1].strip() for line in r.stderr.splitlines()
+                if line.startswith("import time:")]
+    assert "matplotlib.pyplot" in imported        # the drawing processes' imports are in the listing
+    assert [m for m in imported if m.split(".")[0] == "pandas"] == []
+
+
 def test_e2e_design_numbers_match_the_individual_commands(design):
     out, doc = design
     # the planform of the report is what `airfoil planform` prints for the same inputs
