@@ -50,7 +50,7 @@ mean span coordinate): by default the mesh coordinate is the radius.
 Stations: ``stations`` planes from 1 % of the span inside the root face to 1 % inside the tip
 face, evenly spaced (the end faces themselves are not cut), or the radii ``r_m`` given.
 
-numpy at module level; trimesh (reading), scipy (hull, splines) and pandas inside the functions.
+numpy at module level; trimesh (reading) and scipy (hull, splines) inside the functions.
 """
 
 from __future__ import annotations
@@ -279,18 +279,17 @@ class WingMeasurement:
     warnings: tuple[str, ...] = ()
 
     def table(self, alpha_from_pitch: bool = False):
-        """The wing table (DataFrame): ``r_m, chord_m, foil, pitch_deg, t_c, camber,
-        foil_distance`` (plus ``alpha_deg = pitch_deg`` with ``alpha_from_pitch``), one row per
-        station, sorted by r. ``simulate --wing`` and ``trim`` read it (pitch held)."""
-        import pandas as pd
+        """The wing table (a :class:`~airfoil_tool.columns.Columns` table): ``r_m, chord_m, foil,
+        pitch_deg, t_c, camber, foil_distance`` (plus ``alpha_deg = pitch_deg`` with
+        ``alpha_from_pitch``), one row per station, sorted by r. ``simulate --wing`` and ``trim``
+        read it (pitch held)."""
+        from airfoil_tool.columns import Columns
 
-        rows = [{"r_m": s.r_m, "chord_m": s.chord_m, "foil": s.foil, "pitch_deg": s.pitch_deg,
-                 "t_c": s.t_c, "camber": s.camber, "foil_distance": s.foil_distance}
-                for s in self.stations]
-        df = pd.DataFrame(rows, columns=TABLE_COLUMNS).sort_values("r_m").reset_index(drop=True)
+        rows = [(s.r_m, s.chord_m, s.foil, s.pitch_deg, s.t_c, s.camber, s.foil_distance) for s in self.stations]
+        t = Columns.from_rows(rows, TABLE_COLUMNS).sort_by("r_m")
         if alpha_from_pitch:
-            df.insert(3, "alpha_deg", df["pitch_deg"])
-        return df
+            t = t.with_column("alpha_deg", t["pitch_deg"], at=3)
+        return t
 
     def to_dict(self) -> dict:
         from dataclasses import asdict
@@ -637,9 +636,11 @@ def write_measured_table(m: WingMeasurement, path, force: bool = False, *, sourc
 
     name = source_name if source_name is not None else (Path(m.source).name if m.source else "(in memory)")
     head = "".join(f"# {ln}\n" for ln in measurement_comments(m, name, alpha_from_pitch, command))
-    df = m.table(alpha_from_pitch)
-    df = df.round({k: v for k, v in WRITE_DECIMALS.items() if k in df.columns})
+    t = m.table(alpha_from_pitch)
+    for k, v in WRITE_DECIMALS.items():
+        if k in t.columns:
+            t = t.with_column(k, np.round(np.asarray(t[k], dtype=float), v))
     with atomic_path(path, force) as tmp:
-        write_wing_table(df, tmp, force=True)
+        write_wing_table(t, tmp, force=True)
         tmp.write_text(head + tmp.read_text(encoding="utf-8"), encoding="utf-8")
     return Path(path)

@@ -87,11 +87,11 @@ def test_golden_round_trip_of_a_lofted_table_through_stl(foil, tmp_path):
 def test_golden_between_stations_the_loft_is_ruled():
     m = M.measure_wing(mesh_of(table("franky")), stations=13)
     df = m.table()
-    chord, pitch = ruled(df["r_m"].to_numpy())
+    chord, pitch = ruled(df["r_m"])
     assert np.abs(df["chord_m"] - chord).max() < 0.5e-3
     assert np.abs(df["pitch_deg"] - pitch).max() < 0.1
     # 1 % of the span inside each end face, evenly spaced
-    assert df["r_m"].iloc[0] == pytest.approx(0.4025) and df["r_m"].iloc[-1] == pytest.approx(0.6475)
+    assert df["r_m"][0] == pytest.approx(0.4025) and df["r_m"][-1] == pytest.approx(0.6475)
 
 
 @pytest.mark.slow
@@ -100,11 +100,11 @@ def test_golden_round_trip_of_a_designed_planform():
     from airfoil_tool.polars.formats import load_polar_set
 
     tab = quiet(design_planform, load_polar_set(), 9.27).table
-    inner = tab.iloc[1:-1]
+    inner = tab[1:-1]
     m = M.measure_wing(mesh_of(tab), r_m=inner["r_m"])
     df = m.table()
-    assert np.abs(df["chord_m"].to_numpy() - inner["chord_m"].to_numpy()).max() < 0.5e-3
-    assert np.abs(df["pitch_deg"].to_numpy() - inner["pitch_deg"].to_numpy()).max() < 0.1
+    assert np.abs(df["chord_m"] - inner["chord_m"]).max() < 0.5e-3
+    assert np.abs(df["pitch_deg"] - inner["pitch_deg"]).max() < 0.1
     assert list(df["foil"]) == list(inner["foil"])
 
 
@@ -451,10 +451,11 @@ def test_golden_flight_wing_is_the_built_wing(flight):
     assert (m.span_axis, m.span_detected, m.motion, m.up, m.up_from) == ("z", True, "+y", "+x", "camber")
     assert (m.r_root_m, m.r_tip_m) == (pytest.approx(0.40), pytest.approx(0.65)) and not m.warnings
     c_mm, p = 1000 * df["chord_m"], df["pitch_deg"]
-    assert 102 < c_mm.iloc[0] < 106 and c_mm.max() == pytest.approx(286, abs=1) and c_mm.iloc[-1] == pytest.approx(241, abs=1)
-    assert p.iloc[0] == pytest.approx(8.8, abs=0.15)
-    assert p[df["r_m"] > 0.44].between(9.85, 10.1).all()
-    assert df["foil"].iloc[0] == "sd7037" and (df["foil"][df["r_m"] > 0.43] == "franky").all()
+    assert 102 < c_mm[0] < 106 and c_mm.max() == pytest.approx(286, abs=1) and c_mm[-1] == pytest.approx(241, abs=1)
+    assert p[0] == pytest.approx(8.8, abs=0.15)
+    outer = p[df["r_m"] > 0.44]
+    assert ((outer >= 9.85) & (outer <= 10.1)).all()
+    assert df["foil"][0] == "sd7037" and (df["foil"][df["r_m"] > 0.43] == "franky").all()
     assert df["foil_distance"].max() < 0.005
 
 
@@ -466,7 +467,7 @@ def test_golden_shipped_hardware_wing_is_the_measurement_of_the_flight_wing(flig
     df = flight.table()
     assert list(shipped["foil"]) == list(df["foil"])
     for col, tol in [("r_m", 1e-6), ("chord_m", 1e-6), ("pitch_deg", 1e-4), ("t_c", 1e-5), ("camber", 1e-5)]:
-        assert np.abs(shipped[col].to_numpy() - df[col].to_numpy()).max() <= tol, col
+        assert np.abs(shipped[col].to_numpy() - df[col]).max() <= tol, col
     assert np.allclose(shipped["alpha_deg"], shipped["pitch_deg"])
 
 
