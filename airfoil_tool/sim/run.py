@@ -15,8 +15,9 @@ Engines (``engine=``): ``python`` is the reference loop in plain Python floats
 ``compiled`` is the same loop compiled by numba (:mod:`airfoil_tool.sim.fastloop`, the ``fast``
 extra), equal to the reference to rounding and about 20x faster in the loop; ``auto`` (default)
 takes ``AIRFOIL_SIM_ENGINE`` when set, else ``compiled`` when numba is importable (short runs in a
-process without numba loaded stay in Python: :func:`resolve_engine`). The loop needs no pandas: :func:`integrate` returns plain
-arrays and :func:`simulate` builds the history DataFrame from them at the end.
+process without numba loaded stay in Python: :func:`resolve_engine`). The loop needs no pandas:
+:func:`integrate` returns plain arrays and :func:`simulate` keeps them as a
+:class:`~airfoil_tool.columns.Columns` table (:attr:`SimResult.records`).
 """
 
 from __future__ import annotations
@@ -107,7 +108,7 @@ class SimResult:
     q_rad_s, wing_lift_N, wing_drag_torque_Nm, wing_induced_velocity_m_s, motor_thrust_total_N,
     motor_thrust_vertical_N, motor_yaw_torque_Nm, motor_yaw_canted_Nm, motor_yaw_reaction_Nm,
     residual_torque_Nm, f1_N .. fn_N. :attr:`history` is the same table as a pandas DataFrame
-    (built on first use).
+    (built on first use; it imports pandas, which nothing of the toolkit reads it through).
     ``steady``: the summary of the settled state (the ``steady`` block of ``--json``). ``checks``: list of
     {name, ok, value, limit}. ``elements``: per-element table at the steady state (Columns).
     """
@@ -200,7 +201,8 @@ def simulate(vehicle, wing=None, polars=None, aero: str = "bemt",
              waypoints=()) -> SimResult:
     """Simulate spinning hover of ``vehicle`` (see the module docstring).
 
-    ``wing``: a wing table (DataFrame) replacing the vehicle's; ``wing_model``: a built
+    ``wing``: a wing table (:class:`~airfoil_tool.columns.Columns`, e.g. ``Planform.table``, or a
+    DataFrame) replacing the vehicle's; ``wing_model``: a built
     :class:`WingModel` (then ``wing``, ``polars`` and ``aero`` are not used to build one);
     ``table``: a :class:`WingLoadTable` of that model to reuse (its solved nodes are kept, so
     runs of one wing share them). ``progress(k)`` is called with the number of steps done every
