@@ -108,7 +108,7 @@ class SimResult:
     q_rad_s, wing_lift_N, wing_drag_torque_Nm, wing_induced_velocity_m_s, motor_thrust_total_N,
     motor_thrust_vertical_N, motor_yaw_torque_Nm, motor_yaw_canted_Nm, motor_yaw_reaction_Nm,
     residual_torque_Nm, f1_N .. fn_N. :attr:`history` is the same table as a pandas DataFrame
-    (built on first use; it imports pandas, which nothing of the toolkit reads it through).
+    (built on first use; it imports pandas: the toolkit itself reads :attr:`records`).
     ``steady``: the summary of the settled state (the ``steady`` block of ``--json``). ``checks``: list of
     {name, ok, value, limit}. ``elements``: per-element table at the steady state (Columns).
     """
