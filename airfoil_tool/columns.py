@@ -113,8 +113,10 @@ class Columns:
                 return self._cols[key]
             except KeyError:
                 raise KeyError(f"no column '{key}' (columns: {', '.join(self._cols)})") from None
-        if isinstance(key, (list, tuple)):
+        if isinstance(key, (list, tuple)) and all(isinstance(k, str) for k in key):
             return Columns({k: self[k] for k in key})
+        if isinstance(key, (list, tuple)):
+            key = np.asarray(key, dtype=bool if isinstance(key[0], (bool, np.bool_)) else np.intp)
         return Columns({k: v[key] for k, v in self._cols.items()})   # a row selection
 
     @property

@@ -107,3 +107,81 @@ def test_invariant_simulate_trim_stability_and_score_run_without_importing_panda
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=REPO, timeout=300)
     assert r.returncode == 0, r.stderr[-2000:]
     assert r.stderr.strip().endswith("pandas loaded: False"), r.stderr[-2000:]
+
+
+def test_golden_sort_by_gives_the_order_of_pandas_stable_sort_ties_kept_nan_last():
+    import pandas as pd
+
+    rng = np.random.default_rng(5)
+    x = rng.integers(0, 6, 200).astype(float)          # many ties
+    x[rng.integers(0, 200, 20)] = np.nan
+    t = Columns({"x": x, "i": np.arange(200)})
+    df = t.to_frame()
+    for desc in (False, True):
+        want = df.sort_values("x", ascending=not desc, kind="stable")["i"].tolist()
+        assert t.sort_by("x", descending=desc)["i"].tolist() == want
+    names = Columns({"f": ["b", "a", "c", "a"], "i": [0, 1, 2, 3]})
+    assert names.sort_by("f")["i"].tolist() == [1, 3, 0, 2]
+
+
+def test_invariant_rows_are_python_scalars_as_pandas_to_dict_gives_them():
+    t = Columns({"r_m": [0.4, 0.45], "n": [1, 2], "ok": [True, False], "foil": ["sd7037", "franky"],
+                 "flags": [["gap"], []]})
+    want = t.to_frame().to_dict(orient="records")
+    got = t.records()
+    assert got == want
+    assert [type(v) for v in got[0].values()] == [float, int, bool, str, list]
+    assert t.row(-1) == want[-1] and type(t.row(0)["n"]) is int and type(t.row(0)["foil"]) is str
+    assert t.by("foil")["franky"] == want[1]
+    with pytest.raises(ValueError, match="repeats"):
+        Columns({"f": ["a", "a"]}).by("f")
+
+
+def test_invariant_from_rows_types_each_column_as_a_dataframe_of_the_rows_does():
+    import pandas as pd
+
+    rows = [(1, "a", 0.5, True, ["x"]), (2, "b", float("nan"), False, [])]
+    names = ["rank", "foil", "v", "kept", "flags"]
+    t = Columns.from_rows(rows, names)
+    df = pd.DataFrame(rows, columns=names)
+    assert [t[c].dtype.kind for c in names] == ["i", "U", "f", "b", "O"]
+    assert [df[c].dtype.kind for c in names] == ["i", "O", "f", "b", "O"]
+    assert t.to_csv() == df.to_csv(index=False, lineterminator="\n")
+    assert Columns.from_rows([], names).to_csv() == pd.DataFrame(columns=names).to_csv(index=False)
+    with pytest.raises(ValueError, match="a row of 2 values for 5 columns"):
+        Columns.from_rows([(1, 2)], names)
+
+
+def test_invariant_with_column_renamed_and_concat_build_new_tables_and_leave_the_old_one():
+    t = Columns({"a": [1.0, 2.0], "b": [3, 4]})
+    u = t.with_column("rank", [1, 2], at=0).with_column("b", [5, 6]).with_column("tag", "x")
+    assert u.columns == ("rank", "a", "b", "tag") and u["b"].tolist() == [5, 6] and u["tag"].tolist() == ["x", "x"]
+    assert t.columns == ("a", "b") and t["b"].tolist() == [3, 4]
+    assert t.renamed({"a": "alpha"}).columns == ("alpha", "b")
+    both = Columns.concat([t, t[[True, False]]], ["b", "a"])
+    assert both["b"].tolist() == [3, 4, 3] and both["a"].tolist() == [1.0, 2.0, 1.0]
+    assert len(Columns.concat([], ["a"])) == 0
+
+
+def test_roundtrip_pickle_and_a_dataframe_give_the_same_read_only_table_back():
+    import pickle
+
+    t = Columns({"x": [0.1, np.nan], "n": [1, 2], "f": ["a", "b"], "ok": [True, False]})
+    back = pickle.loads(pickle.dumps(t))
+    assert back.equals(t) and not back["x"].flags.writeable and not back["f"].flags.writeable
+    again = Columns.of(t.to_frame())
+    assert again.to_csv() == t.to_csv() and again.columns == t.columns
+    assert Columns.of(t) is t
+
+
+def test_invariant_digest_changes_with_any_value_name_or_type_and_only_then():
+    t = Columns({"r_m": [0.4, 0.5], "foil": ["a", "b"]})
+    assert t.digest() == Columns({"r_m": [0.4, 0.5], "foil": ["a", "b"]}).digest()
+    for other in (Columns({"r_m": [0.4, 0.5000001], "foil": ["a", "b"]}), Columns({"r_m": [0.4, 0.5], "foil": ["a", "c"]}),
+                  Columns({"r": [0.4, 0.5], "foil": ["a", "b"]}), Columns({"r_m": [0.4, 0.5], "foil": np.array(["a", "b"], dtype=object)})):
+        assert other.digest() != t.digest()
+
+
+def test_golden_csv_of_text_columns_with_missing_cells_is_what_pandas_writes():
+    t = Columns({"name": np.array(["a", None, float("nan"), "x,y"], dtype=object), "n": [1, 2, 3, 4]})
+    assert t.to_csv() == t.to_frame().to_csv(index=False, lineterminator="\n") == 'name,n\na,1\n,2\n,3\n"x,y",4\n'

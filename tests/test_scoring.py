@@ -280,6 +280,11 @@ def test_golden_screen_ranks_by_cl_cd_in_envelope():
     assert list(df2["kept"]) == [True, False]
     assert df2.by("foil")["B"]["cl_cd_mean"] == pytest.approx(26)
     assert df2.by("foil")["A"]["cl_cd_mean"] == pytest.approx(12)
+    # the CSV of screen.csv: ints as ints, kept as True/False, floats in their shortest form; B peaks at
+    # 1.3/.05 at alpha 6 at both Re (the first, 40k, is kept), A at 1.2/.1
+    b, a = 1.3 / .05, 1.2 / .1
+    assert df2.to_csv() == ("rank,foil,cl_cd_mean,cl_cd_min,cl_cd_peak,alpha_peak_deg,re_peak,n_re_ok,n_re,kept\n"
+                            f"1,B,{b!r},{b!r},{b!r},6.0,40000.0,2,2,True\n2,A,{a!r},{a!r},{a!r},6.0,40000.0,2,2,False\n")
 
 
 def test_invariant_fast_polar_arrays_equal_polarset_at_re():
