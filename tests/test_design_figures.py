@@ -14,6 +14,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from airfoil_tool.columns import Columns
 from airfoil_tool.plots import palette
 
 
@@ -60,8 +61,8 @@ def _planform(n: int, limited=()):
     alpha = np.full(n, 10.0)
     built = np.where(lim, 3.0, alpha)
     phi = np.full(n, 25.0)
-    t = pd.DataFrame({"r_m": r, "chord_m": c, "foil": foils, "alpha_deg": alpha, "phi_deg": phi,
-                      "pitch_deg": alpha + phi, "alpha_built_deg": built, "twist_limited": lim})
+    t = Columns({"r_m": r, "chord_m": c, "foil": foils, "alpha_deg": alpha, "phi_deg": phi,
+                 "pitch_deg": alpha + phi, "alpha_built_deg": built, "twist_limited": lim})
     return SimpleNamespace(table=t, totals={"n_wings": 4, "thrust_N": 4.6, "power_W": 14.0,
                                             "as_built": {"thrust_N": 4.3}},
                            inputs={"r_root_m": 0.40, "r_tip_m": 0.65, "omega_rad_s": 7.6, "n_wings": 4,
@@ -220,12 +221,12 @@ def test_golden_raster_covers_the_projected_area_and_drops_back_faces():
 
 def _run(label_spin, n=50):
     t = np.linspace(0, 5, n)
-    h = pd.DataFrame({"t_s": t, "yaw_rate_rad_s": label_spin * (1 - np.exp(-t)), "z_m": 1.5 * (1 - np.exp(-t)),
-                      "wing_lift_N": 4.0 * (1 - np.exp(-t)), "motor_yaw_torque_Nm": 1.0 + 0 * t,
-                      "wing_drag_torque_Nm": 1.0 + 0 * t, "motor_thrust_total_N": 4.0 + 0 * t})
+    h = Columns({"t_s": t, "yaw_rate_rad_s": label_spin * (1 - np.exp(-t)), "z_m": 1.5 * (1 - np.exp(-t)),
+                 "wing_lift_N": 4.0 * (1 - np.exp(-t)), "motor_yaw_torque_Nm": 1.0 + 0 * t,
+                 "wing_drag_torque_Nm": 1.0 + 0 * t, "motor_thrust_total_N": 4.0 + 0 * t})
     power = {"thrust_W": 40.0, "yaw_W": 15.0, "total_W": 55.0, "baseline_W": 121.9, "reduction": 1 - 55 / 121.9,
              "wing_W": 9.0}
-    return SimpleNamespace(history=h, steady={"yaw_rate_rad_s": label_spin, "altitude_m": 1.5, "wing_lift_N": 4.0,
+    return SimpleNamespace(records=h, steady={"yaw_rate_rad_s": label_spin, "altitude_m": 1.5, "wing_lift_N": 4.0,
                                               "power": power})
 
 

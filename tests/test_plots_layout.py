@@ -14,6 +14,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from airfoil_tool.columns import Columns
 from test_design_figures import _FakeAtomic, _planform, _run
 
 
@@ -127,9 +128,9 @@ def test_invariant_score_figure_makes_room_for_its_legend_however_many_foils(kep
     rows = []
     for k in range(n_foils):
         for j, r in enumerate(re):
-            rows.append({"foil": f"blend-{k}-of-a-long-name", "re": r, "J": 0.5 + 0.03 * k + 0.01 * j,
-                         "alpha_deg": 3.0 + k, "rank": 1 if k == n_foils - 1 else 2})
-    table = pd.DataFrame(rows)
+            rows.append((f"blend-{k}-of-a-long-name", r, 0.5 + 0.03 * k + 0.01 * j, 3.0 + k,
+                         1 if k == n_foils - 1 else 2))
+    table = Columns.from_rows(rows, ["foil", "re", "J", "alpha_deg", "rank"])
     monkeypatch.setattr("airfoil_tool.scoring.sweep_table", lambda results: table)
     opts = SimpleNamespace(header=lambda: "J = 0.5,0.3,0.2 x (Cl/Cd, Cl, Cp,min); norm=max")
     plot_sweep([SimpleNamespace(options=opts)], tmp_path / "j.png", title="J* vs Re")
