@@ -83,16 +83,6 @@ class Columns:
             return cls({str(c): table[c].to_numpy() for c in table.columns})
         return cls(table)
 
-    @classmethod
-    def concat(cls, tables: Iterable["Columns"], names: Iterable[str]) -> "Columns":
-        """The rows of ``tables`` one after another, columns ``names`` (each table must have them);
-        no table: empty float columns."""
-        tables, names = list(tables), [str(c) for c in names]
-        if not tables:
-            return cls({c: np.zeros(0) for c in names})
-        return cls({c: _column([x for t in tables for x in t[c].tolist()]) if any(
-            t[c].dtype.kind == "O" for t in tables) else np.concatenate([t[c] for t in tables]) for c in names})
-
     # -- reading --------------------------------------------------------------------------
     @property
     def columns(self) -> tuple[str, ...]:
@@ -178,13 +168,6 @@ class Columns:
             items.insert(at, (name, a))
             cols = dict(items)
         return Columns(cols)
-
-    def renamed(self, names: Mapping[str, str]) -> "Columns":
-        """A copy with the columns of ``names`` (old -> new) renamed, in the same order."""
-        t = object.__new__(Columns)
-        t._cols = {names.get(k, k): v for k, v in self._cols.items()}
-        t._n = self._n
-        return t
 
     def equals(self, other: "Columns") -> bool:
         """Same column names in the same order and equal values (NaN equal to NaN)."""

@@ -152,15 +152,13 @@ def test_invariant_from_rows_types_each_column_as_a_dataframe_of_the_rows_does()
         Columns.from_rows([(1, 2)], names)
 
 
-def test_invariant_with_column_renamed_and_concat_build_new_tables_and_leave_the_old_one():
+def test_invariant_with_column_and_row_selection_build_new_tables_and_leave_the_old_one():
     t = Columns({"a": [1.0, 2.0], "b": [3, 4]})
     u = t.with_column("rank", [1, 2], at=0).with_column("b", [5, 6]).with_column("tag", "x")
     assert u.columns == ("rank", "a", "b", "tag") and u["b"].tolist() == [5, 6] and u["tag"].tolist() == ["x", "x"]
     assert t.columns == ("a", "b") and t["b"].tolist() == [3, 4]
-    assert t.renamed({"a": "alpha"}).columns == ("alpha", "b")
-    both = Columns.concat([t, t[[True, False]]], ["b", "a"])
-    assert both["b"].tolist() == [3, 4, 3] and both["a"].tolist() == [1.0, 2.0, 1.0]
-    assert len(Columns.concat([], ["a"])) == 0
+    assert t[[True, False]]["b"].tolist() == [3] and t[[1, 0, 1]]["a"].tolist() == [2.0, 1.0, 2.0]
+    assert t[:1]["a"].tolist() == [1.0] and t[["b"]].columns == ("b",) and t[[]].columns == ()
 
 
 def test_roundtrip_pickle_and_a_dataframe_give_the_same_read_only_table_back():
