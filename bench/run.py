@@ -152,7 +152,7 @@ def main() -> None:
                  "from airfoil_tool.cli import run; run()")
         flown = bench("airfoil design --no-figures, every spin-matching pass flown (30 s each)", None, 3,
                       argv_fn=lambda d: ["-c", every, "design", "--out", str(d / "design"), "--no-figures"])
-        pandas_first = bench("airfoil design, pandas imported first (before its tables were Columns)", None, 3,
+        pandas_first = bench("airfoil design with pandas imported first (what loading it costs)", None, 3,
                              argv_fn=lambda d: ["-c", "import pandas; from airfoil_tool.cli import run; run()",
                                                 "design", "--out", str(d / "design")])
         rows += [one_by_one, design, ratio("  figures one by one / in parallel workers", one_by_one, design),
