@@ -249,3 +249,49 @@ def test_invariant_runs_share_axes_with_one_colour_per_run(kept, tmp_path):
     for ax in fig.axes:
         for text in (ax.get_xlabel(), ax.get_ylabel()):
             assert "(" not in text or "[" in text        # units written [unit]
+
+
+
+def test_invariant_raster_shows_the_nearest_front_face_at_every_pixel_as_a_brute_force_test_does():
+    """Overlapping triangles with vertices of their own (so each is shaded flat by its own normal),
+    against the raster by definition: every pixel centre tested against every front face, the
+    nearest kept, its Lambert shade 0.28 + 0.72 max(0, n . light) of the base colour."""
+    from airfoil_tool.plots.planform import shade_raster
+
+    rng = np.random.default_rng(3)
+    k = 24
+    v = (rng.uniform(-1.0, 1.0, (k, 1, 3)) + rng.uniform(-0.6, 0.6, (k, 3, 3))).reshape(-1, 3)
+    f = np.arange(3 * k).reshape(k, 3)
+    n = np.cross(v[f[:, 1]] - v[f[:, 0]], v[f[:, 2]] - v[f[:, 0]])
+    n /= np.linalg.norm(n, axis=1)[:, None]
+    d, right, up = view = (np.array([0, 0, 1.0]), np.array([1.0, 0, 0]), np.array([0, 1.0, 0]))
+    base = np.array([0.45, 0.62, 0.86])
+    img, (x0, x1, y0, y1) = shade_raster(v, f, n, view, width_px=160, color=base)
+    H, W = img.shape[:2]
+    s = W / (x1 - x0)
+    X, Y = np.meshgrid((np.arange(W) + 0.5) / s + x0, y1 - (np.arange(H) + 0.5) / s)
+    best = np.full((H, W), -np.inf)
+    owner = np.full((H, W), -1)
+    unsure = np.zeros((H, W), bool)          # pixel centres on an edge: either side is right
+    for j, tri in enumerate(f):
+        if n[j] @ d <= 0:
+            continue
+        p = v[tri]
+        (ax, bx, cx), (ay, by, cy) = p @ right, p @ up
+        den = (by - cy) * (ax - cx) + (cx - bx) * (ay - cy)
+        l1 = ((by - cy) * (X - cx) + (cx - bx) * (Y - cy)) / den
+        l2 = ((cy - ay) * (X - cx) + (ax - cx) * (Y - cy)) / den
+        lmin = np.minimum(np.minimum(l1, l2), 1 - l1 - l2)
+        z = l1 * (p[0] @ d) + l2 * (p[1] @ d) + (1 - l1 - l2) * (p[2] @ d)
+        unsure |= np.abs(lmin) < 1e-6
+        inside = (lmin >= 0) & (z > best)
+        best[inside], owner[inside] = z[inside], j
+    light = d + 0.6 * up - 0.3 * right
+    light /= np.linalg.norm(light)
+    want = np.ones((H, W, 3))
+    hit = owner >= 0
+    want[hit] = (0.28 + 0.72 * np.clip(n[owner[hit]] @ light, 0, 1))[:, None] * base
+    sure = ~unsure
+    assert hit.sum() > 2000 and len(np.unique(owner[hit])) > 8      # many faces, overlapping
+    assert np.allclose(img[..., :3][sure], want[sure], atol=1e-9)
+    assert np.allclose(img[..., 3], 1.0)

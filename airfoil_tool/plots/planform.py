@@ -13,9 +13,10 @@ angle of attack the built wing meets at the design spin rate (``alpha_built_deg`
 inflow angle it meets (pitch - alpha as built).
 
 :func:`render_mesh` draws a :class:`~airfoil_tool.loft.WingMesh` as a shaded orthographic view:
-faces turned away from the viewer are dropped and the rest are painted far to near, so no back
-face shows through. Files go through :func:`airfoil_tool.plots.figures.save_figure` (format by
-extension, atomic, no overwrite without ``force``).
+faces turned away from the viewer are dropped and every pixel keeps the nearest of the rest
+(a z-buffer), so no back face shows through. Files go through
+:func:`airfoil_tool.plots.figures.save_figure` (format by extension, atomic, no overwrite without
+``force``).
 """
 
 from __future__ import annotations
@@ -34,6 +35,10 @@ MAX_CHORD_LABELS = 9
 PLANFORM_MARGINS = Margins(left_in=0.85, right_in=0.25, bottom_in=1.6, top_in=0.62, wspace_in=0.9)
 #: margins of the render (axes off): the title above, the root and tip labels below the picture
 RENDER_MARGINS = Margins(left_in=0.1, right_in=0.1, bottom_in=0.25, top_in=0.4)
+#: width [inch] and resolution [dots per inch] of the render: the picture is rastered at the
+#: pixel width its axes take in the file, so it is drawn pixel for pixel (no resampling)
+RENDER_WIDTH_IN = 6.5
+RENDER_DPI = 150
 #: the legends hang this fraction of their panel's height below it (under the two-line x label)
 LEGEND_DROP = 0.11
 
@@ -232,11 +237,16 @@ def shade_raster(vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray, v
 
     ``view`` is (toward viewer, right, up) of :func:`_view`; ``normals`` are the outward face
     normals. Faces turned away from the viewer are dropped; every pixel centre inside a remaining
-    triangle (barycentric test over the triangle's bounding box) takes that triangle's depth, and
-    a pixel keeps the nearest one, so the picture is right for any face order and any mesh (no
-    painter's-algorithm error). Shading interpolates area-weighted vertex normals across each
-    triangle (smooth, so the facets of the loft do not streak). Returns (RGBA image of
-    ``width_px`` columns, (x0, x1, y0, y1) extent in mesh units).
+    triangle (barycentric coordinates ``l1, l2, l3 >= 0``) takes that triangle's depth, and a pixel
+    keeps the nearest one (``np.maximum.at`` on a depth buffer), so the picture is right for any
+    face order and any mesh (no painter's-algorithm error). The pixels of a triangle are found row
+    by row (scanlines): on the row of pixel centres ``py`` each barycentric coordinate is affine in
+    ``px``, ``l = a px + b(py)``, so each ``l >= 0`` bounds ``px`` on one side (or holds on the
+    whole row or none of it) and the triangle covers the one run of pixels between the bounds; on
+    that run depth and shade are affine in ``px`` too. Shading interpolates area-weighted vertex
+    normals across each triangle (smooth, so the facets of the loft do not streak). ``chunk``: at
+    most about this many pixels are worked on at once. Returns (RGBA image of ``width_px``
+    columns, (x0, x1, y0, y1) extent in mesh units).
     """
     d, right, up = view
     v = np.asarray(vertices, float)
@@ -247,8 +257,6 @@ def shade_raster(vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray, v
     for k in range(3):
         np.add.at(vn, f[:, k], n * area[:, None])
     vn /= np.maximum(np.linalg.norm(vn, axis=1), 1e-300)[:, None]
-    vis = n @ d > 0
-    f, n = f[vis], n[vis]
     xy = np.stack([v @ right, v @ up], axis=-1)
     depth = v @ d
     lo, hi = xy.min(axis=0), xy.max(axis=0)
@@ -257,60 +265,64 @@ def shade_raster(vertices: np.ndarray, faces: np.ndarray, normals: np.ndarray, v
     W = int(width_px)
     scale = W / float(hi[0] - lo[0])
     H = max(1, int(np.ceil((hi[1] - lo[1]) * scale)))
-    P = (xy - lo) * scale                                  # pixel coordinates, y up
-    tri, z = P[f], depth[f]                                # (F, 3, 2), (F, 3)
-    x0 = np.floor(tri[..., 0].min(axis=1)).astype(int)
-    y0 = np.floor(tri[..., 1].min(axis=1)).astype(int)
-
-    def pow2(n):
-        return 2 ** np.ceil(np.log2(np.maximum(n, 1))).astype(int)
-
-    # each face's box of candidate pixels: width and height rounded up to powers of two, so faces
-    # fall into a few groups of equal boxes (long, thin faces get long, thin boxes)
-    bw = pow2(np.ceil(tri[..., 0].max(axis=1)).astype(int) - x0 + 1)
-    bh = pow2(np.ceil(tri[..., 1].max(axis=1)).astype(int) - y0 + 1)
-    bucket = bw * (2 * int(bh.max(initial=1)) + 1) + bh     # one key per (width, height)
     light = d + 0.6 * up - 0.3 * right
     light /= np.linalg.norm(light)
     lam = vn @ light                                       # per vertex; interpolated below
+    P = (xy - lo) * scale                                  # pixel coordinates, y up
+    f = f[n @ d > 0]                                       # the faces turned to the viewer
+    (ax, ay), (bx, by), (cx, cy) = (P[f[:, k]].T for k in range(3))
+    den = (by - cy) * (ax - cx) + (cx - bx) * (ay - cy)
+    ok = np.abs(den) > 1e-12
+    f, ax, ay, bx, by, cx, cy, den = (q[ok] for q in (f, ax, ay, bx, by, cx, cy, den))
+    # the rows of pixel centres each face spans, one run (face, row) per row
+    r0 = np.clip(np.ceil(np.minimum(np.minimum(ay, by), cy) - 0.5), 0, H).astype(int)
+    r1 = np.clip(np.floor(np.maximum(np.maximum(ay, by), cy) - 0.5), -1, H - 1).astype(int)
+    nrow = np.maximum(r1 - r0 + 1, 0)
+    face = np.repeat(np.arange(f.shape[0]), nrow)
+    py = r0[face] + np.arange(face.size) - np.repeat(np.cumsum(nrow) - nrow, nrow) + 0.5
+    ax, ay, bx, by, cx, cy, den = (q[face] for q in (ax, ay, bx, by, cx, cy, den))
+    # on the row: l1 = a1 px + b1, l2 = a2 px + b2, l3 = 1 - l1 - l2
+    a1, a2 = (by - cy) / den, (cy - ay) / den
+    b1 = ((cx - bx) * (py - cy) - (by - cy) * cx) / den
+    b2 = ((ax - cx) * (py - cy) - (cy - ay) * cx) / den
+    e = -1e-9                                              # a centre on an edge is inside
+    lo_x = np.full(face.size, -np.inf)
+    hi_x = np.full(face.size, np.inf)
+    for a, b in ((a1, b1), (a2, b2), (-(a1 + a2), 1.0 - b1 - b2)):
+        with np.errstate(divide="ignore", invalid="ignore"):
+            x = (e - b) / a                                # a l >= e bounds px below (a > 0) or above
+        lo_x = np.where(a > 0, np.maximum(lo_x, x), lo_x)
+        hi_x = np.where(a < 0, np.minimum(hi_x, x), hi_x)
+        hi_x = np.where((a == 0) & (b < e), -np.inf, hi_x)
+    i0 = np.clip(np.ceil(lo_x - 0.5), 0, W).astype(int)   # pixel columns i0 ... i1 of each run
+    i1 = np.clip(np.floor(hi_x - 0.5), -1, W - 1).astype(int)
+    count = np.maximum(i1 - i0 + 1, 0)
+    keep = count > 0
+    face, py, a1, a2, b1, b2, i0, count = (q[keep] for q in (face, py, a1, a2, b1, b2, i0, count))
+    # depth and shade on each run: z = z3 + l1 (z1 - z3) + l2 (z2 - z3) = az px + bz, and so the shade
+    runs = []
+    for val in (depth[f[face]], lam[f[face]]):
+        d13, d23 = val[:, 0] - val[:, 2], val[:, 1] - val[:, 2]
+        runs += [a1 * d13 + a2 * d23, val[:, 2] + b1 * d13 + b2 * d23]
+    az, bz, ac, bc = runs
+    base_idx = (H - 1 - py.astype(int)) * W               # the image row of each run, from the top
     zbuf = np.full(H * W, -np.inf)
     cbuf = np.zeros(H * W)
-    for key in np.unique(bucket):
-        all_sel = np.nonzero(bucket == key)[0]
-        bx_n, by_n = int(bw[all_sel[0]]), int(bh[all_sel[0]])
-        ox, oy = (g.ravel() for g in np.meshgrid(np.arange(bx_n), np.arange(by_n)))
-        step = max(1, chunk // (bx_n * by_n))
-        for start in range(0, all_sel.size, step):
-            sel = all_sel[start:start + step]
-            (ax, ay), (bx, by), (cx, cy) = (tri[sel, k].T for k in range(3))
-            px = x0[sel, None] + ox[None, :] + 0.5
-            py = y0[sel, None] + oy[None, :] + 0.5
-            den = (by - cy) * (ax - cx) + (cx - bx) * (ay - cy)
-            ok_den = np.abs(den) > 1e-12
-            den = np.where(ok_den, den, 1.0)[:, None]
-            dx, dy = px - cx[:, None], py - cy[:, None]
-            l1 = ((by - cy)[:, None] * dx + (cx - bx)[:, None] * dy) / den
-            l2 = ((cy - ay)[:, None] * dx + (ax - cx)[:, None] * dy) / den
-            l3 = 1.0 - l1 - l2
-            e = -1e-9
-            inside = ((l1 >= e) & (l2 >= e) & (l3 >= e) & ok_den[:, None]
-                      & (px >= 0) & (px < W) & (py >= 0) & (py < H))
-            fi, ci = np.nonzero(inside)                     # (face, candidate) of the pixels inside
-            if not fi.size:
-                continue
-            l1, l2, l3 = l1[fi, ci], l2[fi, ci], l3[fi, ci]
-            zf, lv = z[sel][fi], lam[f[sel]][fi]
-            zs = l1 * zf[:, 0] + l2 * zf[:, 1] + l3 * zf[:, 2]
-            idx = (H - 1 - py[fi, ci].astype(int)) * W + px[fi, ci].astype(int)
-            col = l1 * lv[:, 0] + l2 * lv[:, 1] + l3 * lv[:, 2]
-            order = np.lexsort((-zs, idx))                  # per pixel, the nearest first
-            idx, zs, col = idx[order], zs[order], col[order]
-            first = np.ones(idx.size, bool)
-            first[1:] = idx[1:] != idx[:-1]
-            idx, zs, col = idx[first], zs[first], col[first]
-            nearer = zs > zbuf[idx]
-            zbuf[idx[nearer]] = zs[nearer]
-            cbuf[idx[nearer]] = col[nearer]
+    ends = np.cumsum(count)
+    cut = np.searchsorted(ends, np.arange(chunk, int(ends[-1]) if ends.size else 0, chunk), side="right")
+    for s0, s1 in zip(np.concatenate([[0], cut]), np.concatenate([cut, [face.size]])):
+        if s1 <= s0:
+            continue
+        cnt = count[s0:s1]
+        start = ends[s0:s1] - cnt - (ends[s0] - cnt[0])    # the first pixel of each run in this chunk
+        i = np.repeat(i0[s0:s1] - start, cnt) + np.arange(int(cnt.sum()))
+        px = i + 0.5
+        zs = np.repeat(az[s0:s1], cnt) * px + np.repeat(bz[s0:s1], cnt)
+        col = np.repeat(ac[s0:s1], cnt) * px + np.repeat(bc[s0:s1], cnt)
+        idx = np.repeat(base_idx[s0:s1], cnt) + i
+        np.maximum.at(zbuf, idx, zs)                       # the nearest depth of every pixel
+        win = zs >= zbuf[idx]
+        cbuf[idx[win]] = col[win]
     hit = np.isfinite(zbuf).reshape(H, W)
     img = np.ones((H, W, 4))
     base = np.asarray(color, float)
@@ -332,9 +344,12 @@ def render_mesh(mesh, path, force: bool = False, elev: float = 25.0, azim: float
     _pyplot()
     v = np.asarray(mesh.vertices, float)
     view = _view(elev, azim)
-    img, ext = shade_raster(v, mesh.faces, mesh.face_normals(), view, width_px=900)
-    fig, ax = fixed_subplots(figsize=(6.5, 6.5 * img.shape[0] / img.shape[1] + 0.9), margins=RENDER_MARGINS)
-    ax.imshow(img, extent=ext, interpolation="antialiased")
+    m = RENDER_MARGINS
+    width_px = int(round((RENDER_WIDTH_IN - m.left_in - m.right_in) * RENDER_DPI))
+    img, ext = shade_raster(v, mesh.faces, mesh.face_normals(), view, width_px=width_px)
+    fig, ax = fixed_subplots(figsize=(RENDER_WIDTH_IN, RENDER_WIDTH_IN * img.shape[0] / img.shape[1] + 0.9),
+                             margins=m)
+    ax.imshow(img, extent=ext, interpolation="nearest")     # one image pixel to one file pixel
     ax.set_aspect("equal")
     ax.axis("off")
     _, right, up = view
@@ -350,7 +365,7 @@ def render_mesh(mesh, path, force: bool = False, elev: float = 25.0, azim: float
                                   bbox=dict(boxstyle="round,pad=0.2", fc="white", ec="none", alpha=0.85)))
     ax.set_title(title or f"Wing loft ({u}): seen from above, behind the trailing edge", fontsize=10)
     _keep_inside(fig, ax, labels)
-    return save_figure(fig, path, force=force)
+    return save_figure(fig, path, force=force, dpi=RENDER_DPI)
 
 
 def _keep_inside(fig, ax, labels, pad_in: float = 0.06) -> None:
