@@ -188,3 +188,80 @@ def test_invariant_render_keeps_the_root_and_tip_labels_inside_the_figure(kept, 
         b = t.get_window_extent(r)
         assert b.x0 >= 0 and b.x1 <= fig.bbox.width and b.y0 >= 0, t.get_text()
     assert _layout_problems(fig) == []
+
+
+# ------------------------------------------------------------------------------ ticks
+
+def _axes_with_view(lo, hi, height_in=2.3):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(5.0, height_in))
+    ax.set_ylim(lo, hi)
+    return fig, ax
+
+
+@pytest.mark.parametrize("view", [(0.0, 30.0), (0.05, 1.5), (1.5, 0.05), (-3.2, 205.7), (0.0, 1.0)])
+def test_golden_in_view_locator_places_matplotlibs_ticks_and_only_those_inside_the_view(view):
+    import matplotlib.pyplot as plt
+    from matplotlib.ticker import AutoLocator
+
+    from airfoil_tool.plots.layout import in_view_locator
+
+    fig, ax = _axes_with_view(*view)
+    ax.yaxis.set_major_locator(AutoLocator())
+    default = np.asarray(ax.yaxis.get_major_locator()())
+    ax.yaxis.set_major_locator(in_view_locator())
+    ours = np.asarray(ax.yaxis.get_major_locator()())
+    plt.close(fig)
+    lo, hi = min(view), max(view)
+    assert np.array_equal(ours, default[(default >= lo) & (default <= hi)])
+    assert ours.min() >= lo and ours.max() <= hi
+
+
+def test_golden_in_view_locator_ticks_of_a_known_view():
+    import matplotlib.pyplot as plt
+
+    from airfoil_tool.plots.layout import in_view_locator
+
+    # a 2.3 in axis takes 6 bins: steps of 0.25 from 0 (left out: below the view) to 1.5
+    fig, ax = _axes_with_view(0.05, 1.5)
+    ax.yaxis.set_major_locator(in_view_locator())
+    assert np.allclose(ax.yaxis.get_major_locator()(), [0.25, 0.5, 0.75, 1.0, 1.25, 1.5])
+    ax.yaxis.set_major_locator(in_view_locator(nbins=4))       # at most 4 bins: steps of 0.5
+    assert np.allclose(ax.yaxis.get_major_locator()(), [0.5, 1.0, 1.5])
+    plt.close(fig)
+
+
+@pytest.mark.slow
+def test_invariant_in_view_ticks_draw_the_picture_of_matplotlibs_defaults_making_no_tick_unseen():
+    import matplotlib.pyplot as plt
+    from matplotlib.ticker import AutoLocator
+
+    from airfoil_tool.plots.layout import Margins, fixed_subplots
+
+    def draw(in_view):
+        fig, axs = fixed_subplots(2, 2, figsize=(8, 6), margins=Margins(0.8, 0.2, 0.6, 0.4, 0.8, 0.6))
+        t = np.linspace(0, 30, 200)
+        for k, ax in enumerate(axs.flat):
+            ax.plot(t, (k + 1) * np.exp(-t / 7) + 0.05, label=f"run {k}")
+            ax.grid(alpha=0.3)
+            ax.set(xlabel="time [s]", ylabel="value [-]", title=f"Panel {k}")
+        axs[1, 1].invert_yaxis()
+        if not in_view:
+            for ax in fig.axes:
+                ax.xaxis.set_major_locator(AutoLocator())
+                ax.yaxis.set_major_locator(AutoLocator())
+        fig.canvas.draw()
+        made = sum(len(ax.xaxis.majorTicks) + len(ax.yaxis.majorTicks) for ax in fig.axes)
+        pixels = np.asarray(fig.canvas.buffer_rgba()).copy()
+        shown = sum(len(axis.get_ticklocs()) for ax in fig.axes for axis in (ax.xaxis, ax.yaxis))
+        plt.close(fig)
+        return pixels, made, shown
+
+    ours, made, shown = draw(True)
+    theirs, made_default, _ = draw(False)
+    assert np.array_equal(ours, theirs)
+    assert made == shown < made_default

@@ -9,6 +9,11 @@ by :class:`Margins` (inches around the grid and between its panels, wide enough 
 labels, axis labels, titles and legends the figure draws; the figure tests check that nothing is
 clipped or overlaps a neighbour) and every title at the top of its axes (none of these figures has
 tick labels above an axes, where a title would have to move up).
+
+Ticks are most of what is left: an axis makes one tick (two lines, a grid line and two labels)
+per location its locator gives, and matplotlib's ``AutoLocator`` gives one more beyond each end of
+the view, which is made, labelled and never drawn. :func:`fixed_subplots` gives every axis the
+same ticks, but only those inside the view (:func:`in_view_locator`).
 """
 
 from __future__ import annotations
@@ -45,15 +50,43 @@ def set_margins(fig, m: Margins) -> None:
                         top=1.0 - m.top_in / h_in, wspace=m.wspace_in / panel_w, hspace=m.hspace_in / panel_h)
 
 
+def in_view_locator(nbins: int | str = "auto"):
+    """A tick locator that places the ticks matplotlib's ``AutoLocator`` places (at most
+    ``nbins + 1`` of them, ``"auto"``: as many as the axis length takes; steps of 1, 2, 2.5 or 5
+    times a power of ten) and gives only those inside the view interval (to the tolerance with
+    which matplotlib draws a tick at an end), so an axis makes no tick it does not draw."""
+    from matplotlib.ticker import MaxNLocator
+
+    class InViewLocator(MaxNLocator):
+        def __call__(self):
+            vmin, vmax = self.axis.get_view_interval()
+            locs = self.tick_values(vmin, vmax)
+            lo, hi = min(vmin, vmax), max(vmin, vmax)
+            tol = 1e-10 * (hi - lo)                 # matplotlib's _interval_contains_close
+            return locs[(locs >= lo - tol) & (locs <= hi + tol)]
+
+    return InViewLocator(nbins=nbins, steps=[1, 2, 2.5, 5, 10])
+
+
+def use_in_view_ticks(ax) -> None:
+    """Give the x and y axes of ``ax`` an :func:`in_view_locator` each (linear axes; a later
+    ``set_xscale``, ``set_xticks`` and the like replace it as they replace any locator)."""
+    ax.xaxis.set_major_locator(in_view_locator())
+    ax.yaxis.set_major_locator(in_view_locator())
+
+
 def fixed_subplots(nrows: int = 1, ncols: int = 1, *, margins: Margins, **kwargs):
     """``plt.subplots(nrows, ncols, **kwargs)`` with the panel grid placed by ``margins``
-    (:func:`set_margins`) and every axes title at a fixed height, just above its axes. Returns
-    ``(fig, axes)`` as ``plt.subplots`` does. pyplot must be set up already (the Agg backend)."""
+    (:func:`set_margins`), every axes title at a fixed height, just above its axes, and ticks
+    only inside the view (:func:`use_in_view_ticks`). Returns ``(fig, axes)`` as
+    ``plt.subplots`` does. pyplot must be set up already (the Agg backend)."""
     import matplotlib.pyplot as plt
 
     with plt.rc_context({"axes.titley": 1.0}):     # axes made here never move their title
         fig, axs = plt.subplots(nrows, ncols, **kwargs)
     set_margins(fig, margins)
+    for ax in fig.axes:
+        use_in_view_ticks(ax)
     return fig, axs
 
 
