@@ -48,7 +48,7 @@ def plot_polars(ps, re: float, path: str | Path, foils: Sequence[str] | None = N
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from airfoil_tool.plots.figures import encoder_options
+    from airfoil_tool.plots.figures import write_figure
     from airfoil_tool.plots.layout import fig_y, fixed_subplots
     from airfoil_tool.plots.palette import foil_color
 
@@ -102,7 +102,7 @@ def plot_polars(ps, re: float, path: str | Path, foils: Sequence[str] | None = N
     p = Path(path)
     try:
         with atomic_path(p, force) as tmp:
-            fig.savefig(tmp, dpi=120, **encoder_options(p.suffix))
+            write_figure(fig, tmp, p.suffix, dpi=120)
     finally:
         plt.close(fig)
     return p

@@ -37,7 +37,7 @@ def _pyplot():
 def write_figures(res, vehicle, folder, force: bool = False) -> list[Path]:
     """Write the four figures of a :class:`~airfoil_tool.sim.run.SimResult` into ``folder``."""
     from airfoil_tool.fileio import atomic_path
-    from airfoil_tool.plots.figures import encoder_options
+    from airfoil_tool.plots.figures import write_figure
 
     plt = _pyplot()
     folder = Path(folder)
@@ -118,7 +118,7 @@ def write_figures(res, vehicle, folder, force: bool = False) -> list[Path]:
             fig.tight_layout()
             path = folder / name
             with atomic_path(path, force) as tmp:
-                fig.savefig(tmp, dpi=110, **encoder_options(path.suffix))
+                write_figure(fig, tmp, path.suffix, dpi=110)
             out.append(path)
     finally:
         for fig, _ in figs:
