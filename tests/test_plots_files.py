@@ -1,7 +1,8 @@
 """A figure's PNG file holds exactly the pixels matplotlib draws: the toolkit's own encoder
 (:func:`airfoil_tool.plots.figures.encode_png`) decodes, by an independent PNG reader (PIL), to
 the array it was given, with its resolution, and a figure written by :func:`write_figure` has the
-pixels of matplotlib's own PNG of it."""
+pixels of matplotlib's own PNG of it. Text at a size whose font was looked up beforehand
+(:func:`warm_fonts`, done before the drawing processes fork) is drawn without a font search."""
 
 from __future__ import annotations
 
@@ -61,3 +62,28 @@ def test_invariant_written_png_has_the_pixels_of_matplotlibs_own_png(tmp_path, d
     assert ours.size == theirs.size == (int(3.3 * dpi), int(2.15 * dpi))
     assert np.array_equal(np.asarray(ours), np.asarray(theirs))
     assert ours.info["dpi"] == pytest.approx(theirs.info["dpi"], abs=0.01)
+
+
+def test_invariant_text_at_a_warmed_size_is_drawn_without_searching_the_fonts_again():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    from matplotlib.font_manager import FontManager
+
+    from airfoil_tool.plots.figures import warm_fonts
+
+    searches = FontManager._findfont_cached.cache_info         # matplotlib's cache of the search
+
+    def draw(size):
+        fig = Figure(figsize=(1, 1))
+        FigureCanvasAgg(fig)
+        fig.text(0.1, 0.1, "J* [-]", fontsize=size)
+        before = searches().misses
+        fig.canvas.draw()
+        return searches().misses - before
+
+    warm_fonts((6.25,))                                         # a size no other test draws
+    assert draw(6.25) == 0
+    assert draw(6.75) >= 1                                      # not warmed: searched

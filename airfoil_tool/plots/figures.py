@@ -20,6 +20,10 @@ from airfoil_tool.errors import InputError
 #: figure formats, chosen by the path's extension
 FIGURE_SUFFIXES = (".png", ".svg", ".pdf")
 
+#: the text sizes [pt] of the toolkit's figures: those the figure functions set and matplotlib's
+#: defaults (10 for tick labels, axis labels and legends, 12 for titles)
+TEXT_SIZES_PT = (7.0, 7.5, 8.0, 9.0, 10.0, 11.0, 12.0)
+
 #: zlib level of the PNG files: 3 deflates in about half the time of the default 6, for files
 #: 2-30 % larger (the pixels are the same)
 PNG_COMPRESS_LEVEL = 3
@@ -81,6 +85,24 @@ def write_figure(fig, target, suffix: str, dpi: float) -> None:
         target.write(data)
     else:
         Path(target).write_bytes(data)
+
+
+def warm_fonts(sizes_pt=TEXT_SIZES_PT) -> None:
+    """Have matplotlib find its text font at each of ``sizes_pt`` once, in this process.
+
+    matplotlib caches the font file it finds for a text by the text's whole font properties, the
+    size included, and each first look-up scores every installed font (about 12 ms for each size
+    here); a process forked after this finds them cached. The look-up is the one text layout and
+    drawing make (each family of the default properties, ``fallback_to_default=False``). The
+    opened font files are not kept: matplotlib opens them anew in a forked process."""
+    from matplotlib.font_manager import FontProperties, fontManager
+
+    for size in sizes_pt:
+        prop = FontProperties(size=size)
+        for family in prop.get_family():
+            p = prop.copy()
+            p.set_family(family)
+            fontManager.findfont(p, fallback_to_default=False)
 
 
 def check_figure_path(path: str | Path, force: bool = False) -> Path:

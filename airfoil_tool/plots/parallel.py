@@ -91,11 +91,17 @@ def _frozen_for_fork():
 
 def _load_matplotlib() -> None:
     """Import matplotlib's pyplot (Agg) here, once, before forking: the forked processes share the
-    loaded modules instead of each importing them (about 0.7 s of CPU per process)."""
+    loaded modules instead of each importing them (about 0.7 s of CPU per process); and find the
+    fonts of the figures' text sizes (:func:`airfoil_tool.plots.figures.warm_fonts`), which every
+    process would otherwise look up again (2-5 sizes a figure, 12 ms each)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot  # noqa: F401
+
+    from airfoil_tool.plots.figures import warm_fonts
+
+    warm_fonts()
 
 
 def default_figure_workers(n_jobs: int) -> int:
