@@ -192,57 +192,66 @@ def test_invariant_render_keeps_the_root_and_tip_labels_inside_the_figure(kept, 
 
 # ------------------------------------------------------------------------------ ticks
 
-def _axes_with_view(lo, hi, height_in=2.3):
+def _axes_with_view(lo, hi, which="y"):
+    """An axes 3.5 in wide and 3.2 in tall (230.4 pt: 7 bins at 3 tick label sizes of 10 pt, 11
+    at 2) viewing ``lo`` ... ``hi`` on its ``which`` axis."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(5.0, height_in))
-    ax.set_ylim(lo, hi)
-    return fig, ax
+    fig, ax = plt.subplots(figsize=(5.0, 4.0))
+    fig.subplots_adjust(left=0.15, right=0.85, bottom=0.1, top=0.9)
+    (ax.set_xlim if which == "x" else ax.set_ylim)(lo, hi)
+    return fig, ax, (ax.xaxis if which == "x" else ax.yaxis)
 
 
-@pytest.mark.parametrize("view", [(0.0, 30.0), (0.05, 1.5), (1.5, 0.05), (-3.2, 205.7), (0.0, 1.0)])
-def test_golden_in_view_locator_places_matplotlibs_ticks_and_only_those_inside_the_view(view):
+@pytest.mark.parametrize("view", [(0.0, 30.0), (0.05, 1.5), (1.5, 0.05), (-3.2, 205.7), (-1.5, 31.5)])
+def test_golden_in_view_locator_places_matplotlibs_x_ticks_and_only_those_inside_the_view(view):
     import matplotlib.pyplot as plt
     from matplotlib.ticker import AutoLocator
 
     from airfoil_tool.plots.layout import in_view_locator
 
-    fig, ax = _axes_with_view(*view)
-    ax.yaxis.set_major_locator(AutoLocator())
-    default = np.asarray(ax.yaxis.get_major_locator()())
-    ax.yaxis.set_major_locator(in_view_locator())
-    ours = np.asarray(ax.yaxis.get_major_locator()())
+    fig, ax, axis = _axes_with_view(*view, which="x")      # on x both keep 3 label sizes a tick
+    axis.set_major_locator(AutoLocator())
+    default = np.asarray(axis.get_major_locator()())
+    axis.set_major_locator(in_view_locator())
+    ours = np.asarray(axis.get_major_locator()())
     plt.close(fig)
     lo, hi = min(view), max(view)
     assert np.array_equal(ours, default[(default >= lo) & (default <= hi)])
     assert ours.min() >= lo and ours.max() <= hi
 
 
-def test_golden_in_view_locator_ticks_of_a_known_view():
+def test_golden_in_view_locator_keeps_three_label_sizes_between_y_ticks():
     import matplotlib.pyplot as plt
+    from matplotlib.ticker import AutoLocator
 
     from airfoil_tool.plots.layout import in_view_locator
 
-    # a 2.3 in axis takes 6 bins: steps of 0.25 from 0 (left out: below the view) to 1.5
-    fig, ax = _axes_with_view(0.05, 1.5)
-    ax.yaxis.set_major_locator(in_view_locator())
-    assert np.allclose(ax.yaxis.get_major_locator()(), [0.25, 0.5, 0.75, 1.0, 1.25, 1.5])
-    ax.yaxis.set_major_locator(in_view_locator(nbins=4))       # at most 4 bins: steps of 0.5
-    assert np.allclose(ax.yaxis.get_major_locator()(), [0.5, 1.0, 1.5])
+    fig, ax, axis = _axes_with_view(0.05, 1.5)
+    # 7 bins: steps of 0.25 from 0 (below the view: left out) to 1.5
+    axis.set_major_locator(in_view_locator())
+    assert np.allclose(axis.get_major_locator()(), [0.25, 0.5, 0.75, 1.0, 1.25, 1.5])
+    # matplotlib's own y axis keeps 2 label sizes: 9 bins (its most), steps of 0.2, from 0 to 1.6
+    axis.set_major_locator(AutoLocator())
+    assert np.allclose(axis.get_major_locator()(), np.arange(0.0, 1.61, 0.2))
+    axis.set_major_locator(in_view_locator(spacing_labels=2.0))
+    assert np.allclose(axis.get_major_locator()(), [0.2, 0.4, 0.6, 0.8, 1.0, 1.2, 1.4])
+    axis.set_major_locator(in_view_locator(nbins=4))            # at most 4 bins: steps of 0.5
+    assert np.allclose(axis.get_major_locator()(), [0.5, 1.0, 1.5])
     plt.close(fig)
 
 
 @pytest.mark.slow
-def test_invariant_in_view_ticks_draw_the_picture_of_matplotlibs_defaults_making_no_tick_unseen():
+def test_invariant_in_view_ticks_draw_matplotlibs_picture_at_its_spacing_making_no_tick_unseen():
     import matplotlib.pyplot as plt
     from matplotlib.ticker import AutoLocator
 
-    from airfoil_tool.plots.layout import Margins, fixed_subplots
+    from airfoil_tool.plots.layout import Margins, fixed_subplots, in_view_locator
 
-    def draw(in_view):
+    def draw(locators):
         fig, axs = fixed_subplots(2, 2, figsize=(8, 6), margins=Margins(0.8, 0.2, 0.6, 0.4, 0.8, 0.6))
         t = np.linspace(0, 30, 200)
         for k, ax in enumerate(axs.flat):
@@ -250,10 +259,10 @@ def test_invariant_in_view_ticks_draw_the_picture_of_matplotlibs_defaults_making
             ax.grid(alpha=0.3)
             ax.set(xlabel="time [s]", ylabel="value [-]", title=f"Panel {k}")
         axs[1, 1].invert_yaxis()
-        if not in_view:
+        if locators is not None:
             for ax in fig.axes:
-                ax.xaxis.set_major_locator(AutoLocator())
-                ax.yaxis.set_major_locator(AutoLocator())
+                ax.xaxis.set_major_locator(locators[0]())
+                ax.yaxis.set_major_locator(locators[1]())
         fig.canvas.draw()
         made = sum(len(ax.xaxis.majorTicks) + len(ax.yaxis.majorTicks) for ax in fig.axes)
         pixels = np.asarray(fig.canvas.buffer_rgba()).copy()
@@ -261,7 +270,9 @@ def test_invariant_in_view_ticks_draw_the_picture_of_matplotlibs_defaults_making
         plt.close(fig)
         return pixels, made, shown
 
-    ours, made, shown = draw(True)
-    theirs, made_default, _ = draw(False)
-    assert np.array_equal(ours, theirs)
+    at_two, made, shown = draw((in_view_locator, lambda: in_view_locator(spacing_labels=2.0)))
+    theirs, made_default, shown_default = draw((AutoLocator, AutoLocator))
+    assert np.array_equal(at_two, theirs)                      # matplotlib's ticks, no more made
     assert made == shown < made_default
+    ours, made, shown = draw(None)                             # as fixed_subplots gives them
+    assert made == shown < shown_default

@@ -10,10 +10,13 @@ labels, axis labels, titles and legends the figure draws; the figure tests check
 clipped or overlaps a neighbour) and every title at the top of its axes (none of these figures has
 tick labels above an axes, where a title would have to move up).
 
-Ticks are most of what is left: an axis makes one tick (two lines, a grid line and two labels)
-per location its locator gives, and matplotlib's ``AutoLocator`` gives one more beyond each end of
-the view, which is made, labelled and never drawn. :func:`fixed_subplots` gives every axis the
-same ticks, but only those inside the view (:func:`in_view_locator`).
+Ticks are most of what is left (half the drawing of a six-panel figure): an axis makes one tick
+(two lines, a grid line and two labels) per location its locator gives, and matplotlib's
+``AutoLocator`` gives one more beyond each end of the view, which is made, labelled and never
+drawn, and packs a y axis twice as densely as an x axis (a tick every 2 label heights, up to 9
+bins, on a panel 2.3 in tall). :func:`fixed_subplots` gives every axis the ticks of
+:func:`in_view_locator`: matplotlib's steps, only inside the view, at least 3 label sizes apart on
+both axes (:data:`TICK_SPACING_LABELS`, matplotlib's x spacing).
 """
 
 from __future__ import annotations
@@ -50,20 +53,41 @@ def set_margins(fig, m: Margins) -> None:
                         top=1.0 - m.top_in / h_in, wspace=m.wspace_in / panel_w, hspace=m.hspace_in / panel_h)
 
 
-def in_view_locator(nbins: int | str = "auto"):
-    """A tick locator that places the ticks matplotlib's ``AutoLocator`` places (at most
-    ``nbins + 1`` of them, ``"auto"``: as many as the axis length takes; steps of 1, 2, 2.5 or 5
-    times a power of ten) and gives only those inside the view interval (to the tolerance with
-    which matplotlib draws a tick at an end), so an axis makes no tick it does not draw."""
+#: the least room [tick label heights] from one tick to the next, on either axis: matplotlib keeps
+#: 3 on x axes and 2 on y axes, which gives a short y axis (a panel of a grid) 8 or 9 ticks
+TICK_SPACING_LABELS = 3.0
+
+
+def in_view_locator(nbins: int | str = "auto", spacing_labels: float = TICK_SPACING_LABELS):
+    """A tick locator that places ticks as matplotlib's ``AutoLocator`` does (at most
+    ``nbins + 1``, with steps of 1, 2, 2.5 or 5 times a power of ten) and gives only those inside
+    the view interval (to the tolerance with which matplotlib draws a tick at an end), so an axis
+    makes no tick it does not draw. ``nbins="auto"``: as many bins as the axis length takes at
+    ``spacing_labels`` tick label sizes each (at most 9, as matplotlib), worked out each time
+    the ticks are placed (the length an axis has when drawn)."""
+    import matplotlib as mpl
+    from matplotlib.font_manager import FontProperties
     from matplotlib.ticker import MaxNLocator
 
     class InViewLocator(MaxNLocator):
         def __call__(self):
             vmin, vmax = self.axis.get_view_interval()
+            if nbins == "auto":
+                self.set_params(nbins=self._bins())
             locs = self.tick_values(vmin, vmax)
             lo, hi = min(vmin, vmax), max(vmin, vmax)
             tol = 1e-10 * (hi - lo)                 # matplotlib's _interval_contains_close
             return locs[(locs >= lo - tol) & (locs <= hi + tol)]
+
+        def _bins(self) -> int:
+            axis = self.axis
+            name = axis.axis_name
+            box = axis.axes.bbox
+            length_pt = (box.width if name == "x" else box.height) * 72.0 / axis.get_figure(root=True).dpi
+            size_pt = FontProperties(size=mpl.rcParams[f"{name}tick.labelsize"]).get_size_in_points()
+            return int(np.clip(np.floor(length_pt / (spacing_labels * size_pt)), 1, 9))
+
+    import numpy as np
 
     return InViewLocator(nbins=nbins, steps=[1, 2, 2.5, 5, 10])
 
