@@ -276,3 +276,22 @@ def test_invariant_in_view_ticks_draw_matplotlibs_picture_at_its_spacing_making_
     assert made == shown < made_default
     ours, made, shown = draw(None)                             # as fixed_subplots gives them
     assert made == shown < shown_default
+
+
+def test_invariant_panels_sharing_a_time_axis_show_one_range_labelled_once():
+    import matplotlib.pyplot as plt
+
+    from airfoil_tool.plots.layout import Margins, fixed_subplots, share_time_axes
+
+    fig, (top, mid, bottom) = fixed_subplots(3, 1, figsize=(4, 6), margins=Margins(0.6, 0.2, 0.5, 0.3, 0, 0.5))
+    top.plot([0, 12], [0, 1])
+    bottom.plot([0, 30], [1, 0])
+    share_time_axes(bottom, top, mid)
+    fig.canvas.draw()
+    assert top.get_xlim() == mid.get_xlim() == bottom.get_xlim()
+    assert bottom.get_xlim()[1] >= 30                          # the longest series fits every panel
+    shown = [[lb.get_text() for lb in ax.get_xticklabels() if lb.get_visible() and lb.get_text()]
+             for ax in (top, mid, bottom)]
+    assert shown[0] == shown[1] == [] and len(shown[2]) >= 3
+    assert len(top.get_xticks()) == len(bottom.get_xticks())   # ticks and grid stay on every panel
+    plt.close(fig)

@@ -114,6 +114,15 @@ def fixed_subplots(nrows: int = 1, ncols: int = 1, *, margins: Margins, **kwargs
     return fig, axs
 
 
+def share_time_axes(bottom, *above) -> None:
+    """Let the axes ``above`` share the x axis of ``bottom`` (the panel under them in one column)
+    and leave its tick labels to ``bottom``: they show one range, and each panel keeps its ticks
+    and grid. Each tick label left out is text not laid out or drawn."""
+    for ax in above:
+        ax.sharex(bottom)
+        ax.tick_params(axis="x", labelbottom=False)
+
+
 def fig_y(fig, from_top_in: float) -> float:
     """The figure coordinate (0 bottom, 1 top) ``from_top_in`` inches below the top edge of ``fig``
     (where a suptitle goes, given ``va="top"``)."""

@@ -150,7 +150,7 @@ def plot_runs(results: Mapping[str, object], vehicle, path, force: bool = False,
     kept); the layout is fixed (:data:`RUNS_MARGINS`).
     """
     from airfoil_tool.plots.figures import check_figure_path, save_figure
-    from airfoil_tool.plots.layout import fig_y, fixed_subplots
+    from airfoil_tool.plots.layout import fig_y, fixed_subplots, share_time_axes
     from airfoil_tool.plots.palette import run_color
     from airfoil_tool.plots.series import thin_line
 
@@ -158,6 +158,8 @@ def plot_runs(results: Mapping[str, object], vehicle, path, force: bool = False,
     _pyplot()
     fig, axs = fixed_subplots(3, 2, figsize=(12.0, 10.5), margins=RUNS_MARGINS)
     (a_w, a_z), (a_l, a_q), (a_p, a_b) = axs
+    share_time_axes(a_p, a_w, a_l)        # one time axis per column, labelled under its last panel
+    share_time_axes(a_q, a_z)
     labels = list(results)
     for i, label in enumerate(labels):
         r = results[label]
