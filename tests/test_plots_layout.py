@@ -239,9 +239,28 @@ def test_golden_in_view_locator_keeps_three_label_sizes_between_y_ticks():
     assert np.allclose(axis.get_major_locator()(), np.arange(0.0, 1.61, 0.2))
     axis.set_major_locator(in_view_locator(spacing_labels=2.0))
     assert np.allclose(axis.get_major_locator()(), [0.2, 0.4, 0.6, 0.8, 1.0, 1.2, 1.4])
-    axis.set_major_locator(in_view_locator(nbins=4))            # at most 4 bins: steps of 0.5
+    axis.set_major_locator(in_view_locator(nbins=4, min_ticks=2))   # at most 4 bins: steps of 0.5
     assert np.allclose(axis.get_major_locator()(), [0.5, 1.0, 1.5])
+    axis.set_major_locator(in_view_locator(nbins=4))            # 3 ticks are too few: 0.25 again
+    assert np.allclose(axis.get_major_locator()(), [0.25, 0.5, 0.75, 1.0, 1.25, 1.5])
     plt.close(fig)
+
+
+def test_invariant_a_short_axis_keeps_four_ticks_inside_its_view():
+    import matplotlib.pyplot as plt
+
+    from airfoil_tool.plots.layout import MIN_TICKS, in_view_locator
+
+    # an outline to scale: y/c from -0.065 to 0.18 on an axis 1 in tall (2 bins at 3 label sizes)
+    fig, ax = plt.subplots(figsize=(8.0, 1.25))
+    fig.subplots_adjust(bottom=0.1, top=0.9)
+    ax.set_ylim(-0.065, 0.18)
+    ax.yaxis.set_major_locator(in_view_locator())
+    ticks = np.asarray(ax.yaxis.get_major_locator()())
+    plt.close(fig)
+    assert MIN_TICKS == 4 and len(ticks) >= 4
+    assert np.allclose(ticks, [-0.05, 0.0, 0.05, 0.1, 0.15])     # steps of 0.05, not 0.1
+    assert ticks.min() >= -0.065 and ticks.max() <= 0.18
 
 
 @pytest.mark.slow

@@ -56,15 +56,20 @@ def set_margins(fig, m: Margins) -> None:
 #: the least room [tick label heights] from one tick to the next, on either axis: matplotlib keeps
 #: 3 on x axes and 2 on y axes, which gives a short y axis (a panel of a grid) 8 or 9 ticks
 TICK_SPACING_LABELS = 3.0
+#: the fewest ticks inside the view: the spacing gives way (a finer step) on an axis so short that
+#: it would show fewer values (an outline drawn to scale: its thickness axis)
+MIN_TICKS = 4
 
 
-def in_view_locator(nbins: int | str = "auto", spacing_labels: float = TICK_SPACING_LABELS):
+def in_view_locator(nbins: int | str = "auto", spacing_labels: float = TICK_SPACING_LABELS,
+                    min_ticks: int = MIN_TICKS):
     """A tick locator that places ticks as matplotlib's ``AutoLocator`` does (at most
     ``nbins + 1``, with steps of 1, 2, 2.5 or 5 times a power of ten) and gives only those inside
     the view interval (to the tolerance with which matplotlib draws a tick at an end), so an axis
     makes no tick it does not draw. ``nbins="auto"``: as many bins as the axis length takes at
     ``spacing_labels`` tick label sizes each (at most 9, as matplotlib), worked out each time
-    the ticks are placed (the length an axis has when drawn)."""
+    the ticks are placed (the length an axis has when drawn); but a finer step where that would
+    leave fewer than ``min_ticks`` ticks inside the view (matplotlib's ``min_n_ticks``)."""
     import matplotlib as mpl
     from matplotlib.font_manager import FontProperties
     from matplotlib.ticker import MaxNLocator
@@ -89,7 +94,7 @@ def in_view_locator(nbins: int | str = "auto", spacing_labels: float = TICK_SPAC
 
     import numpy as np
 
-    return InViewLocator(nbins=nbins, steps=[1, 2, 2.5, 5, 10])
+    return InViewLocator(nbins=nbins, steps=[1, 2, 2.5, 5, 10], min_n_ticks=min_ticks)
 
 
 def use_in_view_ticks(ax) -> None:
