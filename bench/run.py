@@ -16,7 +16,8 @@ process with the compiled engine >= 1.5x the Python engine's; 100 designs throug
 30 s simulate in one batch < 15 s on 2 cores; whole design < 5 s (figures drawn in parallel
 workers; ``--no-figures`` for batch runs). The in-process loop figures
 (compiled against Python) are in ``bench/bench_sim.py``; the optimizer's evaluations per second
-(against a 30 s simulate per candidate) in ``bench/bench_optimize.py``.
+(against a 30 s simulate per candidate) in ``bench/bench_optimize.py``; the CPU time of each
+figure of a design in ``bench/bench_figures.py``.
 Figures are printed, never asserted.
 """
 
