@@ -314,3 +314,15 @@ def test_invariant_panels_sharing_a_time_axis_show_one_range_labelled_once():
     assert shown[0] == shown[1] == [] and len(shown[2]) >= 3
     assert len(top.get_xticks()) == len(bottom.get_xticks())   # ticks and grid stay on every panel
     plt.close(fig)
+
+
+def test_invariant_in_view_ticks_give_way_to_the_ticks_of_data_with_units():
+    import matplotlib.pyplot as plt
+
+    from airfoil_tool.plots.layout import Margins, fixed_subplots
+
+    fig, ax = fixed_subplots(figsize=(4, 3), margins=Margins(0.6, 0.2, 0.5, 0.3))
+    ax.bar(["spinning", "baseline", "paper wing"], [55.0, 121.9, 52.3])
+    fig.canvas.draw()
+    assert [t.get_text() for t in ax.get_xticklabels()] == ["spinning", "baseline", "paper wing"]
+    plt.close(fig)

@@ -98,10 +98,13 @@ def in_view_locator(nbins: int | str = "auto", spacing_labels: float = TICK_SPAC
 
 
 def use_in_view_ticks(ax) -> None:
-    """Give the x and y axes of ``ax`` an :func:`in_view_locator` each (linear axes; a later
-    ``set_xscale``, ``set_xticks`` and the like replace it as they replace any locator)."""
-    ax.xaxis.set_major_locator(in_view_locator())
-    ax.yaxis.set_major_locator(in_view_locator())
+    """Give the x and y axes of ``ax`` an :func:`in_view_locator` each, in the place of
+    matplotlib's default locator: a later ``set_xscale``, ``set_xticks`` and the like replace it as
+    they replace any locator, and so does data with units (dates, categories), as for the
+    default."""
+    for axis in (ax.xaxis, ax.yaxis):
+        axis.set_major_locator(in_view_locator())
+        axis.isDefault_majloc = True
 
 
 def fixed_subplots(nrows: int = 1, ncols: int = 1, *, margins: Margins, **kwargs):
