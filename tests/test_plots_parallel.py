@@ -282,3 +282,60 @@ def test_invariant_a_batch_inherits_its_parents_objects_frozen_and_this_process_
     assert made == 50_000 and walked < 20_000
     assert gc.get_freeze_count() == 0
     assert mp.active_children() == []
+
+
+def _digest_jobs(payload):
+    """A job that writes the SHA-1 of the bytes it was sent, under its tag."""
+    import hashlib
+
+    folder, tag, blob = payload
+    return [lambda: (folder / f"{tag}.txt").write_text(hashlib.sha1(blob).hexdigest())]
+
+
+@pytest.mark.slow
+def test_robust_submit_returns_while_the_drawing_process_cannot_read_and_every_byte_arrives_in_order(tmp_path):
+    import hashlib
+    import os
+    import signal
+    import threading
+
+    from airfoil_tool.plots.parallel import start_drawing
+
+    drawing = start_drawing([])
+    if drawing is None:
+        pytest.skip("no fork or one core")
+    os.kill(drawing._proc.pid, signal.SIGSTOP)         # it reads nothing until continued
+    blobs = [os.urandom(3_000_000), os.urandom(2_000_000)]
+    done = threading.Event()
+
+    def submit_both():
+        for tag, blob in zip("ab", blobs):
+            drawing.submit(_digest_jobs, (tmp_path, tag, blob))
+        done.set()
+
+    threading.Thread(target=submit_both, daemon=True).start()
+    returned = done.wait(30)            # a submit that writes the pipe itself would wait for ever here
+    os.kill(drawing._proc.pid, signal.SIGCONT)
+    drawing.wait()
+    assert returned
+    for tag, blob in zip("ab", blobs):
+        assert (tmp_path / f"{tag}.txt").read_text() == hashlib.sha1(blob).hexdigest()
+    assert mp.active_children() == []
+
+
+@pytest.mark.slow
+def test_robust_stop_ends_a_drawing_process_whose_pipe_is_full(tmp_path):
+    import os
+    import signal
+
+    from airfoil_tool.plots.parallel import start_drawing
+
+    drawing = start_drawing([])
+    if drawing is None:
+        pytest.skip("no fork or one core")
+    os.kill(drawing._proc.pid, signal.SIGSTOP)
+    drawing.submit(_digest_jobs, (tmp_path, "a", os.urandom(2_000_000)))
+    drawing.stop()                       # the pending write fails once the reader is killed
+    assert drawing._sending is None and not drawing._proc.is_alive()
+    assert not (tmp_path / "a.txt").exists()
+    assert mp.active_children() == []

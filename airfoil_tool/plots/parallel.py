@@ -24,6 +24,7 @@ import contextlib
 import os
 import signal
 import sys
+import threading
 from typing import Callable, Sequence, TypeVar
 
 T = TypeVar("T")
@@ -160,22 +161,46 @@ class Drawing:
 
     def __init__(self, proc, conn):
         self._proc, self._conn = proc, conn
+        self._sending: threading.Thread | None = None
 
     def submit(self, make_jobs: Callable[[T], Sequence[Callable[[], object]]], payload: T,
                nice: int = 0) -> None:
         """Have the jobs ``make_jobs(payload)`` drawn, by a process ``nice`` steps below this
         one's scheduling priority (``os.nice``). ``make_jobs`` is a module-level function and
         ``payload`` a picklable object: both are sent to the drawing process, which was forked
-        before the payload existed. A drawing process that is gone is reported by :meth:`wait`."""
-        try:
-            self._conn.send(("jobs", make_jobs, payload, int(nice)))
-        except OSError:                # the process ended (killed): wait() says so
-            pass
+        before the payload existed. A drawing process that is gone is reported by :meth:`wait`.
+
+        The payload is pickled here, as it is now, and returns at once: the bytes are written by a
+        thread, after those of the submissions before, so the caller does not wait while the
+        drawing process is still importing matplotlib and the pipe is full (a design's scores are
+        about a megabyte; a pipe holds 64 KiB)."""
+        from multiprocessing.reduction import ForkingPickler
+
+        data = bytes(ForkingPickler.dumps(("jobs", make_jobs, payload, int(nice))))
+        before = self._sending
+
+        def send() -> None:
+            if before is not None:
+                before.join()
+            try:
+                self._conn.send_bytes(data)
+            except OSError:            # the process ended (killed): wait() says so
+                pass
+
+        self._sending = threading.Thread(target=send, name="figure-batches", daemon=True)
+        self._sending.start()
+
+    def _sent(self) -> None:
+        """Wait until every submission is written (or failed to be: the process is gone)."""
+        if self._sending is not None:
+            self._sending.join()
+            self._sending = None
 
     def wait(self) -> None:
         """Wait until every job of every batch has run; the first job that raised is raised here
         (as :func:`draw_figures` does)."""
         try:
+            self._sent()
             self._conn.send(("done",))
             outcomes = self._conn.recv()
         except (EOFError, OSError):    # the process ended without reporting (killed)
@@ -193,6 +218,7 @@ class Drawing:
         if self._proc.is_alive():
             self._proc.kill()          # it has nothing to clean up; its batches die with it (PDEATHSIG)
         self._proc.join()
+        self._sent()                   # a write still pending fails now that the reader is gone
         self._conn.close()
 
 
