@@ -384,6 +384,7 @@ class _SurfaceFunctions:
 
     def __init__(self, sp: _OutlineSpline, s_split: float, m: int = 801):
         self.sp = sp
+        self._x_of_s, self._y_of_s = sp.cs.component(0), sp.cs.component(1)
         u = 0.5 * (1.0 - np.cos(np.linspace(0.0, np.pi, m)))
         self.surfs = []
         for s_end in (sp.s[0], sp.s[-1]):
@@ -403,11 +404,10 @@ class _SurfaceFunctions:
         xo = np.clip(xq[ok], x[0], x[-1])
         sq = np.interp(xo, x, s)
         for _ in range(4):  # Newton on x(s) = xq, s kept inside the surface
-            xs = self.sp.cs(sq)[..., 0]
-            dxs = self.sp.d1(sq)[..., 0]
+            xs, dxs = self._x_of_s.value_and_slope(sq)
             step = np.where(np.abs(dxs) > 1e-9, (xs - xo) / np.where(dxs == 0, 1.0, dxs), 0.0)
             sq = np.clip(sq - step, smin, smax)
-        out[ok] = self.sp.cs(sq)[..., 1]
+        out[ok] = self._y_of_s(sq)
         return out
 
     def y_upper(self, x):

@@ -199,6 +199,26 @@ class NotAKnotSpline:
             r = np.ascontiguousarray(r.transpose(tuple(range(nv, r.ndim)) + tuple(range(nv))))
         return r
 
+    def value_and_slope(self, x) -> tuple[np.ndarray, np.ndarray]:
+        """``(self(x), self(x, 1))`` for an array ``x`` of a scalar-valued spline, from one interval
+        search (the same numbers as the two calls)."""
+        xq = np.asarray(x, dtype=float)
+        i = np.searchsorted(self.x[1:-1], xq, side="right")
+        t = xq - self.x[:-1].take(i)
+        c = self._c.take(i, axis=-1)
+        return ((c[3] * t + c[2]) * t + c[1]) * t + c[0], (3.0 * c[3] * t + 2.0 * c[2]) * t + c[1]
+
+    def component(self, k: int) -> "NotAKnotSpline":
+        """The scalar spline of value component ``k`` of a vector-valued spline (its coefficients
+        shared, not refitted: the same numbers as ``self(x)[..., k]``)."""
+        if len(self.value_shape) != 1:
+            raise InputError("only a spline of k-vectors has components", field="k")
+        out = object.__new__(NotAKnotSpline)
+        out.x, out._knots, out._inner = self.x, self._knots, self._inner
+        out.coeffs = self.coeffs[..., k]
+        out._c = np.ascontiguousarray(self._c[:, k])
+        return out
+
     def derivative(self, nu: int = 1) -> Callable[[object], np.ndarray]:
         """The ``nu``-th derivative as a function of ``x`` (see :meth:`__call__`; picklable)."""
         if nu not in (1, 2, 3):

@@ -58,6 +58,27 @@ def test_spline_matches_scipy_cubicspline_not_a_knot(n, data, vector):
     assert np.max(np.abs(d2(xq) - ref(xq, 2))) <= 1e-12 * max(1.0, np.max(np.abs(ref(xq, 2))))
 
 
+@pytest.mark.parametrize("n", [2, 3, 5, 57])
+def test_spline_components_and_value_with_slope_match_scipy_per_component(n):
+    from scipy.interpolate import CubicSpline
+
+    rng = np.random.default_rng(100 + n)
+    x = _knots(n, rng)
+    y = np.column_stack([np.sin(x), np.exp(0.3 * x), rng.normal(size=n)])
+    sp, xq = NotAKnotSpline(x, y), _queries(x, rng)
+    for k in range(3):
+        ref = CubicSpline(x, y[:, k], bc_type="not-a-knot")
+        comp = sp.component(k)
+        v, d = comp.value_and_slope(xq)
+        for got, want in ((comp(xq), ref(xq)), (v, ref(xq)), (d, ref(xq, 1)), (comp(xq, 2), ref(xq, 2))):
+            assert got.shape == want.shape
+            assert np.max(np.abs(got - want)) <= 1e-12 * max(1.0, float(np.max(np.abs(want))))
+        assert np.array_equal(comp(xq), sp(xq)[:, k])          # the same numbers as the whole spline's
+        assert np.array_equal(d, sp(xq, 1)[:, k])
+    with pytest.raises(InputError):
+        NotAKnotSpline(x, y[:, 0]).component(0)
+
+
 def test_spline_interpolates_its_knots_exactly_enough():
     rng = np.random.default_rng(3)
     x = _knots(300, rng)
