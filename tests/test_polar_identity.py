@@ -130,6 +130,19 @@ def test_invariant_every_identity_field_is_part_of_the_key():
     assert not base.matches(replace(base, backend_version="7.0"))
 
 
+def test_invariant_versionless_identities_are_equal_exactly_when_they_match_up_to_the_version():
+    base = ident()
+    changed = {"foil": "sd7032", "geometry_sha256": "cd" * 32, "re": 60001.0, "mach": 0.1,
+               "ncrit": 5.0, "xtr_forced": (0.5, 1.0), "alphas_deg": (0.0, 1.0), "panels": None,
+               "iterations": 50, "backend": "neuralfoil", "backend_version": "6.97",
+               "options": (("model_size", "large"),)}
+    for name, value in changed.items():
+        other = replace(base, **{name: value})
+        same = base.versionless() == other.versionless()
+        assert same == base.matches(other, any_version=True) == (name == "backend_version"), name
+        assert not same or hash(base.versionless()) == hash(other.versionless())
+
+
 def test_invariant_settings_give_the_identity_of_their_fields():
     s = PolarSettings(alphas_deg=(4, 0, 2, 2), ncrit=5, mach=0.05, xtr_forced=(0.3, 0.9),
                       panels=200, iterations=70)

@@ -34,7 +34,7 @@ import json
 import math
 import os
 import re as _re
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
@@ -238,6 +238,11 @@ class PolarIdentity:
     def differences(self, other: "PolarIdentity") -> list[str]:
         """Names of the fields in which ``other`` differs from this identity."""
         return [f.name for f in fields(self) if getattr(self, f.name) != getattr(other, f.name)]
+
+    def versionless(self) -> "PolarIdentity":
+        """This identity with the backend version blanked: identities that :meth:`matches` with
+        ``any_version`` are equal (and hash equal) here, a key to look polars up by."""
+        return replace(self, backend_version="")
 
     def matches(self, other: "PolarIdentity | None", *, any_version: bool = False) -> bool:
         """True when ``other`` is this identity (with ``any_version``: up to the backend version)."""

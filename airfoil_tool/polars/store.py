@@ -404,22 +404,27 @@ def gather_polars(foils: Mapping[str, object], re_values: Sequence[float], setti
     reqs = _requests(foils, re_values, settings, version or "")
     wanted = {foil_key(q.foil_id) for q in reqs}
 
-    loaded: list[tuple[PolarSource, list[Polar]]] = []
+    loaded: list[tuple[PolarSource, list[Polar], dict[PolarIdentity, list[Polar]]]] = []
     for src in srcs:
         if not src.path.exists():
             raise InputError("no such polar folder or file", path=src.path)
         ps, failures = load_polars(src.path)
         for f, why in failures:
             warn(f"skipped polar file {f}: {why}")
-        loaded.append((src, [p for p in ps.polars if p.key in wanted and p.polar_type in (1, 2)]))
+        pols = [p for p in ps.polars if p.key in wanted and p.polar_type in (1, 2)]
+        by_identity: dict[PolarIdentity, list[Polar]] = {}
+        for p in pols:
+            if p.identity is not None:
+                by_identity.setdefault(p.identity.versionless(), []).append(p)
+        loaded.append((src, pols, by_identity))
 
     chosen: list[tuple[_Request, PolarProvenance, Polar] | None] = []
     missing: list[int] = []
     for i, q in enumerate(reqs):
         hit = None
-        for src, pols in loaded:
-            pol = next((p for p in pols if q.identity.matches(p.identity, any_version=any_version)),
-                       None)
+        for src, pols, by_identity in loaded:
+            pol = next((p for p in by_identity.get(q.identity.versionless(), ())
+                        if q.identity.matches(p.identity, any_version=any_version)), None)
             if pol is not None:
                 hit = (q, _provenance(q, src.origin, pol), pol)
                 break
@@ -429,7 +434,7 @@ def gather_polars(foils: Mapping[str, object], re_values: Sequence[float], setti
                 pol = replace(got[0], source=str(st.path_for(got[1].identity)))
                 hit = (q, _provenance(q, "store", pol), pol)
         if hit is None:
-            for src, pols in loaded:
+            for src, pols, _ in loaded:
                 if not src.trust_unknown:
                     continue
                 pol = next((p for p in pols if p.identity is None and _same_flow(p, q.identity)),
