@@ -116,14 +116,17 @@ def test_invariant_identity_values_that_went_through_text_give_the_same_key():
     assert PolarIdentity.from_dict(json.loads(json.dumps(a.to_dict()))) == a
 
 
+#: another value for every identity field
+CHANGED = {"foil": "sd7032", "geometry_sha256": "cd" * 32, "re": 60001.0, "mach": 0.1,
+           "ncrit": 5.0, "xtr_forced": (0.5, 1.0), "alphas_deg": (0.0, 1.0), "panels": None,
+           "iterations": 50, "backend": "neuralfoil", "backend_version": "6.97",
+           "options": (("model_size", "large"),)}
+
+
 def test_invariant_every_identity_field_is_part_of_the_key():
     base = ident()
-    changed = {"foil": "sd7032", "geometry_sha256": "cd" * 32, "re": 60001.0, "mach": 0.1,
-               "ncrit": 5.0, "xtr_forced": (0.5, 1.0), "alphas_deg": (0.0, 1.0), "panels": None,
-               "iterations": 50, "backend": "neuralfoil", "backend_version": "6.97",
-               "options": (("model_size", "large"),)}
-    assert set(changed) == {f.name for f in fields(PolarIdentity)}
-    for name, value in changed.items():
+    assert set(CHANGED) == {f.name for f in fields(PolarIdentity)}
+    for name, value in CHANGED.items():
         other = replace(base, **{name: value})
         assert other.key != base.key and base.differences(other) == [name], name
     assert base.matches(replace(base, backend_version="7.0"), any_version=True)
@@ -132,11 +135,7 @@ def test_invariant_every_identity_field_is_part_of_the_key():
 
 def test_invariant_versionless_identities_are_equal_exactly_when_they_match_up_to_the_version():
     base = ident()
-    changed = {"foil": "sd7032", "geometry_sha256": "cd" * 32, "re": 60001.0, "mach": 0.1,
-               "ncrit": 5.0, "xtr_forced": (0.5, 1.0), "alphas_deg": (0.0, 1.0), "panels": None,
-               "iterations": 50, "backend": "neuralfoil", "backend_version": "6.97",
-               "options": (("model_size", "large"),)}
-    for name, value in changed.items():
+    for name, value in CHANGED.items():
         other = replace(base, **{name: value})
         same = base.versionless() == other.versionless()
         assert same == base.matches(other, any_version=True) == (name == "backend_version"), name
