@@ -23,7 +23,10 @@ HELP_POLAR = """Compute polars of airfoils and write them as XFLR5 .txt files in
 
 FOIL is a coordinate file (Selig or Lednicer) or a bundled foil id (sd7037, franky-2, ...).
 One polar per (foil, Re); alpha is swept from 0 up to the maximum, then (after INIT) from 0
-down to the minimum, one ALFA per point; non-converged points are left out and counted.
+down to the minimum, one ALFA per point. When that sweep loses more than a tenth of the points
+(and at least 3), the lost ones are solved again in retry rounds (a fresh XFOIL after 2 failures
+in a row; no history tried before is run again) until a round recovers nothing. Points that
+still do not converge are left out and counted.
 
 Every polar gets a sidecar STEM.polar.json with its identity: foil geometry hash, Re, Mach,
 Ncrit, forced transition, alpha grid, panels, iterations, backend and version, and the attempted
