@@ -339,3 +339,41 @@ def test_robust_stop_ends_a_drawing_process_whose_pipe_is_full(tmp_path):
     assert drawing._sending is None and not drawing._proc.is_alive()
     assert not (tmp_path / "a.txt").exists()
     assert mp.active_children() == []
+
+
+@pytest.mark.slow
+def test_robust_a_signal_while_wait_still_writes_ends_the_drawing_process_at_once(tmp_path):
+    import subprocess
+    import sys
+    import textwrap
+
+    from conftest import REPO
+
+    script = textwrap.dedent("""
+        import os, pathlib, signal, sys, threading
+        from airfoil_tool.plots.parallel import start_drawing
+        sys.path.insert(0, "tests")
+        from test_plots_parallel import _digest_jobs
+
+        errors = []
+        threading.excepthook = lambda a: errors.append(a.exc_type.__name__)
+        drawing = start_drawing([])
+        if drawing is None:
+            print("none"); sys.exit()
+        os.kill(drawing._proc.pid, signal.SIGSTOP)          # so the write below stays pending
+        drawing.submit(_digest_jobs, (pathlib.Path(sys.argv[1]), "a", os.urandom(4_000_000)))
+
+        def interrupt(signum, frame):
+            raise KeyboardInterrupt
+        signal.signal(signal.SIGALRM, interrupt)
+        signal.setitimer(signal.ITIMER_REAL, 0.5)
+        try:
+            drawing.wait()
+        except KeyboardInterrupt:
+            print("interrupted", drawing._proc.is_alive(), errors)
+    """)
+    r = subprocess.run([sys.executable, "-c", script, str(tmp_path)], cwd=REPO, capture_output=True,
+                       text=True, timeout=60)
+    if r.stdout.strip() == "none":
+        pytest.skip("no fork or one core")
+    assert r.stdout.strip() == "interrupted False []", r.stderr[-2000:]

@@ -161,7 +161,7 @@ class Drawing:
 
     def __init__(self, proc, conn):
         self._proc, self._conn = proc, conn
-        self._sending: threading.Thread | None = None
+        self._sending: threading.Event | None = None    # set once the last submission is written
 
     def submit(self, make_jobs: Callable[[T], Sequence[Callable[[], object]]], payload: T,
                nice: int = 0) -> None:
@@ -177,37 +177,45 @@ class Drawing:
         from multiprocessing.reduction import ForkingPickler
 
         data = bytes(ForkingPickler.dumps(("jobs", make_jobs, payload, int(nice))))
-        before = self._sending
+        before, sent = self._sending, threading.Event()
 
         def send() -> None:
-            if before is not None:
-                before.join()
             try:
+                if before is not None:
+                    before.wait()
                 self._conn.send_bytes(data)
             except OSError:            # the process ended (killed): wait() says so
                 pass
+            finally:
+                sent.set()
 
-        self._sending = threading.Thread(target=send, name="figure-batches", daemon=True)
-        self._sending.start()
+        self._sending = sent
+        threading.Thread(target=send, name="figure-batches", daemon=True).start()
 
     def _sent(self) -> None:
-        """Wait until every submission is written (or failed to be: the process is gone)."""
+        """Wait until every submission is written (or failed to be: the process is gone). An event
+        the writing thread sets, not ``Thread.join``: a join that a signal interrupts can leave the
+        thread marked as ended while it still writes."""
         if self._sending is not None:
-            self._sending.join()
+            self._sending.wait()
             self._sending = None
 
     def wait(self) -> None:
         """Wait until every job of every batch has run; the first job that raised is raised here
-        (as :func:`draw_figures` does)."""
+        (as :func:`draw_figures` does). Interrupted while it waits (a signal's exception), it ends
+        the drawing process (:meth:`stop`) before the exception goes on: one that was not yet
+        told ``done`` would wait for it for ever."""
         try:
             self._sent()
             self._conn.send(("done",))
             outcomes = self._conn.recv()
         except (EOFError, OSError):    # the process ended without reporting (killed)
             outcomes = [_LOST]
-        finally:
-            self._proc.join()
-            self._conn.close()
+        except BaseException:
+            self.stop()
+            raise
+        self._proc.join()
+        self._conn.close()
         for o in outcomes:
             if o is not None:
                 _raise(o)
