@@ -689,6 +689,9 @@ def compute_design(cfg: DesignConfig, vehicle: "Vehicle | None" = None, *, optim
         return reach_spin(cfg, flying(table), table, ps, flown_aero, fly)
 
     spin_match = flown = None
+    from airfoil_tool.sim.run import load_engine
+
+    load_engine("auto", n_steps)      # the flights need it; the spin match's BEM solves gain from it
     if p["match_spin"]:
         pf, flown, spin_match = _match_spin(build, p["omega_rad_s"], reach, say)
     else:

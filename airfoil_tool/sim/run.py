@@ -193,6 +193,18 @@ def body_drag_torque(vehicle):
     return lambda omega: d.body_torque_Nm(omega, rho, n, tip)
 
 
+def load_engine(engine: str = "auto", n_steps: int | None = None) -> str:
+    """Load the engine a run of ``n_steps`` steps would take (:func:`resolve_engine`) and return
+    its name: for ``compiled``, numba and the kernels (:mod:`airfoil_tool.sim.fastloop`). Loaded
+    before other work of the process, it has that work's BEM solves take the compiled scan as well
+    (``scan="auto"`` of :func:`airfoil_tool.bem.solve_hover`), at the start-up the run would pay
+    anyway."""
+    engine = resolve_engine(engine, n_steps)
+    if engine == "compiled":
+        import airfoil_tool.sim.fastloop  # noqa: F401
+    return engine
+
+
 def simulate(vehicle, wing=None, polars=None, aero: str = "bemt",
              duration_s: float = DEFAULT_DURATION_S, dt_s: float = 1e-3, progress: Callable | None = None,
              spin_rate_rad_s: float | None = None, record_dt_s: float = 0.01,
