@@ -347,3 +347,16 @@ def test_robust_simulate_many_refuses_a_wing_without_a_vehicle(ps):
     with pytest.raises(InputError) as e:
         simulate_many([42], polars=ps)
     assert e.value.field == "members"
+
+
+@pytest.mark.slow
+def test_invariant_load_engine_starts_numba_only_for_a_run_that_takes_the_compiled_engine():
+    import os
+
+    pytest.importorskip("numba")
+    code = ("import sys; from airfoil_tool.sim.run import load_engine; "
+            "print(load_engine('auto', 10), 'numba' in sys.modules); "
+            "print(load_engine('auto', 30000), 'numba' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600,
+                         env={**os.environ, "AIRFOIL_SIM_ENGINE": ""})
+    assert out.stdout.split("\n")[:2] == ["python False", "compiled True"], out.stderr
