@@ -235,13 +235,13 @@ class Evaluator:
     def table_rotor(self, table):
         """The rotor of a wing table (default the vehicle's own) on the search's blade elements."""
         from airfoil_tool.rotor import Rotor
-        from airfoil_tool.wingtable import read_wing_table
+        from airfoil_tool.wingtable import read_wing_columns
 
         veh = self.vehicle
         if table is None:
             if not veh.wings.count or not veh.wings.table:
                 return None
-            table = read_wing_table(veh.wings.table)
+            table = read_wing_columns(veh.wings.table)
         rot = Rotor.from_wing_table(table, max(veh.wings.count, 1), elements=self.spec.elements,
                                     r_tip_m=veh.wings.r_tip_m)
         if rot.alpha_design_rad is None:      # a pitch-held wing: it meets the air at its chord line
@@ -405,9 +405,9 @@ def optimize(vehicle, polars, spec: OptimizeSpec, *, workers: int = 1, executor=
 
     built = designs_dir() / "hardware-wing.csv"
     if built.is_file():
-        from airfoil_tool.wingtable import read_wing_table
+        from airfoil_tool.wingtable import read_wing_columns
 
-        others["built wing"] = ev.evaluate_table(read_wing_table(built))
+        others["built wing"] = ev.evaluate_table(read_wing_columns(built))
     bounds = [(ev.spec.bound(n).lo, ev.spec.bound(n).hi) for n in spec.free]
     integrality = [VARIABLES[n][3] for n in spec.free]
     history: list = []

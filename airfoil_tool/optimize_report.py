@@ -27,9 +27,9 @@ def winner_vehicle(result, vehicle, polars):
 
 def wing_table(values: dict, spec, n_rows: int = 31):
     """The winner's wing table at ``n_rows`` stations from root to tip (pitch-held; alpha_deg = pitch
-    for the ``paper`` model, which flies the table's alpha)."""
-    import pandas as pd
-
+    for the ``paper`` model, which flies the table's alpha), a :class:`~airfoil_tool.columns.Columns`
+    table."""
+    from airfoil_tool.columns import Columns
     from airfoil_tool.optimize import rotor_of
 
     rows = dataclasses.replace(spec, elements=n_rows)
@@ -43,7 +43,7 @@ def wing_table(values: dict, spec, n_rows: int = 31):
     foil = [spec.foils[int(round(values["foil_inner"]))] if xi < xm else spec.foils[int(round(values["foil_outer"]))]
             for xi in x]
     del rot
-    return pd.DataFrame({"r_m": r, "chord_m": chord, "foil": foil, "alpha_deg": pitch, "pitch_deg": pitch})
+    return Columns({"r_m": r, "chord_m": chord, "foil": foil, "alpha_deg": pitch, "pitch_deg": pitch})
 
 
 @dataclass(frozen=True)
@@ -207,8 +207,7 @@ def write_optimize(result, vehicle, polars, out_dir, *, force: bool = False,
     ``figures`` the two PNG figures (:data:`FIGURES`) are not drawn. ``design_wing``: an Evaluation
     added to the comparison; ``foils``: id -> Airfoil of sections that are not bundled (a blend grid)
     for the loft."""
-    import pandas as pd
-
+    from airfoil_tool.columns import Columns
     from airfoil_tool.fileio import check_writable, write_text
     from airfoil_tool.jsonio import dumps_json
     from airfoil_tool.optimize import describe
@@ -232,14 +231,13 @@ def write_optimize(result, vehicle, polars, out_dir, *, force: bool = False,
 
     write_mesh(loft_table(table, foil_coords=foil_coords_from(foils or {})), paths["wing.stl"], force=force)
     front = result.pareto()
-    write_text(paths["pareto.csv"], pd.DataFrame([{"wing_lift_fraction": e.wing_lift_fraction,
-                                                   "total_W": e.total_W, "reduction": e.reduction,
-                                                   "omega_rad_s": e.omega_rad_s} for e in front]).to_csv(index=False),
-               force=force)
-    write_text(paths["history.csv"], pd.DataFrame(result.history, columns=["generation", "best_score",
-                                                                           "best_objective"]).to_csv(index=False),
-               force=force)
-    write_text(paths["compare.csv"], pd.DataFrame(compare_rows(result, design_wing)).to_csv(index=False),
+    pareto = Columns.from_rows([(e.wing_lift_fraction, e.total_W, e.reduction, e.omega_rad_s) for e in front],
+                               ["wing_lift_fraction", "total_W", "reduction", "omega_rad_s"])
+    write_text(paths["pareto.csv"], pareto.to_csv(), force=force)
+    history = Columns.from_rows(result.history, ["generation", "best_score", "best_objective"])
+    write_text(paths["history.csv"], history.to_csv(), force=force)
+    rows = compare_rows(result, design_wing)
+    write_text(paths["compare.csv"], Columns.from_rows([tuple(r.values()) for r in rows], list(rows[0])).to_csv(),
                force=force)
     if figures:
         from airfoil_tool.plots.optimize import plot_convergence, plot_pareto

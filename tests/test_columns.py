@@ -92,13 +92,15 @@ def test_golden_a_simulated_history_as_csv_is_the_bytes_pandas_writes():
 
 
 @pytest.mark.slow
-def test_invariant_simulate_trim_stability_and_score_run_without_importing_pandas():
+def test_invariant_simulate_trim_stability_score_and_optimize_run_without_importing_pandas(tmp_path):
     code = ("import sys\n"
             "from airfoil_tool.cli import main\n"
             "for argv in (['simulate', '--vehicle', 'paper-sim', '--duration', '0.5', '--json'],\n"
             "             ['trim', '--vehicle', 'config-1', '--json'], ['score', '--re', '60000'],\n"
             "             ['stability', '--vehicle', 'paper-sim', '--json'],\n"
-            "             ['score', '--re', '60000', '--json']):\n"
+            "             ['score', '--re', '60000', '--json'],\n"
+            f"             ['optimize', '--popsize', '4', '--maxiter', '1', '--workers', '1', '--json',\n"
+            f"              '-o', {str(tmp_path / 'opt')!r}]):\n"
             "    try:\n"
             "        main(argv)\n"
             "    except SystemExit as e:\n"
