@@ -27,12 +27,15 @@ class Columns:
     ``Columns({"alpha_deg": a, "cl": cl})``: the mapping's order is the column order; every value
     must be 1-D and all of one length. Each column keeps its dtype as numpy gives it (float, int,
     bool, text); a list of lists (e.g. the flags of a score table) is kept as an object column of
-    those lists.
+    those lists. ``source``: the file the table was read from (None for a table made in memory);
+    it names the file in messages and is no part of the table's equality or digest. Tables made
+    from this one (sub-tables, row selections, :meth:`with_column`) have none.
     """
 
-    __slots__ = ("_cols", "_n")
+    __slots__ = ("_cols", "_n", "source")
 
-    def __init__(self, cols: Mapping[str, Iterable] | None = None):
+    def __init__(self, cols: Mapping[str, Iterable] | None = None, source: str | None = None):
+        self.source = source
         out: dict[str, np.ndarray] = {}
         n = None
         for name, v in (cols or {}).items():
@@ -55,6 +58,7 @@ class Columns:
         """A table whose columns are the rows of the 2-D ``block`` (shape (columns, rows)), as
         views: no copy."""
         t = object.__new__(cls)
+        t.source = None
         b = np.asarray(block, dtype=float)
         b.setflags(write=False)
         t._cols = {str(c): b[i] for i, c in enumerate(names)}
@@ -222,13 +226,13 @@ class Columns:
         return "\n".join(lines) + "\n"
 
     def __getstate__(self):
-        return self._cols, self._n
+        return self._cols, self._n, self.source
 
     def __setstate__(self, state):
-        cols, n = state
+        cols, n, source = state
         for a in cols.values():           # an unpickled array comes back writable
             a.setflags(write=False)
-        self._cols, self._n = cols, n
+        self._cols, self._n, self.source = cols, n, source
 
     def __repr__(self) -> str:
         return f"Columns({len(self)} rows: {', '.join(self._cols)})"

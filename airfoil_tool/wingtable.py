@@ -179,7 +179,13 @@ def read_wing_columns(path) -> Columns:
         else:
             cols[c] = np.array(v, dtype=object)
     order = np.argsort(cols["r_m"], kind="stable")
-    return Columns({c: v[order] for c, v in cols.items()})
+    return Columns({c: v[order] for c, v in cols.items()}, source=str(p))
+
+
+def table_source(table) -> str | None:
+    """The file a wing table was read from: a :class:`~airfoil_tool.columns.Columns` table's
+    ``source``, a DataFrame's ``attrs["source"]`` (:func:`read_wing_table`), else None."""
+    return getattr(table, "source", None) or getattr(table, "attrs", {}).get("source")
 
 
 def write_wing_table(table, path, force: bool = False) -> Path:

@@ -93,6 +93,8 @@ def test_golden_a_simulated_history_as_csv_is_the_bytes_pandas_writes():
 
 @pytest.mark.slow
 def test_invariant_simulate_trim_stability_score_and_optimize_run_without_importing_pandas(tmp_path):
+    WING = REPO / "data" / "designs" / "hardware-wing.csv"
+    assert WING.is_file()
     code = ("import sys\n"
             "from airfoil_tool.cli import main\n"
             "for argv in (['simulate', '--vehicle', 'paper-sim', '--duration', '0.5', '--json'],\n"
@@ -100,7 +102,10 @@ def test_invariant_simulate_trim_stability_score_and_optimize_run_without_import
             "             ['stability', '--vehicle', 'paper-sim', '--json'],\n"
             "             ['score', '--re', '60000', '--json'],\n"
             f"             ['optimize', '--popsize', '4', '--maxiter', '1', '--workers', '1', '--json',\n"
-            f"              '-o', {str(tmp_path / 'opt')!r}]):\n"
+            f"              '-o', {str(tmp_path / 'opt')!r}],\n"
+            f"             ['simulate', '--wing', {str(WING)!r}, '--duration', '0.5', '--json'],\n"
+            f"             ['trim', '--wing', {str(WING)!r}, '--json'],\n"
+            f"             ['stability', '--wing', {str(WING)!r}, '--json']):\n"
             "    try:\n"
             "        main(argv)\n"
             "    except SystemExit as e:\n"

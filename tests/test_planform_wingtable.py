@@ -84,3 +84,20 @@ def test_robust_a_wing_table_with_old_mac_line_ends_reads_like_the_original(tmp_
     p.write_bytes(src.read_bytes().replace(b"\r\n", b"\n").replace(b"\n", b"\r"))
     a, b = read_wing_table(src), read_wing_table(p)
     assert list(a.columns) == list(b.columns) and a.drop(columns=[]).equals(b)
+
+
+def test_invariant_a_read_wing_table_names_its_file_and_tables_made_in_memory_name_none(tmp_path):
+    import pickle
+
+    from airfoil_tool.columns import Columns
+    from airfoil_tool.wingtable import read_wing_columns, table_source
+
+    path = tmp_path / "w.csv"
+    path.write_text("r_m,chord_m,foil,pitch_deg\n0.5,0.1,sd7037,5\n0.4,0.1,sd7037,6\n")
+    t = read_wing_columns(path)
+    assert table_source(t) == str(path) == read_wing_table(path).attrs["source"]
+    back = pickle.loads(pickle.dumps(t))
+    assert back.source == str(path) and back.equals(t)
+    fresh = Columns({c: t[c] for c in t.columns})
+    assert table_source(fresh) is None and fresh.equals(t) and fresh.digest() == t.digest()
+    assert t[[True, False]].source is None and list(t["r_m"]) == [0.4, 0.5]

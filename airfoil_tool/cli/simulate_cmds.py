@@ -159,13 +159,13 @@ def simulate_cmd(
         if max_spin_rate is not None:
             veh = dataclasses.replace(
                 veh, checks=dataclasses.replace(veh.checks, max_spin_rate_rad_s=max_spin_rate))
-        wing_df = None
+        wing_table = None
         if wing is not None:
             from airfoil_tool.sim.vehicle import with_wing_table
-            from airfoil_tool.wingtable import read_wing_table
+            from airfoil_tool.wingtable import read_wing_columns
 
-            wing_df = read_wing_table(wing)
-            veh = with_wing_table(veh, wing_df)   # an airframe mass flies the given wing's mass
+            wing_table = read_wing_columns(wing)
+            veh = with_wing_table(veh, wing_table)   # an airframe mass flies the given wing's mass
             if veh.wings.count == 0:
                 raise InputError(f"vehicle '{veh.name}' has no wings ([wings] count = 0)", option="--wing")
         from airfoil_tool.polars.formats import load_polar_set
@@ -186,7 +186,7 @@ def simulate_cmd(
             bar.update(k - done[0])
             done[0] = k
 
-        res = simulate(veh, wing_df, ps, aero=aero, duration_s=duration, dt_s=dt, progress=tick,
+        res = simulate(veh, wing_table, ps, aero=aero, duration_s=duration, dt_s=dt, progress=tick,
                        spin_rate_rad_s=spin_rate, events=events, waypoints=wps, max_steps=max_steps)
         tick(n_steps)  # the simulator reports in blocks of steps; the run is complete
         bar.close()

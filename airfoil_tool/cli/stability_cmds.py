@@ -66,14 +66,14 @@ def stability_cmd(
         from airfoil_tool.sim.run import build_wing_model
 
         veh = with_swirl(load_vehicle(vehicle), swirl)
-        wing_df = None
+        wing_table = None
         if wing is not None:
             from airfoil_tool.sim.vehicle import with_wing_table
-            from airfoil_tool.wingtable import read_wing_table
+            from airfoil_tool.wingtable import read_wing_columns
 
-            wing_df = read_wing_table(wing)
-            veh = with_wing_table(veh, wing_df)   # an airframe mass flies the given wing's mass
-        model = build_wing_model(veh, wing_df, load_polar_set(polars) if veh.wings.count else None, aero)
+            wing_table = read_wing_columns(wing)
+            veh = with_wing_table(veh, wing_table)   # an airframe mass flies the given wing's mass
+        model = build_wing_model(veh, wing_table, load_polar_set(polars) if veh.wings.count else None, aero)
         rep = S.analyse(veh, model, tau_m_s=motor_lag, delay_s=delay)
         rows = []
         if grid is not None:

@@ -81,15 +81,15 @@ def trim_cmd(
         if sweep_def is not None and sweep_def[0] not in T.SWEEPS:
             raise InputError(f"unknown sweep '{sweep_def[0]}' (known: {', '.join(T.SWEEPS)})", field="sweep")
         veh = with_swirl(load_vehicle(vehicle), swirl)
-        wing_df = None
+        wing_table = None
         if wing is not None:
             from airfoil_tool.sim.vehicle import with_wing_table
-            from airfoil_tool.wingtable import read_wing_table
+            from airfoil_tool.wingtable import read_wing_columns
 
-            wing_df = read_wing_table(wing)
-            veh = with_wing_table(veh, wing_df)   # an airframe mass flies the given wing's mass
+            wing_table = read_wing_columns(wing)
+            veh = with_wing_table(veh, wing_table)   # an airframe mass flies the given wing's mass
         ps = load_polar_set(polars) if veh.wings.count else None
-        model = build_wing_model(veh, wing_df, ps, aero)
+        model = build_wing_model(veh, wing_table, ps, aero)
         if sweep_def is not None:
             from airfoil_tool.executor_dask import executor_from
 

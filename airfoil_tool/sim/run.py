@@ -149,7 +149,9 @@ def build_wing_model(vehicle, wing, polars, aero: str = "bemt") -> WingModel | N
     n = vehicle.wings.count
     if n == 0:
         return None
-    wing_file = getattr(wing, "attrs", {}).get("source") if wing is not None else vehicle.wings.table
+    from airfoil_tool.wingtable import table_source
+
+    wing_file = table_source(wing) if wing is not None else vehicle.wings.table
     if wing is None:
         from airfoil_tool.wingtable import read_wing_columns
 

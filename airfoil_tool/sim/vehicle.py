@@ -503,7 +503,9 @@ def with_wing_table(vehicle: Vehicle, table, coords=None, basis: str | None = No
     is unchanged (its ``mass_kg`` is taken as including whatever wings it flies)."""
     if vehicle.mass_without_wings_kg is None or not vehicle.wings.count:
         return vehicle
-    src = getattr(table, "attrs", {}).get("source")
+    from airfoil_tool.wingtable import table_source
+
+    src = table_source(table)
     return with_wings_mass(vehicle, table_wings_mass_kg(vehicle.wings, table, coords),
                            basis or _table_basis(Path(src).name if src else "the flown wing table",
                                                  vehicle.wings.material))
