@@ -117,8 +117,6 @@ def test_invariant_simulate_trim_stability_score_and_optimize_run_without_import
 
 
 def test_golden_sort_by_gives_the_order_of_pandas_stable_sort_ties_kept_nan_last():
-    import pandas as pd
-
     rng = np.random.default_rng(5)
     x = rng.integers(0, 6, 200).astype(float)          # many ties
     x[rng.integers(0, 200, 20)] = np.nan
