@@ -229,7 +229,8 @@ class Columns:
         return self._cols, self._n, self.source
 
     def __setstate__(self, state):
-        cols, n, source = state
+        cols, n, *rest = state            # (cols, n) from before tables kept their source
+        source = rest[0] if rest else None
         for a in cols.values():           # an unpickled array comes back writable
             a.setflags(write=False)
         self._cols, self._n, self.source = cols, n, source

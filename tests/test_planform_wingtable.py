@@ -101,3 +101,6 @@ def test_invariant_a_read_wing_table_names_its_file_and_tables_made_in_memory_na
     fresh = Columns({c: t[c] for c in t.columns})
     assert table_source(fresh) is None and fresh.equals(t) and fresh.digest() == t.digest()
     assert t[[True, False]].source is None and list(t["r_m"]) == [0.4, 0.5]
+    old = object.__new__(Columns)
+    old.__setstate__((dict(t._cols), len(t)))        # the state tables pickled before they had one
+    assert old.source is None and old.equals(t)
